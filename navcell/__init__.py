@@ -1,0 +1,11 @@
+"""NavCell: Steed's cell structure for walking through buildings (VRST 1997).
+
+Plain Python on numpy, no Blender. See docs in ``shared/docs/API.md`` and ``RULES.md``.
+"""
+
+from .build import build
+from .cells import CellStructure
+from .scene import PRESETS, Avatar, SceneMesh
+from .walker import Step, Walker
+
+__all__ = ["Avatar", "CellStructure", "PRESETS", "SceneMesh", "Step", "Walker", "build"]

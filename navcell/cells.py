@@ -1,0 +1,231 @@
+"""``CellStructure``: the built subdivision plus what the walker reads from it.
+
+Arrays (numpy) are the stored form. The walker reads cells through small per-cell
+records of plain Python floats, made the first time a cell is entered and kept, so the
+per-frame path never touches numpy scalars.
+"""
+
+import math
+
+import numpy as np
+
+from .geometry import ROOT_MARGIN
+
+
+class CellRecord:
+    """One cell as the walker needs it.
+
+    ``lines``: (a, b, c, inside_positive) per distinct boundary line; ``crossings``:
+    per line index, the half-edges on it as (t0, t1, edge, neighbour cell) with t along
+    the unit direction (-b, a) / |(a, b)|.
+    """
+
+    __slots__ = ("cell", "lines", "crossings", "xs", "ys")
+
+    def __init__(self, cell, lines, crossings, xs, ys):
+        self.cell = cell
+        self.lines = lines
+        self.crossings = crossings
+        self.xs = xs
+        self.ys = ys
+
+
+class FlatPiece:
+    """A piece that projects to a polygon: a plane z = z0 + gx (x - x0) + gy (y - y0)."""
+
+    __slots__ = ("index", "face", "walkable", "x0", "y0", "z0", "gx", "gy", "zmin", "zmax",
+                 "xs", "ys")
+
+    def height(self, x, y):
+        z = self.z0 + self.gx * (x - self.x0) + self.gy * (y - self.y0)
+        return min(max(z, self.zmin), self.zmax)
+
+
+class VerticalPiece:
+    """A piece that projects to a segment; ``ring`` is its outline as (s, z) pairs, with s
+    in grid units along (ux, uy) from (x0, y0)."""
+
+    __slots__ = ("index", "face", "x0", "y0", "ux", "uy", "ring", "zmin", "zmax",
+                 "length")
+
+
+class CellStructure:
+    """The cell structure of a scene for one avatar (see API.md)."""
+
+    def __init__(self, scene, avatar, grid, pieces, lines, splits, topology, refs,
+                 face_edge_count, build_seconds):
+        self.scene = scene
+        self.avatar = avatar
+        self.grid = grid
+        self.pieces = pieces
+        self.lines = lines
+        self.splits = splits
+        self.topology = topology
+        self.ref_start, self.refs = refs
+        self.face_edge_count = face_edge_count
+        self.build_seconds = build_seconds
+        self._records = {}
+        self._refs_cache = {}
+        self._piece_objects = [None] * len(pieces)
+        self._leaf_cell = _leaf_cells(splits)
+
+    # ----- per-cell records for the walker -------------------------------------------
+    def record(self, cell):
+        rec = self._records.get(cell)
+        if rec is None:
+            rec = self._records[cell] = self._make_record(cell)
+        return rec
+
+    def _make_record(self, cell):
+        topo = self.topology
+        start, end = int(topo.cell_start[cell]), int(topo.cell_start[cell + 1])
+        line_index = {}
+        lines, crossings = [], []
+        for he in range(start, end):
+            ln = int(topo.line[he])
+            if ln not in line_index:
+                a, b, c = (float(v) for v in self.lines[ln])
+                forward = float(topo.he_t1[he]) > float(topo.he_t0[he])
+                # a forward half-edge has its cell on the negative side of the line
+                line_index[ln] = len(lines)
+                lines.append((a, b, c, not forward))
+                crossings.append([])
+            t0, t1 = float(topo.he_t0[he]), float(topo.he_t1[he])
+            twin = int(topo.twin[he])
+            other = int(topo.cell[twin]) if twin >= 0 else -1
+            crossings[line_index[ln]].append((min(t0, t1), max(t0, t1), int(topo.edge[he]),
+                                              other))
+        xy = topo.vertex_xy[topo.origin[start:end]]
+        return CellRecord(cell, tuple(lines), tuple(tuple(c) for c in crossings),
+                          tuple(xy[:, 0].tolist()), tuple(xy[:, 1].tolist()))
+
+    def edge_toggles(self, edge):
+        """The flat pieces whose edges cover ``edge``: crossing it toggles them (§3.3)."""
+        return self._edge_refs(edge)[0]
+
+    def edge_verticals_ids(self, edge):
+        return self._edge_refs(edge)[1]
+
+    def edge_verticals(self, edge):
+        """The vertical pieces standing on ``edge``: tested where the walker crosses."""
+        return self._edge_refs(edge)[2]
+
+    def _edge_refs(self, edge):
+        refs = self._refs_cache.get(edge)
+        if refs is None:
+            ids = self.refs[self.ref_start[edge]:self.ref_start[edge + 1]].tolist()
+            vertical = self.pieces.vertical
+            walls = tuple(p for p in ids if vertical[p])
+            refs = self._refs_cache[edge] = (frozenset(p for p in ids if not vertical[p]),
+                                              walls, tuple(self.piece(p) for p in walls))
+        return refs
+
+    def piece(self, i):
+        obj = self._piece_objects[i]
+        if obj is None:
+            obj = self._piece_objects[i] = _piece_object(self.pieces, i)
+        return obj
+
+    # ----- point location ---------------------------------------------------------------
+    def locate(self, gx, gy):
+        """The cell holding a point (grid units), by descending the BSP tree."""
+        splits = self.splits
+        node = 0
+        while splits.line[node] >= 0:
+            a, b, c = (float(v) for v in self.lines[splits.line[node]])
+            node = splits.positive[node] if a * gx + b * gy + c > 0 else splits.negative[node]
+        return self._leaf_cell[node]
+
+    def outside_point(self, gy):
+        """A point of the root cell's empty margin, level with gy."""
+        return -ROOT_MARGIN / 2.0, gy
+
+    # ----- API ------------------------------------------------------------------------
+    def surfaces_at(self, x, y):
+        """[(face_index, z), ...] of walkable faces over (x, y), z ascending."""
+        from .walker import faces_over
+
+        gx, gy = self.grid.to_grid(float(x), float(y))
+        _, flat = faces_over(self, gx, gy)
+        found = {}
+        for p in flat:
+            piece = self.piece(p)
+            if piece.walkable:
+                z = piece.height(gx, gy)
+                found.setdefault((piece.face, round(z, 9)), (piece.face, z))
+        return sorted(found.values(), key=lambda fz: (fz[1], fz[0]))
+
+    def stats(self):
+        topo = self.topology
+        pieces = self.pieces
+        face_walkable = np.zeros(self.scene.face_count, dtype=bool)
+        face_walkable[pieces.face[pieces.walkable]] = True
+        face_edges = self.face_edge_count
+        return {
+            "faces": self.scene.face_count,
+            "walkable_faces": int(face_walkable.sum()),
+            "steep_faces": int(self.scene.face_count - face_walkable.sum()),
+            "cells": int(topo.cell_count),
+            "cell_edges": int(len(topo.edge_line)),
+            "cell_vertices": int(len(topo.vertex_xy)),
+            "face_edges": face_edges,
+            "face_edges_inserted": face_edges,
+            "build_seconds": float(self.build_seconds),
+            "nbytes": int(self.nbytes),
+        }
+
+    @property
+    def nbytes(self):
+        topo = self.topology
+        arrays = [topo.origin, topo.twin, topo.next, topo.prev, topo.cell, topo.line,
+                  topo.edge, topo.vertex_xy, topo.cell_start, topo.edge_line, topo.edge_t0,
+                  topo.edge_t1, topo.he_t0, topo.he_t1, self.ref_start, self.refs,
+                  self.lines]
+        return sum(a.nbytes for a in arrays)
+
+
+def _leaf_cells(splits):
+    leaf = {}
+    for cell, node in enumerate(splits.leaves()):
+        leaf[node] = cell
+    return leaf
+
+
+def _piece_object(pieces, i):
+    """A plain-Python record of piece i, for the walker."""
+    xy, z, snapped = pieces.ring(i)
+    if pieces.vertical[i]:
+        return _vertical(i, int(pieces.face[i]), xy, z)
+    return _flat(i, int(pieces.face[i]), bool(pieces.walkable[i]), xy, z, snapped)
+
+
+def _flat(i, face, walkable, xy, z, snapped):
+    p = FlatPiece()
+    p.index, p.face, p.walkable = i, face, walkable
+    ring = np.column_stack([xy, z])
+    nxt = np.roll(ring, -1, axis=0)
+    n = np.array([((ring[:, 1] - nxt[:, 1]) * (ring[:, 2] + nxt[:, 2])).sum(),
+                  ((ring[:, 2] - nxt[:, 2]) * (ring[:, 0] + nxt[:, 0])).sum(),
+                  ((ring[:, 0] - nxt[:, 0]) * (ring[:, 1] + nxt[:, 1])).sum()])
+    centre = ring.mean(axis=0)
+    p.x0, p.y0, p.z0 = (float(v) for v in centre)
+    p.gx, p.gy = float(-n[0] / n[2]), float(-n[1] / n[2])
+    p.zmin, p.zmax = float(z.min()), float(z.max())
+    p.xs, p.ys = tuple(snapped[:, 0].tolist()), tuple(snapped[:, 1].tolist())
+    return p
+
+
+def _vertical(i, face, xy, z):
+    p = VerticalPiece()
+    p.index, p.face = i, face
+    far = int(np.argmax(((xy - xy[0]) ** 2).sum(axis=1)))
+    d = xy[far] - xy[0]
+    length = math.hypot(*d)
+    ux, uy = (d / length) if length > 0 else (1.0, 0.0)
+    s = (xy - xy[0]) @ np.array([ux, uy])
+    p.x0, p.y0 = float(xy[0, 0]), float(xy[0, 1])
+    p.ux, p.uy = float(ux), float(uy)
+    p.ring = tuple(zip(s.tolist(), z.tolist()))
+    p.zmin, p.zmax = float(z.min()), float(z.max())
+    p.length = float(s.max() - s.min())
+    return p

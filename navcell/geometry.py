@@ -1,0 +1,189 @@
+"""Snapping grid, canonical lines, and the scene's faces turned into planar pieces.
+
+Every x, y the structure stores is in *grid units*: world x, y shifted to the scene's
+bounding-box corner and scaled so the box spans ``GRID`` units. Face vertices are snapped
+to whole grid units, so the lines through face edges have small integer coefficients and
+the side of a snapped point against such a line is an exact float computation. That makes
+collinearity, coincident walls and T-junctions exact decisions, at any distance from the
+origin.
+"""
+
+import numpy as np
+
+GRID = 2 ** 24           # grid units across the scene's larger horizontal extent
+ROOT_MARGIN = 2 ** 26    # empty border around the scene inside the root cell: 4 scenes wide
+VERTICAL_NZ = 1e-9       # |n_z| below this (unit normal) is a vertical face
+
+
+class Grid:
+    """World x, y <-> grid units. Heights (z) stay in world units."""
+
+    def __init__(self, origin_x, origin_y, scale):
+        self.origin_x = float(origin_x)
+        self.origin_y = float(origin_y)
+        self.scale = float(scale)
+
+    @classmethod
+    def fitting(cls, vertices):
+        if len(vertices) == 0:
+            return cls(0.0, 0.0, 1.0)
+        lo = vertices[:, :2].min(axis=0)
+        extent = float((vertices[:, :2].max(axis=0) - lo).max())
+        return cls(lo[0], lo[1], GRID / extent if extent > 0 else 1.0)
+
+    def to_grid(self, x, y):
+        return (x - self.origin_x) * self.scale, (y - self.origin_y) * self.scale
+
+    def to_world(self, gx, gy):
+        return gx / self.scale + self.origin_x, gy / self.scale + self.origin_y
+
+    def snapped(self, xy):
+        return np.rint((xy - (self.origin_x, self.origin_y)) * self.scale)
+
+
+def canonical_lines(p, q):
+    """Integer lines ``a x + b y + c = 0`` through snapped points p -> q, one row per segment.
+
+    Coefficients are divided by their gcd and signed so a > 0 or (a == 0 and b > 0): the
+    same geometric line always gets the same row, whichever segment it came from.
+    """
+    p = p.astype(np.int64)
+    q = q.astype(np.int64)
+    a = q[:, 1] - p[:, 1]
+    b = p[:, 0] - q[:, 0]
+    g = np.gcd(a, b)
+    g[g == 0] = 1
+    a //= g
+    b //= g
+    flip = (a < 0) | ((a == 0) & (b < 0))
+    a[flip] *= -1
+    b[flip] *= -1
+    c = -(a * p[:, 0] + b * p[:, 1])
+    return np.stack([a, b, c], axis=1)
+
+
+def along(lines, xy):
+    """Position of points along their lines, in the direction (-b, a); exact for grid points."""
+    return xy[..., 1] * lines[..., 0] - xy[..., 0] * lines[..., 1]
+
+
+class Pieces:
+    """Planar pieces of the scene's faces, in grid units for x, y.
+
+    A planar face is one piece; a non-planar one is fanned into triangles, each a piece
+    that keeps the face's index. Pieces are *vertical* (they project to a segment) or
+    *flat* (they project to a polygon, whose plane gives a height everywhere over it).
+    """
+
+    def __init__(self, face, walkable, vertical, starts, xy, z, snapped):
+        self.face = face              # (P,) scene face index of each piece
+        self.walkable = walkable      # (P,) bool
+        self.vertical = vertical      # (P,) bool
+        self.starts = starts          # (P + 1,) CSR offsets into xy / z / snapped
+        self.xy = xy                  # (N, 2) float grid units, unsnapped
+        self.z = z                    # (N,) world heights
+        self.snapped = snapped        # (N, 2) float, whole grid units
+
+    def __len__(self):
+        return len(self.face)
+
+    def ring(self, i):
+        s, e = self.starts[i], self.starts[i + 1]
+        return self.xy[s:e], self.z[s:e], self.snapped[s:e]
+
+
+def scene_pieces(scene, grid, min_walkable_nz):
+    """Split the scene's polygons into planar pieces and classify each one."""
+    verts = scene.vertices
+    gxy = np.column_stack(grid.to_grid(verts[:, 0], verts[:, 1]))
+    snapped = np.rint(gxy)
+    gverts = np.column_stack([gxy, verts[:, 2]])
+    rings, faces = _planar_rings(scene.polygons, gverts)
+    groups = []
+    for idx, face in zip(rings, faces):
+        normal = _newell(gverts[idx], grid.scale)
+        length = np.linalg.norm(normal, axis=1)
+        keep = length > 1e-12 * (1.0 + np.abs(gverts[idx][:, :, 2]).max(axis=1))
+        idx, face, normal, length = idx[keep], face[keep], normal[keep], length[keep]
+        nz = np.abs(normal[:, 2]) / length
+        area2 = _snapped_area2(snapped[idx])
+        vertical = (nz < VERTICAL_NZ) | (area2 == 0)
+        walkable = ~vertical & (nz >= min_walkable_nz)
+        groups.append((idx, face, walkable, vertical))
+    return _gather(groups, gxy, verts[:, 2], snapped)
+
+
+def _planar_rings(polygons, gverts):
+    """Group polygons by vertex count; fan non-planar ones into triangles."""
+    by_size = {}
+    for i, poly in enumerate(polygons):
+        by_size.setdefault(len(poly), ([], []))
+        by_size[len(poly)][0].append(poly)
+        by_size[len(poly)][1].append(i)
+    tris, tri_faces = [], []
+    rings, faces = [], []
+    for size, (polys, ids) in sorted(by_size.items()):
+        idx = np.asarray(polys, dtype=np.int64)
+        ids = np.asarray(ids, dtype=np.int64)
+        if size > 3:
+            flat = _is_planar(gverts[idx])
+            bent = ~flat
+            if bent.any():
+                for k in range(1, size - 1):
+                    tris.append(idx[bent][:, [0, k, k + 1]])
+                    tri_faces.append(ids[bent])
+            idx, ids = idx[flat], ids[flat]
+        rings.append(idx)
+        faces.append(ids)
+    if tris:
+        rings.append(np.concatenate(tris))
+        faces.append(np.concatenate(tri_faces))
+    return rings, faces
+
+
+def _newell(ring, scale):
+    """Newell normals of (F, n, 3) rings with x, y in grid units, returned in world units."""
+    world = ring.copy()
+    world[:, :, :2] /= scale
+    nxt = np.roll(world, -1, axis=1)
+    x, y, z = world[:, :, 0], world[:, :, 1], world[:, :, 2]
+    x2, y2, z2 = nxt[:, :, 0], nxt[:, :, 1], nxt[:, :, 2]
+    return np.stack([((y - y2) * (z + z2)).sum(1),
+                     ((z - z2) * (x + x2)).sum(1),
+                     ((x - x2) * (y + y2)).sum(1)], axis=1)
+
+
+def _is_planar(ring):
+    """True where every vertex lies within a small tolerance of the ring's best plane."""
+    world_normal = _newell(ring, 1.0)
+    length = np.linalg.norm(world_normal, axis=1)
+    unit = world_normal / np.where(length > 0, length, 1.0)[:, None]
+    centre = ring.mean(axis=1, keepdims=True)
+    offsets = ring - centre
+    size = np.abs(offsets).max(axis=(1, 2))
+    dist = np.abs((offsets * unit[:, None, :]).sum(axis=2)).max(axis=1)
+    return (length == 0) | (dist <= 1e-6 * (size + 1.0))
+
+
+def _snapped_area2(rings):
+    """Twice the signed area of snapped rings, exact in int64."""
+    r = rings.astype(np.int64)
+    nxt = np.roll(r, -1, axis=1)
+    return (r[:, :, 0] * nxt[:, :, 1] - nxt[:, :, 0] * r[:, :, 1]).sum(axis=1)
+
+
+def _gather(groups, gxy, z, snapped):
+    face = np.concatenate([g[1] for g in groups]) if groups else np.zeros(0, np.int64)
+    order = np.argsort(face, kind="stable")
+    counts = np.concatenate([np.full(len(g[0]), g[0].shape[1]) for g in groups]) \
+        if groups else np.zeros(0, np.int64)
+    flat = np.concatenate([g[0].ravel() for g in groups]) if groups else np.zeros(0, np.int64)
+    starts = np.concatenate([[0], np.cumsum(counts)])
+    # reorder pieces by face index so piece order follows the scene
+    seg = [flat[starts[i]:starts[i + 1]] for i in order]
+    flat = np.concatenate(seg) if seg else flat
+    counts = counts[order]
+    starts = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+    walkable = np.concatenate([g[2] for g in groups])[order] if groups else np.zeros(0, bool)
+    vertical = np.concatenate([g[3] for g in groups])[order] if groups else np.zeros(0, bool)
+    return Pieces(face[order], walkable, vertical, starts, gxy[flat], z[flat], snapped[flat])

@@ -1,0 +1,137 @@
+"""The cell structure's arrays: a half-edge subdivision of the ground plane (§3.1).
+
+Vocabulary as in CGAL: each half-edge has an ``origin`` vertex, a ``twin`` running the
+other way along the same cell edge, ``next``/``prev`` around its ``cell`` (CCW), the
+``line`` it lies on and its undirected ``edge``. Each edge holds references to the scene
+pieces whose projected edges overlap it (CSR: ``ref_start``, ``refs``).
+"""
+
+import numpy as np
+
+MERGE = 1e-4   # grid units: cell vertices closer than this along a line are one vertex
+
+
+class Topology:
+    def __init__(self, **arrays):
+        self.__dict__.update(arrays)
+
+    @property
+    def cell_count(self):
+        return len(self.cell_start) - 1
+
+    @classmethod
+    def from_cells(cls, abc, polygons):
+        """Stitch convex CCW cell polygons (xs, ys, edge lines) into half-edges.
+
+        Cell edges on one line are cut at every vertex either side has there, so each
+        half-edge has exactly one twin (or none, on the root cell's outer boundary).
+        """
+        counts = np.array([len(p[0]) for p in polygons], dtype=np.int64)
+        xs = np.fromiter((x for p in polygons for x in p[0]), np.float64, counts.sum())
+        ys = np.fromiter((y for p in polygons for y in p[1]), np.float64, counts.sum())
+        line = np.fromiter((ln for p in polygons for ln in p[2]), np.int64, counts.sum())
+        cell = np.repeat(np.arange(len(polygons)), counts)
+        ring_start = np.concatenate([[0], np.cumsum(counts)])
+        nxt = np.arange(len(xs)) + 1
+        nxt[ring_start[1:] - 1] = ring_start[:-1]
+        coef = abc[line].astype(np.float64)
+        norm = np.hypot(coef[:, 0], coef[:, 1])
+        t_start = (ys * coef[:, 0] - xs * coef[:, 1]) / norm
+        t_end = (ys[nxt] * coef[:, 0] - xs[nxt] * coef[:, 1]) / norm
+        # breakpoints along each line, merged within MERGE
+        bp_line = np.concatenate([line, line])
+        bp_t = np.concatenate([t_start, t_end])
+        bp_xy = np.concatenate([np.column_stack([xs, ys]), np.column_stack([xs[nxt], ys[nxt]])])
+        order = np.lexsort((bp_t, bp_line))
+        sl, st = bp_line[order], bp_t[order]
+        fresh = np.concatenate([[True], (sl[1:] != sl[:-1]) | (np.diff(st) > MERGE)])
+        cluster_sorted = np.cumsum(fresh) - 1
+        cluster = np.empty_like(cluster_sorted)
+        cluster[order] = cluster_sorted
+        first = order[fresh]
+        k_line, k_t, k_xy = bp_line[first], bp_t[first], bp_xy[first]
+        ka, kb = cluster[:len(line)], cluster[len(line):]
+        forward = kb > ka
+        span = np.abs(kb - ka)
+        owner = np.repeat(np.arange(len(line)), span)
+        step = np.arange(span.sum()) - np.repeat(np.cumsum(span) - span, span)
+        interval = np.where(forward[owner], ka[owner] + step, ka[owner] - 1 - step)
+        origin_cluster = np.where(forward[owner], interval, interval + 1)
+        he_cell = cell[owner]
+        he_line = line[owner]
+        # a forward half-edge runs along (-b, a): its cell is on the negative side
+        positive_side = (~forward[owner]).astype(np.int64)
+        slots = np.full((len(k_line), 2), -1, dtype=np.int64)
+        he = np.arange(len(owner))
+        slots[interval, positive_side] = he
+        if (slots[interval, positive_side] != he).any():
+            raise RuntimeError("cell structure: two cells claim the same side of an edge")
+        twin = slots[interval, 1 - positive_side]
+        cell_counts = np.bincount(he_cell, minlength=len(polygons))
+        cell_start = np.concatenate([[0], np.cumsum(cell_counts)])
+        pos = he - cell_start[he_cell]
+        nxt_he = np.where(pos + 1 < cell_counts[he_cell], he + 1, cell_start[he_cell])
+        prev_he = np.empty_like(nxt_he)
+        prev_he[nxt_he] = he
+        used, edge = np.unique(interval, return_inverse=True)
+        vkey = np.round(k_xy * 1000.0)
+        vertices_key, vertex_of_cluster = np.unique(vkey, axis=0, return_inverse=True)
+        vertex_xy = np.zeros((len(vertices_key), 2))
+        vertex_xy[vertex_of_cluster.reshape(-1)] = k_xy
+        return cls(
+            origin=vertex_of_cluster.reshape(-1)[origin_cluster], twin=twin, next=nxt_he,
+            prev=prev_he, cell=he_cell, line=he_line, edge=edge.reshape(-1),
+            vertex_xy=vertex_xy, cell_start=cell_start,
+            edge_line=k_line[used], edge_t0=k_t[used], edge_t1=k_t[used + 1],
+            he_t0=k_t[origin_cluster],
+            he_t1=k_t[np.where(forward[owner], interval + 1, interval)])
+
+
+def face_edge_refs(topology, edges, pieces):
+    """CSR of the pieces referenced by each cell edge (§3.2).
+
+    A flat piece is referenced where one of its edges covers the cell edge, counted
+    modulo 2 so that edges of a piece folding back on itself cancel. A vertical piece is
+    referenced wherever its segment overlaps the cell edge at all: it may cover only part
+    of it, and the walker tests the crossing point against its extent.
+    """
+    abc = edges.lines[edges.line].astype(np.float64)
+    norm = np.hypot(abc[:, 0], abc[:, 1])
+    t0, t1 = edges.t0 / norm, edges.t1 / norm
+    e_line, e0, e1 = topology.edge_line, topology.edge_t0, topology.edge_t1
+    # edges sort by (line, t): edge ids were assigned in that order
+    vertical = pieces.vertical[edges.piece]
+    mid = (e0 + e1) / 2
+    lo = np.where(vertical, _count_below(e_line, e1, edges.line, t0, True),
+                  _count_below(e_line, mid, edges.line, t0, False))
+    hi = np.where(vertical, _count_below(e_line, e0, edges.line, t1, False),
+                  _count_below(e_line, mid, edges.line, t1, False))
+    span = np.maximum(hi - lo, 0)
+    owner = np.repeat(np.arange(len(span)), span)
+    which = np.arange(span.sum()) - np.repeat(np.cumsum(span) - span, span) + lo[owner]
+    piece = edges.piece[owner]
+    pairs = np.unique(np.column_stack([which, piece]), axis=0, return_counts=True)
+    (edge_id, piece_id), count = pairs[0].T, pairs[1]
+    keep = pieces.vertical[piece_id] | (count % 2 == 1)
+    edge_id, piece_id = edge_id[keep], piece_id[keep]
+    ref_start = np.concatenate([[0], np.cumsum(np.bincount(edge_id, minlength=len(e_line)))])
+    return ref_start, piece_id
+
+
+def _count_below(key_line, key_t, q_line, q_t, inclusive):
+    """For each query, how many keys sort before it by (line, t).
+
+    Keys are sorted already. With ``inclusive`` a key equal to the query counts too.
+    """
+    n = len(key_line)
+    line = np.concatenate([key_line, q_line])
+    t = np.concatenate([key_t, q_t])
+    # queries sort after equal keys when inclusive, before them otherwise
+    tie = np.concatenate([np.zeros(n, np.int8), np.full(len(q_line), 1 if inclusive else -1,
+                                                         np.int8)])
+    order = np.lexsort((tie, t, line))
+    is_key = order < n
+    keys_before = np.cumsum(is_key) - is_key
+    result = np.empty(len(q_line), dtype=np.int64)
+    result[order[~is_key] - n] = keys_before[~is_key]
+    return result

@@ -1,0 +1,129 @@
+"""Scene input and avatar parameters, with the checks that make bad input fail early."""
+
+import math
+from dataclasses import dataclass, fields, replace
+
+import numpy as np
+
+
+class SceneMesh:
+    """World-space vertices and n-gon polygons, as Blender keeps them.
+
+    ``object_ids`` says which object each face belongs to (all 0 when omitted).
+    """
+
+    def __init__(self, vertices, polygons, object_ids=None):
+        verts = np.asarray(vertices, dtype=np.float64)
+        if verts.ndim != 2 or verts.shape[1] != 3:
+            raise ValueError(f"vertices must be a (V, 3) array, got shape {verts.shape}")
+        bad = ~np.isfinite(verts).all(axis=1)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise ValueError(f"vertex {i} has a non-finite coordinate: {verts[i].tolist()}")
+        polys = [_checked_polygon(i, p, len(verts)) for i, p in enumerate(polygons)]
+        if object_ids is None:
+            ids = np.zeros(len(polys), dtype=np.int64)
+        else:
+            ids = np.asarray(object_ids)
+            if ids.shape != (len(polys),) or not np.issubdtype(ids.dtype, np.integer):
+                raise ValueError(
+                    f"object_ids must be {len(polys)} integers (one per polygon), "
+                    f"got shape {ids.shape} of {ids.dtype}")
+        self.vertices = verts
+        self.polygons = polys
+        self.object_ids = ids.astype(np.int64)
+
+    @property
+    def face_count(self):
+        return len(self.polygons)
+
+
+def _checked_polygon(index, polygon, vertex_count):
+    try:
+        poly = [int(v) for v in polygon]
+    except (TypeError, ValueError):
+        raise ValueError(f"polygon {index} is not a sequence of vertex indices: {polygon!r}") from None
+    if len(poly) < 3:
+        raise ValueError(f"polygon {index} has fewer than three vertices: {poly}")
+    for v in poly:
+        if not 0 <= v < vertex_count:
+            raise ValueError(
+                f"polygon {index} uses vertex index {v}, outside 0..{vertex_count - 1}")
+    if len(set(poly)) != len(poly):
+        raise ValueError(f"polygon {index} repeats a vertex index: {poly}")
+    return poly
+
+
+@dataclass(frozen=True)
+class Avatar:
+    """The walking body: a point at the feet, an eye above it, a cylinder of ``radius``."""
+
+    eye_height: float = 1.6
+    clearance: float = 1.8
+    step_height: float = 0.3
+    max_slope: float = 45.0
+    max_drop: float | None = None
+    radius: float = 0.25
+    leave_model: bool = False
+
+    def __post_init__(self):
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name == "leave_model":
+                if not isinstance(value, (bool, np.bool_)):
+                    raise ValueError(f"Avatar leave_model must be True or False, got {value!r}")
+                continue
+            if value is None and f.name == "max_drop":
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) \
+                    or not math.isfinite(value):
+                raise ValueError(f"Avatar {f.name} must be a finite number, got {value!r}")
+            object.__setattr__(self, f.name, float(value))
+        if not self.eye_height > 0:
+            raise ValueError(f"Avatar eye_height must be positive, got {self.eye_height}")
+        if self.eye_height > self.clearance:
+            raise ValueError(
+                f"Avatar eye_height {self.eye_height} is above clearance {self.clearance}")
+        if not 0 <= self.step_height < self.clearance:
+            raise ValueError(
+                f"Avatar step_height must be in [0, clearance={self.clearance}), "
+                f"got {self.step_height}")
+        if not 0 < self.max_slope < 90:
+            raise ValueError(f"Avatar max_slope must be in (0, 90) degrees, got {self.max_slope}")
+        if self.max_drop is not None and self.max_drop < 0:
+            raise ValueError(f"Avatar max_drop must be None or >= 0, got {self.max_drop}")
+        if self.radius < 0:
+            raise ValueError(f"Avatar radius must be >= 0, got {self.radius}")
+
+    @classmethod
+    def preset(cls, name):
+        """One of ``PRESETS``: 'paper', 'adult', 'child', 'wheelchair'."""
+        try:
+            return cls(**PRESETS[name])
+        except KeyError:
+            raise ValueError(
+                f"unknown avatar preset {name!r}; choose one of {', '.join(PRESETS)}") from None
+
+    @property
+    def knee(self):
+        """What stays below the knee is stepped over (RULES.md, rule 3)."""
+        return max(self.step_height, 0.001)
+
+    @property
+    def min_walkable_nz(self):
+        return math.cos(math.radians(self.max_slope))
+
+    def to_dict(self):
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    def replaced(self, **changes):
+        return replace(self, **changes)
+
+
+PRESETS = {
+    "paper": dict(eye_height=1.4, clearance=1.4, step_height=0.3, radius=0.0),
+    "adult": dict(),
+    "child": dict(eye_height=1.0, clearance=1.2, step_height=0.2, radius=0.2),
+    "wheelchair": dict(eye_height=1.2, clearance=1.5, step_height=0.02,
+                       max_slope=4.8, radius=0.4),  # 4.8 degrees lets a 1:12 ramp pass
+}
