@@ -10,12 +10,13 @@ import time
 
 import numpy as np
 
-from .geometry import GRID, ROOT_MARGIN, Grid, along, canonical_lines, scene_pieces
 from .cells import CellStructure
+from .geometry import GRID, ROOT_MARGIN, Grid, along, canonical_lines, scene_pieces
 from .halfedge import Topology, face_edge_refs
 from .scene import Avatar
 
 MAX_CELL_LINES = 8      # §4.3 footnote: bound on a cell's non-collinear boundary lines
+CANDIDATES = 6          # §4.2: splitters tried per cell
 ON_LINE = 1e-6          # grid units: a polygon vertex this close to a split line is on it
 
 
@@ -185,11 +186,10 @@ def bsp(lines, segments, root):
     u0 = np.zeros(len(seg_line))
     u1 = np.ones(len(seg_line))
     node = np.zeros(len(seg_line), dtype=np.int64)
-    seg_len = np.hypot(*(seg_q - seg_p).T)
+    rng = np.random.default_rng(0)
     while len(piece_seg):
-        order = np.lexsort((-(u1 - u0) * seg_len[piece_seg], node))
-        nodes, first = np.unique(node[order], return_index=True)
-        chosen = seg_line[piece_seg[order[first]]]
+        nodes, chosen = choose_splitters(lines.abc, seg_line, seg_p, seg_q, piece_seg, u0, u1,
+                                         node, rng)
         node_line = np.full(len(splits.line), -1, dtype=np.int64)
         node_line[nodes] = chosen
         for n, ln in zip(nodes.tolist(), chosen.tolist()):
@@ -201,6 +201,42 @@ def bsp(lines, segments, root):
         piece_seg, u0, u1, node = _classify(lines.abc[node_line[node]], seg_p, seg_q,
                                             piece_seg, u0, u1, node, positive, negative)
     return splits
+
+
+def choose_splitters(abc, seg_line, seg_p, seg_q, piece_seg, u0, u1, node, rng):
+    """Per cell, the line of the candidate (§4.2) that cuts the fewest face edges.
+
+    Up to CANDIDATES pieces per cell are tried, all cells at once; ties go to the more
+    even split. Returns (cells, chosen lines).
+    """
+    order = np.lexsort((rng.random(len(node)), node))
+    sorted_node = node[order]
+    nodes, first, counts = np.unique(sorted_node, return_index=True, return_counts=True)
+    rank = np.arange(len(order)) - np.repeat(first, counts)
+    picked = order[rank < CANDIDATES]
+    slot = rank[rank < CANDIDATES]
+    node_index = np.searchsorted(nodes, node)
+    cand = np.full((len(nodes), CANDIDATES), -1, dtype=np.int64)
+    cand[np.searchsorted(nodes, node[picked]), slot] = seg_line[piece_seg[picked]]
+    p, q = seg_p[piece_seg], seg_q[piece_seg]
+    scores = np.full((len(nodes), CANDIDATES), np.inf)
+    for j in range(CANDIDATES):
+        line = cand[node_index, j]
+        valid = line >= 0
+        coef = abc[np.where(valid, line, 0)].astype(np.float64)
+        d0 = coef[:, 0] * p[:, 0] + coef[:, 1] * p[:, 1] + coef[:, 2]
+        d1 = coef[:, 0] * q[:, 0] + coef[:, 1] * q[:, 1] + coef[:, 2]
+        crosses = ((d0 > 0) & (d1 < 0)) | ((d0 < 0) & (d1 > 0))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            uc = np.where(crosses, d0 / (d0 - d1), 0.5)
+        cut = crosses & (u0 < uc) & (u1 > uc) & valid
+        side = np.where(d0 + d1 > 0, 1, -1) * valid
+        cuts = np.bincount(node_index, weights=cut, minlength=len(nodes))
+        balance = np.abs(np.bincount(node_index, weights=side, minlength=len(nodes)))
+        score = cuts * len(node) + balance
+        scores[:, j] = np.where(cand[:, j] >= 0, score, np.inf)
+    best = np.argmin(scores, axis=1)
+    return nodes, cand[np.arange(len(nodes)), best]
 
 
 def _classify(coef, seg_p, seg_q, piece_seg, u0, u1, node, positive, negative):
@@ -238,40 +274,37 @@ def _classify(coef, seg_p, seg_q, piece_seg, u0, u1, node, positive, negative):
 
 
 def split_polygon(polygon, line, coefficients):
-    """Cut a convex CCW polygon by a line; None when the line does not cross its inside."""
+    """Cut a convex CCW polygon by a line: (positive half, negative half), or None when
+    the line does not cross its inside. Each half is (xs, ys, edge line ids)."""
     xs, ys, edge_lines = polygon
     a, b, c = coefficients
     eps = ON_LINE * math.hypot(a, b)
-    n = len(xs)
     d = [a * x + b * y + c for x, y in zip(xs, ys)]
-    side = [1 if v > eps else (-1 if v < -eps else 0) for v in d]
-    if min(side) >= 0 or max(side) <= 0:
+    if max(d) <= eps or min(d) >= -eps:
         return None
-    # walk the ring once, inserting crossing points; each entry: x, y, side, line of next edge
-    ring = []
+    side = [1 if v > eps else (-1 if v < -eps else 0) for v in d]
+    px, py, pl, nx, ny, nl = [], [], [], [], [], []
+    n = len(xs)
     for i in range(n):
-        j = (i + 1) % n
-        ring.append((xs[i], ys[i], side[i], edge_lines[i]))
-        if side[i] * side[j] < 0:
-            t = d[i] / (d[i] - d[j])
-            ring.append((xs[i] + t * (xs[j] - xs[i]), ys[i] + t * (ys[j] - ys[i]), 0,
-                         edge_lines[i]))
-    return _half(ring, 1, line), _half(ring, -1, line)
-
-
-def _half(ring, keep_side, line):
-    xs, ys, lines = [], [], []
-    n = len(ring)
-    for k in range(n):
-        x, y, s, ln = ring[k]
-        if s == -keep_side:
+        j = i + 1 if i + 1 < n else 0
+        si, sj, li = side[i], side[j], edge_lines[i]
+        x, y = xs[i], ys[i]
+        if si == 0:
+            # a vertex on the line starts the chord on the side the ring leaves for
+            px.append(x), py.append(y), pl.append(line if sj < 0 else li)
+            nx.append(x), ny.append(y), nl.append(line if sj > 0 else li)
             continue
-        nxt = ring[(k + 1) % n]
-        xs.append(x)
-        ys.append(y)
-        # the next entry dropped: this edge is the new chord along the split line
-        lines.append(line if nxt[2] == -keep_side else ln)
-    return xs, ys, lines
+        if si > 0:
+            px.append(x), py.append(y), pl.append(li)
+        else:
+            nx.append(x), ny.append(y), nl.append(li)
+        if si * sj < 0:
+            t = d[i] / (d[i] - d[j])
+            cx, cy = x + t * (xs[j] - x), y + t * (ys[j] - y)
+            # the crossing point: on the side being left the chord starts here
+            px.append(cx), py.append(cy), pl.append(line if si > 0 else li)
+            nx.append(cx), ny.append(cy), nl.append(line if si < 0 else li)
+    return (px, py, pl), (nx, ny, nl)
 
 
 def bound_cell_lines(lines, splits):

@@ -42,7 +42,8 @@ def _checked_polygon(index, polygon, vertex_count):
     try:
         poly = [int(v) for v in polygon]
     except (TypeError, ValueError):
-        raise ValueError(f"polygon {index} is not a sequence of vertex indices: {polygon!r}") from None
+        raise ValueError(
+            f"polygon {index} is not a sequence of vertex indices: {polygon!r}") from None
     if len(poly) < 3:
         raise ValueError(f"polygon {index} has fewer than three vertices: {poly}")
     for v in poly:

@@ -10,7 +10,6 @@ refined by bisection; a cached disk that no obstacle reaches lets most frames sk
 
 import math
 
-
 EPS_H = 1e-9          # height noise: a face must rise more than this to take over the floor
 EQUAL_H = 0.001       # RULES.md: heights within this are equal (no step, no fall)
 REFINE = 5e-4         # world units: how close a radius stop is pinned down

@@ -1,0 +1,247 @@
+"""One small scene per rule of RULES.md, walked in 60 Hz frames like the walk operator."""
+
+import math
+
+import pytest
+from walking import frames, rises, walker_on
+
+import navcell
+from navcell.scenes import SceneBuilder
+
+AVATARS = {"paper": navcell.Avatar.preset("paper"), "adult": navcell.Avatar()}
+
+
+def ground(size=20):
+    return SceneBuilder().floor(-size, -size, size, size)
+
+
+@pytest.mark.parametrize("name", AVATARS)
+def test_stairs_climb_one_step_at_a_time(name):
+    b = ground().stairs(0, -0.6, 1.2, 10, 0.17, 0.28)
+    b.box(2.8, -0.6, 5, 0.6, 0, 1.7)
+    w = walker_on(b, (-2, 0), avatar=AVATARS[name])
+    steps = frames(w, (4.5, 0))
+    assert steps[-1].event != "blocked"
+    assert w.position[2] == pytest.approx(1.7, abs=1e-6)
+    assert max(rises(steps, 0.0)) <= 0.17 + 1e-9
+    assert any(s.event == "stepped" for s in steps)
+    assert w.position[0] == pytest.approx(4.5, abs=1e-6)
+
+
+def test_stairs_down_fall_one_step_at_a_time():
+    b = ground().stairs(0, -0.6, 1.2, 10, 0.17, 0.28)
+    w = walker_on(b, (2.7, 0, 2.0))
+    assert w.position[2] == pytest.approx(1.7)
+    steps = frames(w, (-2, 0))
+    assert w.position[2] == pytest.approx(0.0)
+    assert min(rises(steps, 1.7)) >= -0.17 - 1e-9
+    assert any(s.event == "fell" for s in steps)
+
+
+def test_riser_higher_than_step_blocks():
+    b = ground().box(0, -1, 2, 1, 0, 0.4)
+    w = walker_on(b, (-2, 0), radius=0)
+    steps = frames(w, (1, 0))
+    assert steps[-1].event == "blocked"
+    assert w.position[0] == pytest.approx(0.0, abs=1e-5)
+    assert steps[-1].blocked_by in (1, 2, 3, 4, 5)
+
+
+def test_curb_is_stepped_onto():
+    b = ground().box(0, -5, 0.5, 5, 0, 0.15)
+    w = walker_on(b, (-1, 0))
+    steps = frames(w, (0.25, 0))
+    assert w.position[2] == pytest.approx(0.15)
+    assert [s.event for s in steps].count("stepped") == 1
+
+
+def test_knee_high_block_stops_the_body_by_its_radius():
+    b = ground().box(0, -1, 1, 1, 0, 0.5)
+    w = walker_on(b, (-2, 0))
+    steps = frames(w, (0.5, 0), slide=False)
+    assert steps[-1].event == "blocked"
+    assert w.position[0] == pytest.approx(-0.25, abs=0.002)
+
+
+def test_door_with_lintel_passes_and_low_lintel_blocks():
+    def door(lintel):
+        b = ground()
+        b.wall(0, -5, 0, -0.5, 0, 3).wall(0, 0.5, 0, 5, 0, 3).wall(0, -0.5, 0, 0.5, lintel, 3)
+        return b
+
+    w = walker_on(door(2.1), (-2, 0))
+    frames(w, (2, 0))
+    assert w.position[0] == pytest.approx(2.0)
+    w = walker_on(door(1.5), (-2, 0), radius=0)
+    steps = frames(w, (2, 0))
+    assert steps[-1].event == "blocked" and w.position[0] == pytest.approx(0.0, abs=1e-5)
+    w = walker_on(door(1.5), (-2, 0), avatar=navcell.Avatar.preset("child"))
+    frames(w, (2, 0))
+    assert w.position[0] == pytest.approx(2.0)
+
+
+def test_low_beam_blocks_adult_not_child():
+    b = ground().box(-0.1, -5, 0.1, 5, 1.5, 1.7, bottom=True)
+    w = walker_on(b, (-2, 0), radius=0)
+    steps = frames(w, (2, 0))
+    assert steps[-1].event == "blocked"
+    assert w.position[0] == pytest.approx(-0.1, abs=1e-5)
+    w = walker_on(b, (-2, 0), avatar=navcell.Avatar.preset("child"))
+    frames(w, (2, 0))
+    assert w.position[0] == pytest.approx(2.0)
+
+
+def test_table_top_blocks():
+    b = ground().box(0, -0.5, 1.5, 0.5, 0.72, 0.76, bottom=True)
+    w = walker_on(b, (-2, 0), radius=0)
+    steps = frames(w, (1, 0), slide=False)
+    assert steps[-1].event == "blocked" and steps[-1].blocked_by >= 1
+    assert w.position[0] == pytest.approx(0.0, abs=1e-5)
+
+
+def test_gentle_ramp_climbs_steep_ramp_blocks():
+    gentle = ground().ramp(0, -1, 4, 1, 0, 4 * math.tan(math.radians(10)))
+    w = walker_on(gentle, (-1, 0))
+    frames(w, (3.9, 0))
+    assert w.position[2] == pytest.approx(3.9 * math.tan(math.radians(10)), abs=1e-6)
+    steep = ground().ramp(0, -1, 1, 1, 0, math.tan(math.radians(60)))
+    w = walker_on(steep, (-1, 0), radius=0)
+    steps = frames(w, (0.9, 0))
+    assert steps[-1].event == "blocked"
+    # the steep face is stepped over below the knee, then blocks
+    assert w.position[0] == pytest.approx(0.3 / math.tan(math.radians(60)), abs=1e-4)
+
+
+def test_wheelchair_takes_1_in_12_not_1_in_8():
+    for slope, passes in ((1 / 12, True), (1 / 8, False)):
+        b = ground().ramp(0, -1, 4, 1, 0, 4 * slope).box(4, -1, 6, 1, 0, 4 * slope)
+        w = walker_on(b, (-1, 0), avatar=navcell.Avatar.preset("wheelchair").replaced(radius=0))
+        frames(w, (5, 0))
+        assert (w.position[0] == pytest.approx(5.0)) == passes
+
+
+def test_bridge_walked_over_and_under():
+    b = ground()
+    b.ramp(-4, -1, 0, 1, 0, 3).box(0, -1, 6, 1, 2.8, 3, bottom=True).ramp(6, -1, 10, 1, 3, 0)
+    over = walker_on(b, (-5, 0))
+    steps = frames(over, (3, 0))
+    assert over.position[2] == pytest.approx(3.0)
+    assert steps[-1].event != "blocked"
+    under = walker_on(b, (3, -5))
+    frames(under, (3, 5))
+    assert under.position == pytest.approx((3, 5, 0))
+    on_top = walker_on(b, (3, 0, 3))
+    assert on_top.position[2] == pytest.approx(3.0)
+
+
+def test_sloped_ceiling_stops_where_headroom_ends():
+    # a ceiling falling from 3.0 at x=0 to 1.0 at x=4: height 1.8 at x=2.4
+    b = ground().face((0, -5, 3.0), (0, 5, 3.0), (4, 5, 1.0), (4, -5, 1.0))
+    w = walker_on(b, (-1, 0), radius=0)
+    steps = frames(w, (4, 0))
+    assert steps[-1].event == "blocked"
+    assert w.position[0] == pytest.approx(2.4, abs=1e-4)
+
+
+def test_sloped_ceiling_with_radius_stops_a_radius_earlier():
+    b = ground().face((0, -5, 3.0), (0, 5, 3.0), (4, 5, 1.0), (4, -5, 1.0))
+    w = walker_on(b, (-1, 0))
+    frames(w, (4, 0), slide=False)
+    assert w.position[0] == pytest.approx(2.4 - 0.25, abs=2e-3)
+
+
+def test_balustrade_keeps_the_walker_on_the_landing():
+    b = ground().box(0, 0, 4, 4, 0, 1.0).wall(4, 0, 4, 4, 1.0, 2.0)
+    w = walker_on(b, (2, 2, 1.0))
+    steps = frames(w, (6, 2), slide=False)
+    assert steps[-1].event == "blocked"
+    assert w.position == pytest.approx((3.75, 2, 1.0), abs=2e-3)
+
+
+def test_drop_falls_unless_max_drop():
+    b = ground().box(0, -2, 4, 2, 0, 2.0)
+    w = walker_on(b, (2, 0, 2.0), radius=0)
+    steps = frames(w, (6, 0))
+    assert "fell" in [s.event for s in steps]
+    assert w.position[2] == pytest.approx(0.0)
+    w = walker_on(b, (2, 0, 2.0), radius=0, max_drop=1.0)
+    steps = frames(w, (6, 0))
+    assert steps[-1].event == "blocked" and steps[-1].blocked_by == -1
+    assert w.position == pytest.approx((4, 0, 2.0), abs=1e-5)
+
+
+def test_model_edge_blocks_unless_leave_model():
+    b = SceneBuilder().floor(0, 0, 4, 4)
+    w = walker_on(b, (2, 2), radius=0)
+    steps = frames(w, (6, 2))
+    assert steps[-1].event == "blocked" and steps[-1].blocked_by == -1
+    assert w.position[0] == pytest.approx(4.0, abs=1e-5)
+    w = walker_on(b, (2, 2), radius=0, leave_model=True)
+    step = w.move(6, 2, slide=False)
+    assert step.event == "outside" and step.face == -1 and step.z == 0.0
+    step = w.move(3, 2, slide=False)
+    assert step.event == "stepped" or step.event == "moved"
+    assert step.face == 0
+
+
+def test_leave_model_teleports_onto_a_face_above():
+    b = SceneBuilder().floor(0, 0, 4, 4).box(5, 0, 9, 4, 0, 2.0)
+    w = walker_on(b, (2, 2), radius=0, leave_model=True)
+    step = w.move(7, 2, slide=False)
+    assert step.event == "teleported" and step.z == pytest.approx(2.0)
+
+
+def test_several_cells_crossed_in_one_move_one_event():
+    b = ground()
+    for i in range(6):
+        b.box(i, -1, i + 0.5, 1, 0, 0.1 * (i % 2 + 1))
+    w = walker_on(b, (-1, 0), radius=0)
+    step = w.move(6.2, 0)
+    assert step.cells_crossed >= 12
+    assert step.event == "fell"  # fell takes precedence over stepped
+    assert step.z == 0.0
+
+
+def test_sliding_along_a_wall():
+    b = ground().wall(0, -5, 0, 5, 0, 3)
+    w = walker_on(b, (-1, 0))
+    step = w.move(1, 1)
+    assert step.event == "blocked"
+    assert step.x == pytest.approx(-0.25, abs=2e-3) and step.y > 0.5
+    w = walker_on(b, (-1, 0))
+    step = w.move(1, 1, slide=False)
+    assert step.y == pytest.approx(0.375, abs=3e-3)
+
+
+def test_paper_spiral_staircase_climbs_round():
+    b = ground().spiral(0, 0, 0.3, 1.5, 16, 0.18)
+    w = walker_on(b, (1.0, -0.4))
+    for i in range(1, 16):
+        a = 2 * math.pi * (i + 0.5) / 16
+        frames(w, (0.95 * math.cos(a), 0.95 * math.sin(a)))
+    assert w.position[2] == pytest.approx(16 * 0.18, abs=1e-6)
+
+
+def test_paper_arch_over_and_under():
+    b = ground().arch(0, -1, 2, 3, 2.5, 0.4)
+    over = walker_on(b, (0.2, 0, 2.6))
+    frames(over, (3.6, 0))
+    assert over.position[0] == pytest.approx(3.6)
+    assert over.position[2] == pytest.approx(2.5, abs=1e-6)
+    under = walker_on(b, (2, -3))
+    frames(under, (2, 3))
+    assert under.position == pytest.approx((2, 3, 0))
+
+
+def test_paper_stepped_pyramid_climbs_to_the_top():
+    b = ground().pyramid(0, 0, 8, 5, 0.25)
+    w = walker_on(b, (-6, 0))
+    frames(w, (0, 0))
+    assert w.position[2] == pytest.approx(1.25)
+
+
+def test_start_inside_the_radius_of_a_wall_cannot_move_closer():
+    b = ground().wall(0, -5, 0, 5, 0, 3)
+    w = walker_on(b, (-0.1, 0))
+    step = w.move(0.5, 0, slide=False)
+    assert step.event == "blocked" and step.x == pytest.approx(-0.1)
