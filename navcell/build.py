@@ -123,6 +123,7 @@ class LineTable:
 
     def __init__(self, face_lines):
         self.abc = face_lines.astype(np.int64)
+        self.ints = self.abc.tolist()   # exact Python ints, for line intersections
         self._index = None
 
     def id_of(self, a, b, c):
@@ -132,11 +133,8 @@ class LineTable:
         if key not in self._index:
             self._index[key] = len(self.abc)
             self.abc = np.vstack([self.abc, np.array([key], dtype=np.int64)])
+            self.ints.append(list(key))
         return self._index[key]
-
-    def coefficients(self, i):
-        a, b, c = self.abc[i].tolist()
-        return float(a), float(b), float(c)
 
 
 def _root_polygon(lines):
@@ -193,7 +191,7 @@ def bsp(lines, segments, root):
         node_line = np.full(len(splits.line), -1, dtype=np.int64)
         node_line[nodes] = chosen
         for n, ln in zip(nodes.tolist(), chosen.tolist()):
-            halves = split_polygon(splits.polygon[n], ln, lines.coefficients(ln))
+            halves = split_polygon(splits.polygon[n], ln, lines.ints)
             if halves is not None:
                 splits.split(n, ln, *halves)
         positive = np.asarray(splits.positive)
@@ -273,11 +271,12 @@ def _classify(coef, seg_p, seg_q, piece_seg, u0, u1, node, positive, negative):
     return seg[alive], lo[alive], hi[alive], owner[alive]
 
 
-def split_polygon(polygon, line, coefficients):
+def split_polygon(polygon, line, line_ints):
     """Cut a convex CCW polygon by a line: (positive half, negative half), or None when
     the line does not cross its inside. Each half is (xs, ys, edge line ids)."""
     xs, ys, edge_lines = polygon
-    a, b, c = coefficients
+    ai, bi, ci = line_ints[line]
+    a, b, c = float(ai), float(bi), float(ci)
     eps = ON_LINE * math.hypot(a, b)
     d = [a * x + b * y + c for x, y in zip(xs, ys)]
     if max(d) <= eps or min(d) >= -eps:
@@ -299,12 +298,27 @@ def split_polygon(polygon, line, coefficients):
         else:
             nx.append(x), ny.append(y), nl.append(li)
         if si * sj < 0:
-            t = d[i] / (d[i] - d[j])
-            cx, cy = x + t * (xs[j] - x), y + t * (ys[j] - y)
+            cx, cy = _intersection(ai, bi, ci, line_ints[li])
+            if cx is None:
+                t = d[i] / (d[i] - d[j])
+                cx, cy = x + t * (xs[j] - x), y + t * (ys[j] - y)
             # the crossing point: on the side being left the chord starts here
             px.append(cx), py.append(cy), pl.append(line if si > 0 else li)
             nx.append(cx), ny.append(cy), nl.append(line if si < 0 else li)
     return (px, py, pl), (nx, ny, nl)
+
+
+def _intersection(a1, b1, c1, other):
+    """The crossing of two integer lines, exact until the final rounding.
+
+    Interpolating along an edge instead loses precision when the lines are nearly
+    parallel, and the same vertex would then come out at slightly different places.
+    """
+    a2, b2, c2 = other
+    det = a1 * b2 - a2 * b1
+    if det == 0:
+        return None, None
+    return (b1 * c2 - b2 * c1) / det, (a2 * c1 - a1 * c2) / det
 
 
 def bound_cell_lines(lines, splits):
@@ -317,7 +331,7 @@ def bound_cell_lines(lines, splits):
         wide = max(xs) - min(xs) >= max(ys) - min(ys)
         key = (1, 0, -round(cx)) if wide else (0, 1, -round(cy))
         ln = lines.id_of(*key)
-        halves = split_polygon(splits.polygon[node], ln, lines.coefficients(ln))
+        halves = split_polygon(splits.polygon[node], ln, lines.ints)
         if halves is None:
             continue
         splits.split(node, ln, *halves)

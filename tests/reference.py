@@ -83,18 +83,30 @@ class Face:
 class Reference:
     def __init__(self, vertices, polygons, avatar):
         v = np.asarray(vertices, dtype=float)
-        self.faces = [Face(v[list(p)], avatar.max_slope) for p in polygons]
+        self.all_faces = [Face(v[list(p)], avatar.max_slope) for p in polygons]
+        self.lo = np.array([f.pts[:, :2].min(axis=0) for f in self.all_faces]).reshape(-1, 2)
+        self.hi = np.array([f.pts[:, :2].max(axis=0) for f in self.all_faces]).reshape(-1, 2)
+        self.faces = dict(enumerate(self.all_faces))
         self.av = avatar
+
+    def focus(self, x0, y0, x1, y1):
+        """Look only at faces near the box around two points (a speed-up, same answers)."""
+        pad = self.av.radius + 0.05
+        lo = np.minimum([x0, y0], [x1, y1]) - pad
+        hi = np.maximum([x0, y0], [x1, y1]) + pad
+        near = np.flatnonzero(((self.lo <= hi) & (self.hi >= lo)).all(axis=1))
+        self.faces = {int(i): self.all_faces[i] for i in near}
 
     def floors(self, x, y):
         """[(z, face)] of walkable faces over the point."""
         out = []
-        for i, f in enumerate(self.faces):
+        for i, f in self.faces.items():
             if f.walkable and f.covers(np.array(x), np.array(y)):
                 out.append((float(f.height(x, y)), i))
         return out
 
     def place(self, x, y, z=None):
+        self.focus(x, y, x, y)
         fl = self.floors(x, y)
         if z is not None:
             below = [h for h in fl if h[0] <= z + self.av.step_height]
@@ -112,7 +124,7 @@ class Reference:
         k = max(av.step_height, 0.001)
         r = av.radius
         if r == 0:
-            for i, f in enumerate(self.faces):
+            for i, f in self.faces.items():
                 if not f.vertical and f.covers(np.array(x), np.array(y)):
                     h = float(f.height(x, y))
                     if b + k < h < b + av.clearance:
@@ -125,7 +137,7 @@ class Reference:
         dy = np.concatenate([rings[0]] + [rr * np.sin(ang) for rr in rings[1:]])
         px, py = x + dx, y + dy
         top = b
-        for f in self.faces:
+        for f in self.faces.values():
             if f.walkable:
                 m = f.covers(px, py)
                 if m.any():
@@ -134,7 +146,7 @@ class Reference:
                     if len(h):
                         top = max(top, float(h.max()))
         lo, hi = top + k, top + av.clearance
-        for i, f in enumerate(self.faces):
+        for i, f in self.faces.items():
             if f.vertical:
                 a, c = f.seg
                 s, dist = _seg_param_distance(a, c, f.u, x, y)
@@ -157,6 +169,7 @@ class Reference:
         av = self.av
         x0, y0, z, face = start
         x1, y1 = target
+        self.focus(x0, y0, x1, y1)
         length = math.hypot(x1 - x0, y1 - y0)
         n = max(1, int(math.ceil(length / SPACING)))
         k = max(av.step_height, 0.001)
@@ -164,30 +177,38 @@ class Reference:
         px, py = x0, y0
         for i in range(1, n + 1):
             qx, qy = x0 + (x1 - x0) * i / n, y0 + (y1 - y0) * i / n
+            # the floor height just before q: the current floor's plane at q
+            zq = z if face < 0 else float(self.all_faces[face].height(qx, qy))
             fl = self.floors(qx, qy)
-            reach = [h for h in fl if h[0] <= z + av.step_height]
+            reach = [h for h in fl if h[0] <= zq + av.step_height]
             if reach:
                 z2, face2 = max(reach)
             elif leave_model:
-                above = [h for h in fl if h[0] > z + av.step_height]
+                above = [h for h in fl if h[0] > zq + av.step_height]
                 if above:
                     z2, face2 = min(above)
                     flags.add("teleported")
                 else:
-                    z2, face2 = z, -1
+                    z2, face2 = zq, -1
             else:
                 return px, py, z, face, "blocked", -1
-            if av.max_drop is not None and z - z2 > av.max_drop:
+            if av.max_drop is not None and zq - z2 > av.max_drop:
                 return px, py, z, face, "blocked", -1
-            b = max(z, z2)
+            b = max(zq, z2)
             hit = self.blocked_at(qx, qy, b)
             if hit is None:
                 hit = self._wall_between(px, py, qx, qy, b, k)
             if hit is not None:
                 return px, py, z, face, "blocked", hit
-            if face2 != face and z2 - z > 0.001:
+            # between samples a plane is extrapolated up to SPACING past its edge: allow
+            # for that at creases before calling a change of face a step or a fall
+            slack = 0.001
+            if face >= 0 and face2 >= 0 and face2 != face:
+                f1, f2 = self.all_faces[face], self.all_faces[face2]
+                slack += SPACING * (math.hypot(f1.gx, f1.gy) + math.hypot(f2.gx, f2.gy))
+            if z2 - zq > slack:
                 flags.add("stepped")
-            elif face2 != face and z - z2 > 0.001:
+            elif zq - z2 > slack:
                 flags.add("fell")
             z, face = z2, face2
             px, py = qx, qy
@@ -201,7 +222,7 @@ class Reference:
     def _wall_between(self, px, py, qx, qy, b, k):
         if self.av.radius > 0:
             return None
-        for i, f in enumerate(self.faces):
+        for i, f in self.faces.items():
             if not f.vertical:
                 continue
             a, c = f.seg

@@ -1,0 +1,68 @@
+"""Random moves judged against the brute-force reference of RULES.md."""
+
+import math
+
+import numpy as np
+import pytest
+from meshes import RECAST, random_course, read_obj
+from reference import Reference
+
+import navcell
+
+
+def judge(mesh, avatar, starts, rng, length=(0.2, 4.0), tol_xy=0.01):
+    cells = navcell.build(mesh, avatar)
+    ref = Reference(mesh.vertices, mesh.polygons, avatar)
+    walker = navcell.Walker(cells)
+    wrong = []
+    for x, y in starts:
+        placed = walker.place(x, y)
+        z, face = ref.place(x, y)
+        assert placed.z == pytest.approx(z, abs=1e-3)
+        angle = rng.uniform(0, 2 * math.pi)
+        dist = rng.uniform(*length)
+        tx, ty = x + dist * math.cos(angle), y + dist * math.sin(angle)
+        got = walker.move(tx, ty, slide=False)
+        want = ref.move((x, y, z, face), (tx, ty))
+        if (math.hypot(got.x - want[0], got.y - want[1]) > tol_xy
+                or abs(got.z - want[2]) > 1e-3 or got.event != want[4]):
+            wrong.append((x, y, tx, ty, got, want))
+    return wrong
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_random_courses_radius_zero(seed):
+    rng = np.random.default_rng(seed)
+    mesh = random_course(rng)
+    starts = rng.uniform(0.2, 11.8, (12, 2))
+    wrong = judge(mesh, navcell.Avatar(radius=0), starts, rng)
+    assert not wrong
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_random_courses_with_radius(seed):
+    rng = np.random.default_rng(100 + seed)
+    mesh = random_course(rng)
+    starts = rng.uniform(0.2, 11.8, (8, 2))
+    # the reference samples the body's disk, so it finds contacts up to ~2 cm late
+    wrong = judge(mesh, navcell.Avatar(), starts, rng, tol_xy=0.03)
+    assert not wrong
+
+
+@pytest.mark.parametrize("name", ["nav_test.obj", "dungeon.obj", "undulating.obj"])
+def test_recast_levels(name):
+    mesh = read_obj(RECAST / name)
+    rng = np.random.default_rng(7)
+    avatar = navcell.Avatar(radius=0, step_height=0.5)
+    cells = navcell.build(mesh, avatar)
+    stats = cells.stats()
+    assert stats["cells"] > 0 and stats["faces"] == mesh.face_count
+    lo = mesh.vertices[:, :2].min(axis=0)
+    hi = mesh.vertices[:, :2].max(axis=0)
+    starts = []
+    while len(starts) < 10:
+        x, y = rng.uniform(lo, hi)
+        if cells.surfaces_at(x, y):
+            starts.append((x, y))
+    wrong = judge(mesh, avatar, starts, rng, length=(0.2, 2.0))
+    assert len(wrong) <= 1, wrong

@@ -1,0 +1,218 @@
+"""Degenerate but legal geometry, and bad input that must fail clearly."""
+
+import math
+
+import numpy as np
+import pytest
+from walking import frames, walker_on
+
+import navcell
+from navcell.build import MAX_CELL_LINES
+from navcell.scenes import SceneBuilder
+from navcell.walker import faces_over
+
+
+def ground(size=10):
+    return SceneBuilder().floor(-size, -size, size, size)
+
+
+def test_coincident_and_opposite_winding_floors():
+    b = ground()
+    b.face((0, -1, 0.2), (2, -1, 0.2), (2, 1, 0.2), (0, 1, 0.2))
+    b.face((0, -1, 0.2), (0, 1, 0.2), (2, 1, 0.2), (2, -1, 0.2))   # reversed twin
+    b.face((0, -1, 0.2), (2, -1, 0.2), (2, 1, 0.2), (0, 1, 0.2))   # exact copy
+    w = walker_on(b, (-1, 0), radius=0)
+    step = w.move(1, 0)
+    assert step.event == "stepped" and step.z == pytest.approx(0.2)
+    step = w.move(3, 0)
+    assert step.event == "fell" and step.z == 0.0
+    assert [f for f, _ in w.cells.surfaces_at(1, 0)] == [0, 1, 2, 3]
+
+
+def test_overlapping_floors_take_the_highest_within_a_step():
+    b = ground().floor(0, -1, 3, 1, 0.1).floor(1, -1, 4, 1, 0.25)
+    w = walker_on(b, (-1, 0), radius=0)
+    frames(w, (2, 0))
+    assert w.position[2] == pytest.approx(0.25)
+    frames(w, (3.5, 0))
+    assert w.position[2] == pytest.approx(0.25)
+
+
+def test_collinear_walls_sharing_a_line_and_a_gap():
+    b = ground().wall(0, -5, 0, -0.5, 0, 3).wall(0, 0.5, 0, 5, 0, 3).wall(0, 1, 0, 4, 0, 2)
+    w = walker_on(b, (-1, 0))
+    frames(w, (1, 0))
+    assert w.position[0] == pytest.approx(1.0)
+    w = walker_on(b, (-1, 2), radius=0)
+    step = w.move(1, 2)
+    assert step.event == "blocked" and step.blocked_by in (2, 3)
+
+
+def test_t_junction_floor_edges():
+    # three floor quads: two on the left share a vertex that lies on the right one's edge
+    b = SceneBuilder()
+    b.floor(0, 0, 1, 1).floor(0, 1, 1, 2).floor(1, 0, 2, 2, 0.1)
+    w = walker_on(b, (0.5, 0.5), radius=0)
+    assert w.move(1.5, 1.0).z == pytest.approx(0.1)
+    assert w.move(0.5, 1.5).z == 0.0
+    assert w.move(0.5, 0.2).z == 0.0
+
+
+def test_zero_area_sliver_faces_are_ignored():
+    b = ground()
+    b.face((0, 0, 0.5), (1, 0, 0.5), (2, 0, 0.5))            # collinear: no area
+    b.face((0, 1, 0.2), (1, 1, 0.2), (1, 1.0000001, 0.2))     # a needle
+    w = walker_on(b, (-1, 0.5), radius=0)
+    step = w.move(3, 0.5)
+    assert step.event == "moved" and step.x == pytest.approx(3)
+
+
+def test_points_exactly_on_cell_edges_and_vertices():
+    b = ground().box(0, 0, 1, 1, 0, 0.2).box(1, 0, 2, 1, 0, 0.1)
+    cells = navcell.build(b.mesh(), navcell.Avatar(radius=0))
+    w = navcell.Walker(cells)
+    for x, y in ((0, 0), (1, 1), (1, 0.5), (0.5, 0), (2, 1), (0, 0.5)):
+        w.place(x, y)
+        assert w.position[:2] == pytest.approx((x, y))
+    w.place(-1, -1)
+    # along the shared edge and through a vertex
+    assert w.move(1, 1).event in ("stepped", "blocked", "moved")
+    w.place(0.5, 0.5)
+    step = w.move(1.5, 0.5)
+    assert step.z == pytest.approx(0.1) and step.event == "fell"
+    step = w.move(1.0, 0.0)
+    assert step.x == pytest.approx(1.0) and step.y == pytest.approx(0.0)
+
+
+@pytest.mark.parametrize("offset", [0.0, 5000.0, -12000.0])
+def test_far_from_the_origin(offset):
+    b = SceneBuilder().floor(offset - 10, offset - 10, offset + 10, offset + 10)
+    b.stairs(offset, offset - 0.6, 1.2, 10, 0.17, 0.28)
+    b.box(offset + 2.8, offset - 0.6, offset + 5, offset + 0.6, 0, 1.7)
+    b.wall(offset + 5, offset - 3, offset + 5, offset + 3, 0, 4)
+    w = walker_on(b, (offset - 2, offset))
+    frames(w, (offset + 6, offset), slide=False)
+    x, y, z = w.position
+    assert z == pytest.approx(1.7, abs=1e-6)
+    assert x == pytest.approx(offset + 5 - 0.25, abs=2e-3)
+
+
+def test_candidate_sets_match_point_in_polygon(tmp_path):
+    """The exclusive-or traversal gives exactly the faces over each cell."""
+    rng = np.random.default_rng(3)
+    b = ground(6)
+    for _ in range(25):
+        x, y = rng.uniform(-5, 4, 2)
+        b.box(x, y, x + rng.uniform(0.2, 2), y + rng.uniform(0.2, 2), 0, rng.uniform(0.1, 2))
+        b.ramp(y, x, y + 1, x + 1.5, 0.3, 1.2)
+    mesh = b.mesh()
+    cells = navcell.build(mesh, navcell.Avatar(radius=0))
+    topo = cells.topology
+    for cell in range(0, topo.cell_count, 7):
+        rec = cells.record(cell)
+        cx, cy = sum(rec.xs) / len(rec.xs), sum(rec.ys) / len(rec.ys)
+        found_cell, faces = faces_over(cells, cx, cy)
+        assert found_cell == cell
+        expected = {p for p in range(len(cells.pieces)) if not cells.pieces.vertical[p]
+                    and _inside(cells.piece(p), cx, cy)}
+        assert set(faces) == expected
+
+
+def _inside(piece, x, y):
+    xs, ys = piece.xs, piece.ys
+    inside = False
+    for i in range(len(xs)):
+        xa, ya, xb, yb = xs[i - 1], ys[i - 1], xs[i], ys[i]
+        if (ya > y) != (yb > y) and x < xa + (y - ya) * (xb - xa) / (yb - ya):
+            inside = not inside
+    return inside
+
+
+def test_half_edge_invariants():
+    rng = np.random.default_rng(5)
+    b = ground(8)
+    for _ in range(40):
+        x, y = rng.uniform(-7, 6, 2)
+        b.box(x, y, x + rng.uniform(0.1, 2), y + rng.uniform(0.1, 2), 0, 1)
+    cells = navcell.build(b.mesh())
+    t = cells.topology
+    he = np.arange(len(t.twin))
+    inner = t.twin >= 0
+    assert (t.twin[t.twin[inner]] == he[inner]).all()
+    assert (t.prev[t.next] == he).all()
+    assert (t.cell[t.next] == t.cell).all()
+    # a half-edge ends where its twin starts
+    assert (t.origin[t.next[inner]] == t.origin[t.twin[inner]]).all()
+    # cells are convex and counter-clockwise
+    for c in range(t.cell_count):
+        rec = cells.record(c)
+        n = len(rec.xs)
+        for i in range(n):
+            ax, ay = rec.xs[i - 1], rec.ys[i - 1]
+            bx, by = rec.xs[i], rec.ys[i]
+            cx, cy = rec.xs[(i + 1) % n], rec.ys[(i + 1) % n]
+            assert (bx - ax) * (cy - by) - (by - ay) * (cx - bx) >= -1e-3 * math.hypot(
+                bx - ax, by - ay) * math.hypot(cx - bx, cy - by) - 1e-6
+        assert len({ln[:3] for ln in rec.lines}) <= MAX_CELL_LINES
+
+
+@pytest.mark.parametrize("vertices, polygons, match", [
+    ([(0, 0, 0), (1, 0, float("nan")), (0, 1, 0)], [(0, 1, 2)], "vertex 1"),
+    ([(0, 0, 0), (1, 0, float("inf")), (0, 1, 0)], [(0, 1, 2)], "vertex 1"),
+    ([(0, 0, 0), (1, 0, 0), (0, 1, 0)], [(0, 1, 3)], "polygon 0 uses vertex index 3"),
+    ([(0, 0, 0), (1, 0, 0), (0, 1, 0)], [(0, 1, -1)], "polygon 0 uses vertex index -1"),
+    ([(0, 0, 0), (1, 0, 0), (0, 1, 0)], [(0, 1, 2), (0, 1, 1, 2)], "polygon 1 repeats"),
+    ([(0, 0, 0), (1, 0, 0), (0, 1, 0)], [(0, 1)], "polygon 0 has fewer than three"),
+    ([(0, 0), (1, 0), (0, 1)], [(0, 1, 2)], r"\(V, 3\)"),
+])
+def test_bad_scene_input_names_what_and_where(vertices, polygons, match):
+    with pytest.raises(ValueError, match=match):
+        navcell.SceneMesh(vertices, polygons)
+
+
+def test_bad_object_ids():
+    with pytest.raises(ValueError, match="object_ids"):
+        navcell.SceneMesh([(0, 0, 0), (1, 0, 0), (0, 1, 0)], [(0, 1, 2)], object_ids=[1, 2])
+
+
+@pytest.mark.parametrize("changes, name", [
+    (dict(eye_height=2.0), "eye_height"), (dict(step_height=-0.1), "step_height"),
+    (dict(step_height=1.8), "step_height"), (dict(max_slope=0), "max_slope"),
+    (dict(max_slope=90), "max_slope"), (dict(radius=-1), "radius"),
+    (dict(max_drop=-1), "max_drop"), (dict(clearance=float("nan")), "clearance"),
+    (dict(leave_model="yes"), "leave_model"),
+])
+def test_bad_avatar_names_the_parameter(changes, name):
+    with pytest.raises(ValueError, match=name):
+        navcell.Avatar(**changes)
+
+
+def test_presets():
+    assert navcell.Avatar.preset("adult") == navcell.Avatar()
+    paper = navcell.Avatar.preset("paper")
+    assert (paper.eye_height, paper.clearance, paper.step_height, paper.radius) == \
+        (1.4, 1.4, 0.3, 0.0)
+    child = navcell.Avatar.preset("child")
+    assert (child.eye_height, child.clearance, child.step_height, child.radius) == \
+        (1.0, 1.2, 0.2, 0.2)
+    chair = navcell.Avatar.preset("wheelchair")
+    assert (chair.eye_height, chair.clearance, chair.step_height, chair.radius) == \
+        (1.2, 1.5, 0.02, 0.4)
+    assert chair.max_slope == pytest.approx(4.8)
+    with pytest.raises(ValueError, match="unknown avatar preset 'giant'"):
+        navcell.Avatar.preset("giant")
+
+
+def test_empty_scene_builds_and_places_outside():
+    cells = navcell.build(navcell.SceneMesh(np.zeros((0, 3)), []))
+    step = navcell.Walker(cells).place(1, 2)
+    assert step.event == "outside" and step.face == -1
+    assert cells.surfaces_at(0, 0) == []
+
+
+def test_non_planar_quad_is_split_and_walkable():
+    b = ground().face((0, 0, 0), (2, 0, 0.1), (2, 2, 0.0), (0, 2, 0.2))
+    cells = navcell.build(b.mesh(), navcell.Avatar(radius=0))
+    assert cells.stats()["faces"] == 2
+    surfaces = cells.surfaces_at(1.0, 0.5)
+    assert [f for f, _ in surfaces] == [0, 1]
