@@ -10,7 +10,7 @@ import time
 
 import numpy as np
 
-from .cells import CellStructure
+from .cells import CellStructure, bsp_arrays
 from .geometry import GRID, ROOT_MARGIN, Grid, along, canonical_lines, scene_pieces
 from .halfedge import Topology, face_edge_refs
 from .scene import Avatar
@@ -32,9 +32,10 @@ def build(scene, avatar=None, incremental=False):
     lines = LineTable(edges.lines)
     splits = bsp(lines, edges.bsp_segments(), _root_polygon(lines))
     bound_cell_lines(lines, splits)
-    topology = Topology.from_cells(lines.abc, splits.leaf_polygons())
-    refs = face_edge_refs(topology, edges, pieces)
-    return CellStructure(scene, avatar, grid, pieces, lines.abc, splits, topology, refs,
+    topology, edge_spans = Topology.from_cells(lines.abc, splits.leaf_polygons())
+    refs = face_edge_refs(topology, edge_spans, edges, pieces)
+    return CellStructure(scene, avatar, grid, pieces, lines.abc, bsp_arrays(splits), topology,
+                         refs,
                          face_edge_count=len(edges.piece),
                          build_seconds=time.perf_counter() - started)
 

@@ -52,14 +52,15 @@ class VerticalPiece:
 class CellStructure:
     """The cell structure of a scene for one avatar (see API.md)."""
 
-    def __init__(self, scene, avatar, grid, pieces, lines, splits, topology, refs,
+    def __init__(self, scene, avatar, grid, pieces, lines, tree, topology, refs,
                  face_edge_count, build_seconds):
         self.scene = scene
         self.avatar = avatar
         self.grid = grid
         self.pieces = pieces
         self.lines = lines
-        self.splits = splits
+        self.tree_line, self.tree_positive, self.tree_negative = tree
+        self._tree = None
         self.topology = topology
         self.ref_start, self.refs = refs
         self.face_edge_count = face_edge_count
@@ -67,7 +68,6 @@ class CellStructure:
         self._records = {}
         self._refs_cache = {}
         self._piece_objects = [None] * len(pieces)
-        self._leaf_cell = _leaf_cells(splits)
 
     # ----- per-cell records for the walker -------------------------------------------
     def record(self, cell):
@@ -81,23 +81,31 @@ class CellStructure:
         start, end = int(topo.cell_start[cell]), int(topo.cell_start[cell + 1])
         line_index = {}
         lines, crossings = [], []
-        for he in range(start, end):
-            ln = int(topo.line[he])
+        edges = topo.edge[start:end].tolist()
+        twins = topo.twin[start:end].tolist()
+        forwards = topo.forward[start:end].tolist()
+        xy = topo.vertex_xy[topo.origin[start:end]]
+        xs, ys = xy[:, 0].tolist(), xy[:, 1].tolist()
+        count = end - start
+        for k, (edge, twin, forward) in enumerate(zip(edges, twins, forwards)):
+            ln = int(topo.edge_line[edge])
+            a, b, c = (float(v) for v in self.lines[ln])
             if ln not in line_index:
-                a, b, c = (float(v) for v in self.lines[ln])
-                forward = float(topo.he_t1[he]) > float(topo.he_t0[he])
                 # a forward half-edge has its cell on the negative side of the line
                 line_index[ln] = len(lines)
                 lines.append((a, b, c, not forward))
                 crossings.append([])
-            t0, t1 = float(topo.he_t0[he]), float(topo.he_t1[he])
-            twin = int(topo.twin[he])
-            other = int(topo.cell[twin]) if twin >= 0 else -1
-            crossings[line_index[ln]].append((min(t0, t1), max(t0, t1), int(topo.edge[he]),
-                                              other))
-        xy = topo.vertex_xy[topo.origin[start:end]]
+            norm = math.hypot(a, b)
+            j = (k + 1) % count
+            t0 = (ys[k] * a - xs[k] * b) / norm
+            t1 = (ys[j] * a - xs[j] * b) / norm
+            other = self._cell_of(twin) if twin >= 0 else -1
+            crossings[line_index[ln]].append((min(t0, t1), max(t0, t1), edge, other))
         return CellRecord(cell, tuple(lines), tuple(tuple(c) for c in crossings),
-                          tuple(xy[:, 0].tolist()), tuple(xy[:, 1].tolist()))
+                          tuple(xs), tuple(ys))
+
+    def _cell_of(self, half_edge):
+        return int(np.searchsorted(self.topology.cell_start, half_edge, side="right")) - 1
 
     def edge_toggles(self, edge):
         """The flat pieces whose edges cover ``edge``: crossing it toggles them (§3.3)."""
@@ -129,12 +137,15 @@ class CellStructure:
     # ----- point location ---------------------------------------------------------------
     def locate(self, gx, gy):
         """The cell holding a point (grid units), by descending the BSP tree."""
-        splits = self.splits
+        if self._tree is None:
+            self._tree = (self.tree_line.tolist(), self.tree_positive.tolist(),
+                          self.tree_negative.tolist(), self.lines.astype(np.float64).tolist())
+        line, positive, negative, coef = self._tree
         node = 0
-        while splits.line[node] >= 0:
-            a, b, c = (float(v) for v in self.lines[splits.line[node]])
-            node = splits.positive[node] if a * gx + b * gy + c > 0 else splits.negative[node]
-        return self._leaf_cell[node]
+        while line[node] >= 0:
+            a, b, c = coef[line[node]]
+            node = positive[node] if a * gx + b * gy + c > 0 else negative[node]
+        return -2 - line[node]
 
     def outside_point(self, gy):
         """A point of the root cell's empty margin, level with gy."""
@@ -177,18 +188,19 @@ class CellStructure:
     @property
     def nbytes(self):
         topo = self.topology
-        arrays = [topo.origin, topo.twin, topo.next, topo.prev, topo.cell, topo.line,
-                  topo.edge, topo.vertex_xy, topo.cell_start, topo.edge_line, topo.edge_t0,
-                  topo.edge_t1, topo.he_t0, topo.he_t1, self.ref_start, self.refs,
-                  self.lines]
-        return sum(a.nbytes for a in arrays)
+        arrays = [self.ref_start, self.refs, self.lines, self.tree_line, self.tree_positive,
+                  self.tree_negative]
+        return self.topology.nbytes + sum(a.nbytes for a in arrays)
 
 
-def _leaf_cells(splits):
-    leaf = {}
-    for cell, node in enumerate(splits.leaves()):
-        leaf[node] = cell
-    return leaf
+def bsp_arrays(splits):
+    """The BSP tree as arrays: split line per node, children; a leaf's line entry holds
+    -2 - its cell, so that locating a point needs nothing else."""
+    line = np.asarray(splits.line, dtype=np.int64)
+    leaves = np.flatnonzero(line < 0)
+    line[leaves] = -2 - np.arange(len(leaves))
+    return (line.astype(np.int32), np.asarray(splits.positive, dtype=np.int32),
+            np.asarray(splits.negative, dtype=np.int32))
 
 
 def _piece_object(pieces, i):

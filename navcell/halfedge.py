@@ -12,6 +12,14 @@ MERGE = 1e-4   # grid units: cell vertices closer than this along a line are one
 
 
 class Topology:
+    """Stored: ``origin``, ``twin``, ``edge``, ``forward`` per half-edge (half-edges of a
+    cell are contiguous and CCW, from ``cell_start``); ``edge_line`` per edge; and
+    ``vertex_xy``. ``cell``, ``next``, ``prev`` and ``line`` follow from those. ``forward``
+    says the half-edge runs along its line's direction (-b, a), its cell on the negative
+    side."""
+
+    STORED = ("origin", "twin", "edge", "forward", "cell_start", "edge_line", "vertex_xy")
+
     def __init__(self, **arrays):
         self.__dict__.update(arrays)
 
@@ -19,9 +27,38 @@ class Topology:
     def cell_count(self):
         return len(self.cell_start) - 1
 
+    @property
+    def cell(self):
+        return np.repeat(np.arange(self.cell_count, dtype=np.int32), np.diff(self.cell_start))
+
+    @property
+    def next(self):
+        he = np.arange(len(self.origin))
+        start = self.cell_start[:-1].astype(np.int64)
+        last = self.cell_start[1:].astype(np.int64) - 1
+        nxt = he + 1
+        nxt[last] = start
+        return nxt
+
+    @property
+    def prev(self):
+        prev = np.empty(len(self.origin), dtype=np.int64)
+        prev[self.next] = np.arange(len(self.origin))
+        return prev
+
+    @property
+    def line(self):
+        return self.edge_line[self.edge]
+
+    @property
+    def nbytes(self):
+        return sum(getattr(self, name).nbytes for name in self.STORED)
+
     @classmethod
     def from_cells(cls, abc, polygons):
         """Stitch convex CCW cell polygons (xs, ys, edge lines) into half-edges.
+
+        Returns the topology and each edge's (t0, t1) along its line, for the references.
 
         Cell edges on one line are cut at every vertex either side has there, so each
         half-edge has exactly one twin (or none, on the root cell's outer boundary).
@@ -58,7 +95,6 @@ class Topology:
         interval = np.where(forward[owner], ka[owner] + step, ka[owner] - 1 - step)
         origin_cluster = np.where(forward[owner], interval, interval + 1)
         he_cell = cell[owner]
-        he_line = line[owner]
         # a forward half-edge runs along (-b, a): its cell is on the negative side
         positive_side = (~forward[owner]).astype(np.int64)
         slots = np.full((len(k_line), 2), -1, dtype=np.int64)
@@ -68,26 +104,21 @@ class Topology:
             raise RuntimeError("cell structure: two cells claim the same side of an edge")
         twin = slots[interval, 1 - positive_side]
         cell_counts = np.bincount(he_cell, minlength=len(polygons))
-        cell_start = np.concatenate([[0], np.cumsum(cell_counts)])
-        pos = he - cell_start[he_cell]
-        nxt_he = np.where(pos + 1 < cell_counts[he_cell], he + 1, cell_start[he_cell])
-        prev_he = np.empty_like(nxt_he)
-        prev_he[nxt_he] = he
         used, edge = np.unique(interval, return_inverse=True)
         vkey = np.round(k_xy * 1000.0)
         vertices_key, vertex_of_cluster = np.unique(vkey, axis=0, return_inverse=True)
+        vertex_of_cluster = vertex_of_cluster.reshape(-1)
         vertex_xy = np.zeros((len(vertices_key), 2))
-        vertex_xy[vertex_of_cluster.reshape(-1)] = k_xy
+        vertex_xy[vertex_of_cluster] = k_xy
         return cls(
-            origin=vertex_of_cluster.reshape(-1)[origin_cluster], twin=twin, next=nxt_he,
-            prev=prev_he, cell=he_cell, line=he_line, edge=edge.reshape(-1),
-            vertex_xy=vertex_xy, cell_start=cell_start,
-            edge_line=k_line[used], edge_t0=k_t[used], edge_t1=k_t[used + 1],
-            he_t0=k_t[origin_cluster],
-            he_t1=k_t[np.where(forward[owner], interval + 1, interval)])
+            origin=vertex_of_cluster[origin_cluster].astype(np.int32),
+            twin=twin.astype(np.int32), edge=edge.reshape(-1).astype(np.int32),
+            forward=forward[owner], vertex_xy=vertex_xy,
+            cell_start=np.concatenate([[0], np.cumsum(cell_counts)]).astype(np.int32),
+            edge_line=k_line[used].astype(np.int32)), (k_t[used], k_t[used + 1])
 
 
-def face_edge_refs(topology, edges, pieces):
+def face_edge_refs(topology, edge_spans, edges, pieces):
     """CSR of the pieces referenced by each cell edge (§3.2).
 
     A flat piece is referenced where one of its edges covers the cell edge, counted
@@ -98,7 +129,7 @@ def face_edge_refs(topology, edges, pieces):
     abc = edges.lines[edges.line].astype(np.float64)
     norm = np.hypot(abc[:, 0], abc[:, 1])
     t0, t1 = edges.t0 / norm, edges.t1 / norm
-    e_line, e0, e1 = topology.edge_line, topology.edge_t0, topology.edge_t1
+    e_line, (e0, e1) = topology.edge_line, edge_spans
     # edges sort by (line, t): edge ids were assigned in that order
     vertical = pieces.vertical[edges.piece]
     mid = (e0 + e1) / 2
@@ -115,7 +146,7 @@ def face_edge_refs(topology, edges, pieces):
     keep = pieces.vertical[piece_id] | (count % 2 == 1)
     edge_id, piece_id = edge_id[keep], piece_id[keep]
     ref_start = np.concatenate([[0], np.cumsum(np.bincount(edge_id, minlength=len(e_line)))])
-    return ref_start, piece_id
+    return ref_start.astype(np.int32), piece_id.astype(np.int32)
 
 
 def _count_below(key_line, key_t, q_line, q_t, inclusive):
