@@ -108,15 +108,25 @@ def face_edges(pieces):
 def _vertical_segments(pieces):
     """The snapped extreme points of each vertical piece along its horizontal direction."""
     ids = np.flatnonzero(pieces.vertical)
-    p = np.zeros((len(ids), 2))
-    q = np.zeros((len(ids), 2))
-    for k, i in enumerate(ids.tolist()):
-        xy, _, snapped = pieces.ring(i)
-        far = int(np.argmax(((xy - xy[0]) ** 2).sum(axis=1)))
-        s = (xy - xy[0]) @ (xy[far] - xy[0])
-        p[k] = snapped[int(np.argmin(s))]
-        q[k] = snapped[int(np.argmax(s))]
-    return p, q, ids
+    counts = (pieces.starts[ids + 1] - pieces.starts[ids]).astype(np.int64)
+    owner = np.repeat(np.arange(len(ids)), counts)
+    rows = np.repeat(pieces.starts[ids], counts) + (
+        np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts))
+    xy = pieces.xy[rows]
+    first = pieces.xy[pieces.starts[ids]]
+    rel = xy - first[owner]
+    far = rows[_first_of_each(-(rel ** 2).sum(axis=1), owner, counts)]
+    direction = pieces.xy[far] - first
+    s = (rel * direction[owner]).sum(axis=1)
+    lo = rows[_first_of_each(s, owner, counts)]
+    hi = rows[_first_of_each(-s, owner, counts)]
+    return pieces.snapped[lo], pieces.snapped[hi], ids
+
+
+def _first_of_each(values, owner, counts):
+    """Index (into values) of the smallest value of each owner's contiguous run."""
+    order = np.lexsort((values, owner))
+    return order[np.cumsum(counts) - counts]
 
 
 class LineTable:
@@ -158,17 +168,15 @@ class Splits:
         self.positive = [-1]    # child on the side a x + b y + c > 0
         self.negative = [-1]
 
-    def add(self, polygon):
-        self.polygon.append(polygon)
-        self.line.append(-1)
-        self.positive.append(-1)
-        self.negative.append(-1)
-        return len(self.polygon) - 1
-
     def split(self, node, line, positive, negative):
+        count = len(self.polygon)
+        self.polygon += (positive, negative)
+        self.line += (-1, -1)
+        self.positive += (-1, -1)
+        self.negative += (-1, -1)
         self.line[node] = line
-        self.positive[node] = self.add(positive)
-        self.negative[node] = self.add(negative)
+        self.positive[node] = count
+        self.negative[node] = count + 1
 
     def leaves(self):
         return [i for i, ln in enumerate(self.line) if ln < 0]
@@ -186,17 +194,25 @@ def bsp(lines, segments, root):
     u1 = np.ones(len(seg_line))
     node = np.zeros(len(seg_line), dtype=np.int64)
     rng = np.random.default_rng(0)
+    positive = np.full(1, -1, dtype=np.int64)
+    negative = np.full(1, -1, dtype=np.int64)
     while len(piece_seg):
         nodes, chosen = choose_splitters(lines.abc, seg_line, seg_p, seg_q, piece_seg, u0, u1,
                                          node, rng)
         node_line = np.full(len(splits.line), -1, dtype=np.int64)
         node_line[nodes] = chosen
+        done = []
         for n, ln in zip(nodes.tolist(), chosen.tolist()):
             halves = split_polygon(splits.polygon[n], ln, lines.ints)
             if halves is not None:
                 splits.split(n, ln, *halves)
-        positive = np.asarray(splits.positive)
-        negative = np.asarray(splits.negative)
+                done.append(n)
+        grown = len(splits.line) - len(positive)
+        positive = np.concatenate([positive, np.full(grown, -1, dtype=np.int64)])
+        negative = np.concatenate([negative, np.full(grown, -1, dtype=np.int64)])
+        done = np.asarray(done, dtype=np.int64)
+        positive[done] = [splits.positive[n] for n in done.tolist()]
+        negative[done] = positive[done] + 1
         piece_seg, u0, u1, node = _classify(lines.abc[node_line[node]], seg_p, seg_q,
                                             piece_seg, u0, u1, node, positive, negative)
     return splits
