@@ -20,14 +20,15 @@ class CellRecord:
     the unit direction (-b, a) / |(a, b)|.
     """
 
-    __slots__ = ("cell", "lines", "crossings", "xs", "ys")
+    __slots__ = ("cell", "lines", "crossings", "xs", "ys", "edges")
 
-    def __init__(self, cell, lines, crossings, xs, ys):
+    def __init__(self, cell, lines, crossings, xs, ys, edges):
         self.cell = cell
         self.lines = lines
         self.crossings = crossings
-        self.xs = xs
+        self.xs = xs            # vertices, CCW, grid units
         self.ys = ys
+        self.edges = edges      # edge of the half-edge leaving each vertex
 
 
 class FlatPiece:
@@ -102,7 +103,7 @@ class CellStructure:
             other = self._cell_of(twin) if twin >= 0 else -1
             crossings[line_index[ln]].append((min(t0, t1), max(t0, t1), edge, other))
         return CellRecord(cell, tuple(lines), tuple(tuple(c) for c in crossings),
-                          tuple(xs), tuple(ys))
+                          tuple(xs), tuple(ys), tuple(edges))
 
     def _cell_of(self, half_edge):
         return int(np.searchsorted(self.topology.cell_start, half_edge, side="right")) - 1
@@ -133,6 +134,24 @@ class CellStructure:
         if obj is None:
             obj = self._piece_objects[i] = _piece_object(self.pieces, i)
         return obj
+
+    def faces_per_cell(self):
+        """How many flat pieces lie over each cell, by a breadth-first exclusive-or walk
+        from the empty margin."""
+        count = np.zeros(self.topology.cell_count, dtype=np.int32)
+        start = self.locate(*self.outside_point(0.0))
+        seen = {start: frozenset()}
+        queue = [start]
+        while queue:
+            cell = queue.pop()
+            faces = seen[cell]
+            count[cell] = len(faces)
+            for entries in self.record(cell).crossings:
+                for _, _, edge, other in entries:
+                    if other >= 0 and other not in seen:
+                        seen[other] = faces ^ self.edge_toggles(edge)
+                        queue.append(other)
+        return count
 
     # ----- point location ---------------------------------------------------------------
     def locate(self, gx, gy):
@@ -187,7 +206,6 @@ class CellStructure:
 
     @property
     def nbytes(self):
-        topo = self.topology
         arrays = [self.ref_start, self.refs, self.lines, self.tree_line, self.tree_positive,
                   self.tree_negative]
         return self.topology.nbytes + sum(a.nbytes for a in arrays)

@@ -42,14 +42,17 @@ class SceneBuilder:
         return self.face((x0, y0, z0), (x1, y1, z0), (x1, y1, z1), (x0, y0, z1))
 
     def box(self, x0, y0, x1, y1, z0, z1, bottom=False):
-        """An axis-aligned box: top, four sides and, if asked, the bottom."""
-        self.floor(x0, y0, x1, y1, z1)
-        self.wall(x0, y0, x1, y0, z0, z1)
-        self.wall(x1, y0, x1, y1, z0, z1)
-        self.wall(x1, y1, x0, y1, z0, z1)
-        self.wall(x0, y1, x0, y0, z0, z1)
+        """An axis-aligned box sharing its 8 corners: top, four sides and, if asked, the
+        bottom."""
+        base = len(self.vertices)
+        self.vertices.extend((float(x), float(y), float(z)) for z in (z0, z1)
+                             for x, y in ((x0, y0), (x1, y0), (x1, y1), (x0, y1)))
+        faces = [(4, 5, 6, 7), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6), (3, 0, 4, 7)]
         if bottom:
-            self.face((x0, y0, z0), (x0, y1, z0), (x1, y1, z0), (x1, y0, z0))
+            faces.append((0, 3, 2, 1))
+        for f in faces:
+            self.polygons.append(tuple(base + i for i in f))
+            self.object_ids.append(self.object)
         return self
 
     def ramp(self, x0, y0, x1, y1, z0, z1):
@@ -127,7 +130,7 @@ def demo_building():
     b.wall(8, 5, 8, 6, 2.1, storey)
     # a table and a low beam in the first room
     b.new_object().box(3, 7, 5, 8, 0.72, 0.76, bottom=True)
-    b.new_object().box(1, 3.5, 7.9, 3.8, 1.5, 1.7, bottom=True)
+    b.new_object().box(1, 3.5, 6, 3.8, 1.5, 1.7, bottom=True)
     # the stair: 10 steps of 0.17 x 0.28 up to a landing at 1.7, then 10 more to 3.4
     b.new_object().stairs(10, 0.2, 1.2, 10, 0.17, 0.28)
     b.box(12.8, 0.2, 14.2, 1.4, 0, 1.7)
@@ -147,6 +150,16 @@ def demo_building():
 
 
 DEMO_TOUR = [  # (x, y) waypoints for the demo building
-    (2.6, -1.5), (2.6, 1.0), (2.6, 6.0), (6.0, 5.5), (8.5, 5.5), (9.5, 0.8), (13.5, 0.8),
-    (17.5, 0.8), (18.5, 3.0), (18.5, 6.6), (12.0, 6.6), (9.0, 6.6), (4.0, 6.6),
+    (2.6, -1.5),   # outside the south door
+    (2.6, 1.0),    # through the door, under its lintel
+    (2.6, 3.4),    # into the low beam: stopped a body radius short of it
+    (7.0, 3.0),    # round the end of the beam
+    (7.0, 5.5),
+    (9.0, 5.5),    # through the inner door into the hall
+    (9.5, 0.8),
+    (17.5, 0.8),   # up the stair, over the landing, to the gallery at 3.4 m
+    (18.5, 1.0),
+    (18.5, 6.6),   # along the gallery
+    (9.0, 6.6),    # across the bridge over the hall
+    (4.0, 6.6),    # onto the west floor
 ]

@@ -14,6 +14,7 @@ EPS_H = 1e-9          # height noise: a face must rise more than this to take ov
 EQUAL_H = 0.001       # RULES.md: heights within this are equal (no step, no fall)
 REFINE = 5e-4         # world units: how close a radius stop is pinned down
 BACKOFF = 1e-6        # world units: a stopped body stands this far short of the stop
+SAFE_REACH = 2.0      # radii: the most a cached obstacle-free disk may span
 MAX_CROSSINGS = 100000
 MAX_SLIDES = 4
 
@@ -439,32 +440,51 @@ class Walker:
                 if rng is not None and rng[0] <= b + step:
                     top = max(top, min(rng[1], b + step))
         lo, hi = top + self._knee, top + self._clear
-        # the widest band any b_r could give: what decides how far is safe
-        wide_lo, wide_hi = b + self._knee, b + step + self._clear
-        nearest = math.inf
         for p in near:
-            if p.zmax <= wide_lo or p.zmin >= wide_hi:
+            if p.zmax <= lo or p.zmin >= hi:
                 continue
             if p.__class__ is _FLAT:
-                gap = _distance_to_ring(p.xs, p.ys, qx, qy)
-                if gap < r and p.zmax > lo and p.zmin < hi:
+                if _distance_to_ring(p.xs, p.ys, qx, qy) < r:
                     rng = _flat_range_in_disk(p, qx, qy, r)
                     if rng is not None and rng[1] > lo and rng[0] < hi:
                         nx, ny = _away_from_flat(p, qx, qy)
                         return p.index, nx, ny
             else:
                 s, gap = _segment_param_distance(p, qx, qy)
-                if gap < r and p.zmax > lo and p.zmin < hi:
+                if gap < r:
                     half = math.sqrt(r * r - gap * gap)
                     if _ring_meets_box(p.ring, s - half, s + half, lo, hi):
                         sc = _clamp(s, p)
                         return p.index, qx - (p.x0 + p.ux * sc), qy - (p.y0 + p.uy * sc)
-            nearest = min(nearest, gap)
-        floor = self._floor
-        if floor is None or (floor.gx == 0.0 and floor.gy == 0.0):
-            # on a level floor the band stays put: remember how far no obstacle reaches
-            self._safe = (self._cell, floor, qx, qy, max(nearest - r, 0.0) * 0.999)
+        for reach in (SAFE_REACH * r, SAFE_REACH * r / 8):
+            safe = self._clear_reach(qx, qy, b, near, reach)
+            if safe > reach / 4:
+                self._safe = (self._cell, self._floor, qx, qy, safe)
+                break
         return None
+
+    def _clear_reach(self, qx, qy, b, near, reach):
+        """How far (at most ``reach``) the body may go from q on this floor before any
+        piece could come within its radius inside its band."""
+        r = self._radius
+        floor = self._floor
+        sway = 0.0 if floor is None else math.hypot(floor.gx, floor.gy) * reach
+        # the widest band over the disk: b may change by sway, b_r adds up to a step
+        lo, hi = b - sway + self._knee, b + sway + self._step + self._clear
+        nearest = math.inf
+        for p in near:
+            if p.zmax <= lo or p.zmin >= hi:
+                continue
+            if p.__class__ is _FLAT:
+                rng = _flat_range_in_disk(p, qx, qy, r + reach)
+                if rng is None or rng[1] <= lo or rng[0] >= hi:
+                    continue
+                gap = _distance_to_ring(p.xs, p.ys, qx, qy)
+            else:
+                gap = _segment_param_distance(p, qx, qy)[1]
+            if gap < nearest:
+                nearest = gap
+        return min(nearest - r, reach) * 0.999
 
     def _near_pieces(self):
         """Every piece whose projection may come within the radius of the current cell."""

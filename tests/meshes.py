@@ -2,28 +2,10 @@
 
 from pathlib import Path
 
-import numpy as np
-
-from navcell.scene import SceneMesh
+from navcell.objfile import read_obj  # noqa: F401  (tests import it from here)
 from navcell.scenes import SceneBuilder
 
 RECAST = Path(__file__).resolve().parent.parent.parent / "shared" / "scenes" / "recast"
-
-
-def read_obj(path):
-    """Vertices and polygons of an OBJ, Y up turned Z up as Blender's importer does."""
-    verts, polys = [], []
-    for line in Path(path).read_text().splitlines():
-        parts = line.split()
-        if not parts:
-            continue
-        if parts[0] == "v":
-            x, y, z = (float(v) for v in parts[1:4])
-            verts.append((x, -z, y))
-        elif parts[0] == "f":
-            idx = [int(p.split("/")[0]) for p in parts[1:]]
-            polys.append([i - 1 if i > 0 else len(verts) + i for i in idx])
-    return SceneMesh(np.array(verts), polys)
 
 
 def random_course(rng, size=12.0):

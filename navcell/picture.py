@@ -1,0 +1,131 @@
+"""Top-down pictures of a cell structure, like the paper's Figure 5(b), as PNG files.
+
+Cells are shaded by how many faces lie over them; cell edges are drawn dark, edges that
+hold face references darker. Plain numpy and zlib: no imaging library needed.
+"""
+
+import os
+import struct
+import tempfile
+import zlib
+
+import numpy as np
+
+BACKGROUND = (250, 250, 248)
+EDGE = (150, 150, 160)
+FACE_EDGE = (40, 40, 60)
+PATH = (220, 40, 30)
+
+
+def render_map(cells, path=None, width=900, region=None):
+    """An (H, W, 3) uint8 image of the cells over ``region`` (x0, y0, x1, y1 in world
+    units; default: the scene's bounding box), with an optional walked ``path`` of
+    (x, y) points."""
+    grid = cells.grid
+    verts = cells.scene.vertices
+    if region is None:
+        if len(verts):
+            (x0, y0), (x1, y1) = verts[:, :2].min(axis=0), verts[:, :2].max(axis=0)
+        else:
+            x0 = y0 = 0.0
+            x1 = y1 = 1.0
+        pad = 0.03 * max(x1 - x0, y1 - y0, 1e-9)
+        region = (x0 - pad, y0 - pad, x1 + pad, y1 + pad)
+    x0, y0, x1, y1 = region
+    scale = width / (x1 - x0)
+    height = max(1, int(round((y1 - y0) * scale)))
+    image = np.empty((height, width, 3), dtype=np.uint8)
+    image[:] = BACKGROUND
+    counts = cells.faces_per_cell()
+    shades = _shades(counts)
+    topo = cells.topology
+    for cell in range(topo.cell_count):
+        rec = cells.record(cell)
+        wx, wy = grid.to_world(np.asarray(rec.xs), np.asarray(rec.ys))
+        _fill_convex(image, (wx - x0) * scale, (y1 - wy) * scale, shades[cell])
+    referenced = np.diff(cells.ref_start) > 0
+    for cell in range(topo.cell_count):
+        rec = cells.record(cell)
+        wx, wy = grid.to_world(np.asarray(rec.xs), np.asarray(rec.ys))
+        px, py = (wx - x0) * scale, (y1 - wy) * scale
+        n = len(px)
+        for i, edge in enumerate(rec.edges):
+            colour = FACE_EDGE if referenced[edge] else EDGE
+            _line(image, px[i], py[i], px[(i + 1) % n], py[(i + 1) % n], colour)
+    if path is not None and len(path) > 1:
+        pts = np.asarray(path, dtype=float)
+        px, py = (pts[:, 0] - x0) * scale, (y1 - pts[:, 1]) * scale
+        for i in range(len(pts) - 1):
+            _line(image, px[i], py[i], px[i + 1], py[i + 1], PATH, thick=True)
+    return image
+
+
+def _shades(counts):
+    """Light to dark blue-grey by the number of faces over a cell; white where none."""
+    counts = np.asarray(counts)
+    top = max(int(counts.max()) if len(counts) else 1, 1)
+    level = counts / top
+    base = np.array([235.0, 240.0, 250.0])
+    deep = np.array([70.0, 110.0, 170.0])
+    colours = base + (deep - base) * level[:, None]
+    colours[counts == 0] = BACKGROUND
+    return colours.astype(np.uint8)
+
+
+def _fill_convex(image, px, py, colour):
+    h, w = image.shape[:2]
+    lo_x, hi_x = int(max(np.floor(px.min()), 0)), int(min(np.ceil(px.max()), w - 1))
+    lo_y, hi_y = int(max(np.floor(py.min()), 0)), int(min(np.ceil(py.max()), h - 1))
+    if lo_x > hi_x or lo_y > hi_y:
+        return
+    gx, gy = np.meshgrid(np.arange(lo_x, hi_x + 1) + 0.5, np.arange(lo_y, hi_y + 1) + 0.5)
+    inside = np.ones(gx.shape, dtype=bool)
+    n = len(px)
+    # the image's y runs down, so a CCW cell turns clockwise here: inside is cross <= 0
+    for i in range(n):
+        ax, ay, bx, by = px[i], py[i], px[(i + 1) % n], py[(i + 1) % n]
+        inside &= (bx - ax) * (gy - ay) - (by - ay) * (gx - ax) <= 0
+    image[lo_y:hi_y + 1, lo_x:hi_x + 1][inside] = colour
+
+
+def _line(image, ax, ay, bx, by, colour, thick=False):
+    h, w = image.shape[:2]
+    steps = int(max(abs(bx - ax), abs(by - ay))) + 1
+    t = np.linspace(0.0, 1.0, steps + 1)
+    xs = np.round(ax + (bx - ax) * t).astype(int)
+    ys = np.round(ay + (by - ay) * t).astype(int)
+    offsets = ((0, 0), (1, 0), (0, 1), (-1, 0), (0, -1)) if thick else ((0, 0),)
+    for dx, dy in offsets:
+        x, y = xs + dx, ys + dy
+        ok = (x >= 0) & (x < w) & (y >= 0) & (y < h)
+        image[y[ok], x[ok]] = colour
+
+
+def write_png(path, image):
+    """Write an (H, W, 3) uint8 image as PNG, atomically (temporary file, then rename)."""
+    image = np.ascontiguousarray(image, dtype=np.uint8)
+    h, w = image.shape[:2]
+    raw = b"".join(b"\x00" + image[row].tobytes() for row in range(h))
+
+    def chunk(kind, data):
+        body = kind + data
+        return struct.pack(">I", len(data)) + body + struct.pack(">I", zlib.crc32(body))
+
+    data = (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
+            + chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b""))
+    write_atomically(path, data)
+
+
+def write_atomically(path, data):
+    """Write bytes to ``path`` through a temporary file in the same folder and a rename,
+    so a failure never leaves a partial file."""
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".navcell-", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
