@@ -32,7 +32,8 @@ def build(scene, avatar=None, incremental=False):
     lines = LineTable(edges.lines)
     splits = bsp(lines, edges.bsp_segments(), _root_polygon(lines))
     bound_cell_lines(lines, splits)
-    topology, edge_spans = Topology.from_cells(lines.abc, splits.leaf_polygons())
+    topology, edge_spans = Topology.from_cells(lines.abc,
+                                               *splits.polygons(splits.leaves()))
     refs = face_edge_refs(topology, edge_spans, edges, pieces)
     return CellStructure(scene, avatar, grid, pieces, lines.abc, bsp_arrays(splits), topology,
                          refs,
@@ -159,30 +160,84 @@ def _root_polygon(lines):
     return xs, ys, [bottom, right, top, left]
 
 
+class Growing:
+    """A numpy array that grows at its end in amortized constant time."""
+
+    def __init__(self, dtype, values=()):
+        self._data = np.asarray(values, dtype=dtype)
+        self.size = len(self._data)
+
+    def extend(self, values):
+        values = np.asarray(values, dtype=self._data.dtype)
+        need = self.size + len(values)
+        if need > len(self._data):
+            grown = np.empty(max(need, 2 * len(self._data), 16), dtype=self._data.dtype)
+            grown[:self.size] = self._data[:self.size]
+            self._data = grown
+        self._data[self.size:need] = values
+        self.size = need
+
+    @property
+    def data(self):
+        return self._data[:self.size]
+
+
 class Splits:
-    """The BSP tree: node polygons, split lines and children; leaves are the cells."""
+    """The BSP tree: per node a split line and children, and the node's convex CCW
+    polygon (vertices and the line of each edge, CSR); leaves are the cells."""
 
     def __init__(self, root):
-        self.polygon = [root]   # per node: (xs, ys, edge line ids), convex, CCW
-        self.line = [-1]        # split line per internal node, -1 for a leaf
-        self.positive = [-1]    # child on the side a x + b y + c > 0
-        self.negative = [-1]
+        xs, ys, lines = root
+        self.line = Growing(np.int64, [-1])        # split line, -1 for a leaf
+        self.positive = Growing(np.int64, [-1])    # child on the side a x + b y + c > 0
+        self.negative = Growing(np.int64, [-1])
+        self.start = Growing(np.int64, [0])
+        self.count = Growing(np.int64, [len(xs)])
+        self.x = Growing(np.float64, xs)
+        self.y = Growing(np.float64, ys)
+        self.edge_line = Growing(np.int64, lines)
 
-    def split(self, node, line, positive, negative):
-        count = len(self.polygon)
-        self.polygon += (positive, negative)
-        self.line += (-1, -1)
-        self.positive += (-1, -1)
-        self.negative += (-1, -1)
-        self.line[node] = line
-        self.positive[node] = count
-        self.negative[node] = count + 1
+    def polygons(self, nodes):
+        """(counts, x, y, edge lines) of the nodes' polygons, concatenated."""
+        counts = self.count.data[nodes]
+        rows = np.repeat(self.start.data[nodes], counts) + _ranks(counts)
+        return counts, self.x.data[rows], self.y.data[rows], self.edge_line.data[rows]
 
     def leaves(self):
-        return [i for i, ln in enumerate(self.line) if ln < 0]
+        return np.flatnonzero(self.line.data < 0)
 
-    def leaf_polygons(self):
-        return [self.polygon[i] for i in self.leaves()]
+    def cut(self, nodes, lines, table):
+        """Split each node's polygon by its line; returns the nodes actually split (a line
+        that only touches a polygon leaves it whole)."""
+        halves = cut_polygons(*self.polygons(nodes), lines, table)
+        if halves is None:
+            return nodes[:0]
+        done, pos_counts, neg_counts, pos, neg = halves
+        nodes, lines = nodes[done], lines[done]
+        first = self.line.size
+        kids = len(nodes)
+        self.line.data[nodes] = lines
+        self.positive.data[nodes] = first + 2 * np.arange(kids)
+        self.negative.data[nodes] = first + 2 * np.arange(kids) + 1
+        counts = np.column_stack([pos_counts, neg_counts]).ravel()
+        self.line.extend(np.full(2 * kids, -1))
+        self.positive.extend(np.full(2 * kids, -1))
+        self.negative.extend(np.full(2 * kids, -1))
+        self.start.extend(self.x.size + np.cumsum(counts) - counts)
+        self.count.extend(counts)
+        # children are stored pos, neg, pos, neg, ...: interleave the two halves' rows
+        order = np.argsort(np.concatenate([
+            np.repeat(2 * np.arange(kids), pos_counts),
+            np.repeat(2 * np.arange(kids) + 1, neg_counts)]), kind="stable")
+        for store, a, b in ((self.x, pos[0], neg[0]), (self.y, pos[1], neg[1]),
+                            (self.edge_line, pos[2], neg[2])):
+            store.extend(np.concatenate([a, b])[order])
+        return nodes
+
+
+def _ranks(counts):
+    """0, 1, ..., n-1 for each count n, concatenated."""
+    return np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
 
 
 def bsp(lines, segments, root):
@@ -194,27 +249,15 @@ def bsp(lines, segments, root):
     u1 = np.ones(len(seg_line))
     node = np.zeros(len(seg_line), dtype=np.int64)
     rng = np.random.default_rng(0)
-    positive = np.full(1, -1, dtype=np.int64)
-    negative = np.full(1, -1, dtype=np.int64)
     while len(piece_seg):
         nodes, chosen = choose_splitters(lines.abc, seg_line, seg_p, seg_q, piece_seg, u0, u1,
                                          node, rng)
-        node_line = np.full(len(splits.line), -1, dtype=np.int64)
+        node_line = np.full(splits.line.size, -1, dtype=np.int64)
         node_line[nodes] = chosen
-        done = []
-        for n, ln in zip(nodes.tolist(), chosen.tolist()):
-            halves = split_polygon(splits.polygon[n], ln, lines.ints)
-            if halves is not None:
-                splits.split(n, ln, *halves)
-                done.append(n)
-        grown = len(splits.line) - len(positive)
-        positive = np.concatenate([positive, np.full(grown, -1, dtype=np.int64)])
-        negative = np.concatenate([negative, np.full(grown, -1, dtype=np.int64)])
-        done = np.asarray(done, dtype=np.int64)
-        positive[done] = [splits.positive[n] for n in done.tolist()]
-        negative[done] = positive[done] + 1
+        splits.cut(nodes, chosen, lines)
         piece_seg, u0, u1, node = _classify(lines.abc[node_line[node]], seg_p, seg_q,
-                                            piece_seg, u0, u1, node, positive, negative)
+                                            piece_seg, u0, u1, node, splits.positive.data,
+                                            splits.negative.data)
     return splits
 
 
@@ -288,41 +331,61 @@ def _classify(coef, seg_p, seg_q, piece_seg, u0, u1, node, positive, negative):
     return seg[alive], lo[alive], hi[alive], owner[alive]
 
 
-def split_polygon(polygon, line, line_ints):
-    """Cut a convex CCW polygon by a line: (positive half, negative half), or None when
-    the line does not cross its inside. Each half is (xs, ys, edge line ids)."""
-    xs, ys, edge_lines = polygon
-    ai, bi, ci = line_ints[line]
-    a, b, c = float(ai), float(bi), float(ci)
-    eps = ON_LINE * math.hypot(a, b)
-    d = [a * x + b * y + c for x, y in zip(xs, ys)]
-    if max(d) <= eps or min(d) >= -eps:
+def cut_polygons(counts, x, y, edge_line, lines, table):
+    """Cut convex CCW polygons (CSR: counts, vertices, line of each edge) by one line each.
+
+    Returns (cut, positive counts, negative counts, positive (x, y, lines), negative
+    (x, y, lines)) for the polygons the line really crosses (``cut`` selects them), or
+    None when it crosses none. A vertex within ON_LINE of the line is on it; crossing
+    points are exact intersections of the two integer lines.
+    """
+    k = len(counts)
+    owner = np.repeat(np.arange(k), counts)
+    starts = np.cumsum(counts) - counts
+    nxt = np.arange(len(x)) + 1
+    nxt[starts + counts - 1] = starts
+    coef = table.abc[lines].astype(np.float64)
+    a, b, c = coef[owner, 0], coef[owner, 1], coef[owner, 2]
+    d = a * x + b * y + c
+    eps = ON_LINE * np.hypot(a, b)
+    side = np.where(d > eps, 1, np.where(d < -eps, -1, 0))
+    cut = (np.maximum.reduceat(side, starts) > 0) & (np.minimum.reduceat(side, starts) < 0)
+    if not cut.any():
         return None
-    side = [1 if v > eps else (-1 if v < -eps else 0) for v in d]
-    px, py, pl, nx, ny, nl = [], [], [], [], [], []
-    n = len(xs)
-    for i in range(n):
-        j = i + 1 if i + 1 < n else 0
-        si, sj, li = side[i], side[j], edge_lines[i]
-        x, y = xs[i], ys[i]
-        if si == 0:
-            # a vertex on the line starts the chord on the side the ring leaves for
-            px.append(x), py.append(y), pl.append(line if sj < 0 else li)
-            nx.append(x), ny.append(y), nl.append(line if sj > 0 else li)
-            continue
-        if si > 0:
-            px.append(x), py.append(y), pl.append(li)
-        else:
-            nx.append(x), ny.append(y), nl.append(li)
-        if si * sj < 0:
-            cx, cy = _intersection(ai, bi, ci, line_ints[li])
-            if cx is None:
-                t = d[i] / (d[i] - d[j])
-                cx, cy = x + t * (xs[j] - x), y + t * (ys[j] - y)
-            # the crossing point: on the side being left the chord starts here
-            px.append(cx), py.append(cy), pl.append(line if si > 0 else li)
-            nx.append(cx), ny.append(cy), nl.append(line if si < 0 else li)
-    return (px, py, pl), (nx, ny, nl)
+    mine = cut[owner]
+    sn = side[nxt]
+    crossing = mine & (side * sn < 0)
+    rows = np.flatnonzero(crossing)
+    cx, cy = x[rows].copy(), y[rows].copy()
+    ints = table.ints
+    for i, (r, ln, m) in enumerate(zip(rows.tolist(), lines[owner[rows]].tolist(),
+                                       edge_line[rows].tolist())):
+        a1, b1, c1 = ints[ln]
+        px, py = _intersection(a1, b1, c1, ints[m])
+        if px is None:
+            t = d[r] / (d[r] - d[nxt[r]])
+            px, py = x[r] + t * (x[nxt[r]] - x[r]), y[r] + t * (y[nxt[r]] - y[r])
+        cx[i], cy[i] = px, py
+    split_line = lines[owner]
+    # every vertex is followed by its edge's crossing point, if any: interleave the two
+    n = len(x)
+    sx, sy = np.empty(2 * n), np.empty(2 * n)
+    sx[0::2], sy[0::2] = x, y
+    sx[1::2][rows], sy[1::2][rows] = cx, cy
+    halves = []
+    for sign in (1, -1):
+        keep = np.zeros(2 * n, dtype=bool)
+        keep[0::2] = mine & (side * sign >= 0)
+        keep[1::2] = crossing
+        line_of = np.empty(2 * n, dtype=np.int64)
+        # a vertex on the line starts the chord on the side the ring leaves for; the
+        # crossing point where the ring leaves this side starts it too
+        line_of[0::2] = np.where((side == 0) & (sn * sign < 0), split_line, edge_line)
+        line_of[1::2] = np.where(side * sign > 0, split_line, edge_line)
+        halves.append((np.bincount(np.repeat(owner, 2)[keep], minlength=k)[cut],
+                       (sx[keep], sy[keep], line_of[keep])))
+    (pos_counts, pos), (neg_counts, neg) = halves
+    return cut, pos_counts, neg_counts, pos, neg
 
 
 def _intersection(a1, b1, c1, other):
@@ -340,18 +403,26 @@ def _intersection(a1, b1, c1, other):
 
 def bound_cell_lines(lines, splits):
     """Split cells with more than MAX_CELL_LINES boundary lines through their middle."""
-    todo = [i for i in splits.leaves() if len(set(splits.polygon[i][2])) > MAX_CELL_LINES]
-    while todo:
-        node = todo.pop()
-        xs, ys, _ = splits.polygon[node]
-        cx, cy = sum(xs) / len(xs), sum(ys) / len(ys)
-        wide = max(xs) - min(xs) >= max(ys) - min(ys)
-        key = (1, 0, -round(cx)) if wide else (0, 1, -round(cy))
-        ln = lines.id_of(*key)
-        halves = split_polygon(splits.polygon[node], ln, lines.ints)
-        if halves is None:
-            continue
-        splits.split(node, ln, *halves)
-        for child in (splits.positive[node], splits.negative[node]):
-            if len(set(splits.polygon[child][2])) > MAX_CELL_LINES:
-                todo.append(child)
+    todo = splits.leaves()
+    while len(todo):
+        counts, x, y, edge_line = splits.polygons(todo)
+        owner = np.repeat(np.arange(len(todo)), counts)
+        distinct = np.bincount(np.unique(np.column_stack([owner, edge_line]), axis=0)[:, 0],
+                               minlength=len(todo))
+        big = distinct > MAX_CELL_LINES
+        if not big.any():
+            return
+        todo, counts = todo[big], counts[big]
+        mask = big[owner]
+        x, y, owner = x[mask], y[mask], np.repeat(np.arange(len(todo)), counts)
+        cx = np.bincount(owner, weights=x) / counts
+        cy = np.bincount(owner, weights=y) / counts
+        width = np.maximum.reduceat(x, np.cumsum(counts) - counts) - \
+            np.minimum.reduceat(x, np.cumsum(counts) - counts)
+        height = np.maximum.reduceat(y, np.cumsum(counts) - counts) - \
+            np.minimum.reduceat(y, np.cumsum(counts) - counts)
+        ids = np.array([lines.id_of(1, 0, -round(px)) if w >= h else lines.id_of(0, 1, -round(py))
+                        for px, py, w, h in zip(cx.tolist(), cy.tolist(), width.tolist(),
+                                                height.tolist())], dtype=np.int64)
+        done = splits.cut(todo, ids, lines)
+        todo = np.concatenate([splits.positive.data[done], splits.negative.data[done]])

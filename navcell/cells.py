@@ -214,11 +214,11 @@ class CellStructure:
 def bsp_arrays(splits):
     """The BSP tree as arrays: split line per node, children; a leaf's line entry holds
     -2 - its cell, so that locating a point needs nothing else."""
-    line = np.asarray(splits.line, dtype=np.int64)
+    line = splits.line.data.copy()
     leaves = np.flatnonzero(line < 0)
     line[leaves] = -2 - np.arange(len(leaves))
-    return (line.astype(np.int32), np.asarray(splits.positive, dtype=np.int32),
-            np.asarray(splits.negative, dtype=np.int32))
+    return (line.astype(np.int32), splits.positive.data.astype(np.int32),
+            splits.negative.data.astype(np.int32))
 
 
 def _piece_object(pieces, i):

@@ -55,19 +55,16 @@ class Topology:
         return sum(getattr(self, name).nbytes for name in self.STORED)
 
     @classmethod
-    def from_cells(cls, abc, polygons):
-        """Stitch convex CCW cell polygons (xs, ys, edge lines) into half-edges.
+    def from_cells(cls, abc, counts, xs, ys, line):
+        """Stitch convex CCW cell polygons (CSR: vertex counts, vertices, the line of each
+        edge) into half-edges.
 
         Returns the topology and each edge's (t0, t1) along its line, for the references.
 
         Cell edges on one line are cut at every vertex either side has there, so each
         half-edge has exactly one twin (or none, on the root cell's outer boundary).
         """
-        counts = np.array([len(p[0]) for p in polygons], dtype=np.int64)
-        xs = np.fromiter((x for p in polygons for x in p[0]), np.float64, counts.sum())
-        ys = np.fromiter((y for p in polygons for y in p[1]), np.float64, counts.sum())
-        line = np.fromiter((ln for p in polygons for ln in p[2]), np.int64, counts.sum())
-        cell = np.repeat(np.arange(len(polygons)), counts)
+        cell = np.repeat(np.arange(len(counts)), counts)
         ring_start = np.concatenate([[0], np.cumsum(counts)])
         nxt = np.arange(len(xs)) + 1
         nxt[ring_start[1:] - 1] = ring_start[:-1]
@@ -103,7 +100,7 @@ class Topology:
         if (slots[interval, positive_side] != he).any():
             raise RuntimeError("cell structure: two cells claim the same side of an edge")
         twin = slots[interval, 1 - positive_side]
-        cell_counts = np.bincount(he_cell, minlength=len(polygons))
+        cell_counts = np.bincount(he_cell, minlength=len(counts))
         used, edge = np.unique(interval, return_inverse=True)
         vkey = np.round(k_xy * 1000.0)
         vertices_key, vertex_of_cluster = np.unique(vkey, axis=0, return_inverse=True)
