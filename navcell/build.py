@@ -5,7 +5,6 @@ numpy pass, so the work per pass is vectorized over all face-edge pieces at once
 cell polygons are cut in Python, one short loop per split cell.
 """
 
-import math
 import time
 
 import numpy as np
@@ -17,6 +16,7 @@ from .scene import Avatar
 
 MAX_CELL_LINES = 8      # §4.3 footnote: bound on a cell's non-collinear boundary lines
 CANDIDATES = 6          # §4.2: splitters tried per cell
+SCORE_SAMPLE = 48       # pieces of a cell the candidates are scored on
 ON_LINE = 1e-6          # grid units: a polygon vertex this close to a split line is on it
 
 
@@ -267,16 +267,22 @@ def choose_splitters(abc, seg_line, seg_p, seg_q, piece_seg, u0, u1, node, rng):
     Up to CANDIDATES pieces per cell are tried, all cells at once; ties go to the more
     even split. Returns (cells, chosen lines).
     """
-    order = np.lexsort((rng.random(len(node)), node))
+    # one int64 key: the cell, then a random rank, so each cell's first few are a sample
+    order = np.argsort((node << 21) | rng.integers(0, 1 << 21, len(node)))
     sorted_node = node[order]
-    nodes, first, counts = np.unique(sorted_node, return_index=True, return_counts=True)
+    first = np.flatnonzero(np.concatenate([[True], sorted_node[1:] != sorted_node[:-1]]))
+    nodes = sorted_node[first]
+    counts = np.diff(np.append(first, len(order)))
     rank = np.arange(len(order)) - np.repeat(first, counts)
     picked = order[rank < CANDIDATES]
     slot = rank[rank < CANDIDATES]
-    node_index = np.searchsorted(nodes, node)
     cand = np.full((len(nodes), CANDIDATES), -1, dtype=np.int64)
     cand[np.searchsorted(nodes, node[picked]), slot] = seg_line[piece_seg[picked]]
-    p, q = seg_p[piece_seg], seg_q[piece_seg]
+    # score the candidates on a sample of each cell's pieces: an estimate is enough
+    sample = order[rank < SCORE_SAMPLE]
+    node_index = np.searchsorted(nodes, node[sample])
+    p, q = seg_p[piece_seg[sample]], seg_q[piece_seg[sample]]
+    lo, hi = u0[sample], u1[sample]
     scores = np.full((len(nodes), CANDIDATES), np.inf)
     for j in range(CANDIDATES):
         line = cand[node_index, j]
@@ -287,11 +293,11 @@ def choose_splitters(abc, seg_line, seg_p, seg_q, piece_seg, u0, u1, node, rng):
         crosses = ((d0 > 0) & (d1 < 0)) | ((d0 < 0) & (d1 > 0))
         with np.errstate(divide="ignore", invalid="ignore"):
             uc = np.where(crosses, d0 / (d0 - d1), 0.5)
-        cut = crosses & (u0 < uc) & (u1 > uc) & valid
+        cut = crosses & (lo < uc) & (hi > uc) & valid
         side = np.where(d0 + d1 > 0, 1, -1) * valid
         cuts = np.bincount(node_index, weights=cut, minlength=len(nodes))
         balance = np.abs(np.bincount(node_index, weights=side, minlength=len(nodes)))
-        score = cuts * len(node) + balance
+        score = cuts * len(sample) + balance
         scores[:, j] = np.where(cand[:, j] >= 0, score, np.inf)
     best = np.argmin(scores, axis=1)
     return nodes, cand[np.arange(len(nodes)), best]
