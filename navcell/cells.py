@@ -34,7 +34,7 @@ class CellRecord:
 class FlatPiece:
     """A piece that projects to a polygon: a plane z = z0 + gx (x - x0) + gy (y - y0)."""
 
-    __slots__ = ("index", "face", "walkable", "x0", "y0", "z0", "gx", "gy", "zmin", "zmax",
+    __slots__ = ("index", "face", "walkable", "nz", "x0", "y0", "z0", "gx", "gy", "zmin", "zmax",
                  "xs", "ys")
 
     def height(self, x, y):
@@ -132,7 +132,7 @@ class CellStructure:
     def piece(self, i):
         obj = self._piece_objects[i]
         if obj is None:
-            obj = self._piece_objects[i] = _piece_object(self.pieces, i)
+            obj = self._piece_objects[i] = _piece_object(self.pieces, i, self.grid.scale)
         return obj
 
     def faces_per_cell(self):
@@ -221,15 +221,15 @@ def bsp_arrays(splits):
             splits.negative.data.astype(np.int32))
 
 
-def _piece_object(pieces, i):
+def _piece_object(pieces, i, scale):
     """A plain-Python record of piece i, for the walker."""
     xy, z, snapped = pieces.ring(i)
     if pieces.vertical[i]:
         return _vertical(i, int(pieces.face[i]), xy, z)
-    return _flat(i, int(pieces.face[i]), bool(pieces.walkable[i]), xy, z, snapped)
+    return _flat(i, int(pieces.face[i]), bool(pieces.walkable[i]), xy, z, snapped, scale)
 
 
-def _flat(i, face, walkable, xy, z, snapped):
+def _flat(i, face, walkable, xy, z, snapped, scale):
     p = FlatPiece()
     p.index, p.face, p.walkable = i, face, walkable
     ring = np.column_stack([xy, z])
@@ -240,6 +240,8 @@ def _flat(i, face, walkable, xy, z, snapped):
     centre = ring.mean(axis=0)
     p.x0, p.y0, p.z0 = (float(v) for v in centre)
     p.gx, p.gy = float(-n[0] / n[2]), float(-n[1] / n[2])
+    # the unit normal's z in world units: what max_slope is compared with
+    p.nz = 1.0 / math.sqrt(1.0 + (p.gx * scale) ** 2 + (p.gy * scale) ** 2)
     p.zmin, p.zmax = float(z.min()), float(z.max())
     p.xs, p.ys = tuple(snapped[:, 0].tolist()), tuple(snapped[:, 1].tolist())
     return p

@@ -108,6 +108,7 @@ class Walker:
         self._drop = avatar.max_drop
         self._leave = avatar.leave_model
         self._radius = avatar.radius * grid.scale
+        self._min_nz = avatar.min_walkable_nz   # the walker's own avatar decides walkability
         self._gx = self._gy = 0.0
         self._z = 0.0
         self._cell = -1
@@ -130,7 +131,7 @@ class Walker:
         cell, faces = faces_over(self.cells, gx, gy)
         self._set_cell(cell, faces)
         self._gx, self._gy = gx, gy
-        heights = [(p.height(gx, gy), p) for p in self._objects if p.walkable]
+        heights = [(p.height(gx, gy), p) for p in self._objects if p.nz >= self._min_nz]
         event = "moved"
         if z is None:
             below = heights
@@ -243,7 +244,7 @@ class Walker:
             lo, hi = min(d), max(d)
             if hi > self._knee and lo < self._clear:
                 return False
-            if p.walkable and lo <= EPS_H < hi:
+            if p.nz >= self._min_nz and lo <= EPS_H < hi:
                 return False
         return True
 
@@ -299,7 +300,7 @@ class Walker:
             if event is None:
                 return
             t, piece, nx, ny = event
-            if piece.walkable and nx is None:
+            if piece.nz >= self._min_nz and nx is None:
                 self._floor = piece          # a face rising through the floor takes over
                 ta = t
                 continue
@@ -326,7 +327,7 @@ class Walker:
             t = _first_in_band(h0, hd, p.zmin, p.zmax, f0, fd, knee, clear, ta, limit)
             if t is not None and (best is None or t < best[0]):
                 best = (t, p, p.gx - fgx, p.gy - fgy)
-            if p.walkable:
+            if p.nz >= self._min_nz:
                 t = _first_above(h0, hd, p.zmin, p.zmax, f0, fd, ta, limit)
                 if t is not None and (best is None or t < best[0]):
                     best = (t, p, None, None)
@@ -340,10 +341,10 @@ class Walker:
         faces = self._faces ^ cells.edge_toggles(edge)
         verticals = cells.edge_verticals(edge)
         piece = cells.piece
-        walkable = [(p.height(qx, qy), p) for p in (piece(i) for i in faces) if p.walkable]
+        flat = [piece(i) for i in faces]
+        walkable = [(p.height(qx, qy), p) for p in flat if p.nz >= self._min_nz]
         z0 = self._floor_height(qx, qy)
         floor, z = self._landing(walkable, z0, t, a, b)
-        flat = [piece(i) for i in faces]
         base = max(z0, z)
         while True:
             self._band_at_crossing(flat, verticals, qx, qy, base, floor, t, a, b)
@@ -432,10 +433,11 @@ class Walker:
         """(piece, nx, ny) of a piece within the radius that reaches into the band."""
         r = self._radius
         step = self._step
+        min_nz = self._min_nz
         near = self._near_pieces()
         top = b
         for p in near:
-            if p.__class__ is _FLAT and p.walkable and p.zmax > b and p.zmin <= b + step:
+            if p.__class__ is _FLAT and p.nz >= min_nz and p.zmax > b and p.zmin <= b + step:
                 rng = _flat_range_in_disk(p, qx, qy, r)
                 if rng is not None and rng[0] <= b + step:
                     top = max(top, min(rng[1], b + step))

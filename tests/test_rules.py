@@ -245,3 +245,23 @@ def test_start_inside_the_radius_of_a_wall_cannot_move_closer():
     w = walker_on(b, (-0.1, 0))
     step = w.move(0.5, 0, slide=False)
     assert step.event == "blocked" and step.x == pytest.approx(-0.1)
+
+
+def test_a_walker_with_another_avatar_uses_its_own_limits():
+    """A structure built for adults, walked by a wheelchair user and by a child."""
+    b = ground().ramp(0, -1, 4, 1, 0, 0.5).box(4, -1, 6, 1, 0, 0.5)   # 1:8, 7.1 degrees
+    b.box(-3, 2, 3, 2.3, 1.3, 1.5, bottom=True)                          # a beam at 1.3 m
+    cells = navcell.build(b.mesh(), navcell.Avatar(radius=0))
+    chair = navcell.Walker(cells, navcell.Avatar.preset("wheelchair").replaced(radius=0))
+    chair.place(-1, 0)
+    frames(chair, (5, 0))
+    # too steep to roll up: stepped over below the 0.02 m knee, then it blocks
+    assert chair.position[0] == pytest.approx(0.02 / 0.125, abs=1e-5)
+    adult = navcell.Walker(cells)
+    adult.place(-1, 0)
+    frames(adult, (5, 0))
+    assert adult.position == pytest.approx((5, 0, 0.5))
+    child = navcell.Walker(cells, navcell.Avatar.preset("child"))
+    child.place(0, 4)
+    frames(child, (0, 0))
+    assert child.position[1] == pytest.approx(0.0)   # under the beam: 1.3 > 1.2
