@@ -216,3 +216,44 @@ def test_non_planar_quad_is_split_and_walkable():
     assert cells.stats()["faces"] == 2
     surfaces = cells.surfaces_at(1.0, 0.5)
     assert [f for f, _ in surfaces] == [0, 1]
+
+
+def architectural_course():
+    """Shapes as architectural exporters write them: a wall n-gon with a door cut out, an
+    L-shaped floor n-gon, and a floor with a hole joined by a keyhole bridge."""
+    b = SceneBuilder().floor(-10, -10, 10, 10)
+    # a U-shaped vertical wall on x = 0: a door 1 m wide and 2.1 m high at y in [-0.5, 0.5]
+    b.face((0, -4, 0), (0, -0.5, 0), (0, -0.5, 2.1), (0, 0.5, 2.1), (0, 0.5, 0), (0, 4, 0),
+           (0, 4, 3), (0, -4, 3))
+    # an L-shaped landing at 0.2
+    b.face((2, -4, 0.2), (6, -4, 0.2), (6, -2, 0.2), (4, -2, 0.2), (4, 2, 0.2), (2, 2, 0.2))
+    # a 4 x 4 platform at 0.25 with a 1 x 1 hole, as one keyhole polygon
+    b.face((2, 4, 0.25), (6, 4, 0.25), (6, 8, 0.25), (2, 8, 0.25), (2, 6, 0.25),
+           (3.5, 6, 0.25), (3.5, 6.5, 0.25), (4.5, 6.5, 0.25), (4.5, 5.5, 0.25),
+           (3.5, 5.5, 0.25), (3.5, 6, 0.25), (2, 6, 0.25))
+    return b.mesh()
+
+
+def test_architectural_shapes_match_the_reference():
+    from reference import Reference
+
+    mesh = architectural_course()
+    avatar = navcell.Avatar(radius=0)
+    cells = navcell.build(mesh, avatar)
+    ref = Reference(mesh.vertices, mesh.polygons, avatar)
+    walker = navcell.Walker(cells)
+    moves = [((-2, 0), (2.5, 0)), ((-2, 2), (2, 2)), ((-2, -0.45), (1, 0.3)),
+             ((1, -3), (5, -3)), ((5, -3), (5, 0)), ((3, 0), (5, 1)),
+             ((1, 6), (4, 6)), ((3, 7), (4, 4)), ((4, 7.5), (4, 6))]
+    for start, target in moves:
+        placed = walker.place(*start)
+        z, face = ref.place(*start)
+        assert placed.z == pytest.approx(z)
+        got = walker.move(*target, slide=False)
+        want = ref.move((*start, z, face), target)
+        assert (got.x, got.y) == pytest.approx(want[:2], abs=0.01), (start, target)
+        assert got.z == pytest.approx(want[2], abs=1e-3), (start, target)
+        assert got.event == want[4], (start, target, got, want)
+    # inside the hole the floor is the ground
+    assert [f for f, _ in cells.surfaces_at(4, 6)] == [0]
+    assert [f for f, _ in cells.surfaces_at(3, 7)] == [0, 3]

@@ -1,0 +1,69 @@
+"""Frame-by-frame tours over an obstacle course, every frame judged by the reference."""
+
+import math
+
+import pytest
+from reference import Reference
+
+import navcell
+from navcell.scenes import SceneBuilder
+
+
+def obstacle_course():
+    b = SceneBuilder().floor(-2, -2, 30, 6)
+    b.stairs(2, 0, 1.2, 8, 0.17, 0.28)                       # up to a landing at 1.36
+    b.box(4.24, 0, 7, 1.2, 0, 1.36)
+    b.wall(7, -0.5, 7, 1.7, 1.36, 2.36)                      # a balustrade at its far end
+    b.box(9, -1, 9.3, 1.5, 1.5, 1.7, bottom=True)            # a low beam
+    b.box(11, 0.2, 12.5, 1.0, 0.72, 0.76, bottom=True)       # a table
+    b.box(14, -1, 14.4, 3, 0, 0.15)                          # a curb
+    b.box(16, 1.5, 17, 3, 0, 0.5)                            # a knee-high block
+    b.ramp(18, -1, 21, 1, 0, 0.6)                            # a ramp up to a terrace
+    b.box(21, -1, 23, 1, 0, 0.6)
+    b.wall(25, -2, 25, 0.4, 0, 3).wall(25, 1.4, 25, 6, 0, 3)  # a wall with a doorway
+    b.wall(25, 0.4, 25, 1.4, 2.1, 3)
+    return b.mesh()
+
+
+# legs that visit each obstacle: some end early, stopped, and the next leg goes on from
+# there (a body that falls off a ledge higher than a step is left inside its own radius
+# of the ledge and cannot move, by rule 4, so the tour never jumps off one)
+WAYPOINTS = [(0, 0.6), (6.5, 0.6), (7.5, 0.6), (1, 0.6), (1, 2.5), (8.5, 2.5), (9.6, 0.5),
+             (8.5, 2.2), (10, 2.2), (10.5, 0.6), (11.5, 0.6), (10.5, 2.2), (15, 2.2),
+             (16.5, 2.2), (15.5, 0), (22.5, 0), (19, 0), (19, 2.2), (24, 2.2), (24, 0.9),
+             (27, 0.9)]
+
+
+@pytest.mark.parametrize("avatar", [navcell.Avatar(radius=0), navcell.Avatar()],
+                         ids=["radius 0", "radius 0.25"])
+def test_tour_frame_by_frame(avatar):
+    mesh = obstacle_course()
+    cells = navcell.build(mesh, avatar)
+    ref = Reference(mesh.vertices, mesh.polygons, avatar)
+    walker = navcell.Walker(cells)
+    step = walker.place(*WAYPOINTS[0])
+    state = (step.x, step.y, step.z, step.face)
+    stride = 1.4 / 60
+    frames = blocked = 0
+    tol = 0.01 if avatar.radius == 0 else 0.03
+    for goal in WAYPOINTS[1:]:
+        for _ in range(2000):
+            x, y = state[0], state[1]
+            dist = math.hypot(goal[0] - x, goal[1] - y)
+            if dist < 1e-6:
+                break
+            d = min(stride, dist)
+            target = (x + (goal[0] - x) / dist * d, y + (goal[1] - y) / dist * d)
+            got = walker.move(*target, slide=False)
+            want = ref.move(state, target)
+            frames += 1
+            where = f"frame {frames} from {state} to {target}: {got} vs {want}"
+            assert math.hypot(got.x - want[0], got.y - want[1]) <= tol, where
+            assert got.z == pytest.approx(want[2], abs=1e-3), where
+            assert got.event == want[4], where
+            state = (got.x, got.y, got.z, got.face)
+            if got.event == "blocked":
+                blocked += 1
+                break
+    assert frames > 1500 and blocked >= 4
+    assert walker.position[:2] == pytest.approx((27, 0.9))
