@@ -59,8 +59,10 @@ class CellStructure:
         self.avatar = avatar
         self.grid = grid
         self.pieces = pieces
-        self.lines = lines
-        self.tree_line, self.tree_positive, self.tree_negative = tree
+        # the lines a x + b y + c = 0 of all cell edges: |a|, |b| < 2^26 fit int32
+        self.line_ab = lines[:, :2].astype(np.int32)
+        self.line_c = lines[:, 2].copy()
+        self.tree_line, self.tree_children = tree
         self._tree = None
         self.topology = topology
         self.ref_start, self.refs = refs
@@ -90,7 +92,8 @@ class CellStructure:
         count = end - start
         for k, (edge, twin, forward) in enumerate(zip(edges, twins, forwards)):
             ln = int(topo.edge_line[edge])
-            a, b, c = (float(v) for v in self.lines[ln])
+            a, b = (float(v) for v in self.line_ab[ln])
+            c = float(self.line_c[ln])
             if ln not in line_index:
                 # a forward half-edge has its cell on the negative side of the line
                 line_index[ln] = len(lines)
@@ -157,13 +160,14 @@ class CellStructure:
     def locate(self, gx, gy):
         """The cell holding a point (grid units), by descending the BSP tree."""
         if self._tree is None:
-            self._tree = (self.tree_line.tolist(), self.tree_positive.tolist(),
-                          self.tree_negative.tolist(), self.lines.astype(np.float64).tolist())
-        line, positive, negative, coef = self._tree
+            coef = np.column_stack([self.line_ab, self.line_c]).astype(np.float64)
+            self._tree = (self.tree_line.tolist(), self.tree_children.tolist(), coef.tolist())
+        line, children, coef = self._tree
         node = 0
         while line[node] >= 0:
             a, b, c = coef[line[node]]
-            node = positive[node] if a * gx + b * gy + c > 0 else negative[node]
+            # children come in pairs: the positive side first, then the negative
+            node = children[node] if a * gx + b * gy + c > 0 else children[node] + 1
         return -2 - line[node]
 
     def outside_point(self, gy):
@@ -206,19 +210,19 @@ class CellStructure:
 
     @property
     def nbytes(self):
-        arrays = [self.ref_start, self.refs, self.lines, self.tree_line, self.tree_positive,
-                  self.tree_negative]
+        arrays = [self.ref_start, self.refs, self.line_ab, self.line_c, self.tree_line,
+                  self.tree_children]
         return self.topology.nbytes + sum(a.nbytes for a in arrays)
 
 
 def bsp_arrays(splits):
-    """The BSP tree as arrays: split line per node, children; a leaf's line entry holds
-    -2 - its cell, so that locating a point needs nothing else."""
+    """The BSP tree as arrays: the split line and the first child of each node (the
+    second is the next node); a leaf's line entry holds -2 - its cell, so that locating a
+    point needs nothing else."""
     line = splits.line.data.copy()
     leaves = np.flatnonzero(line < 0)
     line[leaves] = -2 - np.arange(len(leaves))
-    return (line.astype(np.int32), splits.positive.data.astype(np.int32),
-            splits.negative.data.astype(np.int32))
+    return line.astype(np.int32), splits.positive.data.astype(np.int32)
 
 
 def _piece_object(pieces, i, scale):
