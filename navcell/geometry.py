@@ -75,14 +75,16 @@ class Pieces:
     *flat* (they project to a polygon, whose plane gives a height everywhere over it).
     """
 
-    def __init__(self, face, walkable, vertical, starts, xy, z, snapped):
+    def __init__(self, face, walkable, vertical, starts, vertex, vertices, grid):
         self.face = face              # (P,) scene face index of each piece
         self.walkable = walkable      # (P,) bool
         self.vertical = vertical      # (P,) bool
-        self.starts = starts          # (P + 1,) CSR offsets into xy / z / snapped
-        self.xy = xy                  # (N, 2) float grid units, unsnapped
-        self.z = z                    # (N,) world heights
-        self.snapped = snapped        # (N, 2) float, whole grid units
+        self.starts = starts          # (P + 1,) CSR offsets into vertex
+        self.vertex = vertex          # (N,) scene vertex index of each ring corner
+        gx, gy = grid.to_grid(vertices[vertex, 0], vertices[vertex, 1])
+        self.xy = np.column_stack([gx, gy])   # (N, 2) grid units, unsnapped
+        self.z = vertices[vertex, 2]          # (N,) world heights
+        self.snapped = np.rint(self.xy)       # (N, 2) whole grid units
 
     def __len__(self):
         return len(self.face)
@@ -110,7 +112,7 @@ def scene_pieces(scene, grid, min_walkable_nz):
         vertical = (nz < VERTICAL_NZ) | (area2 == 0)
         walkable = ~vertical & (nz >= min_walkable_nz)
         groups.append((idx, face, walkable, vertical))
-    return _gather(groups, gxy, verts[:, 2], snapped)
+    return _gather(groups, verts, grid)
 
 
 def _planar_rings(polygons, gverts):
@@ -172,7 +174,7 @@ def _snapped_area2(rings):
     return (r[:, :, 0] * nxt[:, :, 1] - nxt[:, :, 0] * r[:, :, 1]).sum(axis=1)
 
 
-def _gather(groups, gxy, z, snapped):
+def _gather(groups, vertices, grid):
     face = np.concatenate([g[1] for g in groups]) if groups else np.zeros(0, np.int64)
     order = np.argsort(face, kind="stable")
     counts = np.concatenate([np.full(len(g[0]), g[0].shape[1]) for g in groups]) \
@@ -186,4 +188,4 @@ def _gather(groups, gxy, z, snapped):
     starts = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
     walkable = np.concatenate([g[2] for g in groups])[order] if groups else np.zeros(0, bool)
     vertical = np.concatenate([g[3] for g in groups])[order] if groups else np.zeros(0, bool)
-    return Pieces(face[order], walkable, vertical, starts, gxy[flat], z[flat], snapped[flat])
+    return Pieces(face[order], walkable, vertical, starts, flat, vertices, grid)

@@ -4,12 +4,12 @@ Cells are shaded by how many faces lie over them; cell edges are drawn dark, edg
 hold face references darker. Plain numpy and zlib: no imaging library needed.
 """
 
-import os
 import struct
-import tempfile
 import zlib
 
 import numpy as np
+
+from .files import write_atomically
 
 BACKGROUND = (250, 250, 248)
 EDGE = (150, 150, 160)
@@ -114,18 +114,3 @@ def write_png(path, image):
     data = (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
             + chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b""))
     write_atomically(path, data)
-
-
-def write_atomically(path, data):
-    """Write bytes to ``path`` through a temporary file in the same folder and a rename,
-    so a failure never leaves a partial file."""
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".navcell-", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
