@@ -138,23 +138,22 @@ class CellStructure:
             obj = self._piece_objects[i] = _piece_object(self.pieces, i, self.grid.scale)
         return obj
 
-    def faces_per_cell(self):
-        """How many flat pieces lie over each cell, by a breadth-first exclusive-or walk
-        from the empty margin."""
-        count = np.zeros(self.topology.cell_count, dtype=np.int32)
+    def cell_faces(self):
+        """The flat pieces over every cell, by a breadth-first exclusive-or walk from the
+        empty margin (§3.3's traversal from outside, done for all cells at once)."""
+        faces = [frozenset()] * self.topology.cell_count
         start = self.locate(*self.outside_point(0.0))
-        seen = {start: frozenset()}
+        seen = {start}
         queue = [start]
         while queue:
             cell = queue.pop()
-            faces = seen[cell]
-            count[cell] = len(faces)
             for entries in self.record(cell).crossings:
                 for _, _, edge, other in entries:
                     if other >= 0 and other not in seen:
-                        seen[other] = faces ^ self.edge_toggles(edge)
+                        seen.add(other)
+                        faces[other] = faces[cell] ^ self.edge_toggles(edge)
                         queue.append(other)
-        return count
+        return faces
 
     # ----- point location ---------------------------------------------------------------
     def locate(self, gx, gy):

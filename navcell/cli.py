@@ -1,4 +1,4 @@
-"""``python -m navcell``: the command line.
+"""python -m navcell: bake scenes into cell structures, inspect, walk and map them.
 
 Exit codes: 0 done, 2 bad input or usage (one line on stderr), 1 anything else.
 """
@@ -7,75 +7,263 @@ import argparse
 import math
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
 from pathlib import Path
 
 from .build import build
-from .picture import render_map, write_png
+from .fileformat import load, save
+from .picture import render_storeys, write_png
 from .scene import PRESETS, Avatar
 from .scenes import DEMO_TOUR, demo_building
 from .walker import Walker
 
 FRAME_HZ = 60
 WALK_SPEED = 1.4
+OUTPUT_SUFFIXES = (".navcell.npz", ".navcell.json")
 
 
 class UsageError(Exception):
     """Bad input from the user: reported in one line, exit code 2."""
 
 
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        raise UsageError(f"{self.prog}: {message}")
+
+
 def main(argv=None):
-    parser = _parser()
-    args = parser.parse_args(argv)
     try:
+        args = _parser().parse_args(argv)
         return args.run(args)
     except (UsageError, ValueError, FileNotFoundError, IsADirectoryError,
-            PermissionError) as exc:
+            NotADirectoryError, PermissionError) as exc:
         print(f"navcell: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("navcell: interrupted", file=sys.stderr)
+        return 1
+    except Exception as exc:  # the promise is one line, never a traceback
+        print(f"navcell: failed: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 1
 
 
 def _parser():
-    parser = argparse.ArgumentParser(prog="python -m navcell", description=__doc__.split(
-        "\n")[0].strip("`: "))
-    sub = parser.add_subparsers(dest="command", required=True)
-    demo = sub.add_parser("demo", help="build the demo building, walk a tour, draw the map",
-                          description="The main job: build the built-in demo building "
-                          "(two storeys, a stair, doors, a bridge), walk a scripted tour "
-                          "at 60 Hz and write a top-down map of the cells.")
-    demo.add_argument("-o", "--out", default="out", help="folder for the map (default: out)")
+    parser = _Parser(prog="python -m navcell", description=__doc__.split("\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    bake = sub.add_parser("bake", help="bake scene files into .navcell files",
+                          description="Read each input with Blender's own importer "
+                          "(default axes: a Y-up OBJ comes out Z-up as File > Import gives "
+                          "it), build its cell structure and write it.")
+    bake.add_argument("inputs", nargs="+", metavar="INPUT",
+                      help=".blend, .obj, .gltf, .glb, .fbx, .ply or .stl")
+    bake.add_argument("-o", "--output", required=True,
+                      help="a .navcell.npz/.navcell.json file, or a folder (one output per "
+                      "input, named after it)")
+    bake.add_argument("--collection", help="only the visible meshes of this collection")
+    bake.add_argument("--objects", help="only these objects (comma-separated names)")
+    bake.add_argument("--jobs", type=int, default=1, help="processes for many inputs")
+    _avatar_flags(bake)
+    bake.set_defaults(run=run_bake)
+
+    info = sub.add_parser("info", help="print a .navcell file's statistics")
+    info.add_argument("file")
+    info.set_defaults(run=run_info)
+
+    walk = sub.add_parser("walk", help="walk a .navcell file through waypoints",
+                          description="Place the avatar at --from, then move straight to each "
+                          "--to in turn, printing every step.")
+    walk.add_argument("file")
+    walk.add_argument("--from", dest="start", required=True, type=_point, metavar="X,Y[,Z]")
+    walk.add_argument("--to", dest="waypoints", required=True, action="append", type=_point,
+                      metavar="X,Y")
+    walk.add_argument("--slide", action="store_true", help="slide along what stops a move")
+    walk.set_defaults(run=run_walk)
+
+    map_ = sub.add_parser("map", help="draw a .navcell file's cells as a PNG",
+                          description="A top-down picture like Figure 5(b) of the paper: cells "
+                          "shaded by the number of faces over them, one panel per storey.")
+    map_.add_argument("file")
+    map_.add_argument("-o", "--output", required=True, help="the .png to write")
+    map_.add_argument("--width", type=int, default=900, help="pixels per panel")
+    map_.set_defaults(run=run_map)
+
+    demo = sub.add_parser("demo", help="the main job: bake, export and tour a demo building",
+                          description="Build the built-in demo building (two storeys, a "
+                          "stair, doors, a bridge), export it, walk a scripted tour at 60 Hz "
+                          "on the exported file, and write a map of the cells.")
+    demo.add_argument("-o", "--output", default="out", help="folder for the results")
     demo.add_argument("--preset", choices=sorted(PRESETS), default="adult",
                       help="avatar preset (default: adult)")
     demo.set_defaults(run=run_demo)
     return parser
 
 
-def run_demo(args):
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {out} exists and is not a folder")
-    out.mkdir(parents=True, exist_ok=True)
+def _avatar_flags(parser):
+    parser.add_argument("--preset", choices=sorted(PRESETS), default="adult")
+    for flag in ("eye-height", "clearance", "step-height", "max-slope", "max-drop", "radius"):
+        parser.add_argument(f"--{flag}", type=float, help="overrides the preset")
+
+
+def _avatar(args):
     avatar = Avatar.preset(args.preset)
-    scene = demo_building()
-    cells = build(scene, avatar)
-    print(f"NavCell demo: {scene.face_count} faces, avatar {args.preset} "
-          f"(eye {avatar.eye_height} m, clearance {avatar.clearance} m, "
-          f"step {avatar.step_height} m, radius {avatar.radius} m)")
-    _print_stats(cells.stats())
-    walker = Walker(cells)
-    path = walk_tour(walker, DEMO_TOUR, report=print)
-    image = render_map(cells, path=path)
-    target = out / "demo-map.png"
-    write_png(target, image)
-    print(f"map of the cells and the tour: {target}")
+    changes = {name: getattr(args, name) for name in ("eye_height", "clearance",
+                                                     "step_height", "max_slope", "max_drop",
+                                                     "radius")
+               if getattr(args, name) is not None}
+    return avatar.replaced(**changes)
+
+
+def _point(text):
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not X,Y or X,Y,Z") from None
+    if len(values) not in (2, 3) or not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f"{text!r} is not X,Y or X,Y,Z")
+    return values
+
+
+# ----- bake ---------------------------------------------------------------------------------
+def run_bake(args):
+    avatar = _avatar(args)
+    inputs = [Path(p) for p in args.inputs]
+    for path in inputs:
+        if not path.is_file():
+            raise FileNotFoundError(f"{path}: no such file")
+    outputs = _outputs(inputs, Path(args.output))
+    if args.jobs < 1:
+        raise UsageError("--jobs must be at least 1")
+    names = args.objects.split(",") if args.objects else None
+    tasks = [(str(i), str(o), avatar.to_dict(), args.collection, names)
+             for i, o in zip(inputs, outputs)]
+    if args.jobs == 1 or len(tasks) == 1:
+        for task in tasks:
+            print(bake_one(*task), flush=True)
+    else:
+        with ProcessPoolExecutor(args.jobs, mp_context=get_context("spawn")) as pool:
+            for line in pool.map(bake_one, *zip(*tasks)):
+                print(line, flush=True)
     return 0
 
 
+def _outputs(inputs, output):
+    named = output.name.lower().endswith(OUTPUT_SUFFIXES)
+    if named:
+        if len(inputs) > 1:
+            raise UsageError(f"-o {output} names one file, but there are {len(inputs)} "
+                             "inputs: give a folder")
+        if not output.parent.is_dir():
+            raise FileNotFoundError(f"{output.parent}: no such folder for -o")
+        return [output]
+    if output.exists() and not output.is_dir():
+        raise UsageError(f"-o {output} must end in .navcell.npz or .navcell.json, "
+                         "or be a folder")
+    targets = [output / (p.stem + ".navcell.npz") for p in inputs]
+    if len(set(targets)) < len(targets):
+        twice = next(t for t in targets if targets.count(t) > 1)
+        raise UsageError(f"two inputs would both write {twice}: rename one")
+    output.mkdir(parents=True, exist_ok=True)
+    return targets
+
+
+def bake_one(source, target, avatar, collection=None, names=None):
+    """Bake one file (in this process); returns the line to report."""
+    import bpy
+
+    from .blender import mesh_objects, open_scene, scene_mesh
+
+    started = time.perf_counter()
+    open_scene(source)
+    view_layer = bpy.context.view_layer
+    objects = mesh_objects(view_layer, collection=collection, names=names)
+    if not objects:
+        raise ValueError(f"{source}: no visible mesh objects to bake")
+    scene = scene_mesh(bpy.context.evaluated_depsgraph_get(), objects)
+    print(f"baking {source}: {scene.face_count} faces from {len(objects)} objects",
+          file=sys.stderr, flush=True)
+    cells = build(scene, Avatar(**avatar))
+    save(cells, target)
+    stats = cells.stats()
+    return (f"{source} -> {target}: {stats['faces']} faces, {stats['cells']} cells, "
+            f"{time.perf_counter() - started:.1f} s")
+
+
+# ----- info, walk, map ----------------------------------------------------------------------
+def run_info(args):
+    cells = load(args.file)
+    print(f"{args.file}")
+    _print_table(cells.stats())
+    print("avatar:", ", ".join(f"{k} {v}" for k, v in cells.avatar.to_dict().items()))
+    return 0
+
+
+def run_walk(args):
+    cells = load(args.file)
+    walker = Walker(cells)
+    step = walker.place(*args.start)
+    print("place", _step_text(step))
+    for x, y, *rest in args.waypoints:
+        if rest:
+            raise UsageError(f"--to takes X,Y, got {x},{y},{rest[0]}")
+        print(f"to ({x}, {y})", _step_text(walker.move(x, y, slide=args.slide)))
+    return 0
+
+
+def _step_text(step):
+    text = (f"x {step.x:.4f} y {step.y:.4f} z {step.z:.4f} face {step.face} "
+            f"{step.event} crossed {step.cells_crossed}")
+    return text + (f" blocked_by {step.blocked_by}" if step.blocked_by is not None else "")
+
+
+def run_map(args):
+    cells = load(args.file)
+    target = Path(args.output)
+    if not target.parent.is_dir():
+        raise FileNotFoundError(f"{target.parent}: no such folder for -o")
+    if args.width < 16:
+        raise UsageError("--width must be at least 16 pixels")
+    image, bands = render_storeys(cells, width=args.width)
+    write_png(target, image)
+    print(f"{target}: {len(bands)} storey panel(s), {image.shape[1]} x {image.shape[0]} px")
+    return 0
+
+
+# ----- the demo -----------------------------------------------------------------------------
+def run_demo(args):
+    out = Path(args.output)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"-o {out} exists and is not a folder")
+    out.mkdir(parents=True, exist_ok=True)
+    avatar = Avatar.preset(args.preset)
+    scene = demo_building()
+    print(f"NavCell demo: {scene.face_count} faces, avatar {args.preset} "
+          f"(eye {avatar.eye_height} m, clearance {avatar.clearance} m, "
+          f"step {avatar.step_height} m, radius {avatar.radius} m)")
+    cells = build(scene, avatar)
+    _print_table(cells.stats())
+    exported = out / "demo.navcell.npz"
+    save(cells, exported)
+    loaded = load(exported)
+    print(f"exported to {exported} and loaded back; the tour walks on the loaded file:")
+    path = walk_tour(Walker(loaded), DEMO_TOUR, report=print)
+    same = walk_tour(Walker(cells), DEMO_TOUR, report=lambda line: None)
+    print("the structure before export walks the same tour:", "yes" if same == path else "NO")
+    image, bands = render_storeys(loaded, path=path)
+    target = out / "demo-map.png"
+    write_png(target, image)
+    levels = ", ".join(f"from {lo:.1f} m" if math.isfinite(lo) else "ground" for lo, _ in bands)
+    print(f"map of the cells and the tour ({len(bands)} storeys: {levels}): {target}")
+    return 0 if same == path else 1
+
+
 def walk_tour(walker, waypoints, report):
-    """Walk frame by frame through waypoints; report each leg; return the path walked."""
+    """Walk frame by frame through waypoints; report each leg; return the (x, y, z) path."""
     x, y = waypoints[0]
     first = walker.place(x, y)
     report(f"start at ({x:.2f}, {y:.2f}) on face {first.face}, feet at {first.z:.2f} m")
-    path = [(x, y)]
+    path = [(first.x, first.y, first.z)]
     frames = crossings = 0
     started = time.perf_counter()
     for leg, (gx, gy) in enumerate(waypoints[1:], 1):
@@ -91,7 +279,7 @@ def walk_tour(walker, waypoints, report):
             frames += 1
             crossings += step.cells_crossed
             events[step.event] = events.get(step.event, 0) + 1
-            path.append((step.x, step.y))
+            path.append((step.x, step.y, step.z))
             if step.event == "blocked":
                 blocker = step.blocked_by
                 if math.hypot(step.x - x, step.y - y) < 1e-6:
@@ -107,7 +295,7 @@ def walk_tour(walker, waypoints, report):
     return path
 
 
-def _print_stats(stats):
+def _print_table(stats):
     width = max(len(k) for k in stats)
     for key, value in stats.items():
         shown = f"{value:.3f}" if isinstance(value, float) else f"{value}"

@@ -17,10 +17,62 @@ FACE_EDGE = (40, 40, 60)
 PATH = (220, 40, 30)
 
 
-def render_map(cells, path=None, width=900, region=None):
+def render_storeys(cells, path=None, width=900):
+    """One map panel per storey, side by side (lowest first), and the storeys' height
+    bands. A walked ``path`` of (x, y, z) points is drawn on the storey of each point."""
+    bands = storeys(cells)
+    faces = cells.cell_faces()
+    centres = [cells.record(c) for c in range(cells.topology.cell_count)]
+    panels = []
+    for lo, hi in bands:
+        counts = np.array([sum(1 for p in f if lo <= _height_at_centre(cells, p, rec) < hi)
+                           for f, rec in zip(faces, centres)], dtype=np.int32)
+        legs = None if path is None else [(x, y) if lo <= z < hi else None for x, y, z in path]
+        panels.append(render_map(cells, legs, width=width, counts=counts))
+    gap = np.full((panels[0].shape[0], 12, 3), 255, dtype=np.uint8)
+    joined = [panels[0]]
+    for panel in panels[1:]:
+        joined += [gap, panel]
+    return np.concatenate(joined, axis=1), bands
+
+
+def storeys(cells):
+    """Height bands [lo, hi) of the storeys: levels holding a large share of the walkable
+    area, at least a clearance apart; each band starts a step below its level."""
+    pieces = cells.pieces
+    walkable = np.flatnonzero(pieces.walkable & ~pieces.vertical)
+    if len(walkable) == 0:
+        return [(-np.inf, np.inf)]
+    heights, areas = [], []
+    for i in walkable.tolist():
+        xy, z, _ = pieces.ring(i)
+        heights.append(float(z.mean()))
+        areas.append(abs(float(np.cross(xy - xy[0], np.roll(xy, -1, axis=0) - xy[0]).sum())))
+    heights, areas = np.array(heights), np.array(areas)
+    avatar = cells.avatar
+    bins = np.round(heights / avatar.step_height)
+    levels = []
+    totals = {b: areas[bins == b].sum() for b in np.unique(bins)}
+    largest = max(totals.values())
+    for b, total in sorted(totals.items(), key=lambda bt: -bt[1]):
+        level = float(heights[bins == b].min())
+        if total >= 0.15 * largest and all(abs(level - k) >= avatar.clearance for k in levels):
+            levels.append(level)
+    levels.sort()
+    starts = [-np.inf] + [k - avatar.step_height for k in levels[1:]]
+    return list(zip(starts, starts[1:] + [np.inf]))
+
+
+def _height_at_centre(cells, piece, rec):
+    p = cells.piece(piece)
+    return p.height(sum(rec.xs) / len(rec.xs), sum(rec.ys) / len(rec.ys))
+
+
+def render_map(cells, path=None, width=900, region=None, counts=None):
     """An (H, W, 3) uint8 image of the cells over ``region`` (x0, y0, x1, y1 in world
-    units; default: the scene's bounding box), with an optional walked ``path`` of
-    (x, y) points."""
+    units; default: the scene's bounding box), shaded by ``counts`` per cell (default:
+    the number of faces over it), with an optional walked ``path`` of (x, y) points
+    (None entries break the line)."""
     grid = cells.grid
     verts = cells.scene.vertices
     if region is None:
@@ -36,7 +88,8 @@ def render_map(cells, path=None, width=900, region=None):
     height = max(1, int(round((y1 - y0) * scale)))
     image = np.empty((height, width, 3), dtype=np.uint8)
     image[:] = BACKGROUND
-    counts = cells.faces_per_cell()
+    if counts is None:
+        counts = np.array([len(f) for f in cells.cell_faces()], dtype=np.int32)
     shades = _shades(counts)
     topo = cells.topology
     for cell in range(topo.cell_count):
@@ -52,11 +105,10 @@ def render_map(cells, path=None, width=900, region=None):
         for i, edge in enumerate(rec.edges):
             colour = FACE_EDGE if referenced[edge] else EDGE
             _line(image, px[i], py[i], px[(i + 1) % n], py[(i + 1) % n], colour)
-    if path is not None and len(path) > 1:
-        pts = np.asarray(path, dtype=float)
-        px, py = (pts[:, 0] - x0) * scale, (y1 - pts[:, 1]) * scale
-        for i in range(len(pts) - 1):
-            _line(image, px[i], py[i], px[i + 1], py[i + 1], PATH, thick=True)
+    for a, b in zip(path or [], (path or [])[1:]):
+        if a is not None and b is not None:
+            _line(image, (a[0] - x0) * scale, (y1 - a[1]) * scale, (b[0] - x0) * scale,
+                  (y1 - b[1]) * scale, PATH, thick=True)
     return image
 
 

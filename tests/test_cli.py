@@ -1,0 +1,204 @@
+"""python -m navcell: each subcommand, each input format, bad paths and bad flags."""
+
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from walking import frames
+
+import navcell
+from navcell.cli import main
+from navcell.objfile import read_obj
+from navcell.scenes import demo_building
+
+ROOT = Path(__file__).resolve().parent.parent
+FORMATS = [".obj", ".gltf", ".glb", ".fbx", ".ply", ".stl", ".blend"]
+
+def y_up_stair_obj():
+    """A Y-up OBJ of a floor, three steps climbing along +x and a wall at x = 4 across
+    y in [-3, 0]; OBJ's (x, y, z) is Blender's (x, -z, y), so each point (X, Y, Z) is
+    written as (X, Z, -Y)."""
+    quads = [[(-2, -4, 0), (6, -4, 0), (6, 2, 0), (-2, 2, 0)]]
+    for i, h in enumerate((0.2, 0.4, 0.6)):
+        x0 = 0.3 * i
+        quads.append([(x0, -1, h), (x0 + 0.3, -1, h), (x0 + 0.3, 0, h), (x0, 0, h)])
+        quads.append([(x0, -1, 0), (x0, 0, 0), (x0, 0, h), (x0, -1, h)])
+    quads.append([(4, -3, 0), (4, 0, 0), (4, 0, 2.5), (4, -3, 2.5)])
+    lines = [f"v {x} {z} {-y}" for quad in quads for x, y, z in quad]
+    lines += [f"f {4 * i + 1} {4 * i + 2} {4 * i + 3} {4 * i + 4}" for i in range(len(quads))]
+    return "\n".join(lines) + "\n"
+
+
+def run_cli(*args, env_extra=None):
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    env.update(env_extra or {})
+    return subprocess.run([sys.executable, "-m", "navcell", *map(str, args)], cwd=ROOT,
+                          capture_output=True, text=True, env=env, timeout=600)
+
+
+@pytest.fixture(scope="module")
+def stair_obj(tmp_path_factory):
+    path = tmp_path_factory.mktemp("obj") / "stair.obj"
+    path.write_text(y_up_stair_obj())
+    return path
+
+
+@pytest.fixture(scope="module")
+def inputs(tmp_path_factory, stair_obj):
+    """The stair OBJ written again through each of Blender's exporters."""
+    folder = tmp_path_factory.mktemp("inputs")
+    script = f"""
+import bpy
+bpy.ops.wm.read_factory_settings(use_empty=True)
+bpy.ops.wm.obj_import(filepath={str(stair_obj)!r})
+folder = {str(folder)!r}
+bpy.ops.wm.obj_export(filepath=folder + '/stair.obj')
+bpy.ops.export_scene.gltf(filepath=folder + '/stair.gltf', export_format='GLTF_SEPARATE')
+bpy.ops.export_scene.gltf(filepath=folder + '/stair.glb', export_format='GLB')
+bpy.ops.export_scene.fbx(filepath=folder + '/stair.fbx')
+bpy.ops.wm.ply_export(filepath=folder + '/stair.ply')
+bpy.ops.wm.stl_export(filepath=folder + '/stair.stl')
+bpy.ops.wm.save_as_mainfile(filepath=folder + '/stair.blend')
+"""
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    return folder
+
+
+def climbs_and_stops(cells):
+    """Where a walk up the stair ends, and where a walk into the wall ends."""
+    up = navcell.Walker(cells)
+    up.place(-1, -0.5)
+    frames(up, (0.75, -0.5))
+    across = navcell.Walker(cells)
+    across.place(2, -1.5)
+    frames(across, (6, -1.5), slide=False)
+    return up.position, across.position
+
+
+@pytest.mark.parametrize("suffix", FORMATS)
+def test_bake_each_format(inputs, tmp_path, suffix):
+    out = tmp_path / "stair.navcell.npz"
+    done = run_cli("bake", inputs / f"stair{suffix}", "-o", out, "--radius", "0.2")
+    assert done.returncode == 0, done.stderr
+    assert "faces" in done.stdout and out.exists()
+    cells = navcell.load(out)
+    assert cells.avatar.radius == 0.2
+    top, end = climbs_and_stops(cells)
+    assert top[2] == pytest.approx(0.6, abs=1e-4)        # up the three steps
+    # stopped a radius short of the wall at x = 4
+    assert end[0] == pytest.approx(4 - 0.2, abs=3e-3) and end[2] == pytest.approx(0, abs=1e-5)
+
+
+def test_bake_y_up_obj_is_what_blender_imports(stair_obj, tmp_path):
+    out = tmp_path / "stair.navcell.json"
+    done = run_cli("bake", stair_obj, "-o", out, "--radius", "0")
+    assert done.returncode == 0, done.stderr
+    baked = navcell.load(out)
+    direct = navcell.build(read_obj(stair_obj), navcell.Avatar(radius=0))
+    for x, y in ((0.15, -0.5), (0.75, -0.5), (2.0, -2.0), (5.0, -1.0)):
+        got, want = baked.surfaces_at(x, y), direct.surfaces_at(x, y)
+        assert [f for f, _ in got] == [f for f, _ in want]
+        assert [z for _, z in got] == pytest.approx([z for _, z in want], abs=1e-6)
+    walks = []
+    for cells in (baked, direct):
+        w = navcell.Walker(cells)
+        w.place(-1, -0.5)
+        walks.append([(s.x, s.y, s.z, s.event) for s in
+                      (w.move(0.2 * i - 1, -0.5, slide=False) for i in range(30))])
+    assert [w[3] for w in walks[0]] == [w[3] for w in walks[1]]
+    np.testing.assert_allclose([w[:3] for w in walks[0]], [w[:3] for w in walks[1]],
+                               atol=1e-6)
+
+
+def test_bake_several_inputs_with_jobs(inputs, tmp_path):
+    done = run_cli("bake", inputs / "stair.obj", inputs / "stair.ply", "-o", tmp_path / "all")
+    assert done.returncode == 2 and "both write" in done.stderr
+    other = tmp_path / "other.ply"
+    other.write_bytes((inputs / "stair.ply").read_bytes())
+    done = run_cli("bake", inputs / "stair.obj", other, "-o", tmp_path / "all",
+                   "--jobs", "2", "--preset", "child")
+    assert done.returncode == 0, done.stderr
+    names = sorted(p.name for p in (tmp_path / "all").iterdir())
+    assert names == ["other.navcell.npz", "stair.navcell.npz"]
+    assert navcell.load(tmp_path / "all" / "other.navcell.npz").avatar == \
+        navcell.Avatar.preset("child")
+
+
+def test_bake_options_pick_objects(inputs, tmp_path):
+    out = tmp_path / "one.navcell.npz"
+    done = run_cli("bake", inputs / "stair.blend", "-o", out, "--objects", "no-such-object")
+    assert done.returncode == 2 and "no object named 'no-such-object'" in done.stderr
+    done = run_cli("bake", inputs / "stair.blend", "-o", out, "--collection", "nope")
+    assert done.returncode == 2 and "no collection named 'nope'" in done.stderr
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("args, message", [
+    (["bake", "missing.obj", "-o", "x.navcell.npz"], "missing.obj: no such file"),
+    (["bake", "README.md", "-o", "x.navcell.npz"], "cannot read .md"),
+    (["bake", "README.md", "-o", "x.navcell.npz", "--radius", "wide"], "invalid float"),
+    (["bake", "README.md", "README.md", "-o", "x.navcell.npz"], "names one file"),
+    (["bake", "README.md", "-o", "x.navcell.npz", "--radius", "-1"], "radius"),
+    (["info", "missing.navcell.npz"], "No such file"),
+    (["info", "README.md"], "ends in .navcell.json or .navcell.npz"),
+    (["walk", "x.navcell.npz", "--from", "1", "--to", "2,3"], "is not X,Y"),
+    (["frobnicate"], "invalid choice"),
+])
+def test_bad_input_exits_2_with_one_line(args, message):
+    done = run_cli(*args)
+    assert done.returncode == 2
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], done.stderr
+    assert "Traceback" not in done.stderr
+
+
+def test_corrupt_file_exits_2(tmp_path):
+    bad = tmp_path / "bad.navcell.npz"
+    bad.write_bytes(b"not a zip")
+    done = run_cli("info", bad)
+    assert done.returncode == 2 and "not a readable .navcell.npz" in done.stderr
+
+
+@pytest.fixture(scope="module")
+def demo_file(tmp_path_factory):
+    path = tmp_path_factory.mktemp("demo") / "demo.navcell.npz"
+    navcell.save(navcell.build(demo_building()), path)
+    return path
+
+
+def test_info(demo_file, capsys):
+    assert main(["info", str(demo_file)]) == 0
+    out = capsys.readouterr().out
+    assert "cells" in out and "eye_height 1.6" in out
+
+
+def test_walk(demo_file, capsys):
+    assert main(["walk", str(demo_file), "--from", "9.5,0.8", "--to", "12.5,0.8",
+                 "--to", "12.5,0.8", "--to", "12.5,-1"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("place x 9.5000 y 0.8000 z 0.0000")
+    assert "stepped" in lines[1] and "z 1.5300" in lines[1]
+    assert "blocked blocked_by" not in lines[2] and "moved" in lines[2]
+    assert "blocked" in lines[3] and "blocked_by" in lines[3]
+
+
+def test_map(demo_file, tmp_path, capsys):
+    out = tmp_path / "map.png"
+    assert main(["map", str(demo_file), "-o", str(out), "--width", "300"]) == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "2 storey panel(s)" in capsys.readouterr().out
+
+
+def test_demo_is_the_main_job(tmp_path):
+    done = run_cli("demo", "-o", tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert "the structure before export walks the same tour: yes" in done.stdout
+    assert "stepped 20" in done.stdout and "feet 3.40 m" in done.stdout
+    assert (tmp_path / "demo-map.png").exists() and (tmp_path / "demo.navcell.npz").exists()
+    assert math.isclose(navcell.load(tmp_path / "demo.navcell.npz").avatar.radius, 0.25)
