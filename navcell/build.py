@@ -10,7 +10,7 @@ import time
 import numpy as np
 
 from .cells import CellStructure, bsp_arrays
-from .geometry import GRID, ROOT_MARGIN, Grid, along, canonical_lines, scene_pieces
+from .geometry import GRID, ROOT_MARGIN, Grid, along, canonical_lines, scene_pieces, unique_rows
 from .halfedge import Topology, face_edge_refs
 from .scene import Avatar
 
@@ -49,8 +49,7 @@ class FaceEdges:
         self.p = p
         self.q = q
         abc = canonical_lines(p, q)
-        self.lines, self.line = np.unique(abc, axis=0, return_inverse=True)
-        self.line = self.line.reshape(-1)
+        self.lines, self.line = unique_rows(abc)
         tp = along(abc.astype(np.float64), p)
         tq = along(abc.astype(np.float64), q)
         swap = tq < tp
@@ -413,7 +412,7 @@ def bound_cell_lines(lines, splits):
     while len(todo):
         counts, x, y, edge_line = splits.polygons(todo)
         owner = np.repeat(np.arange(len(todo)), counts)
-        distinct = np.bincount(np.unique(np.column_stack([owner, edge_line]), axis=0)[:, 0],
+        distinct = np.bincount(unique_rows(np.column_stack([owner, edge_line]))[0][:, 0],
                                minlength=len(todo))
         big = distinct > MAX_CELL_LINES
         if not big.any():

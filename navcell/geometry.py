@@ -62,6 +62,20 @@ def canonical_lines(p, q):
     return np.stack([a, b, c], axis=1)
 
 
+def unique_rows(rows):
+    """(distinct rows in lexicographic order, index of each input row among them), for an
+    (N, k) integer array; much faster than np.unique(axis=0)."""
+    if len(rows) == 0:
+        return rows[:0], np.zeros(0, dtype=np.int64)
+    order = np.lexsort(rows.T[::-1])
+    ordered = rows[order]
+    fresh = np.concatenate([[True], (ordered[1:] != ordered[:-1]).any(axis=1)])
+    group = np.cumsum(fresh) - 1
+    inverse = np.empty(len(rows), dtype=np.int64)
+    inverse[order] = group
+    return ordered[fresh], inverse
+
+
 def along(lines, xy):
     """Position of points along their lines, in the direction (-b, a); exact for grid points."""
     return xy[..., 1] * lines[..., 0] - xy[..., 0] * lines[..., 1]

@@ -8,6 +8,8 @@ pieces whose projected edges overlap it (CSR: ``ref_start``, ``refs``).
 
 import numpy as np
 
+from .geometry import unique_rows
+
 MERGE = 1e-4   # grid units: cell vertices closer than this along a line are one vertex
 
 
@@ -102,9 +104,8 @@ class Topology:
         twin = slots[interval, 1 - positive_side]
         cell_counts = np.bincount(he_cell, minlength=len(counts))
         used, edge = np.unique(interval, return_inverse=True)
-        vkey = np.round(k_xy * 1000.0)
-        vertices_key, vertex_of_cluster = np.unique(vkey, axis=0, return_inverse=True)
-        vertex_of_cluster = vertex_of_cluster.reshape(-1)
+        # one vertex for the cluster points of several lines that meet at one place
+        vertices_key, vertex_of_cluster = unique_rows(np.round(k_xy * 1000.0).astype(np.int64))
         vertex_xy = np.zeros((len(vertices_key), 2))
         vertex_xy[vertex_of_cluster] = k_xy
         return cls(
@@ -138,8 +139,8 @@ def face_edge_refs(topology, edge_spans, edges, pieces):
     owner = np.repeat(np.arange(len(span)), span)
     which = np.arange(span.sum()) - np.repeat(np.cumsum(span) - span, span) + lo[owner]
     piece = edges.piece[owner]
-    pairs = np.unique(np.column_stack([which, piece]), axis=0, return_counts=True)
-    (edge_id, piece_id), count = pairs[0].T, pairs[1]
+    key, count = np.unique(which * len(pieces) + piece, return_counts=True)
+    edge_id, piece_id = key // len(pieces), key % len(pieces)
     keep = pieces.vertical[piece_id] | (count % 2 == 1)
     edge_id, piece_id = edge_id[keep], piece_id[keep]
     ref_start = np.concatenate([[0], np.cumsum(np.bincount(edge_id, minlength=len(e_line)))])
