@@ -412,7 +412,11 @@ def bound_cell_lines(lines, splits):
     while len(todo):
         counts, x, y, edge_line = splits.polygons(todo)
         owner = np.repeat(np.arange(len(todo)), counts)
-        distinct = np.bincount(unique_rows(np.column_stack([owner, edge_line]))[0][:, 0],
+        # a convex cell's edges on one line are consecutive: count where the line changes
+        previous = np.arange(len(edge_line)) - 1
+        starts = np.cumsum(counts) - counts
+        previous[starts] = starts + counts - 1
+        distinct = np.bincount(owner, weights=edge_line != edge_line[previous],
                                minlength=len(todo))
         big = distinct > MAX_CELL_LINES
         if not big.any():

@@ -131,10 +131,14 @@ def face_edge_refs(topology, edge_spans, edges, pieces):
     # edges sort by (line, t): edge ids were assigned in that order
     vertical = pieces.vertical[edges.piece]
     mid = (e0 + e1) / 2
-    lo = np.where(vertical, _count_below(e_line, e1, edges.line, t0, True),
-                  _count_below(e_line, mid, edges.line, t0, False))
-    hi = np.where(vertical, _count_below(e_line, e0, edges.line, t1, False),
-                  _count_below(e_line, mid, edges.line, t1, False))
+    lo = np.empty(len(vertical), dtype=np.int64)
+    hi = np.empty(len(vertical), dtype=np.int64)
+    flat = ~vertical
+    line = edges.line
+    lo[flat] = _count_below(e_line, mid, line[flat], t0[flat], False)
+    hi[flat] = _count_below(e_line, mid, line[flat], t1[flat], False)
+    lo[vertical] = _count_below(e_line, e1, line[vertical], t0[vertical], True)
+    hi[vertical] = _count_below(e_line, e0, line[vertical], t1[vertical], False)
     span = np.maximum(hi - lo, 0)
     owner = np.repeat(np.arange(len(span)), span)
     which = np.arange(span.sum()) - np.repeat(np.cumsum(span) - span, span) + lo[owner]
