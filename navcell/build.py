@@ -133,18 +133,27 @@ class LineTable:
     """Every line the structure uses: face-edge lines first, then root and extra lines."""
 
     def __init__(self, face_lines):
-        self.abc = face_lines.astype(np.int64)
-        self.ints = self.abc.tolist()   # exact Python ints, for line intersections
+        self._abc = face_lines.astype(np.int64)
+        self._added = []
         self._index = None
 
+    @property
+    def abc(self):
+        if self._added:
+            self._abc = np.vstack([self._abc, np.array(self._added, dtype=np.int64)])
+            self._added = []
+        return self._abc
+
     def id_of(self, a, b, c):
+        """The id of an axis-parallel line, added if new (root and cell-bound lines)."""
         if self._index is None:
-            self._index = {tuple(r): i for i, r in enumerate(self.abc.tolist())}
+            abc = self.abc
+            parallel = np.flatnonzero((abc[:, 0] == 0) | (abc[:, 1] == 0))
+            self._index = {tuple(abc[i].tolist()): int(i) for i in parallel}
         key = (a, b, c)
         if key not in self._index:
-            self._index[key] = len(self.abc)
-            self.abc = np.vstack([self.abc, np.array([key], dtype=np.int64)])
-            self.ints.append(list(key))
+            self._index[key] = len(self._abc) + len(self._added)
+            self._added.append(key)
         return self._index[key]
 
 
@@ -361,16 +370,13 @@ def cut_polygons(counts, x, y, edge_line, lines, table):
     sn = side[nxt]
     crossing = mine & (side * sn < 0)
     rows = np.flatnonzero(crossing)
-    cx, cy = x[rows].copy(), y[rows].copy()
-    ints = table.ints
-    for i, (r, ln, m) in enumerate(zip(rows.tolist(), lines[owner[rows]].tolist(),
-                                       edge_line[rows].tolist())):
-        a1, b1, c1 = ints[ln]
-        px, py = _intersection(a1, b1, c1, ints[m])
-        if px is None:
-            t = d[r] / (d[r] - d[nxt[r]])
-            px, py = x[r] + t * (x[nxt[r]] - x[r]), y[r] + t * (y[nxt[r]] - y[r])
-        cx[i], cy[i] = px, py
+    cx, cy = intersections(table.abc[lines[owner[rows]]], table.abc[edge_line[rows]])
+    parallel = ~np.isfinite(cx)
+    if parallel.any():
+        # cannot happen for an edge the line crosses; interpolate rather than fail
+        r, n = rows[parallel], nxt[rows[parallel]]
+        t = d[r] / (d[r] - d[n])
+        cx[parallel], cy[parallel] = x[r] + t * (x[n] - x[r]), y[r] + t * (y[n] - y[r])
     split_line = lines[owner]
     # every vertex is followed by its edge's crossing point, if any: interleave the two
     n = len(x)
@@ -393,17 +399,25 @@ def cut_polygons(counts, x, y, edge_line, lines, table):
     return cut, pos_counts, neg_counts, pos, neg
 
 
-def _intersection(a1, b1, c1, other):
-    """The crossing of two integer lines, exact until the final rounding.
+def intersections(first, second):
+    """Crossing points of pairs of integer lines (rows a, b, c), rounded once or twice.
 
     Interpolating along an edge instead loses precision when the lines are nearly
-    parallel, and the same vertex would then come out at slightly different places.
+    parallel, and one vertex would come out at slightly different places. Here every
+    product is exact in int64 (c is split into 26-bit halves), so the same two lines always
+    give the same point, within an ulp of the true one.
     """
-    a2, b2, c2 = other
-    det = a1 * b2 - a2 * b1
-    if det == 0:
-        return None, None
-    return (b1 * c2 - b2 * c1) / det, (a2 * c1 - a1 * c2) / det
+    a1, b1, c1 = first.T
+    a2, b2, c2 = second.T
+    det = (a1 * b2 - a2 * b1).astype(np.float64)
+    high1, high2 = c1 >> 26, c2 >> 26
+    low1, low2 = c1 - (high1 << 26), c2 - (high2 << 26)
+    x = ((b1 * high2 - b2 * high1).astype(np.float64) * 2.0 ** 26
+         + (b1 * low2 - b2 * low1).astype(np.float64))
+    y = ((a2 * high1 - a1 * high2).astype(np.float64) * 2.0 ** 26
+         + (a2 * low1 - a1 * low2).astype(np.float64))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return x / det, y / det
 
 
 def bound_cell_lines(lines, splits):
