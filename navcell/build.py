@@ -10,7 +10,16 @@ import time
 import numpy as np
 
 from .cells import CellStructure, bsp_arrays
-from .geometry import GRID, ROOT_MARGIN, Grid, along, canonical_lines, scene_pieces, unique_rows
+from .geometry import (
+    GRID,
+    ROOT_MARGIN,
+    Grid,
+    along,
+    canonical_lines,
+    ranks,
+    scene_pieces,
+    unique_rows,
+)
 from .halfedge import Topology, face_edge_refs
 from .scene import Avatar
 
@@ -110,8 +119,7 @@ def _vertical_segments(pieces):
     ids = np.flatnonzero(pieces.vertical)
     counts = (pieces.starts[ids + 1] - pieces.starts[ids]).astype(np.int64)
     owner = np.repeat(np.arange(len(ids)), counts)
-    rows = np.repeat(pieces.starts[ids], counts) + (
-        np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts))
+    rows = np.repeat(pieces.starts[ids], counts) + ranks(counts)
     xy = pieces.xy[rows]
     first = pieces.xy[pieces.starts[ids]]
     rel = xy - first[owner]
@@ -208,7 +216,7 @@ class Splits:
     def polygons(self, nodes):
         """(counts, x, y, edge lines) of the nodes' polygons, concatenated."""
         counts = self.count.data[nodes]
-        rows = np.repeat(self.start.data[nodes], counts) + _ranks(counts)
+        rows = np.repeat(self.start.data[nodes], counts) + ranks(counts)
         return counts, self.x.data[rows], self.y.data[rows], self.edge_line.data[rows]
 
     def leaves(self):
@@ -241,11 +249,6 @@ class Splits:
                             (self.edge_line, pos[2], neg[2])):
             store.extend(np.concatenate([a, b])[order])
         return nodes
-
-
-def _ranks(counts):
-    """0, 1, ..., n-1 for each count n, concatenated."""
-    return np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
 
 
 def bsp(lines, segments, root):

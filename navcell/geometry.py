@@ -62,6 +62,11 @@ def canonical_lines(p, q):
     return np.stack([a, b, c], axis=1)
 
 
+def ranks(counts):
+    """0, 1, ..., n - 1 for each count n, concatenated: positions within CSR rows."""
+    return np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+
+
 def unique_rows(rows):
     """(distinct rows in lexicographic order, index of each input row among them), for an
     (N, k) integer array; much faster than np.unique(axis=0)."""
@@ -189,17 +194,18 @@ def _snapped_area2(rings):
 
 
 def _gather(groups, vertices, grid):
-    face = np.concatenate([g[1] for g in groups]) if groups else np.zeros(0, np.int64)
+    """One Pieces table of the groups, in the order of the scene's faces."""
+    if not groups:
+        groups = [(np.zeros((0, 3), np.int64), np.zeros(0, np.int64), np.zeros(0, bool),
+                   np.zeros(0, bool))]
+    face = np.concatenate([g[1] for g in groups])
     order = np.argsort(face, kind="stable")
-    counts = np.concatenate([np.full(len(g[0]), g[0].shape[1]) for g in groups]) \
-        if groups else np.zeros(0, np.int64)
-    flat = np.concatenate([g[0].ravel() for g in groups]) if groups else np.zeros(0, np.int64)
-    starts = np.concatenate([[0], np.cumsum(counts)])
-    # reorder pieces by face index so piece order follows the scene
-    seg = [flat[starts[i]:starts[i + 1]] for i in order]
-    flat = np.concatenate(seg) if seg else flat
+    counts = np.concatenate([np.full(len(g[0]), g[0].shape[1]) for g in groups])
+    flat = np.concatenate([g[0].ravel() for g in groups])
+    old_starts = np.cumsum(counts) - counts
     counts = counts[order]
+    rows = np.repeat(old_starts[order], counts) + ranks(counts)
     starts = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
-    walkable = np.concatenate([g[2] for g in groups])[order] if groups else np.zeros(0, bool)
-    vertical = np.concatenate([g[3] for g in groups])[order] if groups else np.zeros(0, bool)
-    return Pieces(face[order], walkable, vertical, starts, flat, vertices, grid)
+    walkable = np.concatenate([g[2] for g in groups])[order]
+    vertical = np.concatenate([g[3] for g in groups])[order]
+    return Pieces(face[order], walkable, vertical, starts, flat[rows], vertices, grid)

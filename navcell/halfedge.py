@@ -8,7 +8,7 @@ pieces whose projected edges overlap it (CSR: ``ref_start``, ``refs``).
 
 import numpy as np
 
-from .geometry import unique_rows
+from .geometry import ranks, unique_rows
 
 MERGE = 1e-4   # grid units: cell vertices closer than this along a line are one vertex
 
@@ -90,7 +90,7 @@ class Topology:
         forward = kb > ka
         span = np.abs(kb - ka)
         owner = np.repeat(np.arange(len(line)), span)
-        step = np.arange(span.sum()) - np.repeat(np.cumsum(span) - span, span)
+        step = ranks(span)
         interval = np.where(forward[owner], ka[owner] + step, ka[owner] - 1 - step)
         origin_cluster = np.where(forward[owner], interval, interval + 1)
         he_cell = cell[owner]
@@ -141,7 +141,7 @@ def face_edge_refs(topology, edge_spans, edges, pieces):
     hi[vertical] = _count_below(e_line, e0, line[vertical], t1[vertical], False)
     span = np.maximum(hi - lo, 0)
     owner = np.repeat(np.arange(len(span)), span)
-    which = np.arange(span.sum()) - np.repeat(np.cumsum(span) - span, span) + lo[owner]
+    which = ranks(span) + lo[owner]
     piece = edges.piece[owner]
     key, count = np.unique(which * len(pieces) + piece, return_counts=True)
     edge_id, piece_id = key // len(pieces), key % len(pieces)
