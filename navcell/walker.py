@@ -118,6 +118,7 @@ class Walker:
         self._safe = None        # (cell, floor, x, y, r): a disk no obstacle reaches into
         self._calm = {}
         self._near = {}
+        self._placed = False
 
     # ----- public API -------------------------------------------------------------------
     @property
@@ -127,6 +128,7 @@ class Walker:
 
     def place(self, x, y, z=None):
         """Stand on the highest walkable face at (x, y) within a step of ``z`` (RULES.md)."""
+        _check_point("place", x, y, *(() if z is None else (z,)))
         gx, gy = self._grid.to_grid(float(x), float(y))
         cell, faces = faces_over(self.cells, gx, gy)
         self._set_cell(cell, faces)
@@ -147,10 +149,15 @@ class Walker:
             self._z = 0.0 if z is None else float(z)
             event = "outside"
         self._safe = None
+        self._placed = True
         return self._result(event, None, 0)
 
     def move(self, x, y, slide=True):
         """Walk straight toward (x, y); see RULES.md for where it stops and why."""
+        if not (math.isfinite(x) and math.isfinite(y)):
+            _check_point("move", x, y)
+        if not self._placed:
+            raise RuntimeError("Walker.move: place the walker first (Walker.place)")
         tx, ty = self._grid.to_grid(float(x), float(y))
         fast = self._fast_move(tx, ty)
         if fast is not None:
@@ -498,6 +505,19 @@ class Walker:
 
 
 # ----- helpers on plain floats --------------------------------------------------------------
+def _check_point(what, *coordinates):
+    for value in coordinates:
+        try:
+            finite = math.isfinite(value)
+        except TypeError:
+            raise ValueError(f"Walker.{what}: coordinates must be numbers, got {value!r}") \
+                from None
+        if not finite:
+            raise ValueError(f"Walker.{what}: coordinates must be finite, got "
+                             f"{tuple(coordinates)}")
+
+
+
 _FLAT = None   # set below, to avoid importing cells at module import time in a cycle
 
 

@@ -257,3 +257,18 @@ def test_architectural_shapes_match_the_reference():
     # inside the hole the floor is the ground
     assert [f for f, _ in cells.surfaces_at(4, 6)] == [0]
     assert [f for f, _ in cells.surfaces_at(3, 7)] == [0, 3]
+
+
+def test_walker_input_is_checked():
+    cells = navcell.build(ground().mesh())
+    walker = navcell.Walker(cells)
+    with pytest.raises(RuntimeError, match="place the walker first"):
+        walker.move(1, 1)
+    with pytest.raises(ValueError, match="finite"):
+        walker.place(float("nan"), 0)
+    walker.place(0, 0)
+    with pytest.raises(ValueError, match="finite"):
+        walker.move(float("inf"), 0)
+    with pytest.raises(ValueError, match="numbers"):
+        walker.place("a", 0)
+    assert walker.position == (0.0, 0.0, 0.0)
