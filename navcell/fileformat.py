@@ -56,19 +56,7 @@ class FormatError(ValueError):
 def save(cells, path):
     """Write ``cells`` to ``path`` (.navcell.json or .navcell.npz), atomically."""
     path = str(path)
-    kind = _kind(path)
-    meta, arrays = _to_record(cells)
-    if kind == "npz":
-        buffer = io.BytesIO()
-        np.savez_compressed(buffer, meta=np.frombuffer(json.dumps(meta).encode(), np.uint8),
-                            **arrays)
-        data = buffer.getvalue()
-    else:
-        record = dict(meta, arrays={name: {"dtype": str(a.dtype), "shape": list(a.shape),
-                                           "data": a.ravel().tolist()}
-                                    for name, a in arrays.items()})
-        data = json.dumps(record, separators=(",", ":")).encode()
-    write_atomically(path, data)
+    write_atomically(path, dumps(cells, _kind(path)))
 
 
 def load(path):
@@ -82,8 +70,27 @@ def load(path):
         raise
     except OSError as exc:
         raise FormatError(f"{path}: cannot read: {exc}") from None
-    meta, arrays = (_read_npz if kind == "npz" else _read_json)(path, raw)
-    return _from_record(path, meta, arrays)
+    return loads(raw, kind, name=path)
+
+
+def dumps(cells, kind="npz"):
+    """The bytes of a file of ``kind`` 'npz' or 'json' holding ``cells``."""
+    meta, arrays = _to_record(cells)
+    if kind == "npz":
+        buffer = io.BytesIO()
+        np.savez_compressed(buffer, meta=np.frombuffer(json.dumps(meta).encode(), np.uint8),
+                            **arrays)
+        return buffer.getvalue()
+    record = dict(meta, arrays={name: {"dtype": str(a.dtype), "shape": list(a.shape),
+                                       "data": a.ravel().tolist()}
+                                for name, a in arrays.items()})
+    return json.dumps(record, separators=(",", ":")).encode()
+
+
+def loads(raw, kind="npz", name="<bytes>"):
+    """A structure from the bytes of a file of ``kind``; errors name ``name``."""
+    meta, arrays = (_read_npz if kind == "npz" else _read_json)(name, raw)
+    return _from_record(name, meta, arrays)
 
 
 def _kind(path):
