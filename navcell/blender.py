@@ -103,3 +103,21 @@ def _mesh_arrays(mesh):
     mesh.polygons.foreach_get("loop_total", totals)
     polys = [loops[s:s + t] for s, t in zip(starts.tolist(), totals.tolist())]
     return co.reshape(-1, 3).astype(np.float64), polys
+
+
+def fingerprint(obj, depsgraph):
+    """A digest of an object's evaluated geometry and world transform: it changes exactly
+    when a re-bake of the object would give different faces."""
+    import hashlib
+
+    evaluated = obj.evaluated_get(depsgraph)
+    mesh = evaluated.to_mesh()
+    try:
+        verts, polys = _mesh_arrays(mesh)
+    finally:
+        evaluated.to_mesh_clear()
+    digest = hashlib.sha1(verts.tobytes())
+    for p in polys:
+        digest.update(p.tobytes())
+    digest.update(np.array(evaluated.matrix_world, dtype=np.float64).tobytes())
+    return digest.hexdigest()

@@ -34,6 +34,8 @@ class CellRecord:
 class FlatPiece:
     """A piece that projects to a polygon: a plane z = z0 + gx (x - x0) + gy (y - y0)."""
 
+    vertical = False
+
     __slots__ = ("index", "face", "walkable", "nz", "x0", "y0", "z0", "gx", "gy", "zmin", "zmax",
                  "xs", "ys")
 
@@ -45,6 +47,8 @@ class FlatPiece:
 class VerticalPiece:
     """A piece that projects to a segment; ``ring`` is its outline as (s, z) pairs, with s
     in grid units along (ux, uy) from (x0, y0)."""
+
+    vertical = True
 
     __slots__ = ("index", "face", "x0", "y0", "ux", "uy", "ring", "zmin", "zmax",
                  "length")

@@ -444,7 +444,7 @@ class Walker:
         near = self._near_pieces()
         top = b
         for p in near:
-            if p.__class__ is _FLAT and p.nz >= min_nz and p.zmax > b and p.zmin <= b + step:
+            if not p.vertical and p.nz >= min_nz and p.zmax > b and p.zmin <= b + step:
                 rng = _flat_range_in_disk(p, qx, qy, r)
                 if rng is not None and rng[0] <= b + step:
                     top = max(top, min(rng[1], b + step))
@@ -452,7 +452,7 @@ class Walker:
         for p in near:
             if p.zmax <= lo or p.zmin >= hi:
                 continue
-            if p.__class__ is _FLAT:
+            if not p.vertical:
                 if _distance_to_ring(p.xs, p.ys, qx, qy) < r:
                     rng = _flat_range_in_disk(p, qx, qy, r)
                     if rng is not None and rng[1] > lo and rng[0] < hi:
@@ -484,7 +484,7 @@ class Walker:
         for p in near:
             if p.zmax <= lo or p.zmin >= hi:
                 continue
-            if p.__class__ is _FLAT:
+            if not p.vertical:
                 rng = _flat_range_in_disk(p, qx, qy, r + reach)
                 if rng is None or rng[1] <= lo or rng[0] >= hi:
                     continue
@@ -516,9 +516,6 @@ def _check_point(what, *coordinates):
             raise ValueError(f"Walker.{what}: coordinates must be finite, got "
                              f"{tuple(coordinates)}")
 
-
-
-_FLAT = None   # set below, to avoid importing cells at module import time in a cycle
 
 
 def _clamp(s, p):
@@ -741,13 +738,3 @@ def _polygon_gap(a, b):
                 if d < best:
                     best = d
     return best
-
-
-def _bind_piece_class():
-    global _FLAT
-    from .cells import FlatPiece
-
-    _FLAT = FlatPiece
-
-
-_bind_piece_class()

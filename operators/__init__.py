@@ -1,0 +1,1 @@
+"""Operators: thin glue between Blender and the navcell core."""

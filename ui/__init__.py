@@ -1,0 +1,1 @@
+"""User interface: settings, the sidebar panel."""
