@@ -34,6 +34,28 @@ def extension_zip(tmp_path_factory):
     return zip_path
 
 
+def test_real_gui_blender_bakes_from_the_panel(extension_zip, tmp_path):
+    """In the real GUI Blender (gui-blender, under Xvfb): install, bake through the UI's
+    threaded path, open the NavCell tab, screenshot."""
+    tool = ROOT.parent / "shared" / "tools" / "gui-blender"
+    if not tool.exists():
+        pytest.skip(f"GUI SMOKE TEST NOT RUN: {tool} is missing")
+    built = subprocess.run([str(tool), "build"], capture_output=True, text=True, timeout=1800)
+    if built.returncode != 0:
+        pytest.skip("GUI SMOKE TEST NOT RUN: the GUI Blender chroot could not be built: "
+                    + (built.stderr or built.stdout)[-500:])
+    out = tmp_path / "gui"
+    out.mkdir()
+    env = dict(os.environ, BLENDER_USER_RESOURCES=str(out / "user"), NAVCELL_ZIP=str(
+        extension_zip), NAVCELL_OUT=str(out), GUI_BLENDER_PASS_ENV="NAVCELL_ZIP NAVCELL_OUT")
+    done = subprocess.run([str(tool), "run", "--", "blender", "--factory-startup", "--python",
+                           str(ROOT / "tests" / "gui_session.py")], capture_output=True,
+                          text=True, timeout=600, env=env, cwd=ROOT)
+    result = (out / "result.txt").read_text() if (out / "result.txt").exists() else ""
+    assert "BAKED faces 165 cells" in result, result + done.stderr[-2000:]
+    assert (out / "panel.png").stat().st_size > 10000
+
+
 def test_zip_carries_no_tests_ci_or_benchmarks(extension_zip):
     import zipfile
 

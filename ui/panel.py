@@ -97,8 +97,9 @@ class NAVCELL_PT_main(bpy.types.Panel):
         col = box.column(align=True)
         col.label(text=f"{stats['faces']:,} faces, {stats['walkable_faces']:,} walkable")
         col.label(text=f"{stats['cells']:,} cells, {stats['cell_edges']:,} cell edges")
-        col.label(text=f"Baked in {stats['build_seconds']:.2f} s, "
-                       f"{stats['nbytes'] / 1e6:.1f} MB")
+        size = stats["nbytes"]
+        shown = f"{size / 1e6:.1f} MB" if size >= 1e6 else f"{size / 1e3:.0f} kB"
+        col.label(text=f"Baked in {stats['build_seconds']:.2f} s, {shown}")
         stale = stale_objects(context)
         if stale:
             col = box.column(align=True)

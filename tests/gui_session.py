@@ -1,0 +1,104 @@
+"""Run by test_gui.py inside the real GUI Blender: install the extension zip, load the demo
+building, open the NavCell tab, bake through the UI (the threaded modal path), screenshot.
+
+Environment: NAVCELL_ZIP, NAVCELL_OUT (a folder for result.txt and panel.png).
+"""
+
+import os
+import subprocess
+
+import bpy
+
+bpy.context.preferences.view.show_splash = False
+ZIP, OUT = os.environ["NAVCELL_ZIP"], os.environ["NAVCELL_OUT"]
+MODULE = "bl_ext.user_default.navcell_walk"
+state = {}
+
+
+def report(text):
+    with open(os.path.join(OUT, "result.txt"), "a") as f:
+        f.write(text + "\n")
+
+
+def view3d():
+    for window in bpy.context.window_manager.windows:
+        for area in window.screen.areas:
+            if area.type == "VIEW_3D":
+                region = next(r for r in area.regions if r.type == "WINDOW")
+                return window, area, region
+    raise RuntimeError("no 3D viewport")
+
+
+def setup():
+    try:
+        bpy.ops.extensions.package_install_files(filepath=ZIP, repo="user_default",
+                                                 enable_on_install=True)
+        scenes = __import__(MODULE + ".navcell.scenes", fromlist=["demo_building"])
+        mesh = scenes.demo_building()
+        for obj in list(bpy.data.objects):
+            bpy.data.objects.remove(obj)
+        data = bpy.data.meshes.new("demo")
+        data.from_pydata(mesh.vertices.tolist(), [], mesh.polygons)
+        obj = bpy.data.objects.new("demo", data)
+        bpy.context.scene.collection.objects.link(obj)
+        window, area, region = view3d()
+        area.spaces.active.show_region_ui = True
+        with bpy.context.temp_override(window=window, area=area, region=region):
+            bpy.ops.view3d.view_all()
+            bpy.ops.navcell.bake("INVOKE_DEFAULT")
+        report("invoked")
+    except Exception as exc:  # written for the test to read
+        report(f"ERROR {type(exc).__name__}: {exc}")
+        bpy.ops.wm.quit_blender()
+    return None
+
+
+def after_bake():
+    scene = bpy.context.scene
+    if "_navcell_record" not in scene:
+        state["waits"] = state.get("waits", 0) + 1
+        return 0.5 if state["waits"] < 120 else finish("ERROR bake did not finish")
+    window, area, region = view3d()
+    for r in area.regions:
+        if r.type == "UI":
+            r.tag_redraw()
+    return finish_later()
+
+
+def finish_later():
+    bpy.app.timers.register(open_tab, first_interval=1.0)
+    return None
+
+
+def open_tab():
+    """Click the sidebar's NavCell tab: the vertical tabs sit at the sidebar's right edge."""
+    window, area, region = view3d()
+    ui = next(r for r in area.regions if r.type == "UI")
+    x = ui.x + ui.width - 8
+    y = window.height - (ui.y + ui.height - 120)
+    subprocess.run(["gui-blender", "xdo", "mousemove", str(x), str(y), "click", "1"],
+                   check=False, timeout=30)
+    bpy.app.timers.register(shoot, first_interval=1.5)
+    return None
+
+
+def shoot():
+    shot = subprocess.Popen(["gui-blender", "shot", os.path.join(OUT, "panel.png")])
+    try:
+        shot.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        shot.kill()
+        report("ERROR screenshot timed out")
+    storage = __import__(MODULE + ".operators.storage", fromlist=["structure"])
+    stats = storage.structure(bpy.context.scene).stats()
+    return finish(f"BAKED faces {stats['faces']} cells {stats['cells']}")
+
+
+def finish(text):
+    report(text)
+    bpy.ops.wm.quit_blender()
+    return None
+
+
+bpy.app.timers.register(setup, first_interval=1.0)
+bpy.app.timers.register(after_bake, first_interval=3.0)
