@@ -38,10 +38,12 @@ class Step:
 
 
 class _Stop(Exception):
-    """Internal: the move stops at parameter t, stopped by a piece (or -1) along a normal."""
+    """Internal: the move stops at parameter t, stopped by a piece (or -1) along a normal;
+    ``held`` when the body was already inside its radius of the piece where it started."""
 
-    def __init__(self, t, piece, nx, ny):
+    def __init__(self, t, piece, nx, ny, held=False):
         self.t, self.piece, self.nx, self.ny = t, piece, nx, ny
+        self.held = held
 
 
 # ----- walking a straight line through the cells ---------------------------------------
@@ -119,6 +121,7 @@ class Walker:
         self._calm = {}
         self._near = {}
         self._placed = False
+        self.held_away = None    # set by a move that the radius rule held at its start
 
     # ----- public API -------------------------------------------------------------------
     @property
@@ -152,6 +155,21 @@ class Walker:
         self._placed = True
         return self._result(event, None, 0)
 
+    def escape(self, x, y):
+        """Move as a point, ignoring the body's radius.
+
+        For a walk controller whose body already stands inside its radius of an obstacle
+        (after dropping off a ledge, say) and wants to walk away from it: RULES.md leaves
+        such a body unable to move. ``held_away`` after a blocked ``move`` says which way
+        is away. Every other move should use ``move``.
+        """
+        radius, self._radius = self._radius, 0.0
+        try:
+            return self.move(x, y)
+        finally:
+            self._radius = radius
+            self._safe = None
+
     def move(self, x, y, slide=True):
         """Walk straight toward (x, y); see RULES.md for where it stops and why."""
         if not (math.isfinite(x) and math.isfinite(y)):
@@ -166,6 +184,8 @@ class Walker:
         self._crossed = 0
         stop = self._advance(tx, ty)
         first = stop
+        # the way out of a radius the body is already inside: away from the piece
+        self.held_away = (stop.nx, stop.ny) if stop is not None and stop.held else None
         slides = 0
         while stop is not None and slide and slides < MAX_SLIDES:
             rx, ry = tx - self._gx, ty - self._gy
@@ -283,8 +303,10 @@ class Walker:
                 a, b = rec.lines[line][0], rec.lines[line][1]
                 self._cross(edge, other, qx, qy, t_exit, a, b)
             except _Stop as stop:
-                # stand a hair short of the stop, so a slide along it starts in free space
-                t_stop = max(min(stop.t, stop.t - backoff), 0.0)
+                # stand a hair short of the stop, so a slide along it starts in free space,
+                # but never back across the edge into the cell before (t: where this one
+                # was entered; the state is this cell's)
+                t_stop = max(stop.t - backoff, t)
                 self._settle(px + t_stop * dx, py + t_stop * dy)
                 return stop
             self._crossed += 1
@@ -418,7 +440,7 @@ class Walker:
                 ok = t
                 continue
             if ok is None:
-                raise _Stop(t, hit[0], hit[1], hit[2])
+                raise _Stop(t, hit[0], hit[1], hit[2], held=t == 0.0)
             bad = t
             while (bad - ok) * length > REFINE * self._scale:
                 mid = (ok + bad) / 2
@@ -464,7 +486,10 @@ class Walker:
                     half = math.sqrt(r * r - gap * gap)
                     if _ring_meets_box(p.ring, s - half, s + half, lo, hi):
                         sc = _clamp(s, p)
-                        return p.index, qx - (p.x0 + p.ux * sc), qy - (p.y0 + p.uy * sc)
+                        nx, ny = qx - (p.x0 + p.ux * sc), qy - (p.y0 + p.uy * sc)
+                        if gap <= 1e-6 * r:
+                            nx, ny = self._into_cell(qx, qy, -p.uy, p.ux)
+                        return p.index, nx, ny
         for reach in (SAFE_REACH * r, SAFE_REACH * r / 8):
             safe = self._clear_reach(qx, qy, b, near, reach)
             if safe > reach / 4:
@@ -494,6 +519,13 @@ class Walker:
             if gap < nearest:
                 nearest = gap
         return min(nearest - r, reach) * 0.999
+
+    def _into_cell(self, qx, qy, nx, ny):
+        """The direction (nx, ny) or its opposite, whichever points from q into the
+        current cell: 'away' from a wall the body stands on."""
+        rec = self.cells.record(self._cell)
+        cx, cy = sum(rec.xs) / len(rec.xs), sum(rec.ys) / len(rec.ys)
+        return (nx, ny) if (cx - qx) * nx + (cy - qy) * ny >= 0 else (-nx, -ny)
 
     def _near_pieces(self):
         """Every piece whose projection may come within the radius of the current cell."""

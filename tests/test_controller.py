@@ -1,0 +1,124 @@
+"""The walk controller, driven directly: keys and time in, a camera pose out."""
+
+import math
+
+import pytest
+
+import navcell
+from navcell.controller import MAX_PITCH, Inputs, WalkController
+from navcell.scenes import SceneBuilder
+
+
+@pytest.fixture(scope="module")
+def course():
+    """Floor, a stair up to a landing at 1.8 (feet) along +x, and a wall beyond it."""
+    b = SceneBuilder().floor(-5, -5, 20, 5)
+    b.stairs(0, -1, 2, 10, 0.18, 0.3)
+    b.box(3, -1, 6, 1, 0, 1.8)
+    b.wall(10, -5, 10, 5, 0, 3)
+    return navcell.build(b.mesh())
+
+
+def walk(controller, seconds, hz, inputs):
+    poses = []
+    for _ in range(int(round(seconds * hz))):
+        poses.append(controller.update(inputs, 1.0 / hz))
+    return poses
+
+
+def test_climbs_the_stair_one_step_at_a_time_and_stops_at_the_wall(course):
+    c = WalkController(course, ease=False)
+    c.start(-2, 0, 1.6, yaw=0.0, pitch=0.0)
+    poses = walk(c, 4.0, 60, Inputs(forward=1))
+    rises = [b.z - a.z for a, b in zip(poses, poses[1:])]
+    assert max(rises) <= 0.18 + 1e-9
+    top = max(p.z for p in poses)
+    assert top == pytest.approx(1.8 + 1.6)
+    walk(c, 10.0, 60, Inputs(forward=1))
+    assert c.pose().x == pytest.approx(10 - 0.25, abs=2e-3)     # a radius short of the wall
+    assert c.event == "blocked"
+
+
+def test_speed_does_not_depend_on_frame_rate(course):
+    ends = []
+    for hz in (24, 60, 144):
+        c = WalkController(course)
+        c.start(-4, 3, 1.6, yaw=0.0, pitch=0.0)
+        walk(c, 2.0, hz, Inputs(forward=1))
+        ends.append(c.pose().x)
+    assert ends == pytest.approx([-4 + 2 * 1.4] * 3, abs=1e-6)
+
+
+def test_run_slow_and_speed_changes(course):
+    c = WalkController(course)
+    c.start(-4, 3, 1.6, yaw=math.pi / 2, pitch=0.0)
+    c.update(Inputs(forward=-1, run=True), 0.5)
+    assert c.pose().y == pytest.approx(3 - 1.4)
+    c.update(Inputs(forward=1, slow=True), 1.0)
+    assert c.pose().y == pytest.approx(3 - 1.4 + 0.7)
+    c.change_speed(2)
+    assert c.speed == pytest.approx(1.4 * 1.25 ** 2)
+    c.update(Inputs(right=1), 1.0)   # facing +y, right is +x
+    assert c.pose().x == pytest.approx(-4 + 1.4 * 1.25 ** 2)
+
+
+def test_mouse_look_and_pitch_clamp(course):
+    c = WalkController(course, sensitivity=0.01)
+    c.start(-4, 3, 1.6, yaw=0.0, pitch=0.0)
+    pose = c.update(Inputs(look_x=10, look_y=1000), 0.016)
+    assert pose.yaw == pytest.approx(-0.1) and pose.pitch == pytest.approx(MAX_PITCH)
+
+
+def test_fly_mode_goes_up_and_lands_on_the_surface_below(course):
+    c = WalkController(course, ease=False)
+    c.start(4, 0, 3.4, yaw=0.0, pitch=0.0)
+    assert c.floor_z == pytest.approx(1.8)
+    c.toggle_fly()
+    c.update(Inputs(up=1), 1.0)
+    assert c.pose().z == pytest.approx(3.4 + 1.4)
+    c.update(Inputs(forward=1), 3.0)           # off the landing, over the floor
+    assert c.pose().z == pytest.approx(4.8)
+    c.toggle_fly()
+    assert c.floor_z == pytest.approx(0.0) and not c.fly
+
+
+def test_collision_off_walks_through_walls_but_follows_floors(course):
+    c = WalkController(course, ease=False)
+    c.start(8, 3, 1.6, yaw=0.0, pitch=0.0)
+    c.toggle_collision()
+    walk(c, 2.0, 60, Inputs(forward=1))
+    assert c.pose().x == pytest.approx(8 + 2.8) and c.pose().z == pytest.approx(1.6)
+    assert "collision off" in c.status()
+
+
+def test_eye_eases_over_a_fall(course):
+    c = WalkController(course)
+    c.start(5.5, 0, 3.4, yaw=0.0, pitch=0.0)
+    walk(c, 1.0, 60, Inputs(forward=1))        # off the landing's far edge: a 1.8 m fall
+    assert c.floor_z == pytest.approx(0.0)
+    # the eye follows smoothly, then settles exactly
+    walk(c, 1.0, 60, Inputs())
+    assert c.pose().z == pytest.approx(1.6)
+
+
+def test_teleport_onto_a_floor(course):
+    c = WalkController(course)
+    c.start(-4, 3, 1.6, yaw=0.0, pitch=0.0)
+    pose = c.teleport(4.5, 0.0, 1.8)
+    assert (pose.x, pose.y, pose.z) == pytest.approx((4.5, 0.0, 3.4))
+    assert c.event == "teleported" and "Walk" in c.status()
+
+
+def test_walks_on_after_dropping_off_a_ledge(course):
+    """By RULES.md a body that drops off a ledge higher than a step ends inside its radius
+    of the ledge and cannot move; the controller lets it walk away, never closer."""
+    c = WalkController(course, ease=False)
+    c.start(5.5, 0, 3.4, yaw=0.0, pitch=0.0)
+    walk(c, 2.0, 60, Inputs(forward=1))
+    assert c.floor_z == 0.0 and c.pose().x > 7.0
+    back = WalkController(course, ease=False)
+    back.start(5.5, 0, 3.4, yaw=0.0, pitch=0.0)
+    walk(back, 0.5, 60, Inputs(forward=1))
+    x = back.pose().x
+    walk(back, 1.0, 60, Inputs(forward=-1))          # toward the ledge: held where it is
+    assert back.pose().x == pytest.approx(x, abs=1e-6)
