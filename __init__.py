@@ -2,11 +2,11 @@
 
 import bpy
 
-from .operators import bake, clear, export
-from .ui import panel, settings
+from .operators import bake, clear, export, walk
+from .ui import panel, prefs, settings
 
-classes = (*settings.classes, *bake.classes, *clear.classes, *export.classes,
-           *panel.classes)
+classes = (*settings.classes, *prefs.classes, *bake.classes, *clear.classes,
+           *export.classes, *walk.classes, *panel.classes)
 
 
 def register():
@@ -15,9 +15,13 @@ def register():
     bpy.types.Scene.navcell = bpy.props.PointerProperty(type=settings.NavCellSettings)
     for handlers, handler in panel.handlers:
         handlers.append(handler)
+    # scenes of the file already open get the preferred avatar once the add-on is on
+    bpy.app.timers.register(prefs.apply_default_avatar, first_interval=0.0)
 
 
 def unregister():
+    if bpy.app.timers.is_registered(prefs.apply_default_avatar):
+        bpy.app.timers.unregister(prefs.apply_default_avatar)
     for handlers, handler in panel.handlers:
         if handler in handlers:
             handlers.remove(handler)

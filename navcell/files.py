@@ -7,6 +7,8 @@ import tempfile
 def write_atomically(path, data):
     """Write bytes to ``path`` through a temporary file in the same folder and a rename."""
     folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise FileNotFoundError(f"{path}: no such folder {folder}")
     fd, tmp = tempfile.mkstemp(dir=folder, prefix=".navcell-", suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as f:

@@ -95,7 +95,7 @@ try:
     bpy.ops.navcell.export(filepath=str(work / "missing" / "x.navcell.npz"))
     raise AssertionError("export into a missing folder did not fail")
 except RuntimeError as exc:
-    assert "NavCell export" in str(exc)
+    assert "NavCell export" in str(exc) and "no such folder" in str(exc), exc
 assert not (work / "missing").exists()
 
 assert "FINISHED" in bpy.ops.navcell.clear()
@@ -108,7 +108,7 @@ def registered():
 
 
 assert registered() == {"NAVCELL_OT_bake", "NAVCELL_OT_clear", "NAVCELL_OT_export",
-                        "NAVCELL_PT_main"}, registered()
+                        "NAVCELL_OT_walk", "NAVCELL_PT_main"}, registered()
 bpy.ops.preferences.addon_disable(module=MODULE)
 assert not hasattr(bpy.types.Scene, "navcell") and not registered(), registered()
 assert all("navcell" not in getattr(h, "__module__", "") for h in

@@ -72,3 +72,12 @@ def test_install_bake_save_reload_export_and_disable(extension_zip, tmp_path):
                           timeout=900, env=env)
     assert done.returncode == 0 and "ADDON OK" in done.stdout, \
         done.stdout[-3000:] + done.stderr[-3000:]
+
+
+def test_walk_operator_driven_with_stand_in_events(extension_zip, tmp_path):
+    env = dict(os.environ, BLENDER_USER_RESOURCES=str(tmp_path / "user"))
+    done = subprocess.run([sys.executable, str(ROOT / "tests" / "walk_session.py"),
+                           str(extension_zip)], capture_output=True, text=True, timeout=900,
+                          env=env)
+    assert done.returncode == 0 and "WALK OK" in done.stdout, \
+        done.stdout[-3000:] + done.stderr[-3000:]

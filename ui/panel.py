@@ -4,6 +4,7 @@ import bpy
 
 from ..navcell.blender import fingerprint
 from ..operators import storage
+from .prefs import apply_default_avatar
 
 _changed = set()     # names of objects the depsgraph reported changed since last checked
 _stale = {}          # scene pointer -> set of baked object names that no longer match
@@ -77,6 +78,7 @@ class NAVCELL_PT_main(bpy.types.Panel):
         col.prop(settings, "source")
         if settings.source == "COLLECTION":
             col.prop(settings, "collection")
+        layout.operator("navcell.walk", icon="MOD_DYNAMICPAINT")
         row = layout.row(align=True)
         row.operator("navcell.bake", icon="MOD_REMESH")
         row.operator("navcell.clear", text="", icon="TRASH")
@@ -113,4 +115,5 @@ class NAVCELL_PT_main(bpy.types.Panel):
 
 classes = (NAVCELL_PT_main,)
 handlers = ((bpy.app.handlers.depsgraph_update_post, note_changes),
-            (bpy.app.handlers.load_post, forget_changes))
+            (bpy.app.handlers.load_post, forget_changes),
+            (bpy.app.handlers.load_post, apply_default_avatar))

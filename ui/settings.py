@@ -26,12 +26,15 @@ def _apply_preset(settings, context):
     settings.leave_model = avatar.leave_model
 
 
+PRESET_ITEMS = [(name.upper(), name.title(), f"The {name} preset") for name in PRESETS] + [
+    ("CUSTOM", "Custom", "The fields below as set")]
+
+
 class NavCellSettings(bpy.types.PropertyGroup):
+    initialized: bpy.props.BoolProperty(options={"HIDDEN"})
     preset: bpy.props.EnumProperty(
         name="Avatar", description="Body to walk with: a preset fills in the fields below",
-        items=[(name.upper(), name.title(), f"The {name} preset") for name in PRESETS]
-        + [("CUSTOM", "Custom", "The fields below as set")],
-        default="ADULT", update=_apply_preset)
+        items=PRESET_ITEMS, default="ADULT", update=_apply_preset)
     eye_height: bpy.props.FloatProperty(
         name="Eye Height", description="Eye above the feet", default=DEFAULT.eye_height,
         min=0.01, subtype="DISTANCE")

@@ -1,0 +1,243 @@
+"""navcell.walk: walk the viewport (or the active camera) at eye height on the bake.
+
+The walking itself is ``navcell.controller.WalkController``; this operator only turns
+Blender's events into its inputs on a 60 Hz timer and applies the pose it returns.
+"""
+
+import math
+import time
+
+import bpy
+from mathutils import Matrix, Vector
+
+from ..navcell.build import build
+from ..navcell.controller import Inputs, WalkController
+from . import storage
+
+TIMER_HZ = 60
+MOVE_KEYS = {  # event type -> (input, value)
+    "W": ("forward", 1), "UP_ARROW": ("forward", 1), "S": ("forward", -1),
+    "DOWN_ARROW": ("forward", -1), "D": ("right", 1), "RIGHT_ARROW": ("right", 1),
+    "A": ("right", -1), "LEFT_ARROW": ("right", -1), "E": ("up", 1), "Q": ("up", -1),
+}
+FASTER = {"WHEELUPMOUSE", "NUMPAD_PLUS", "EQUAL", "PLUS"}
+SLOWER = {"WHEELDOWNMOUSE", "NUMPAD_MINUS", "MINUS"}
+CONFIRM = {"RET", "NUMPAD_ENTER", "LEFTMOUSE"}
+CANCEL = {"ESC", "RIGHTMOUSE"}
+HINTS = ("W A S D / arrows: walk    mouse: look    Shift: run    Alt: slow    wheel +/-: "
+         "speed    Space / middle mouse: teleport    Tab / G: fly    C: collision    Q E: down "
+         "up (fly)    Enter / left mouse: confirm    Esc / right mouse: cancel")
+
+
+def prefs(context):
+    """The add-on's preferences, or defaults when they are not registered."""
+    addon = context.preferences.addons.get(__package__.rsplit(".", 1)[0])
+    return addon.preferences if addon is not None else None
+
+
+class NAVCELL_OT_walk(bpy.types.Operator):
+    """Walk through the scene at eye height, up stairs and stopped by walls, on its NavCell
+    bake (W A S D and the mouse; Enter confirms, Esc cancels)"""
+
+    bl_idname = "navcell.walk"
+    bl_label = "NavCell Walk"
+    bl_options = {"REGISTER", "BLOCKING"}
+
+    @classmethod
+    def poll(cls, context):
+        return context.area is not None and context.area.type == "VIEW_3D" and \
+            context.region_data is not None
+
+    def invoke(self, context, event):
+        try:
+            cells, note = self._structure(context)
+            self._begin(context, cells)
+        except ValueError as exc:
+            self.report({"ERROR"}, f"NavCell walk: {exc}")
+            return {"CANCELLED"}
+        if note:
+            self.report({"INFO"}, note)
+        wm = context.window_manager
+        self._timer = wm.event_timer_add(1.0 / TIMER_HZ, window=context.window)
+        wm.modal_handler_add(self)
+        context.window.cursor_modal_set("NONE")
+        self._centre(context)
+        context.workspace.status_text_set(HINTS)
+        self._show(context)
+        return {"RUNNING_MODAL"}
+
+    def _structure(self, context):
+        cells = storage.structure(context.scene)
+        if cells is not None:
+            return cells, None
+        from ..navcell.blender import mesh_objects, scene_mesh
+
+        objects = mesh_objects(context.view_layer)
+        if not objects:
+            raise ValueError("no visible mesh objects to walk on")
+        mesh = scene_mesh(context.evaluated_depsgraph_get(), objects)
+        cells = build(mesh, context.scene.navcell.avatar())
+        return cells, f"NavCell: no bake yet, built {mesh.face_count} faces on the fly"
+
+    def _begin(self, context, cells):
+        rv3d = context.region_data
+        self._camera = None
+        if rv3d.view_perspective == "CAMERA":
+            camera = context.scene.camera
+            if camera is None:
+                raise ValueError("camera view has no active camera")
+            if camera.constraints:
+                raise ValueError(f"cannot walk camera {camera.name!r}: it has constraints")
+            if any(camera.lock_location) or any(camera.lock_rotation):
+                raise ValueError(f"cannot walk camera {camera.name!r}: its transform is "
+                                 "locked")
+            self._camera = camera
+            self._saved = camera.matrix_world.copy()
+            view = camera.matrix_world
+        else:
+            self._saved = (rv3d.view_location.copy(), rv3d.view_rotation.copy(),
+                           rv3d.view_distance)
+            view = rv3d.view_matrix.inverted()
+        settings = prefs(context)
+        metre = 1.0 / context.scene.unit_settings.scale_length
+        self.controller = WalkController(
+            cells, speed=(settings.walk_speed if settings else 1.4) * metre,
+            sensitivity=settings.mouse_sensitivity if settings else 0.002,
+            ease=settings.ease_eye if settings else True)
+        eye = view.translation
+        forward = view.to_3x3() @ Vector((0.0, 0.0, -1.0))
+        yaw = math.atan2(forward.y, forward.x)
+        pitch = math.asin(max(-1.0, min(1.0, forward.z / max(forward.length, 1e-12))))
+        self.controller.start(eye.x, eye.y, eye.z, yaw, pitch)
+        self._held = {}
+        self._look = [0.0, 0.0]
+        self._last = time.perf_counter()
+        self._unit = "m" if abs(metre - 1.0) < 1e-9 else "units"
+
+    # ----- events -------------------------------------------------------------------------
+    def modal(self, context, event):
+        kind, value = event.type, event.value
+        if kind == "TIMER":
+            self._tick(context)
+        elif kind == "MOUSEMOVE":
+            self._mouse(context, event)
+        elif kind in MOVE_KEYS and value in {"PRESS", "RELEASE"}:
+            self._held[kind] = value == "PRESS"
+        elif kind in {"LEFT_SHIFT", "RIGHT_SHIFT", "LEFT_ALT", "RIGHT_ALT"}:
+            self._held[kind] = value == "PRESS"
+        elif value == "PRESS":
+            return self._press(context, event)
+        return {"RUNNING_MODAL"}
+
+    def _press(self, context, event):
+        kind = event.type
+        c = self.controller
+        if kind in CONFIRM:
+            self._finish(context, keep=True)
+            return {"FINISHED"}
+        if kind in CANCEL:
+            self._finish(context, keep=False)
+            return {"CANCELLED"}
+        if kind in FASTER:
+            c.change_speed(1)
+        elif kind in SLOWER:
+            c.change_speed(-1)
+        elif kind in {"TAB", "G"}:
+            c.toggle_fly()
+        elif kind == "C":
+            c.toggle_collision()
+        elif kind in {"SPACE", "MIDDLEMOUSE"}:
+            self._teleport(context)
+        self._show(context)
+        return {"RUNNING_MODAL"}
+
+    def _mouse(self, context, event):
+        region = context.region
+        cx, cy = region.x + region.width // 2, region.y + region.height // 2
+        dx, dy = event.mouse_x - cx, event.mouse_y - cy
+        if dx or dy:
+            self._look[0] += dx
+            self._look[1] += dy
+            self._centre(context)
+
+    def _centre(self, context):
+        region = context.region
+        context.window.cursor_warp(region.x + region.width // 2,
+                                   region.y + region.height // 2)
+
+    def _inputs(self):
+        held = self._held
+        axes = {"forward": 0.0, "right": 0.0, "up": 0.0}
+        for key, (axis, sign) in MOVE_KEYS.items():
+            if held.get(key):
+                axes[axis] += sign
+        inputs = Inputs(**{k: max(-1.0, min(1.0, v)) for k, v in axes.items()},
+                        run=bool(held.get("LEFT_SHIFT") or held.get("RIGHT_SHIFT")),
+                        slow=bool(held.get("LEFT_ALT") or held.get("RIGHT_ALT")),
+                        look_x=self._look[0], look_y=self._look[1])
+        self._look = [0.0, 0.0]
+        return inputs
+
+    def _tick(self, context):
+        now = time.perf_counter()
+        dt = min(now - self._last, 0.1)     # a stalled frame does not fling the walker
+        self._last = now
+        self.controller.update(self._inputs(), dt)
+        self._show(context)
+
+    def _teleport(self, context):
+        pose = self.controller.pose()
+        origin = Vector((pose.x, pose.y, pose.z))
+        direction = _forward(pose.yaw, pose.pitch)
+        hit, location, *_ = context.scene.ray_cast(context.evaluated_depsgraph_get(), origin,
+                                                   direction)
+        if hit:
+            self.controller.teleport(location.x, location.y, location.z)
+
+    # ----- the view ------------------------------------------------------------------------
+    def _show(self, context):
+        pose = self.controller.pose()
+        rotation = _rotation(pose.yaw, pose.pitch)
+        eye = Vector((pose.x, pose.y, pose.z))
+        if self._camera is not None:
+            self._camera.matrix_world = Matrix.Translation(eye) @ rotation.to_4x4()
+        else:
+            rv3d = context.region_data
+            rv3d.view_rotation = rotation.to_quaternion()
+            rv3d.view_location = eye - rotation @ Vector((0.0, 0.0, rv3d.view_distance))
+        context.area.header_text_set(self.controller.status(self._unit))
+        context.area.tag_redraw()
+
+    def _finish(self, context, keep):
+        context.window_manager.event_timer_remove(self._timer)
+        context.window.cursor_modal_restore()
+        context.area.header_text_set(None)
+        context.workspace.status_text_set(None)
+        if self._camera is not None:
+            if not keep:
+                self._camera.matrix_world = self._saved
+            elif context.scene.tool_settings.use_keyframe_insert_auto:
+                rotation = "rotation_quaternion" if self._camera.rotation_mode == \
+                    "QUATERNION" else "rotation_euler"
+                self._camera.keyframe_insert("location")
+                self._camera.keyframe_insert(rotation)
+        elif not keep:
+            rv3d = context.region_data
+            rv3d.view_location, rv3d.view_rotation, rv3d.view_distance = self._saved
+        context.area.tag_redraw()
+
+
+def _forward(yaw, pitch):
+    return Vector((math.cos(pitch) * math.cos(yaw), math.cos(pitch) * math.sin(yaw),
+                   math.sin(pitch)))
+
+
+def _rotation(yaw, pitch):
+    """The view's rotation: looking along (yaw, pitch), its up as close to +Z as can be."""
+    forward = _forward(yaw, pitch)
+    right = Vector((math.sin(yaw), -math.cos(yaw), 0.0))
+    up = right.cross(forward)
+    return Matrix((right, up, -forward)).transposed()
+
+
+classes = (NAVCELL_OT_walk,)

@@ -1,0 +1,43 @@
+"""Add-on preferences: the avatar new scenes start with, walking speed, mouse sensitivity."""
+
+import bpy
+
+from .settings import PRESET_ITEMS
+
+
+class NavCellPreferences(bpy.types.AddonPreferences):
+    bl_idname = __package__.rsplit(".", 1)[0]
+
+    default_preset: bpy.props.EnumProperty(
+        name="Default Avatar", description="The avatar a scene starts with",
+        items=PRESET_ITEMS[:-1], default="ADULT")
+    walk_speed: bpy.props.FloatProperty(
+        name="Walk Speed", description="Walking speed in metres per second (Shift doubles "
+        "it, Alt halves it)", default=1.4, min=0.05, max=50.0, unit="VELOCITY")
+    mouse_sensitivity: bpy.props.FloatProperty(
+        name="Mouse Sensitivity", description="Turn per pixel of mouse motion",
+        default=0.002, min=0.0001, max=0.05, subtype="ANGLE", precision=4)
+    ease_eye: bpy.props.BoolProperty(
+        name="Ease Eye Height", description="Glide the eye over steps and falls instead of "
+        "jumping", default=True)
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        for name in ("default_preset", "walk_speed", "mouse_sensitivity", "ease_eye"):
+            layout.prop(self, name)
+
+
+@bpy.app.handlers.persistent
+def apply_default_avatar(*_):
+    """Give every scene that has not had NavCell settings yet the preferred avatar."""
+    addon = bpy.context.preferences.addons.get(NavCellPreferences.bl_idname)
+    preset = addon.preferences.default_preset if addon is not None else "ADULT"
+    for scene in bpy.data.scenes:
+        settings = scene.navcell
+        if not settings.initialized:
+            settings.initialized = True
+            settings.preset = preset
+
+
+classes = (NavCellPreferences,)
