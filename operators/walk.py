@@ -93,19 +93,21 @@ class NAVCELL_OT_walk(bpy.types.Operator):
                                  "locked")
             self._camera = camera
             self._saved = camera.matrix_world.copy()
-            view = camera.matrix_world
+            eye = camera.matrix_world.translation
+            rotation = camera.matrix_world.to_3x3().normalized()
         else:
             self._saved = (rv3d.view_location.copy(), rv3d.view_rotation.copy(),
                            rv3d.view_distance)
-            view = rv3d.view_matrix.inverted()
+            # from the view's own fields: view_matrix is only refreshed on redraw
+            rotation = rv3d.view_rotation.to_matrix()
+            eye = rv3d.view_location + rotation @ Vector((0.0, 0.0, rv3d.view_distance))
         settings = prefs(context)
         metre = 1.0 / context.scene.unit_settings.scale_length
         self.controller = WalkController(
             cells, speed=(settings.walk_speed if settings else 1.4) * metre,
             sensitivity=settings.mouse_sensitivity if settings else 0.002,
             ease=settings.ease_eye if settings else True)
-        eye = view.translation
-        forward = view.to_3x3() @ Vector((0.0, 0.0, -1.0))
+        forward = rotation @ Vector((0.0, 0.0, -1.0))
         yaw = math.atan2(forward.y, forward.x)
         pitch = math.asin(max(-1.0, min(1.0, forward.z / max(forward.length, 1e-12))))
         self.controller.start(eye.x, eye.y, eye.z, yaw, pitch)

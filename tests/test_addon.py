@@ -34,9 +34,8 @@ def extension_zip(tmp_path_factory):
     return zip_path
 
 
-def test_real_gui_blender_bakes_from_the_panel(extension_zip, tmp_path):
-    """In the real GUI Blender (gui-blender, under Xvfb): install, bake through the UI's
-    threaded path, open the NavCell tab, screenshot."""
+def _gui(tmp_path, extension_zip, script):
+    """Run a script in the real GUI Blender (gui-blender, under Xvfb); its result lines."""
     tool = ROOT.parent / "shared" / "tools" / "gui-blender"
     if not tool.exists():
         pytest.skip(f"GUI SMOKE TEST NOT RUN: {tool} is missing")
@@ -49,11 +48,30 @@ def test_real_gui_blender_bakes_from_the_panel(extension_zip, tmp_path):
     env = dict(os.environ, BLENDER_USER_RESOURCES=str(out / "user"), NAVCELL_ZIP=str(
         extension_zip), NAVCELL_OUT=str(out), GUI_BLENDER_PASS_ENV="NAVCELL_ZIP NAVCELL_OUT")
     done = subprocess.run([str(tool), "run", "--", "blender", "--factory-startup", "--python",
-                           str(ROOT / "tests" / "gui_session.py")], capture_output=True,
-                          text=True, timeout=600, env=env, cwd=ROOT)
+                           str(ROOT / "tests" / script)], capture_output=True, text=True,
+                          timeout=600, env=env, cwd=ROOT)
     result = (out / "result.txt").read_text() if (out / "result.txt").exists() else ""
-    assert "BAKED faces 165 cells" in result, result + done.stderr[-2000:]
+    return out, result, done.stderr[-2000:]
+
+
+def test_real_gui_blender_bakes_from_the_panel(extension_zip, tmp_path):
+    """Install, bake through the UI's threaded path, open the NavCell tab, screenshot."""
+    out, result, log = _gui(tmp_path, extension_zip, "gui_session.py")
+    assert "BAKED faces 165 cells" in result, result + log
     assert (out / "panel.png").stat().st_size > 10000
+
+
+def test_real_gui_blender_walks_with_real_keys(extension_zip, tmp_path):
+    """Held W climbs the stair to the landing (eye 3.4) no more than a step at a time, and
+    a second walk stops a body radius short of a wall; Return leaves no modal running."""
+    out, result, log = _gui(tmp_path, extension_zip, "gui_walk_session.py")
+    lines = dict(line.split(" ", 1) for line in result.splitlines() if " " in line)
+    assert "STAIRS" in lines and "WALL" in lines, result + log
+    stairs = lines["STAIRS"].split()
+    assert abs(float(stairs[1]) - 3.4) < 0.01 and float(stairs[3]) <= 0.18 + 1e-3, result
+    wall = lines["WALL"].split()
+    assert abs(float(wall[1]) - (9 - 0.25)) < 0.01 and wall[5] == "False", result
+    assert (out / "walk.png").stat().st_size > 10000
 
 
 def test_zip_carries_no_tests_ci_or_benchmarks(extension_zip):

@@ -51,8 +51,7 @@ class RegionView:
 
     @property
     def view_matrix(self):
-        eye = self.view_location + self.view_rotation @ Vector((0, 0, self.view_distance))
-        return (Matrix.Translation(eye) @ self.view_rotation.to_matrix().to_4x4()).inverted()
+        raise AssertionError("view_matrix is stale until a redraw: do not read it")
 
     def eye(self):
         return self.view_location + self.view_rotation @ Vector((0, 0, self.view_distance))

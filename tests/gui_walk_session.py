@@ -1,0 +1,120 @@
+"""Run by test_addon.py inside the real GUI Blender: walk with real key presses (xdotool)
+up a staircase to a landing (feet 1.8, eye 3.4), then into a wall; screenshot.
+
+Environment: NAVCELL_ZIP, NAVCELL_OUT (a folder for result.txt and walk.png).
+"""
+
+import importlib
+import os
+import subprocess
+
+import bpy
+from mathutils import Matrix, Vector
+
+bpy.context.preferences.view.show_splash = False
+ZIP, OUT = os.environ["NAVCELL_ZIP"], os.environ["NAVCELL_OUT"]
+MODULE = "bl_ext.user_default.navcell_walk"
+samples = []
+trail = []
+
+
+def report(text):
+    with open(os.path.join(OUT, "result.txt"), "a") as f:
+        f.write(text + "\n")
+
+
+def view3d():
+    window = bpy.context.window_manager.windows[0]
+    area = next(a for a in window.screen.areas if a.type == "VIEW_3D")
+    region = next(r for r in area.regions if r.type == "WINDOW")
+    return window, area, region
+
+
+def eye():
+    rv3d = view3d()[1].spaces.active.region_3d
+    return rv3d.view_location + rv3d.view_rotation @ Vector((0, 0, rv3d.view_distance))
+
+
+def look_along_x(x, y, z):
+    rv3d = view3d()[1].spaces.active.region_3d
+    rv3d.view_perspective = "PERSP"
+    rotation = Matrix(((0, 0, -1), (-1, 0, 0), (0, 1, 0)))   # looking along +x, up +z
+    rv3d.view_rotation = rotation.to_quaternion()
+    rv3d.view_location = Vector((x, y, z)) - rotation @ Vector((0, 0, rv3d.view_distance))
+
+
+def keys(script):
+    subprocess.Popen(["bash", "-c", script])
+
+
+def start_walk(x, y, script):
+    look_along_x(x, y, 1.6)
+    window, area, region = view3d()
+    cx = region.x + region.width // 2
+    cy = window.height - (region.y + region.height // 2)
+    subprocess.run(["gui-blender", "xdo", "mousemove", str(cx), str(cy)], timeout=30)
+    with bpy.context.temp_override(window=window, area=area, region=region):
+        bpy.ops.navcell.walk("INVOKE_DEFAULT")
+    keys(script)
+
+
+def setup():
+    try:
+        bpy.ops.extensions.package_install_files(filepath=ZIP, repo="user_default",
+                                                 enable_on_install=True)
+        scenes = importlib.import_module(MODULE + ".navcell.scenes")
+        b = scenes.SceneBuilder().floor(-5, -5, 15, 5).stairs(0, -1, 2, 10, 0.18, 0.3)
+        b.box(3, -1, 6, 1, 0, 1.8).wall(9, -5, 9, 5, 0, 3)
+        mesh = b.mesh()
+        for obj in list(bpy.data.objects):
+            bpy.data.objects.remove(obj)
+        data = bpy.data.meshes.new("course")
+        data.from_pydata(mesh.vertices.tolist(), [], mesh.polygons)
+        bpy.context.scene.collection.objects.link(bpy.data.objects.new("course", data))
+        bpy.ops.navcell.bake()
+        view3d()[1].spaces.active.show_region_ui = True
+        start_walk(-2, 0, "sleep 1; xdotool keydown w; sleep 5; xdotool keyup w; sleep 1; "
+                   "xdotool key Return")
+        bpy.app.timers.register(sample_stairs, first_interval=0.05)
+    except Exception as exc:
+        finish(f"ERROR {type(exc).__name__}: {exc}")
+    return None
+
+
+def modal_running():
+    window = bpy.context.window_manager.windows[0]
+    return any(op.bl_idname == "NAVCELL_OT_walk" for op in window.modal_operators)
+
+
+def sample_stairs():
+    e = eye()
+    samples.append(e.z)
+    trail.append((round(e.x, 2), round(e.y, 2), round(e.z, 2)))
+    if len(samples) == 30:   # mid-climb
+        subprocess.Popen(["gui-blender", "shot", os.path.join(OUT, "walk.png")])
+    if modal_running() or len(samples) < 20:
+        return 0.05 if len(samples) < 400 else finish("ERROR stair walk did not end")
+    rise = max(b - a for a, b in zip(samples, samples[1:]))
+    report(f"STAIRS eye {samples[-1]:.4f} max_rise {rise:.4f}")
+    report(f"TRAIL {trail[::10]}")
+    start_walk(7, 2, "sleep 1; xdotool keydown w; sleep 2.5; xdotool keyup w; sleep 1; "
+               "xdotool key Return")
+    bpy.app.timers.register(sample_wall, first_interval=0.5)
+    return None
+
+
+def sample_wall():
+    if modal_running():
+        return 0.1
+    e = eye()
+    report(f"WALL eye_x {e.x:.4f} eye_z {e.z:.4f} modal_left {modal_running()}")
+    return finish("DONE")
+
+
+def finish(text):
+    report(text)
+    bpy.ops.wm.quit_blender()
+    return None
+
+
+bpy.app.timers.register(setup, first_interval=1.0)
