@@ -3,7 +3,7 @@
 import bpy
 
 from .operators import bake, clear, export, walk
-from .ui import panel, prefs, settings
+from .ui import overlay, panel, prefs, settings
 
 classes = (*settings.classes, *prefs.classes, *bake.classes, *clear.classes,
            *export.classes, *walk.classes, *panel.classes)
@@ -15,6 +15,7 @@ def register():
     bpy.types.Scene.navcell = bpy.props.PointerProperty(type=settings.NavCellSettings)
     for handlers, handler in panel.handlers:
         handlers.append(handler)
+    overlay.register()
     # scenes of the file already open get the preferred avatar once the add-on is on
     bpy.app.timers.register(prefs.apply_default_avatar, first_interval=0.0)
 
@@ -22,6 +23,7 @@ def register():
 def unregister():
     if bpy.app.timers.is_registered(prefs.apply_default_avatar):
         bpy.app.timers.unregister(prefs.apply_default_avatar)
+    overlay.unregister()
     for handlers, handler in panel.handlers:
         if handler in handlers:
             handlers.remove(handler)

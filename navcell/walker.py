@@ -125,6 +125,11 @@ class Walker:
 
     # ----- public API -------------------------------------------------------------------
     @property
+    def cell(self):
+        """The cell the walker stands in (-1 before it is placed)."""
+        return self._cell
+
+    @property
     def position(self):
         x, y = self._grid.to_world(self._gx, self._gy)
         return (x, y, self._z)

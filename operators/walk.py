@@ -12,6 +12,7 @@ from mathutils import Matrix, Vector
 
 from ..navcell.build import build
 from ..navcell.controller import Inputs, WalkController
+from ..ui import overlay
 from . import storage
 
 TIMER_HZ = 60
@@ -111,6 +112,7 @@ class NAVCELL_OT_walk(bpy.types.Operator):
         yaw = math.atan2(forward.y, forward.x)
         pitch = math.asin(max(-1.0, min(1.0, forward.z / max(forward.length, 1e-12))))
         self.controller.start(eye.x, eye.y, eye.z, yaw, pitch)
+        overlay.walking.update(cells=cells, cell=self.controller.walker.cell)
         self._held = {}
         self._look = [0.0, 0.0]
         self._last = time.perf_counter()
@@ -185,6 +187,7 @@ class NAVCELL_OT_walk(bpy.types.Operator):
         dt = min(now - self._last, 0.1)     # a stalled frame does not fling the walker
         self._last = now
         self.controller.update(self._inputs(), dt)
+        overlay.walking["cell"] = self.controller.walker.cell
         self._show(context)
 
     def _teleport(self, context):
@@ -211,6 +214,7 @@ class NAVCELL_OT_walk(bpy.types.Operator):
         context.area.tag_redraw()
 
     def _finish(self, context, keep):
+        overlay.walking.update(cells=None, cell=-1)
         context.window_manager.event_timer_remove(self._timer)
         context.window.cursor_modal_restore()
         context.area.header_text_set(None)

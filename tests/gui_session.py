@@ -59,9 +59,12 @@ def after_bake():
         state["waits"] = state.get("waits", 0) + 1
         return 0.5 if state["waits"] < 120 else finish("ERROR bake did not finish")
     window, area, region = view3d()
+    scene.navcell.show_overlay = True
+    with bpy.context.temp_override(window=window, area=area, region=region):
+        bpy.ops.view3d.view_axis(type="TOP")
+        bpy.ops.view3d.view_all()
     for r in area.regions:
-        if r.type == "UI":
-            r.tag_redraw()
+        r.tag_redraw()
     return finish_later()
 
 

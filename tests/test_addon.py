@@ -51,13 +51,14 @@ def _gui(tmp_path, extension_zip, script):
                            str(ROOT / "tests" / script)], capture_output=True, text=True,
                           timeout=600, env=env, cwd=ROOT)
     result = (out / "result.txt").read_text() if (out / "result.txt").exists() else ""
-    return out, result, done.stderr[-2000:]
+    return out, result, (done.stdout + done.stderr)[-4000:]
 
 
 def test_real_gui_blender_bakes_from_the_panel(extension_zip, tmp_path):
     """Install, bake through the UI's threaded path, open the NavCell tab, screenshot."""
     out, result, log = _gui(tmp_path, extension_zip, "gui_session.py")
     assert "BAKED faces 165 cells" in result, result + log
+    assert "Traceback" not in log, log   # the overlay drew without errors
     assert (out / "panel.png").stat().st_size > 10000
 
 

@@ -83,6 +83,7 @@ class NAVCELL_PT_main(bpy.types.Panel):
         row.operator("navcell.bake", icon="MOD_REMESH")
         row.operator("navcell.clear", text="", icon="TRASH")
         layout.operator("navcell.export", icon="EXPORT")
+        layout.prop(settings, "show_overlay")
         self._draw_bake(context, layout)
 
     def _draw_bake(self, context, layout):

@@ -66,6 +66,9 @@ class NavCellSettings(bpy.types.PropertyGroup):
                ("SELECTED", "Selected", "The selected mesh objects"),
                ("COLLECTION", "Collection", "The visible mesh objects of one collection")],
         default="VISIBLE")
+    show_overlay: bpy.props.BoolProperty(
+        name="Show Cells", description="Draw the cell structure on the ground, shaded by "
+        "the number of faces over each cell", default=False)
     collection: bpy.props.PointerProperty(
         name="Collection", description="The collection to bake", type=bpy.types.Collection)
 
