@@ -3,10 +3,10 @@
 import bpy
 
 from .operators import bake, clear, export, walk
-from .ui import overlay, panel, prefs, settings
+from .ui import menus, overlay, panel, prefs, settings
 
 classes = (*settings.classes, *prefs.classes, *bake.classes, *clear.classes,
-           *export.classes, *walk.classes, *panel.classes)
+           *export.classes, *walk.classes, *panel.classes, *menus.classes)
 
 
 def register():
@@ -16,6 +16,8 @@ def register():
     for handlers, handler in panel.handlers:
         handlers.append(handler)
     overlay.register()
+    for menu, entry in menus.menus:
+        menu.append(entry)
     # scenes of the file already open get the preferred avatar once the add-on is on
     bpy.app.timers.register(prefs.apply_default_avatar, first_interval=0.0)
 
@@ -24,6 +26,8 @@ def unregister():
     if bpy.app.timers.is_registered(prefs.apply_default_avatar):
         bpy.app.timers.unregister(prefs.apply_default_avatar)
     overlay.unregister()
+    for menu, entry in menus.menus:
+        menu.remove(entry)
     for handlers, handler in panel.handlers:
         if handler in handlers:
             handlers.remove(handler)

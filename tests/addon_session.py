@@ -88,6 +88,14 @@ bpy.ops.wm.open_mainfile(filepath=str(blend))
 reloaded = bake_module.structure(bpy.context.scene)
 assert moves(reloaded) == moves(direct), "the bake changed on save and reload"
 
+# appending the scene into another file brings the bake along
+bpy.ops.wm.read_homefile(use_empty=True)
+bpy.ops.wm.append(filepath=str(blend) + "/Scene/Scene", directory=str(blend) + "/Scene/",
+                  filename="Scene")
+appended = next(s for s in bpy.data.scenes if s.get("_navcell_record"))
+assert moves(bake_module.structure(appended)) == moves(direct), "appending lost the bake"
+bpy.ops.wm.open_mainfile(filepath=str(blend))
+
 for name in ("demo.navcell.npz", "demo.navcell.json"):
     assert "FINISHED" in bpy.ops.navcell.export(filepath=str(work / name))
     assert moves(navcell.load(work / name)) == moves(direct)
@@ -108,7 +116,7 @@ def registered():
 
 
 assert registered() == {"NAVCELL_OT_bake", "NAVCELL_OT_clear", "NAVCELL_OT_export",
-                        "NAVCELL_OT_walk", "NAVCELL_PT_main"}, registered()
+                        "NAVCELL_OT_walk", "NAVCELL_PT_main", "NAVCELL_MT_view"}, registered()
 bpy.ops.preferences.addon_disable(module=MODULE)
 assert not hasattr(bpy.types.Scene, "navcell") and not registered(), registered()
 assert all("navcell" not in getattr(h, "__module__", "") for h in

@@ -59,6 +59,12 @@ def after_bake():
         state["waits"] = state.get("waits", 0) + 1
         return 0.5 if state["waits"] < 120 else finish("ERROR bake did not finish")
     window, area, region = view3d()
+    with bpy.context.temp_override(window=window, area=area, region=region):
+        bpy.ops.ed.undo()
+        undone = "_navcell_record" not in bpy.context.scene
+        bpy.ops.ed.redo()
+    report(f"UNDO {undone and '_navcell_record' in bpy.context.scene}")
+    scene = bpy.context.scene
     scene.navcell.show_overlay = True
     with bpy.context.temp_override(window=window, area=area, region=region):
         bpy.ops.view3d.view_axis(type="TOP")
