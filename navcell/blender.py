@@ -68,20 +68,16 @@ def mesh_objects(view_layer, collection=None, names=None, selected_only=False):
     return objects
 
 
-def scene_mesh(depsgraph, objects):
+def scene_mesh(depsgraph, objects, fingerprints=None):
     """One SceneMesh of the objects' evaluated meshes (modifiers applied) in world space,
     with one object id per object (its position in ``objects``). The objects' own meshes
-    are never changed."""
+    are never changed. A dict given as ``fingerprints`` gets each object's fingerprint."""
     vertices, polygons, object_ids = [], [], []
     offset = 0
     for object_id, obj in enumerate(objects):
-        evaluated = obj.evaluated_get(depsgraph)
-        mesh = evaluated.to_mesh()
-        try:
-            verts, polys = _mesh_arrays(mesh)
-        finally:
-            evaluated.to_mesh_clear()
-        matrix = np.array(evaluated.matrix_world, dtype=np.float64)
+        verts, polys, matrix = _evaluated(obj, depsgraph)
+        if fingerprints is not None:
+            fingerprints[obj.name] = _digest(verts, polys, matrix)
         world = verts @ matrix[:3, :3].T + matrix[:3, 3]
         vertices.append(world)
         polygons.extend([p + offset for p in polys])
@@ -91,33 +87,38 @@ def scene_mesh(depsgraph, objects):
     return SceneMesh(verts, [p.tolist() for p in polygons], np.asarray(object_ids, np.int64))
 
 
-def _mesh_arrays(mesh):
-    count = len(mesh.vertices)
-    co = np.empty(count * 3, dtype=np.float32)
-    mesh.vertices.foreach_get("co", co)
-    loops = np.empty(len(mesh.loops), dtype=np.int32)
-    mesh.loops.foreach_get("vertex_index", loops)
-    starts = np.empty(len(mesh.polygons), dtype=np.int32)
-    totals = np.empty(len(mesh.polygons), dtype=np.int32)
-    mesh.polygons.foreach_get("loop_start", starts)
-    mesh.polygons.foreach_get("loop_total", totals)
-    polys = [loops[s:s + t] for s, t in zip(starts.tolist(), totals.tolist())]
-    return co.reshape(-1, 3).astype(np.float64), polys
-
-
 def fingerprint(obj, depsgraph):
     """A digest of an object's evaluated geometry and world transform: it changes exactly
     when a re-bake of the object would give different faces."""
-    import hashlib
+    return _digest(*_evaluated(obj, depsgraph))
 
+
+def _evaluated(obj, depsgraph):
+    """(vertices, polygons, world matrix) of an object's evaluated mesh, object space."""
     evaluated = obj.evaluated_get(depsgraph)
     mesh = evaluated.to_mesh()
     try:
-        verts, polys = _mesh_arrays(mesh)
+        count = len(mesh.vertices)
+        co = np.empty(count * 3, dtype=np.float32)
+        mesh.vertices.foreach_get("co", co)
+        loops = np.empty(len(mesh.loops), dtype=np.int32)
+        mesh.loops.foreach_get("vertex_index", loops)
+        starts = np.empty(len(mesh.polygons), dtype=np.int32)
+        totals = np.empty(len(mesh.polygons), dtype=np.int32)
+        mesh.polygons.foreach_get("loop_start", starts)
+        mesh.polygons.foreach_get("loop_total", totals)
+        matrix = np.array(evaluated.matrix_world, dtype=np.float64)
     finally:
         evaluated.to_mesh_clear()
+    polys = [loops[s:s + t] for s, t in zip(starts.tolist(), totals.tolist())]
+    return co.reshape(-1, 3).astype(np.float64), polys, matrix
+
+
+def _digest(verts, polys, matrix):
+    import hashlib
+
     digest = hashlib.sha1(verts.tobytes())
     for p in polys:
         digest.update(p.tobytes())
-    digest.update(np.array(evaluated.matrix_world, dtype=np.float64).tobytes())
+    digest.update(matrix.tobytes())
     return digest.hexdigest()

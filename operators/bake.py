@@ -5,7 +5,7 @@ import time
 
 import bpy
 
-from ..navcell.blender import fingerprint, mesh_objects, scene_mesh
+from ..navcell.blender import mesh_objects, scene_mesh
 from ..navcell.build import build
 from . import storage
 
@@ -31,9 +31,8 @@ class NAVCELL_OT_bake(bpy.types.Operator):
                                selected_only=settings.source == "SELECTED")
         if not objects:
             raise ValueError("no visible mesh objects to bake")
-        depsgraph = context.evaluated_depsgraph_get()
-        scene = scene_mesh(depsgraph, objects)
-        prints = {obj.name: fingerprint(obj, depsgraph) for obj in objects}
+        prints = {}
+        scene = scene_mesh(context.evaluated_depsgraph_get(), objects, prints)
         return scene, settings.avatar(), prints
 
     def execute(self, context):

@@ -184,7 +184,9 @@ class NAVCELL_OT_walk(bpy.types.Operator):
 
     def _tick(self, context):
         now = time.perf_counter()
-        dt = min(now - self._last, 0.1)     # a stalled frame does not fling the walker
+        # a stalled frame does not fling the walker: at walking speed no frame moves more
+        # than a tread, so the eye still rises one step at a time
+        dt = min(now - self._last, 0.1)
         self._last = now
         self.controller.update(self._inputs(), dt)
         overlay.walking["cell"] = self.controller.walker.cell

@@ -1,5 +1,6 @@
 """Run by test_addon.py inside the real GUI Blender: walk with real key presses (xdotool)
-up a staircase to a landing (feet 1.8, eye 3.4), then into a wall; screenshot.
+up a staircase to a landing (feet 1.8, eye 3.4) that runs to a wall, then along the
+ground into the same wall; screenshot.
 
 Environment: NAVCELL_ZIP, NAVCELL_OUT (a folder for result.txt and walk.png).
 """
@@ -64,7 +65,7 @@ def setup():
                                                  enable_on_install=True)
         scenes = importlib.import_module(MODULE + ".navcell.scenes")
         b = scenes.SceneBuilder().floor(-5, -5, 15, 5).stairs(0, -1, 2, 10, 0.18, 0.3)
-        b.box(3, -1, 6, 1, 0, 1.8).wall(9, -5, 9, 5, 0, 3)
+        b.box(3, -1, 9, 1, 0, 1.8).wall(9, -5, 9, 5, 0, 3)
         mesh = b.mesh()
         for obj in list(bpy.data.objects):
             bpy.data.objects.remove(obj)
@@ -73,7 +74,8 @@ def setup():
         bpy.context.scene.collection.objects.link(bpy.data.objects.new("course", data))
         bpy.ops.navcell.bake()
         view3d()[1].spaces.active.show_region_ui = True
-        start_walk(-2, 0, "sleep 1; xdotool keydown w; sleep 5; xdotool keyup w; sleep 1; "
+        # long enough to reach the landing even on a loaded machine; it ends at the wall
+        start_walk(-2, 0, "sleep 1; xdotool keydown w; sleep 12; xdotool keyup w; sleep 1; "
                    "xdotool key Return")
         bpy.app.timers.register(sample_stairs, first_interval=0.05)
     except Exception as exc:
@@ -93,11 +95,11 @@ def sample_stairs():
     if len(samples) == 30:   # mid-climb
         subprocess.Popen(["gui-blender", "shot", os.path.join(OUT, "walk.png")])
     if modal_running() or len(samples) < 20:
-        return 0.05 if len(samples) < 400 else finish("ERROR stair walk did not end")
+        return 0.05 if len(samples) < 1000 else finish("ERROR stair walk did not end")
     rise = max(b - a for a, b in zip(samples, samples[1:]))
-    report(f"STAIRS eye {samples[-1]:.4f} max_rise {rise:.4f}")
+    report(f"STAIRS eye {samples[-1]:.4f} max_rise {rise:.4f} x {eye().x:.4f}")
     report(f"TRAIL {trail[::10]}")
-    start_walk(7, 2, "sleep 1; xdotool keydown w; sleep 2.5; xdotool keyup w; sleep 1; "
+    start_walk(6, 2.5, "sleep 1; xdotool keydown w; sleep 4; xdotool keyup w; sleep 1; "
                "xdotool key Return")
     bpy.app.timers.register(sample_wall, first_interval=0.5)
     return None

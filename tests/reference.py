@@ -123,12 +123,13 @@ class Reference:
         av = self.av
         k = max(av.step_height, 0.001)
         r = av.radius
+        # rule 3 at q itself: the band starts from b
+        for i, f in self.faces.items():
+            if not f.vertical and f.covers(np.array(x), np.array(y)):
+                h = float(f.height(x, y))
+                if b + k < h < b + av.clearance:
+                    return i
         if r == 0:
-            for i, f in self.faces.items():
-                if not f.vertical and f.covers(np.array(x), np.array(y)):
-                    h = float(f.height(x, y))
-                    if b + k < h < b + av.clearance:
-                        return i
             return None
         # rule 4: sample the disk densely
         ang = np.linspace(0, 2 * math.pi, 48, endpoint=False)

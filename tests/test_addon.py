@@ -71,6 +71,7 @@ def test_real_gui_blender_walks_with_real_keys(extension_zip, tmp_path):
     assert "STAIRS" in lines and "WALL" in lines, result + log
     stairs = lines["STAIRS"].split()
     assert abs(float(stairs[1]) - 3.4) < 0.01 and float(stairs[3]) <= 0.18 + 1e-3, result
+    assert abs(float(stairs[5]) - (9 - 0.25)) < 0.01, result   # on the landing, at the wall
     wall = lines["WALL"].split()
     assert abs(float(wall[1]) - (9 - 0.25)) < 0.01 and wall[5] == "False", result
     assert (out / "walk.png").stat().st_size > 10000
