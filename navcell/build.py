@@ -289,8 +289,10 @@ def choose_splitters(abc, seg_line, seg_p, seg_q, piece_seg, u0, u1, node, rng):
     slot = rank[rank < CANDIDATES]
     cand = np.full((len(nodes), CANDIDATES), -1, dtype=np.int64)
     cand[np.searchsorted(nodes, node[picked]), slot] = seg_line[piece_seg[picked]]
+    # a cell with one piece has nothing to choose: score only cells with several
+    several = counts[np.searchsorted(nodes, node)] > 1
     # score the candidates on a sample of each cell's pieces: an estimate is enough
-    sample = order[rank < SCORE_SAMPLE]
+    sample = order[(rank < SCORE_SAMPLE) & several[order]]
     node_index = np.searchsorted(nodes, node[sample])
     p, q = seg_p[piece_seg[sample]], seg_q[piece_seg[sample]]
     lo, hi = u0[sample], u1[sample]
@@ -310,7 +312,7 @@ def choose_splitters(abc, seg_line, seg_p, seg_q, piece_seg, u0, u1, node, rng):
         balance = np.abs(np.bincount(node_index, weights=side, minlength=len(nodes)))
         score = cuts * len(sample) + balance
         scores[:, j] = np.where(cand[:, j] >= 0, score, np.inf)
-    best = np.argmin(scores, axis=1)
+    best = np.where(counts > 1, np.argmin(scores, axis=1), 0)
     return nodes, cand[np.arange(len(nodes)), best]
 
 

@@ -8,6 +8,8 @@ collinearity, coincident walls and T-junctions exact decisions, at any distance 
 origin.
 """
 
+import itertools
+
 import numpy as np
 
 GRID = 2 ** 24           # grid units across the scene's larger horizontal extent
@@ -136,24 +138,22 @@ def scene_pieces(scene, grid, min_walkable_nz):
 
 def _planar_rings(polygons, gverts):
     """Group polygons by vertex count; fan non-planar ones into triangles."""
-    by_size = {}
-    for i, poly in enumerate(polygons):
-        by_size.setdefault(len(poly), ([], []))
-        by_size[len(poly)][0].append(poly)
-        by_size[len(poly)][1].append(i)
+    lengths = np.fromiter(map(len, polygons), np.int64, len(polygons))
+    flat = np.fromiter(itertools.chain.from_iterable(polygons), np.int64, int(lengths.sum()))
+    starts = np.cumsum(lengths) - lengths
     tris, tri_faces = [], []
     rings, faces = [], []
-    for size, (polys, ids) in sorted(by_size.items()):
-        idx = np.asarray(polys, dtype=np.int64)
-        ids = np.asarray(ids, dtype=np.int64)
+    for size in np.unique(lengths).tolist():
+        ids = np.flatnonzero(lengths == size)
+        idx = flat[starts[ids][:, None] + np.arange(size)]
         if size > 3:
-            flat = _is_planar(gverts[idx])
-            bent = ~flat
+            flat_ring = _is_planar(gverts[idx])
+            bent = ~flat_ring
             if bent.any():
                 for k in range(1, size - 1):
                     tris.append(idx[bent][:, [0, k, k + 1]])
                     tri_faces.append(ids[bent])
-            idx, ids = idx[flat], ids[flat]
+            idx, ids = idx[flat_ring], ids[flat_ring]
         rings.append(idx)
         faces.append(ids)
     if tris:
