@@ -118,13 +118,14 @@ class Reference:
             return min(fl)
         return (z if z is not None else 0.0, -1)
 
-    def blocked_at(self, x, y, b):
-        """Rule 3 over flat faces at a point, and rule 4 with the radius."""
+    def blocked_at(self, x, y, b, centre=True):
+        """Rule 3 over flat faces at a point (unless not ``centre``), and rule 4 with the
+        radius."""
         av = self.av
         k = max(av.step_height, 0.001)
         r = av.radius
         # rule 3 at q itself: the band starts from b
-        for i, f in self.faces.items():
+        for i, f in self.faces.items() if centre else ():
             if not f.vertical and f.covers(np.array(x), np.array(y)):
                 h = float(f.height(x, y))
                 if b + k < h < b + av.clearance:
