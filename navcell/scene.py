@@ -1,6 +1,7 @@
 """Scene input and avatar parameters, with the checks that make bad input fail early."""
 
 import math
+import operator
 from dataclasses import dataclass, fields, replace
 
 import numpy as np
@@ -13,7 +14,10 @@ class SceneMesh:
     """
 
     def __init__(self, vertices, polygons, object_ids=None):
-        verts = np.asarray(vertices, dtype=np.float64)
+        try:
+            verts = np.asarray(vertices, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError("vertices must be a (V, 3) array of numbers") from None
         if verts.ndim != 2 or verts.shape[1] != 3:
             raise ValueError(f"vertices must be a (V, 3) array, got shape {verts.shape}")
         bad = ~np.isfinite(verts).all(axis=1)
@@ -40,10 +44,11 @@ class SceneMesh:
 
 def _checked_polygon(index, polygon, vertex_count):
     try:
-        poly = [int(v) for v in polygon]
-    except (TypeError, ValueError):
+        poly = [operator.index(v) for v in polygon]
+    except TypeError:
         raise ValueError(
-            f"polygon {index} is not a sequence of vertex indices: {polygon!r}") from None
+            f"polygon {index} is not a sequence of integer vertex indices: {polygon!r}") \
+            from None
     if len(poly) < 3:
         raise ValueError(f"polygon {index} has fewer than three vertices: {poly}")
     for v in poly:

@@ -164,6 +164,10 @@ def test_half_edge_invariants():
     ([(0, 0, 0), (1, 0, 0), (0, 1, 0)], [(0, 1, 2), (0, 1, 1, 2)], "polygon 1 repeats"),
     ([(0, 0, 0), (1, 0, 0), (0, 1, 0)], [(0, 1)], "polygon 0 has fewer than three"),
     ([(0, 0), (1, 0), (0, 1)], [(0, 1, 2)], r"\(V, 3\)"),
+    ([(0, 0, 0), (1, 0, 0), (0, 1, 0)], [(0, 1.5, 2)], "polygon 0 is not a sequence of "
+                                                       "integer vertex indices"),
+    ([(0, 0, 0), (1, 0, 0), ("a", 1, 0)], [(0, 1, 2)], "array of numbers"),
+    ([(0, 0, 0), (1, 0, 0), (0, 1, 0)], [5], "polygon 0 is not a sequence"),
 ])
 def test_bad_scene_input_names_what_and_where(vertices, polygons, match):
     with pytest.raises(ValueError, match=match):
