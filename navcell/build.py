@@ -152,8 +152,15 @@ class LineTable:
             self._added = []
         return self._abc
 
+    def add(self, a, b, c):
+        """A line known to be new (the root cell's, outside everything): its id."""
+        self._added.append((a, b, c))
+        if self._index is not None:
+            self._index[(a, b, c)] = len(self._abc) + len(self._added) - 1
+        return len(self._abc) + len(self._added) - 1
+
     def id_of(self, a, b, c):
-        """The id of an axis-parallel line, added if new (root and cell-bound lines)."""
+        """The id of an axis-parallel line, added if new (cell-bound lines)."""
         if self._index is None:
             abc = self.abc
             parallel = np.flatnonzero((abc[:, 0] == 0) | (abc[:, 1] == 0))
@@ -167,10 +174,11 @@ class LineTable:
 
 def _root_polygon(lines):
     lo, hi = -ROOT_MARGIN, GRID + ROOT_MARGIN
-    left = lines.id_of(1, 0, -lo)
-    right = lines.id_of(1, 0, -hi)
-    bottom = lines.id_of(0, 1, -lo)
-    top = lines.id_of(0, 1, -hi)
+    # the scene lies inside [0, GRID]: no face line can be one of these
+    left = lines.add(1, 0, -lo)
+    right = lines.add(1, 0, -hi)
+    bottom = lines.add(0, 1, -lo)
+    top = lines.add(0, 1, -hi)
     xs = [lo, hi, hi, lo]
     ys = [lo, lo, hi, hi]
     return xs, ys, [bottom, right, top, left]

@@ -152,19 +152,19 @@ def face_edge_refs(topology, edge_spans, edges, pieces):
 
 
 def _count_below(key_line, key_t, q_line, q_t, inclusive):
-    """For each query, how many keys sort before it by (line, t).
+    """For each query, how many keys sort before it by (line, t); keys are sorted.
 
-    Keys are sorted already. With ``inclusive`` a key equal to the query counts too.
+    (line, t) is packed into one int64 with t in fixed point (QUANTUM grid units), so one
+    searchsorted does it. With ``inclusive`` a key equal to the query counts too.
     """
-    n = len(key_line)
-    line = np.concatenate([key_line, q_line])
-    t = np.concatenate([key_t, q_t])
-    # queries sort after equal keys when inclusive, before them otherwise
-    tie = np.concatenate([np.zeros(n, np.int8), np.full(len(q_line), 1 if inclusive else -1,
-                                                         np.int8)])
-    order = np.lexsort((tie, t, line))
-    is_key = order < n
-    keys_before = np.cumsum(is_key) - is_key
-    result = np.empty(len(q_line), dtype=np.int64)
-    result[order[~is_key] - n] = keys_before[~is_key]
-    return result
+    keys = _packed(key_line, key_t)
+    return np.searchsorted(keys, _packed(q_line, q_t), side="right" if inclusive else "left")
+
+
+QUANTUM = 2.0 ** -12     # grid units: t resolution of the packed keys (cf. MERGE)
+_T_BITS = 40             # |t| < 2^27 grid units needs 27 + 12 + 1 bits
+
+
+def _packed(line, t):
+    fixed = np.floor(t / QUANTUM).astype(np.int64) + (1 << (_T_BITS - 1))
+    return (line.astype(np.int64) << _T_BITS) | fixed
