@@ -267,11 +267,10 @@ def bsp(lines, segments, root):
     u0 = np.zeros(len(seg_line))
     u1 = np.ones(len(seg_line))
     node = np.zeros(len(seg_line), dtype=np.int64)
-    # a fixed random rank per segment: the lowest ranks of a cell are a random sample
-    rank = np.random.default_rng(0).permutation(len(seg_line)).astype(np.int64)
+    rng = np.random.default_rng(0)
     while len(piece_seg):
         nodes, chosen = choose_splitters(lines.abc, seg_line, seg_p, seg_q, piece_seg, u0, u1,
-                                         node, rank)
+                                         node, rng)
         node_line = np.full(splits.line.size, -1, dtype=np.int64)
         node_line[nodes] = chosen
         splits.cut(nodes, chosen, lines)
@@ -281,15 +280,14 @@ def bsp(lines, segments, root):
     return splits
 
 
-def choose_splitters(abc, seg_line, seg_p, seg_q, piece_seg, u0, u1, node, seg_rank):
+def choose_splitters(abc, seg_line, seg_p, seg_q, piece_seg, u0, u1, node, rng):
     """Per cell, the line of the candidate (§4.2) that cuts the fewest face edges.
 
     Up to CANDIDATES pieces per cell are tried, all cells at once; ties go to the more
     even split. Returns (cells, chosen lines).
     """
-    # one int64 key: the cell, then the segment's random rank (below 2^31), so each cell's
-    # first few pieces are a random sample of them
-    order = np.argsort((node << 31) | seg_rank[piece_seg])
+    # one int64 key: the cell, then a random rank, so each cell's first few are a sample
+    order = np.argsort((node << 21) | rng.integers(0, 1 << 21, len(node)))
     sorted_node = node[order]
     first = np.flatnonzero(np.concatenate([[True], sorted_node[1:] != sorted_node[:-1]]))
     nodes = sorted_node[first]
