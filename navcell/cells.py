@@ -90,25 +90,32 @@ class CellStructure:
         lines, crossings = [], []
         edges = topo.edge[start:end].tolist()
         twins = topo.twin[start:end].tolist()
-        forwards = topo.forward[start:end].tolist()
         xy = topo.vertex_xy[topo.origin[start:end]]
         xs, ys = xy[:, 0].tolist(), xy[:, 1].tolist()
         count = end - start
-        for k, (edge, twin, forward) in enumerate(zip(edges, twins, forwards)):
+        run = {}       # line -> summed direction of this cell's half-edges along it
+        for k, (edge, twin) in enumerate(zip(edges, twins)):
             ln = int(topo.edge_line[edge])
             a, b = (float(v) for v in self.line_ab[ln])
             c = float(self.line_c[ln])
-            if ln not in line_index:
-                # a forward half-edge has its cell on the negative side of the line
-                line_index[ln] = len(lines)
-                lines.append((a, b, c, not forward))
-                crossings.append([])
-            norm = math.hypot(a, b)
             j = (k + 1) % count
+            if ln not in line_index:
+                line_index[ln] = len(lines)
+                lines.append((a, b, c))
+                crossings.append([])
+            run[ln] = run.get(ln, 0.0) + (xs[j] - xs[k]) * -b + (ys[j] - ys[k]) * a
+            norm = math.hypot(a, b)
             t0 = (ys[k] * a - xs[k] * b) / norm
             t1 = (ys[j] * a - xs[j] * b) / norm
             other = self._cell_of(twin) if twin >= 0 else -1
             crossings[line_index[ln]].append((min(t0, t1), max(t0, t1), edge, other))
+        # a CCW cell lies left of its half-edges: on the negative side of a line whose
+        # direction (-b, a) they follow, on the positive side otherwise; where they are too
+        # short to tell (vertices merged), the cell's centre says
+        cx, cy = sum(xs) / count, sum(ys) / count
+        lines = [(a, b, c, run[ln] < 0 if abs(run[ln]) > 1e-6 * math.hypot(a, b)
+                  else a * cx + b * cy + c > 0)
+                 for ln, (a, b, c) in zip(line_index, lines)]
         return CellRecord(cell, tuple(lines), tuple(tuple(c) for c in crossings),
                           tuple(xs), tuple(ys), tuple(edges))
 

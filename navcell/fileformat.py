@@ -36,7 +36,6 @@ ARRAYS = {
     "halfedge_origin": ("int32", ()),
     "halfedge_twin": ("int32", ()),
     "halfedge_edge": ("int32", ()),
-    "halfedge_forward": ("bool", ()),
     "cell_start": ("int32", ()),
     "edge_line": ("int32", ()),
     "edge_ref_start": ("int32", ()),
@@ -116,7 +115,7 @@ def _to_record(cells):
         "piece_vertical": pieces.vertical, "piece_start": pieces.starts,
         "piece_vertex": pieces.vertex,
         "halfedge_origin": topo.origin, "halfedge_twin": topo.twin,
-        "halfedge_edge": topo.edge, "halfedge_forward": topo.forward,
+        "halfedge_edge": topo.edge,
         "cell_start": topo.cell_start, "edge_line": topo.edge_line,
         "edge_ref_start": cells.ref_start, "edge_refs": cells.refs,
         "vertex_xy": topo.vertex_xy, "line_ab": cells.line_ab, "line_c": cells.line_c,
@@ -254,7 +253,7 @@ def _from_record(path, meta, arrays):
     if (np.diff(a["piece_start"]) < 3).any():
         fail("piece_start", "gives a piece fewer than three corners")
     halfedges = len(a["halfedge_origin"])
-    for name in ("halfedge_twin", "halfedge_edge", "halfedge_forward"):
+    for name in ("halfedge_twin", "halfedge_edge"):
         if len(a[name]) != halfedges:
             fail(name, f"has {len(a[name])} entries for {halfedges} half-edges")
     _offsets(fail, "cell_start", a["cell_start"], halfedges)
@@ -299,7 +298,7 @@ def _from_record(path, meta, arrays):
                     a["piece_vertical"], a["piece_start"].astype(np.int64),
                     a["piece_vertex"].astype(np.int64), scene.vertices, grid)
     topology = Topology(origin=a["halfedge_origin"], twin=twin, edge=a["halfedge_edge"],
-                        forward=a["halfedge_forward"], cell_start=a["cell_start"],
+                        cell_start=a["cell_start"],
                         edge_line=a["edge_line"], vertex_xy=a["vertex_xy"])
     lines = np.column_stack([a["line_ab"].astype(np.int64), a["line_c"]])
     return CellStructure(scene, avatar, grid, pieces, lines, (tree_line, a["tree_children"]),

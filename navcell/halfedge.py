@@ -14,13 +14,11 @@ MERGE = 1e-4   # grid units: cell vertices closer than this along a line are one
 
 
 class Topology:
-    """Stored: ``origin``, ``twin``, ``edge``, ``forward`` per half-edge (half-edges of a
-    cell are contiguous and CCW, from ``cell_start``); ``edge_line`` per edge; and
-    ``vertex_xy``. ``cell``, ``next``, ``prev`` and ``line`` follow from those. ``forward``
-    says the half-edge runs along its line's direction (-b, a), its cell on the negative
-    side."""
+    """Stored: ``origin``, ``twin``, ``edge`` per half-edge (half-edges of a cell are
+    contiguous and CCW, from ``cell_start``); ``edge_line`` per edge; and ``vertex_xy``.
+    ``cell``, ``next``, ``prev`` and ``line`` follow from those."""
 
-    STORED = ("origin", "twin", "edge", "forward", "cell_start", "edge_line", "vertex_xy")
+    STORED = ("origin", "twin", "edge", "cell_start", "edge_line", "vertex_xy")
 
     def __init__(self, **arrays):
         self.__dict__.update(arrays)
@@ -111,7 +109,7 @@ class Topology:
         return cls(
             origin=vertex_of_cluster[origin_cluster].astype(np.int32),
             twin=twin.astype(np.int32), edge=edge.reshape(-1).astype(np.int32),
-            forward=forward[owner], vertex_xy=vertex_xy,
+            vertex_xy=vertex_xy,
             cell_start=np.concatenate([[0], np.cumsum(cell_counts)]).astype(np.int32),
             edge_line=k_line[used].astype(np.int32)), (k_t[used], k_t[used + 1])
 

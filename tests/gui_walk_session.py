@@ -17,6 +17,7 @@ ZIP, OUT = os.environ["NAVCELL_ZIP"], os.environ["NAVCELL_OUT"]
 MODULE = "bl_ext.user_default.navcell_walk"
 samples = []
 trail = []
+state = {}
 
 
 def report(text):
@@ -74,9 +75,7 @@ def setup():
         bpy.context.scene.collection.objects.link(bpy.data.objects.new("course", data))
         bpy.ops.navcell.bake()
         view3d()[1].spaces.active.show_region_ui = True
-        # long enough to reach the landing even on a loaded machine; it ends at the wall
-        start_walk(-2, 0, "sleep 1; xdotool keydown w; sleep 12; xdotool keyup w; sleep 1; "
-                   "xdotool key Return")
+        start_walk(-2, 0, "sleep 1; xdotool keydown w")
         bpy.app.timers.register(sample_stairs, first_interval=0.05)
     except Exception as exc:
         finish(f"ERROR {type(exc).__name__}: {exc}")
@@ -88,26 +87,41 @@ def modal_running():
     return any(op.bl_idname == "NAVCELL_OT_walk" for op in window.modal_operators)
 
 
+def stopped(trail):
+    """W is held until the eye has not moved for the last 20 samples (at the wall): on a
+    slow machine the walk takes longer, it does not end short."""
+    return len(trail) > 40 and len(set(trail[-20:])) == 1
+
+
 def sample_stairs():
     e = eye()
     samples.append(e.z)
     trail.append((round(e.x, 2), round(e.y, 2), round(e.z, 2)))
     if len(samples) == 30:   # mid-climb
         subprocess.Popen(["gui-blender", "shot", os.path.join(OUT, "walk.png")])
+    if stopped(trail) and not state.get("released"):
+        state["released"] = True
+        keys("xdotool keyup w; sleep 0.5; xdotool key Return")
     if modal_running() or len(samples) < 20:
-        return 0.05 if len(samples) < 1000 else finish("ERROR stair walk did not end")
+        return 0.05 if len(samples) < 3000 else finish("ERROR stair walk did not end")
     rise = max(b - a for a, b in zip(samples, samples[1:]))
     report(f"STAIRS eye {samples[-1]:.4f} max_rise {rise:.4f} x {eye().x:.4f}")
     report(f"TRAIL {trail[::10]}")
-    start_walk(6, 2.5, "sleep 1; xdotool keydown w; sleep 4; xdotool keyup w; sleep 1; "
-               "xdotool key Return")
+    trail.clear()
+    state["released"] = False
+    start_walk(6, 2.5, "sleep 1; xdotool keydown w")
     bpy.app.timers.register(sample_wall, first_interval=0.5)
     return None
 
 
 def sample_wall():
+    e = eye()
+    trail.append((round(e.x, 3), round(e.y, 3)))
+    if stopped(trail) and not state.get("released"):
+        state["released"] = True
+        keys("xdotool keyup w; sleep 0.5; xdotool key Return")
     if modal_running():
-        return 0.1
+        return 0.1 if len(trail) < 3000 else finish("ERROR wall walk did not end")
     e = eye()
     report(f"WALL eye_x {e.x:.4f} eye_z {e.z:.4f} modal_left {modal_running()}")
     return finish("DONE")
