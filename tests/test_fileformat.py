@@ -64,6 +64,14 @@ def test_bad_names_and_missing_files(cells, tmp_path):
         navcell.load(tmp_path / "none.navcell.npz")
 
 
+def test_saved_files_get_the_usual_permissions(cells, tmp_path):
+    path = tmp_path / "demo.navcell.npz"
+    navcell.save(cells, path)
+    mask = os.umask(0)
+    os.umask(mask)
+    assert path.stat().st_mode & 0o777 == 0o666 & ~mask
+
+
 def test_failed_save_leaves_no_file(cells, tmp_path, monkeypatch):
     path = tmp_path / "demo.navcell.npz"
     navcell.save(cells, path)
