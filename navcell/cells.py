@@ -51,7 +51,7 @@ class VerticalPiece:
     vertical = True
 
     __slots__ = ("index", "face", "x0", "y0", "ux", "uy", "ring", "zmin", "zmax",
-                 "length")
+                 "smin", "smax")
 
 
 class CellStructure:
@@ -273,5 +273,5 @@ def _vertical(i, face, xy, z):
     p.ux, p.uy = float(ux), float(uy)
     p.ring = tuple(zip(s.tolist(), z.tolist()))
     p.zmin, p.zmax = float(z.min()), float(z.max())
-    p.length = float(s.max() - s.min())
+    p.smin, p.smax = float(s.min()), float(s.max())
     return p

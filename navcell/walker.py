@@ -253,13 +253,8 @@ class Walker:
             calm = self._calm[key] = self._cell_is_calm(rec, floor)
         if not calm:
             return None
-        if self._radius > 0:
-            safe = self._safe
-            if safe is None or safe[0] != cell or safe[1] is not floor:
-                return None
-            dx, dy = tx - safe[2], ty - safe[3]
-            if dx * dx + dy * dy >= safe[4] * safe[4]:
-                return None
+        if self._radius > 0 and not self._is_safe(tx, ty):
+            return None
         self._gx, self._gy = tx, ty
         if floor is not None:
             self._z = floor.height(tx, ty)
@@ -486,11 +481,10 @@ class Walker:
                         nx, ny = _away_from_flat(p, qx, qy)
                         return p.index, nx, ny
             else:
-                s, gap = _segment_param_distance(p, qx, qy)
+                s, sc, gap = _segment_param_distance(p, qx, qy)
                 if gap < r:
                     half = math.sqrt(r * r - gap * gap)
                     if _ring_meets_box(p.ring, s - half, s + half, lo, hi):
-                        sc = _clamp(s, p)
                         nx, ny = qx - (p.x0 + p.ux * sc), qy - (p.y0 + p.uy * sc)
                         if gap <= 1e-6 * r:
                             nx, ny = self._into_cell(qx, qy, -p.uy, p.ux)
@@ -520,7 +514,7 @@ class Walker:
                     continue
                 gap = _distance_to_ring(p.xs, p.ys, qx, qy)
             else:
-                gap = _segment_param_distance(p, qx, qy)[1]
+                gap = _segment_param_distance(p, qx, qy)[2]
             if gap < nearest:
                 nearest = gap
         return min(nearest - r, reach) * 0.999
@@ -553,12 +547,6 @@ def _check_point(what, *coordinates):
             raise ValueError(f"Walker.{what}: coordinates must be finite, got "
                              f"{tuple(coordinates)}")
 
-
-
-def _clamp(s, p):
-    lo = min(v[0] for v in p.ring)
-    hi = max(v[0] for v in p.ring)
-    return min(max(s, lo), hi)
 
 
 def _first_in_band(h0, hd, zmin, zmax, f0, fd, knee, clear, ta, tb):
@@ -731,12 +719,11 @@ def _away_from_flat(p, qx, qy):
 
 
 def _segment_param_distance(p, qx, qy):
-    """(s of q along a vertical piece, horizontal distance from q to its segment)."""
+    """(s of q along a vertical piece, s of the segment's point nearest q, and the
+    horizontal distance between the two)."""
     s = (qx - p.x0) * p.ux + (qy - p.y0) * p.uy
-    lo = min(v[0] for v in p.ring)
-    hi = max(v[0] for v in p.ring)
-    sc = min(max(s, lo), hi)
-    return s, math.hypot(qx - (p.x0 + p.ux * sc), qy - (p.y0 + p.uy * sc))
+    sc = min(max(s, p.smin), p.smax)
+    return s, sc, math.hypot(qx - (p.x0 + p.ux * sc), qy - (p.y0 + p.uy * sc))
 
 
 def _near_pieces(cells, cell, faces, radius):
