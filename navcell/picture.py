@@ -21,12 +21,16 @@ def render_storeys(cells, path=None, width=900):
     """One map panel per storey, side by side (lowest first), and the storeys' height
     bands. A walked ``path`` of (x, y, z) points is drawn on the storey of each point."""
     bands = storeys(cells)
-    faces = cells.cell_faces()
-    centres = [cells.record(c) for c in range(cells.topology.cell_count)]
+    # the height of every face over each cell, at the cell's centre
+    heights = []
+    for cell, faces in enumerate(cells.cell_faces()):
+        rec = cells.record(cell)
+        cx, cy = sum(rec.xs) / len(rec.xs), sum(rec.ys) / len(rec.ys)
+        heights.append([cells.piece(p).height(cx, cy) for p in faces])
     panels = []
     for lo, hi in bands:
-        counts = np.array([sum(1 for p in f if lo <= _height_at_centre(cells, p, rec) < hi)
-                           for f, rec in zip(faces, centres)], dtype=np.int32)
+        counts = np.array([sum(1 for h in hs if lo <= h < hi) for hs in heights],
+                          dtype=np.int32)
         legs = None if path is None else [(x, y) if lo <= z < hi else None for x, y, z in path]
         panels.append(render_map(cells, legs, width=width, counts=counts))
     gap = np.full((panels[0].shape[0], 12, 3), 255, dtype=np.uint8)
@@ -61,11 +65,6 @@ def storeys(cells):
     levels.sort()
     starts = [-np.inf] + [k - avatar.step_height for k in levels[1:]]
     return list(zip(starts, starts[1:] + [np.inf]))
-
-
-def _height_at_centre(cells, piece, rec):
-    p = cells.piece(piece)
-    return p.height(sum(rec.xs) / len(rec.xs), sum(rec.ys) / len(rec.ys))
 
 
 def render_map(cells, path=None, width=900, region=None, counts=None):
