@@ -53,6 +53,7 @@ class WalkController:
         self.event = "moved"
         self.yaw = self.pitch = 0.0
         self.eye_z = 0.0
+        self._fly_xy = (0.0, 0.0)   # where a flight is: the walker stays where it took off
 
     # ----- state --------------------------------------------------------------------------
     def start(self, eye_x, eye_y, eye_z, yaw, pitch):
@@ -67,8 +68,10 @@ class WalkController:
     def toggle_fly(self):
         """Tab / G: walk <-> fly. Landing puts the feet on the surface under the eye."""
         self.fly = not self.fly
-        if not self.fly:
-            x, y, _ = self.walker.position
+        if self.fly:
+            self._fly_xy = self.walker.position[:2]
+        else:
+            x, y = self._fly_xy
             self.event = self.walker.place(x, y, self.eye_z - self.avatar.step_height).event
         return self.fly
 
@@ -95,7 +98,7 @@ class WalkController:
         return self.walker.position[2]
 
     def pose(self):
-        x, y, _ = self.walker.position
+        x, y = self._fly_xy if self.fly else self.walker.position[:2]
         return Pose(x, y, self.eye_z, self.yaw, self.pitch)
 
     # ----- a frame ----------------------------------------------------------------------------
@@ -111,11 +114,14 @@ class WalkController:
         length = math.hypot(dx, dy)
         if length > 1.0:
             dx, dy = dx / length, dy / length
+        if self.fly:
+            x, y = self._fly_xy
+            self._fly_xy = (x + dx * speed * dt, y + dy * speed * dt)
+            self.eye_z += inputs.up * speed * dt
+            self.event = "flying"
+            return self.pose()
         x, y, z = self.walker.position
         tx, ty = x + dx * speed * dt, y + dy * speed * dt
-        if self.fly:
-            self._fly(tx, ty, inputs.up * speed * dt)
-            return self.pose()
         if (tx, ty) != (x, y):
             if self.collision:
                 self.event = self._walk(x, y, tx, ty)
@@ -134,12 +140,6 @@ class WalkController:
             # inside its radius of a ledge it just dropped from: let the body walk away
             step = walker.escape(tx, ty)
         return step.event
-
-    def _fly(self, tx, ty, rise):
-        # flying goes anywhere: the walker keeps only the horizontal position
-        self.walker.place(tx, ty, self.eye_z - self.avatar.eye_height)
-        self.eye_z += rise
-        self.event = "flying"
 
     def _target_eye(self):
         return self.walker.position[2] + self.avatar.eye_height
