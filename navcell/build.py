@@ -9,7 +9,7 @@ import time
 
 import numpy as np
 
-from .cells import CellStructure, bsp_arrays
+from .cells import CellStructure
 from .geometry import (
     GRID,
     ROOT_MARGIN,
@@ -20,7 +20,6 @@ from .geometry import (
     scene_pieces,
     unique_rows,
 )
-from .halfedge import Topology, face_edge_refs
 from .scene import Avatar
 
 MAX_CELL_LINES = 8      # §4.3 footnote: bound on a cell's non-collinear boundary lines
@@ -30,25 +29,182 @@ ON_LINE = 1e-6          # grid units: a polygon vertex this close to a split lin
 
 
 def build(scene, avatar=None, incremental=False):
-    """The full cell structure of ``scene`` for ``avatar`` (defaults: ``Avatar()``)."""
-    if incremental:
-        raise NotImplementedError("incremental builds are not available yet")
+    """The cell structure of ``scene`` for ``avatar`` (defaults: ``Avatar()``).
+
+    ``incremental``: return at once and insert face edges only where the walker goes
+    (§4.1, Figure 4); every move gives what the full structure gives.
+    """
     avatar = avatar or Avatar()
     started = time.perf_counter()
-    grid = Grid.fitting(scene.vertices)
-    pieces = scene_pieces(scene, grid, avatar.min_walkable_nz)
-    edges = face_edges(pieces)
-    lines = LineTable(edges.lines)
-    splits = bsp(lines, edges.bsp_segments(), _root_polygon(lines))
-    bound_cell_lines(lines, splits)
-    topology, edge_spans = Topology.from_cells(lines.abc,
-                                               *splits.polygons(splits.leaves()))
-    refs = face_edge_refs(topology, edge_spans, edges, pieces)
-    return CellStructure(scene, avatar, grid, pieces, lines.abc, bsp_arrays(splits), topology,
-                         refs,
-                         face_edge_count=len(edges.piece),
-                         build_seconds=time.perf_counter() - started)
+    partition = Partition(scene, avatar)
+    if incremental:
+        from .incremental import IncrementalCells
+        return IncrementalCells(partition, time.perf_counter() - started)
+    partition.refine_all()
+    return CellStructure.from_partition(partition, time.perf_counter() - started)
 
+
+class Partition:
+    """The explicit BSP of a scene (§4.1): its lines, the tree with each node's polygon,
+    and the face-edge pieces not inserted yet, waiting in the leaf they fall in.
+
+    A full build refines every leaf; an incremental one only the leaves the walker needs.
+    Objects can be added (their pieces filtered down the tree) and removed (subtrees that
+    no longer need their split collapse and are split again).
+    """
+
+    def __init__(self, scene, avatar, grid=None):
+        self.avatar = avatar
+        self.grid = grid or Grid.fitting(scene.vertices)
+        self.lines = None
+        self._use_scene(scene)
+        self.splits = Splits(_root_polygon(self.lines))
+        self.set_segments(*self.edges.bsp_segments())
+        self.pending = {}
+        self._rng = np.random.default_rng(0)
+        self.queue(np.arange(len(self.seg_line)), 0)
+
+    def _use_scene(self, scene):
+        """Pieces and face edges of ``scene``, their lines added to the line table."""
+        self.scene = scene
+        self.pieces = scene_pieces(scene, self.grid, self.avatar.min_walkable_nz)
+        self.edges = face_edges(self.pieces)
+        if self.lines is None:
+            self.lines = LineTable(self.edges.unique_lines)
+        else:
+            self.edges.line = self.lines.ids_of(self.edges.unique_lines)[self.edges.line]
+        self.face_line_count = len(self.edges.unique_lines)
+
+    def set_segments(self, line, p, q):
+        self.seg_line, self.seg_p, self.seg_q = line, p, q
+
+    def queue(self, seg, node):
+        """Queue whole segments at ``node`` (0: the root) for insertion."""
+        seg = np.asarray(seg, dtype=np.int64)
+        self.pending[node] = (seg, np.zeros(len(seg)), np.ones(len(seg)))
+
+    # ----- pending pieces -------------------------------------------------------------------
+    def take(self, nodes=None):
+        """Remove and return the pending pieces (segment, u0, u1, node) of ``nodes`` (all)."""
+        nodes = list(self.pending) if nodes is None else nodes
+        parts = [(self.pending.pop(n), n) for n in nodes if n in self.pending]
+        if not parts:
+            empty = np.zeros(0, dtype=np.int64)
+            return empty, np.zeros(0), np.zeros(0), empty
+        return (np.concatenate([p[0][0] for p in parts]),
+                np.concatenate([p[0][1] for p in parts]),
+                np.concatenate([p[0][2] for p in parts]),
+                np.concatenate([np.full(len(p[0][0]), p[1], dtype=np.int64) for p in parts]))
+
+    def put(self, seg, u0, u1, node):
+        """Leave pieces waiting in their nodes."""
+        order = np.argsort(node, kind="stable")
+        seg, u0, u1, node = seg[order], u0[order], u1[order], node[order]
+        bounds = np.flatnonzero(np.diff(node)) + 1
+        for s, a, b, n in zip(*(np.split(v, bounds) for v in (seg, u0, u1, node))):
+            if len(s):
+                key = int(n[0])
+                if key in self.pending:
+                    old = self.pending[key]
+                    s, a, b = (np.concatenate([o, v]) for o, v in zip(old, (s, a, b)))
+                self.pending[key] = (s, a, b)
+
+    # ----- splitting ----------------------------------------------------------------------
+    def refine_all(self):
+        """Split every leaf until no piece waits (the full build), then bound cell sizes."""
+        self.descend(*self.take(), choose=self._choose_full)
+        bound_cell_lines(self.lines, self.splits, self.splits.leaves())
+
+    def _choose_full(self, seg, u0, u1, node):
+        return choose_splitters(self.lines.abc, self.seg_line, self.seg_p, self.seg_q, seg,
+                                u0, u1, node, self._rng)
+
+    def descend(self, seg, u0, u1, node, choose=None, inserted=None):
+        """Send pieces down the tree. An inner node sends them by its line; a leaf is split
+        by the line ``choose`` gives it, or, without ``choose``, keeps them waiting.
+        ``inserted`` (an array per node) counts the pieces inserted at each node."""
+        splits = self.splits
+        while len(seg):
+            leaf = splits.line.data[node] < 0
+            if choose is None:
+                if leaf.any():
+                    self.put(seg[leaf], u0[leaf], u1[leaf], node[leaf])
+                    seg, u0, u1, node = seg[~leaf], u0[~leaf], u1[~leaf], node[~leaf]
+                chosen_nodes = chosen = node[:0]
+            else:
+                chosen_nodes, chosen = choose(seg[leaf], u0[leaf], u1[leaf], node[leaf])
+                splits.cut(chosen_nodes, chosen, self.lines)
+            seg, u0, u1, node = self.classify(seg, u0, u1, node, chosen_nodes, chosen,
+                                              inserted)
+
+    def classify(self, seg, u0, u1, node, chosen_nodes, chosen, inserted=None):
+        """One step down: pieces at an inner node go to its children; at a leaf just given
+        a line, the pieces on it are inserted."""
+        node_line = self.splits.line.data.copy()
+        node_line[chosen_nodes] = chosen
+        splits = self.splits
+        return _classify(self.lines.abc[node_line[node]], self.seg_p, self.seg_q, seg, u0, u1,
+                         node, splits.positive.data, splits.negative.data, inserted)
+
+    # ----- editing -----------------------------------------------------------------------
+    def add_object(self, object_id, vertices, polygons):
+        """Filter the new object's face edges down the tree; they wait in the leaves they
+        reach (``refine_all`` or the walker inserts them)."""
+        scene = self.scene.with_object(object_id, vertices, polygons)
+        if not self._fits(scene.vertices[len(self.scene.vertices):]):
+            self.__init__(scene, self.avatar)     # outside the root cell: a new grid
+            return
+        old_pieces = len(self.pieces)
+        self._use_scene(scene)
+        line, p, q = self.edges.bsp_segments(np.flatnonzero(self.edges.piece >= old_pieces))
+        first = len(self.seg_line)
+        self.set_segments(np.concatenate([self.seg_line, line]),
+                          np.concatenate([self.seg_p, p]), np.concatenate([self.seg_q, q]))
+        seg = np.arange(first, first + len(line))
+        self.descend(seg, np.zeros(len(seg)), np.ones(len(seg)), np.zeros(len(seg), np.int64))
+
+    def remove_object(self, object_id):
+        """Drop an object's faces, and merge the cells that were apart only for them: every
+        subtree whose split line no longer carries a face edge becomes one leaf again, its
+        pieces waiting to be split afresh."""
+        self._use_scene(self.scene.without_object(object_id))
+        self.set_segments(*self.edges.bsp_segments())
+        inserted = np.zeros(self.splits.line.size, dtype=np.int64)
+        self._refilter(inserted)
+        self._collapse(inserted)
+        self._refilter()
+        new_id = self.splits.compact()
+        self.pending = {int(new_id[n]): v for n, v in self.pending.items()}
+
+    def _refilter(self, inserted=None):
+        """Every segment from the root down the tree as it is."""
+        self.pending = {}
+        n = len(self.seg_line)
+        self.descend(np.arange(n), np.zeros(n), np.ones(n), np.zeros(n, np.int64),
+                     inserted=inserted)
+
+    def _collapse(self, inserted):
+        """Turn the topmost inner nodes that insert nothing (and are not size bounds) into
+        leaves."""
+        splits = self.splits
+        line, bound = splits.line.data, splits.bound.data
+        positive, negative = splits.positive.data, splits.negative.data
+        level = np.zeros(1, dtype=np.int64)
+        while len(level):
+            inner = level[line[level] >= 0]
+            needed = (inserted[inner] > 0) | bound[inner]
+            drop = inner[~needed]
+            line[drop] = positive[drop] = negative[drop] = -1
+            keep = inner[needed]
+            level = np.concatenate([positive[keep], negative[keep]])
+
+    def _fits(self, vertices):
+        if len(vertices) == 0:
+            return True
+        gx, gy = self.grid.to_grid(vertices[:, 0], vertices[:, 1])
+        limit = ROOT_MARGIN / 2
+        return bool(np.all((gx > -limit) & (gx < GRID + limit) &
+                           (gy > -limit) & (gy < GRID + limit)))
 
 class FaceEdges:
     """Projected face edges: per row, the piece it bounds and its snapped segment."""
@@ -57,8 +213,9 @@ class FaceEdges:
         self.piece = piece
         self.p = p
         self.q = q
-        abc = canonical_lines(p, q)
-        self.lines, self.line = unique_rows(abc)
+        self.abc = abc = canonical_lines(p, q)
+        # line ids: rows of unique_lines at first, a LineTable's ids once one is used
+        self.unique_lines, self.line = unique_rows(abc)
         tp = along(abc.astype(np.float64), p)
         tq = along(abc.astype(np.float64), q)
         swap = tq < tp
@@ -67,11 +224,18 @@ class FaceEdges:
         self.start = np.where(swap[:, None], q, p)
         self.end = np.where(swap[:, None], p, q)
 
-    def bsp_segments(self):
-        """Per line, the union of its face edges: what the BSP has to insert."""
-        order = np.lexsort((self.t0, self.line))
+    def __len__(self):
+        return len(self.piece)
+
+    def bsp_segments(self, rows=None):
+        """Per line, the union of its face edges (of ``rows``, default all): what the BSP
+        has to insert."""
+        rows = np.arange(len(self)) if rows is None else rows
+        order = rows[np.lexsort((self.t0[rows], self.line[rows]))]
         line, t0, t1 = self.line[order], self.t0[order], self.t1[order]
         start, end = self.start[order], self.end[order]
+        if len(order) == 0:
+            return line, start.astype(np.float64), end.astype(np.float64)
         new_line = np.concatenate([[True], line[1:] != line[:-1]])
         group_id = np.cumsum(new_line) - 1
         run_max = _grouped_running_max(t1, group_id)
@@ -152,6 +316,21 @@ class LineTable:
             self._added = []
         return self._abc
 
+    def ids_of(self, rows):
+        """The id of each line (N, 3), adding the new ones."""
+        known = self.abc
+        groups, inverse = unique_rows(np.vstack([known, rows]))
+        existing = np.full(len(groups), -1, dtype=np.int64)
+        existing[inverse[:len(known)]] = np.arange(len(known))
+        ids = existing[inverse[len(known):]]
+        new = ids < 0
+        if new.any():
+            fresh, which = np.unique(inverse[len(known):][new], return_inverse=True)
+            ids[new] = len(known) + which
+            self._abc = np.vstack([known, groups[fresh]])
+            self._index = None
+        return ids
+
     def add(self, a, b, c):
         """A line known to be new (the root cell's, outside everything): its id."""
         self._added.append((a, b, c))
@@ -220,6 +399,7 @@ class Splits:
         self.x = Growing(np.float64, xs)
         self.y = Growing(np.float64, ys)
         self.edge_line = Growing(np.int64, lines)
+        self.bound = Growing(bool, [False])        # split by the cell-size bound, not a face
 
     def polygons(self, nodes):
         """(counts, x, y, edge lines) of the nodes' polygons, concatenated."""
@@ -230,9 +410,37 @@ class Splits:
     def leaves(self):
         return np.flatnonzero(self.line.data < 0)
 
-    def cut(self, nodes, lines, table):
+    def compact(self):
+        """Renumber the nodes reachable from the root, siblings next to each other, and
+        drop the rest; returns each old node's new id (-1: dropped)."""
+        line, positive, negative = self.line.data, self.positive.data, self.negative.data
+        order, level = [np.zeros(1, dtype=np.int64)], np.zeros(1, dtype=np.int64)
+        while len(level):
+            inner = level[line[level] >= 0]
+            level = np.column_stack([positive[inner], negative[inner]]).ravel()
+            order.append(level)
+        order = np.concatenate(order)
+        new_id = np.full(self.line.size, -1, dtype=np.int64)
+        new_id[order] = np.arange(len(order))
+        counts = self.count.data[order]
+        rows = np.repeat(self.start.data[order], counts) + ranks(counts)
+        inner = line[order] >= 0
+        self.line = Growing(np.int64, line[order])
+        self.positive = Growing(np.int64, np.where(inner, new_id[positive[order]], -1))
+        self.negative = Growing(np.int64, np.where(inner, new_id[negative[order]], -1))
+        self.bound = Growing(bool, self.bound.data[order])
+        self.start = Growing(np.int64, np.cumsum(counts) - counts)
+        self.count = Growing(np.int64, counts)
+        self.x = Growing(np.float64, self.x.data[rows])
+        self.y = Growing(np.float64, self.y.data[rows])
+        self.edge_line = Growing(np.int64, self.edge_line.data[rows])
+        return new_id
+
+    def cut(self, nodes, lines, table, bound=False):
         """Split each node's polygon by its line; returns the nodes actually split (a line
         that only touches a polygon leaves it whole)."""
+        if len(nodes) == 0:
+            return nodes
         halves = cut_polygons(*self.polygons(nodes), lines, table)
         if halves is None:
             return nodes[:0]
@@ -241,12 +449,14 @@ class Splits:
         first = self.line.size
         kids = len(nodes)
         self.line.data[nodes] = lines
+        self.bound.data[nodes] = bound
         self.positive.data[nodes] = first + 2 * np.arange(kids)
         self.negative.data[nodes] = first + 2 * np.arange(kids) + 1
         counts = np.column_stack([pos_counts, neg_counts]).ravel()
         self.line.extend(np.full(2 * kids, -1))
         self.positive.extend(np.full(2 * kids, -1))
         self.negative.extend(np.full(2 * kids, -1))
+        self.bound.extend(np.zeros(2 * kids, dtype=bool))
         self.start.extend(self.x.size + np.cumsum(counts) - counts)
         self.count.extend(counts)
         # children are stored pos, neg, pos, neg, ...: interleave the two halves' rows
@@ -257,27 +467,6 @@ class Splits:
                             (self.edge_line, pos[2], neg[2])):
             store.extend(np.concatenate([a, b])[order])
         return nodes
-
-
-def bsp(lines, segments, root):
-    """Split the root cell until every face-edge segment lies on a cell edge."""
-    seg_line, seg_p, seg_q = segments
-    splits = Splits(root)
-    piece_seg = np.arange(len(seg_line))
-    u0 = np.zeros(len(seg_line))
-    u1 = np.ones(len(seg_line))
-    node = np.zeros(len(seg_line), dtype=np.int64)
-    rng = np.random.default_rng(0)
-    while len(piece_seg):
-        nodes, chosen = choose_splitters(lines.abc, seg_line, seg_p, seg_q, piece_seg, u0, u1,
-                                         node, rng)
-        node_line = np.full(splits.line.size, -1, dtype=np.int64)
-        node_line[nodes] = chosen
-        splits.cut(nodes, chosen, lines)
-        piece_seg, u0, u1, node = _classify(lines.abc[node_line[node]], seg_p, seg_q,
-                                            piece_seg, u0, u1, node, splits.positive.data,
-                                            splits.negative.data)
-    return splits
 
 
 def choose_splitters(abc, seg_line, seg_p, seg_q, piece_seg, u0, u1, node, rng):
@@ -324,18 +513,20 @@ def choose_splitters(abc, seg_line, seg_p, seg_q, piece_seg, u0, u1, node, rng):
     return nodes, cand[np.arange(len(nodes)), best]
 
 
-def _classify(coef, seg_p, seg_q, piece_seg, u0, u1, node, positive, negative):
+def _classify(coef, seg_p, seg_q, piece_seg, u0, u1, node, positive, negative, inserted=None):
     """Send each piece to the child cell it falls in, cutting the ones that straddle.
 
     ``coef`` is the line chosen for each piece's cell. Pieces on that line are inserted
-    and leave the queue. A cell the line only touched (a sliver) was not split: its
-    other pieces stay where they are.
+    and leave the queue (counted per node in ``inserted``, if given). A cell the line only
+    touched (a sliver) was not split: its other pieces stay where they are.
     """
     coef = coef.astype(np.float64)
     p, q = seg_p[piece_seg], seg_q[piece_seg]
     d0 = coef[:, 0] * p[:, 0] + coef[:, 1] * p[:, 1] + coef[:, 2]
     d1 = coef[:, 0] * q[:, 0] + coef[:, 1] * q[:, 1] + coef[:, 2]
     keep = (d0 != 0) | (d1 != 0)
+    if inserted is not None:
+        np.add.at(inserted, node[~keep], 1)
     piece_seg, u0, u1, node, d0, d1 = (a[keep] for a in (piece_seg, u0, u1, node, d0, d1))
     split = positive[node] >= 0
     crosses = ((d0 > 0) & (d1 < 0)) | ((d0 < 0) & (d1 > 0))
@@ -433,9 +624,9 @@ def intersections(first, second):
         return x / det, y / det
 
 
-def bound_cell_lines(lines, splits):
-    """Split cells with more than MAX_CELL_LINES boundary lines through their middle."""
-    todo = splits.leaves()
+def bound_cell_lines(lines, splits, todo):
+    """Split the cells ``todo`` (and their parts) while they have more than MAX_CELL_LINES
+    boundary lines, through their middle."""
     while len(todo):
         counts, x, y, edge_line = splits.polygons(todo)
         owner = np.repeat(np.arange(len(todo)), counts)
@@ -460,5 +651,5 @@ def bound_cell_lines(lines, splits):
         ids = np.array([lines.id_of(1, 0, -round(px)) if w >= h else lines.id_of(0, 1, -round(py))
                         for px, py, w, h in zip(cx.tolist(), cy.tolist(), width.tolist(),
                                                 height.tolist())], dtype=np.int64)
-        done = splits.cut(todo, ids, lines)
+        done = splits.cut(todo, ids, lines, bound=True)
         todo = np.concatenate([splits.positive.data[done], splits.negative.data[done]])

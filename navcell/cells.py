@@ -6,10 +6,12 @@ per-frame path never touches numpy scalars.
 """
 
 import math
+import time
 
 import numpy as np
 
 from .geometry import ROOT_MARGIN
+from .halfedge import Topology, face_edge_refs
 
 
 class CellRecord:
@@ -54,15 +56,96 @@ class VerticalPiece:
                  "smin", "smax")
 
 
-class CellStructure:
-    """The cell structure of a scene for one avatar (see API.md)."""
+class CellsBase:
+    """What the walker reads from a structure, full or incremental: per-cell records,
+    pieces, and the pieces each edge toggles or carries. ``version`` changes with every
+    edit of the scene (a walker then stands again where it was)."""
 
-    def __init__(self, scene, avatar, grid, pieces, lines, tree, topology, refs,
-                 face_edge_count, build_seconds):
+    def __init__(self, scene, avatar, grid, pieces):
         self.scene = scene
         self.avatar = avatar
         self.grid = grid
         self.pieces = pieces
+        self.version = 0
+        self._records = {}
+        self._refs_cache = {}
+        self._piece_objects = [None] * len(pieces)
+
+    def record(self, cell):
+        rec = self._records.get(cell)
+        if rec is None:
+            rec = self._records[cell] = self._make_record(cell)
+        return rec
+
+    def edge_toggles(self, edge):
+        """The flat pieces whose edges cover ``edge``: crossing it toggles them (§3.3)."""
+        return self._edge_refs(edge)[0]
+
+    def edge_verticals_ids(self, edge):
+        return self._edge_refs(edge)[1]
+
+    def edge_verticals(self, edge):
+        """The vertical pieces standing on ``edge``: tested where the walker crosses."""
+        return self._edge_refs(edge)[2]
+
+    def _edge_refs(self, edge):
+        refs = self._refs_cache.get(edge)
+        if refs is None:
+            ids = self._edge_piece_ids(edge)
+            vertical = self.pieces.vertical
+            walls = tuple(p for p in ids if vertical[p])
+            refs = self._refs_cache[edge] = (frozenset(p for p in ids if not vertical[p]),
+                                              walls, tuple(self.piece(p) for p in walls))
+        return refs
+
+    def piece(self, i):
+        obj = self._piece_objects[i]
+        if obj is None:
+            obj = self._piece_objects[i] = _piece_object(self.pieces, i, self.grid.scale)
+        return obj
+
+    def surfaces_at(self, x, y):
+        """[(face_index, z), ...] of walkable faces over (x, y), z ascending."""
+        gx, gy = self.grid.to_grid(float(x), float(y))
+        _, flat = self.faces_at(gx, gy)
+        found = {}
+        for p in flat:
+            piece = self.piece(p)
+            if piece.walkable:
+                z = piece.height(gx, gy)
+                found.setdefault((piece.face, round(z, 9)), (piece.face, z))
+        return sorted(found.values(), key=lambda fz: (fz[1], fz[0]))
+
+    def _stats(self, cells, cell_edges, cell_vertices, inserted):
+        pieces = self.pieces
+        face_walkable = np.zeros(self.scene.face_count, dtype=bool)
+        face_walkable[pieces.face[pieces.walkable]] = True
+        return {
+            "faces": self.scene.face_count,
+            "walkable_faces": int(face_walkable.sum()),
+            "steep_faces": int(self.scene.face_count - face_walkable.sum()),
+            "cells": int(cells),
+            "cell_edges": int(cell_edges),
+            "cell_vertices": int(cell_vertices),
+            "face_edges": int(self.face_edge_count),
+            "face_edges_inserted": int(inserted),
+            "build_seconds": float(self.build_seconds),
+            "nbytes": int(self.nbytes),
+        }
+
+    def _edited(self, fresh):
+        """Take over the state of ``fresh``, a structure of the edited scene."""
+        version = self.version + 1
+        self.__dict__.update(fresh.__dict__)
+        self.version = version
+
+
+class CellStructure(CellsBase):
+    """The cell structure of a scene for one avatar (see API.md)."""
+
+    def __init__(self, scene, avatar, grid, pieces, lines, tree, topology, refs,
+                 face_edge_count, build_seconds):
+        super().__init__(scene, avatar, grid, pieces)
         # the lines a x + b y + c = 0 of all cell edges: |a|, |b| < 2^26 fit int32
         self.line_ab = lines[:, :2].astype(np.int32)
         self.line_c = lines[:, 2].copy()
@@ -72,17 +155,47 @@ class CellStructure:
         self.ref_start, self.refs = refs
         self.face_edge_count = face_edge_count
         self.build_seconds = build_seconds
-        self._records = {}
-        self._refs_cache = {}
-        self._piece_objects = [None] * len(pieces)
+        self._partition = None
+
+    @classmethod
+    def from_partition(cls, partition, build_seconds):
+        """The structure of a fully refined ``Partition``: half-edges of its leaves."""
+        splits = partition.splits
+        lines = partition.lines.abc
+        topology, spans = Topology.from_cells(lines, *splits.polygons(splits.leaves()))
+        refs = face_edge_refs(topology, spans, partition.edges, partition.pieces)
+        cells = cls(partition.scene, partition.avatar, partition.grid, partition.pieces, lines,
+                    bsp_arrays(splits), topology, refs, face_edge_count=len(partition.edges),
+                    build_seconds=build_seconds)
+        cells._partition = partition
+        return cells
+
+    # ----- editing (§4.1) ------------------------------------------------------------------
+    def add_object(self, object_id, vertices, polygons):
+        """Add an object's faces (indices continue after the last face)."""
+        partition = self._kept_partition()
+        partition.add_object(object_id, vertices, polygons)
+        self._refined(partition)
+
+    def remove_object(self, object_id):
+        """Remove an object's faces; later faces move up, cells merge where they can."""
+        partition = self._kept_partition()
+        partition.remove_object(object_id)
+        self._refined(partition)
+
+    def _kept_partition(self):
+        if self._partition is None:      # loaded from a file: the tree has no polygons
+            from .build import Partition
+
+            self._partition = Partition(self.scene, self.avatar, self.grid)
+        return self._partition
+
+    def _refined(self, partition):
+        started = time.perf_counter()
+        partition.refine_all()
+        self._edited(CellStructure.from_partition(partition, time.perf_counter() - started))
 
     # ----- per-cell records for the walker -------------------------------------------
-    def record(self, cell):
-        rec = self._records.get(cell)
-        if rec is None:
-            rec = self._records[cell] = self._make_record(cell)
-        return rec
-
     def _make_record(self, cell):
         topo = self.topology
         start, end = int(topo.cell_start[cell]), int(topo.cell_start[cell + 1])
@@ -122,32 +235,8 @@ class CellStructure:
     def _cell_of(self, half_edge):
         return int(np.searchsorted(self.topology.cell_start, half_edge, side="right")) - 1
 
-    def edge_toggles(self, edge):
-        """The flat pieces whose edges cover ``edge``: crossing it toggles them (§3.3)."""
-        return self._edge_refs(edge)[0]
-
-    def edge_verticals_ids(self, edge):
-        return self._edge_refs(edge)[1]
-
-    def edge_verticals(self, edge):
-        """The vertical pieces standing on ``edge``: tested where the walker crosses."""
-        return self._edge_refs(edge)[2]
-
-    def _edge_refs(self, edge):
-        refs = self._refs_cache.get(edge)
-        if refs is None:
-            ids = self.refs[self.ref_start[edge]:self.ref_start[edge + 1]].tolist()
-            vertical = self.pieces.vertical
-            walls = tuple(p for p in ids if vertical[p])
-            refs = self._refs_cache[edge] = (frozenset(p for p in ids if not vertical[p]),
-                                              walls, tuple(self.piece(p) for p in walls))
-        return refs
-
-    def piece(self, i):
-        obj = self._piece_objects[i]
-        if obj is None:
-            obj = self._piece_objects[i] = _piece_object(self.pieces, i, self.grid.scale)
-        return obj
+    def _edge_piece_ids(self, edge):
+        return self.refs[self.ref_start[edge]:self.ref_start[edge + 1]].tolist()
 
     def cell_faces(self):
         """The flat pieces over every cell, by a breadth-first exclusive-or walk from the
@@ -184,39 +273,17 @@ class CellStructure:
         """A point of the root cell's empty margin, level with gy."""
         return -ROOT_MARGIN / 2.0, gy
 
-    # ----- API ------------------------------------------------------------------------
-    def surfaces_at(self, x, y):
-        """[(face_index, z), ...] of walkable faces over (x, y), z ascending."""
+    def faces_at(self, gx, gy):
+        """(cell, flat pieces over it) at a grid point: traversal from outside (§3.3)."""
         from .walker import faces_over
 
-        gx, gy = self.grid.to_grid(float(x), float(y))
-        _, flat = faces_over(self, gx, gy)
-        found = {}
-        for p in flat:
-            piece = self.piece(p)
-            if piece.walkable:
-                z = piece.height(gx, gy)
-                found.setdefault((piece.face, round(z, 9)), (piece.face, z))
-        return sorted(found.values(), key=lambda fz: (fz[1], fz[0]))
+        return faces_over(self, gx, gy)
 
+    # ----- API ------------------------------------------------------------------------
     def stats(self):
         topo = self.topology
-        pieces = self.pieces
-        face_walkable = np.zeros(self.scene.face_count, dtype=bool)
-        face_walkable[pieces.face[pieces.walkable]] = True
-        face_edges = self.face_edge_count
-        return {
-            "faces": self.scene.face_count,
-            "walkable_faces": int(face_walkable.sum()),
-            "steep_faces": int(self.scene.face_count - face_walkable.sum()),
-            "cells": int(topo.cell_count),
-            "cell_edges": int(len(topo.edge_line)),
-            "cell_vertices": int(len(topo.vertex_xy)),
-            "face_edges": face_edges,
-            "face_edges_inserted": face_edges,
-            "build_seconds": float(self.build_seconds),
-            "nbytes": int(self.nbytes),
-        }
+        return self._stats(topo.cell_count, len(topo.edge_line), len(topo.vertex_xy),
+                           self.face_edge_count)
 
     @property
     def nbytes(self):

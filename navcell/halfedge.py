@@ -122,7 +122,7 @@ def face_edge_refs(topology, edge_spans, edges, pieces):
     referenced wherever its segment overlaps the cell edge at all: it may cover only part
     of it, and the walker tests the crossing point against its extent.
     """
-    abc = edges.lines[edges.line].astype(np.float64)
+    abc = edges.abc.astype(np.float64)
     norm = np.hypot(abc[:, 0], abc[:, 1])
     t0, t1 = edges.t0 / norm, edges.t1 / norm
     e_line, (e0, e1) = topology.edge_line, edge_spans

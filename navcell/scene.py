@@ -41,6 +41,39 @@ class SceneMesh:
     def face_count(self):
         return len(self.polygons)
 
+    @classmethod
+    def _checked_parts(cls, vertices, polygons, object_ids):
+        """A scene from parts already checked: no per-polygon work."""
+        scene = cls.__new__(cls)
+        scene.vertices, scene.polygons, scene.object_ids = vertices, polygons, object_ids
+        return scene
+
+    def with_object(self, object_id, vertices, polygons):
+        """This scene and one more object after it: its faces continue the face indices."""
+        part = SceneMesh(vertices, polygons)
+        offset = len(self.vertices)
+        shifted = [[v + offset for v in poly] for poly in part.polygons]
+        ids = np.full(len(shifted), operator.index(object_id), dtype=np.int64)
+        return SceneMesh._checked_parts(np.vstack([self.vertices, part.vertices]),
+                                        self.polygons + shifted,
+                                        np.concatenate([self.object_ids, ids]))
+
+    def without_object(self, object_id):
+        """This scene without the faces of ``object_id``; later faces move up, unused
+        vertices go."""
+        keep = self.object_ids != operator.index(object_id)
+        if keep.all():
+            known = ", ".join(map(str, np.unique(self.object_ids).tolist()))
+            raise ValueError(f"no faces belong to object {object_id} (objects: {known})")
+        polygons = [p for p, k in zip(self.polygons, keep.tolist()) if k]
+        used = np.zeros(len(self.vertices), dtype=bool)
+        for poly in polygons:
+            used[poly] = True
+        new_index = np.cumsum(used) - 1
+        return SceneMesh._checked_parts(self.vertices[used],
+                                        [new_index[p].tolist() for p in polygons],
+                                        self.object_ids[keep])
+
 
 def _checked_polygon(index, polygon, vertex_count):
     try:

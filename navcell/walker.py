@@ -101,15 +101,12 @@ class Walker:
     def __init__(self, cells, avatar=None):
         self.cells = cells
         self.avatar = avatar = avatar or cells.avatar
-        grid = cells.grid
-        self._grid = grid
-        self._scale = grid.scale
+        self._use_grid(cells.grid)
         self._step = avatar.step_height
         self._knee = avatar.knee
         self._clear = avatar.clearance
         self._drop = avatar.max_drop
         self._leave = avatar.leave_model
-        self._radius = avatar.radius * grid.scale
         self._min_nz = avatar.min_walkable_nz   # the walker's own avatar decides walkability
         self._gx = self._gy = 0.0
         self._z = 0.0
@@ -121,7 +118,13 @@ class Walker:
         self._calm = {}
         self._near = {}
         self._placed = False
+        self._version = cells.version
         self.held_away = None    # set by a move that the radius rule held at its start
+
+    def _use_grid(self, grid):
+        self._grid = grid
+        self._scale = grid.scale
+        self._radius = self.avatar.radius * grid.scale
 
     # ----- public API -------------------------------------------------------------------
     @property
@@ -138,7 +141,10 @@ class Walker:
         """Stand on the highest walkable face at (x, y) within a step of ``z`` (RULES.md)."""
         _check_point("place", x, y, *(() if z is None else (z,)))
         gx, gy = self._grid.to_grid(float(x), float(y))
-        cell, faces = faces_over(self.cells, gx, gy)
+        cell, faces = self.cells.faces_at(gx, gy)
+        self._version = self.cells.version
+        self._calm.clear()
+        self._near.clear()
         self._set_cell(cell, faces)
         self._gx, self._gy = gx, gy
         heights = [(p.height(gx, gy), p) for p in self._objects if p.nz >= self._min_nz]
@@ -181,6 +187,11 @@ class Walker:
             _check_point("move", x, y)
         if not self._placed:
             raise RuntimeError("Walker.move: place the walker first (Walker.place)")
+        if self._version != self.cells.version:
+            # the scene was edited: its cells and pieces are new; stand where we were
+            x0, y0, z0 = self.position
+            self._use_grid(self.cells.grid)
+            self.place(x0, y0, z0)
         tx, ty = self._grid.to_grid(float(x), float(y))
         fast = self._fast_move(tx, ty)
         if fast is not None:
