@@ -58,7 +58,9 @@ class Partition:
         self.grid = grid or Grid.fitting(scene.vertices)
         self.lines = None
         self._use_scene(scene)
-        self.splits = Splits(_root_polygon(self.lines))
+        root = _root_polygon(self.lines)
+        self.root_lines = frozenset(root[2])
+        self.splits = Splits(root)
         self.set_segments(*self.edges.bsp_segments())
         self.pending = {}
         self._rng = np.random.default_rng(0)
@@ -96,6 +98,12 @@ class Partition:
                 np.concatenate([p[0][2] for p in parts]),
                 np.concatenate([np.full(len(p[0][0]), p[1], dtype=np.int64) for p in parts]))
 
+    def waiting(self):
+        """All pending pieces (segment, u0, u1, node), left pending."""
+        taken = self.take()
+        self.put(*taken)
+        return taken
+
     def put(self, seg, u0, u1, node):
         """Leave pieces waiting in their nodes."""
         order = np.argsort(node, kind="stable")
@@ -112,10 +120,10 @@ class Partition:
     # ----- splitting ----------------------------------------------------------------------
     def refine_all(self):
         """Split every leaf until no piece waits (the full build), then bound cell sizes."""
-        self.descend(*self.take(), choose=self._choose_full)
+        self.descend(*self.take(), choose=self.choose_full)
         bound_cell_lines(self.lines, self.splits, self.splits.leaves())
 
-    def _choose_full(self, seg, u0, u1, node):
+    def choose_full(self, seg, u0, u1, node):
         return choose_splitters(self.lines.abc, self.seg_line, self.seg_p, self.seg_q, seg,
                                 u0, u1, node, self._rng)
 
@@ -238,7 +246,7 @@ class FaceEdges:
             return line, start.astype(np.float64), end.astype(np.float64)
         new_line = np.concatenate([[True], line[1:] != line[:-1]])
         group_id = np.cumsum(new_line) - 1
-        run_max = _grouped_running_max(t1, group_id)
+        run_max = grouped_running_max(t1, group_id)
         prev_max = np.concatenate([[-np.inf], run_max[:-1]])
         opens = new_line | (t0 > prev_max)
         run = np.cumsum(opens) - 1
@@ -252,7 +260,7 @@ class FaceEdges:
         return line[first], start[first].astype(np.float64), end[last].astype(np.float64)
 
 
-def _grouped_running_max(values, group_id):
+def grouped_running_max(values, group_id):
     """Running maximum of ``values`` restarting at each new group (groups are contiguous)."""
     span = values.max() - values.min() + 1.0 if len(values) else 1.0
     shifted = values + group_id * span * 2.0 if len(values) else values

@@ -123,10 +123,11 @@ class WalkController:
         x, y, z = self.walker.position
         tx, ty = x + dx * speed * dt, y + dy * speed * dt
         if (tx, ty) != (x, y):
-            if self.collision:
+            if self.collision and not self.walker.outside:
                 self.event = self._walk(x, y, tx, ty)
             else:
-                # walls ignored, floors followed: stand on what is under the new point
+                # walls ignored (or nothing underfoot yet, as when the walk starts off the
+                # model): stand on what is under the new point
                 self.event = self.walker.place(tx, ty, z).event
         self._ease_eye(dt)
         return self.pose()

@@ -73,7 +73,10 @@ def load(path):
 
 
 def dumps(cells, kind="npz"):
-    """The bytes of a file of ``kind`` 'npz' or 'json' holding ``cells``."""
+    """The bytes of a file of ``kind`` 'npz' or 'json' holding ``cells`` (an incremental
+    structure is completed first: files hold whole structures)."""
+    if hasattr(cells, "completed"):
+        cells = cells.completed()
     meta, arrays = _to_record(cells)
     if kind == "npz":
         buffer = io.BytesIO()

@@ -155,14 +155,14 @@ def _count_below(key_line, key_t, q_line, q_t, inclusive):
     (line, t) is packed into one int64 with t in fixed point (QUANTUM grid units), so one
     searchsorted does it. With ``inclusive`` a key equal to the query counts too.
     """
-    keys = _packed(key_line, key_t)
-    return np.searchsorted(keys, _packed(q_line, q_t), side="right" if inclusive else "left")
+    keys = packed(key_line, key_t)
+    return np.searchsorted(keys, packed(q_line, q_t), side="right" if inclusive else "left")
 
 
 QUANTUM = 2.0 ** -12     # grid units: t resolution of the packed keys (cf. MERGE)
 _T_BITS = 40             # |t| < 2^27 grid units needs 27 + 12 + 1 bits
 
 
-def _packed(line, t):
+def packed(line, t):
     fixed = np.floor(t / QUANTUM).astype(np.int64) + (1 << (_T_BITS - 1))
     return (line.astype(np.int64) << _T_BITS) | fixed

@@ -12,7 +12,8 @@ import math
 
 EPS_H = 1e-9          # height noise: a face must rise more than this to take over the floor
 EQUAL_H = 0.001       # RULES.md: heights within this are equal (no step, no fall)
-REFINE = 5e-4         # world units: how close a radius stop is pinned down
+REFINE = 2e-7         # world units: how close a radius stop is pinned down (well under
+                      # the tolerance a full and an incremental build agree within)
 BACKOFF = 1e-6        # world units: a stopped body stands this far short of the stop
 SAFE_REACH = 2.0      # radii: the most a cached obstacle-free disk may span
 MAX_CROSSINGS = 100000
@@ -133,6 +134,12 @@ class Walker:
         return self._cell
 
     @property
+    def outside(self):
+        """True when the walker follows no face (placed over none, or walked off the
+        model with ``leave_model``)."""
+        return self._floor is None
+
+    @property
     def position(self):
         x, y = self._grid.to_world(self._gx, self._gy)
         return (x, y, self._z)
@@ -193,6 +200,8 @@ class Walker:
             self._use_grid(self.cells.grid)
             self.place(x0, y0, z0)
         tx, ty = self._grid.to_grid(float(x), float(y))
+        if self._floor is None and not self._leave:
+            return self._result("blocked", -1, 0)   # rule 1: over no floor, nowhere to go
         fast = self._fast_move(tx, ty)
         if fast is not None:
             return fast
@@ -456,10 +465,12 @@ class Walker:
             while (bad - ok) * length > REFINE * self._scale:
                 mid = (ok + bad) / 2
                 mx, my = px + mid * dx, py + mid * dy
-                if self._radius_hit(mx, my, self._floor_height(mx, my)) is None:
+                mid_hit = self._radius_hit(mx, my, self._floor_height(mx, my))
+                if mid_hit is None:
                     ok = mid
                 else:
-                    bad = mid
+                    # the way out is the one at the stop, not at the sample that found it
+                    bad, hit = mid, mid_hit
             raise _Stop(ok, hit[0], hit[1], hit[2])
 
     def _is_safe(self, qx, qy):
