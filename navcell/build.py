@@ -35,11 +35,11 @@ def build(scene, avatar=None, incremental=False):
     (§4.1, Figure 4); every move gives what the full structure gives.
     """
     avatar = avatar or Avatar()
-    started = time.perf_counter()
-    partition = Partition(scene, avatar)
     if incremental:
         from .incremental import IncrementalCells
-        return IncrementalCells(partition, time.perf_counter() - started)
+        return IncrementalCells(scene, avatar)
+    started = time.perf_counter()
+    partition = Partition(scene, avatar)
     partition.refine_all()
     return CellStructure.from_partition(partition, time.perf_counter() - started)
 
@@ -55,7 +55,7 @@ class Partition:
 
     def __init__(self, scene, avatar, grid=None):
         self.avatar = avatar
-        self.grid = grid or Grid.fitting(scene.vertices)
+        self.grid = grid or Grid.fitting(scene)
         self.lines = None
         self._use_scene(scene)
         root = _root_polygon(self.lines)
@@ -239,25 +239,32 @@ class FaceEdges:
         """Per line, the union of its face edges (of ``rows``, default all): what the BSP
         has to insert."""
         rows = np.arange(len(self)) if rows is None else rows
-        order = rows[np.lexsort((self.t0[rows], self.line[rows]))]
-        line, t0, t1 = self.line[order], self.t0[order], self.t1[order]
-        start, end = self.start[order], self.end[order]
-        if len(order) == 0:
-            return line, start.astype(np.float64), end.astype(np.float64)
-        new_line = np.concatenate([[True], line[1:] != line[:-1]])
-        group_id = np.cumsum(new_line) - 1
-        run_max = grouped_running_max(t1, group_id)
-        prev_max = np.concatenate([[-np.inf], run_max[:-1]])
-        opens = new_line | (t0 > prev_max)
-        run = np.cumsum(opens) - 1
-        first = np.flatnonzero(opens)
-        # the end point of each run: the member reaching furthest
-        last = np.zeros(len(first), dtype=np.int64)
-        best = np.full(len(first), -np.inf)
-        np.maximum.at(best, run, t1)
-        hit = t1 == best[run]
-        last[run[hit]] = np.flatnonzero(hit)
-        return line[first], start[first].astype(np.float64), end[last].astype(np.float64)
+        return union_segments(self.line[rows], self.t0[rows], self.t1[rows], self.start[rows],
+                              self.end[rows])
+
+
+def union_segments(line, t0, t1, start, end):
+    """The union of face edges (line, extent t0..t1 along it, end points) per line, as
+    (line, start, end) of each connected run."""
+    order = np.lexsort((t0, line))
+    line, t0, t1 = line[order], t0[order], t1[order]
+    start, end = start[order], end[order]
+    if len(order) == 0:
+        return line, start.astype(np.float64), end.astype(np.float64)
+    new_line = np.concatenate([[True], line[1:] != line[:-1]])
+    group_id = np.cumsum(new_line) - 1
+    run_max = grouped_running_max(t1, group_id)
+    prev_max = np.concatenate([[-np.inf], run_max[:-1]])
+    opens = new_line | (t0 > prev_max)
+    run = np.cumsum(opens) - 1
+    first = np.flatnonzero(opens)
+    # the end point of each run: the member reaching furthest
+    last = np.zeros(len(first), dtype=np.int64)
+    best = np.full(len(first), -np.inf)
+    np.maximum.at(best, run, t1)
+    hit = t1 == best[run]
+    last[run[hit]] = np.flatnonzero(hit)
+    return line[first], start[first].astype(np.float64), end[last].astype(np.float64)
 
 
 def grouped_running_max(values, group_id):
@@ -372,17 +379,19 @@ def _root_polygon(lines):
 
 
 class Growing:
-    """A numpy array that grows at its end in amortized constant time."""
+    """A numpy array that grows at its end (along its first axis) in amortized constant
+    time."""
 
-    def __init__(self, dtype, values=()):
-        self._data = np.asarray(values, dtype=dtype)
+    def __init__(self, dtype, values=(), row_shape=()):
+        self._data = np.asarray(values, dtype=dtype).reshape((-1,) + row_shape)
         self.size = len(self._data)
 
     def extend(self, values):
         values = np.asarray(values, dtype=self._data.dtype)
         need = self.size + len(values)
         if need > len(self._data):
-            grown = np.empty(max(need, 2 * len(self._data), 16), dtype=self._data.dtype)
+            grown = np.empty((max(need, 2 * len(self._data), 16),) + self._data.shape[1:],
+                             dtype=self._data.dtype)
             grown[:self.size] = self._data[:self.size]
             self._data = grown
         self._data[self.size:need] = values

@@ -61,21 +61,23 @@ class CellsBase:
     pieces, and the pieces each edge toggles or carries. ``version`` changes with every
     edit of the scene (a walker then stands again where it was)."""
 
-    def __init__(self, scene, avatar, grid, pieces):
-        self.scene = scene
+    def __init__(self, avatar, grid):
         self.avatar = avatar
         self.grid = grid
-        self.pieces = pieces
         self.version = 0
         self._records = {}
         self._refs_cache = {}
-        self._piece_objects = [None] * len(pieces)
+        self._piece_objects = {}
 
     def record(self, cell):
         rec = self._records.get(cell)
         if rec is None:
             rec = self._records[cell] = self._make_record(cell)
         return rec
+
+    def outline(self, cell):
+        """The cell's polygon (.xs, .ys); a full structure has it in the record."""
+        return self.record(cell)
 
     def edge_toggles(self, edge):
         """The flat pieces whose edges cover ``edge``: crossing it toggles them (§3.3)."""
@@ -99,7 +101,7 @@ class CellsBase:
         return refs
 
     def piece(self, i):
-        obj = self._piece_objects[i]
+        obj = self._piece_objects.get(i)
         if obj is None:
             obj = self._piece_objects[i] = _piece_object(self.pieces, i, self.grid.scale)
         return obj
@@ -145,7 +147,9 @@ class CellStructure(CellsBase):
 
     def __init__(self, scene, avatar, grid, pieces, lines, tree, topology, refs,
                  face_edge_count, build_seconds):
-        super().__init__(scene, avatar, grid, pieces)
+        super().__init__(avatar, grid)
+        self.scene = scene
+        self.pieces = pieces
         # the lines a x + b y + c = 0 of all cell edges: |a|, |b| < 2^26 fit int32
         self.line_ab = lines[:, :2].astype(np.int32)
         self.line_c = lines[:, 2].copy()

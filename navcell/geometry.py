@@ -8,8 +8,6 @@ collinearity, coincident walls and T-junctions exact decisions, at any distance 
 origin.
 """
 
-import itertools
-
 import numpy as np
 
 GRID = 2 ** 24           # grid units across the scene's larger horizontal extent
@@ -26,11 +24,12 @@ class Grid:
         self.scale = float(scale)
 
     @classmethod
-    def fitting(cls, vertices):
-        if len(vertices) == 0:
+    def fitting(cls, scene):
+        """The grid of a scene's faces (vertices no face uses do not count)."""
+        if scene.face_count == 0:
             return cls(0.0, 0.0, 1.0)
-        lo = vertices[:, :2].min(axis=0)
-        extent = float((vertices[:, :2].max(axis=0) - lo).max())
+        lo = scene.face_lo.min(axis=0)
+        extent = float((scene.face_hi.max(axis=0) - lo).max())
         return cls(lo[0], lo[1], GRID / extent if extent > 0 else 1.0)
 
     def to_grid(self, x, y):
@@ -110,6 +109,14 @@ class Pieces:
     def __len__(self):
         return len(self.face)
 
+    def joined(self, other, vertices, grid):
+        """These pieces, then ``other``'s (both of one scene's ``vertices``)."""
+        return Pieces(np.concatenate([self.face, other.face]),
+                      np.concatenate([self.walkable, other.walkable]),
+                      np.concatenate([self.vertical, other.vertical]),
+                      np.concatenate([self.starts, other.starts[1:] + self.starts[-1]]),
+                      np.concatenate([self.vertex, other.vertex]), vertices, grid)
+
     def ring(self, i):
         s, e = self.starts[i], self.starts[i + 1]
         return self.xy[s:e], self.z[s:e], self.snapped[s:e]
@@ -121,7 +128,7 @@ def scene_pieces(scene, grid, min_walkable_nz):
     gxy = np.column_stack(grid.to_grid(verts[:, 0], verts[:, 1]))
     snapped = np.rint(gxy)
     gverts = np.column_stack([gxy, verts[:, 2]])
-    rings, faces = _planar_rings(scene.polygons, gverts)
+    rings, faces = _planar_rings(scene.corner_start, scene.corners, gverts)
     groups = []
     for idx, face in zip(rings, faces):
         normal = _newell(gverts[idx], grid.scale)
@@ -136,11 +143,10 @@ def scene_pieces(scene, grid, min_walkable_nz):
     return _gather(groups, verts, grid)
 
 
-def _planar_rings(polygons, gverts):
-    """Group polygons by vertex count; fan non-planar ones into triangles."""
-    lengths = np.fromiter(map(len, polygons), np.int64, len(polygons))
-    flat = np.fromiter(itertools.chain.from_iterable(polygons), np.int64, int(lengths.sum()))
-    starts = np.cumsum(lengths) - lengths
+def _planar_rings(corner_start, flat, gverts):
+    """Group polygons (CSR) by vertex count; fan non-planar ones into triangles."""
+    lengths = np.diff(corner_start)
+    starts = corner_start[:-1]
     tris, tri_faces = [], []
     rings, faces = [], []
     for size in np.unique(lengths).tolist():

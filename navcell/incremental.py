@@ -7,10 +7,16 @@ left to insert: a *finished* cell, never split again. A finished cell's record l
 neighbours along each edge; finding them finishes the leaves on the other side of that
 edge, so every record the walker reads is complete, and stays valid while the rest of the
 tree is refined. The walker reads these records exactly as it reads a full build's.
+
+Nothing is done for the whole scene up front but a bounding box per face: faces become
+pieces and face edges only when a leaf holding them is opened, and a leaf holding many
+faces is first halved by an axis-parallel line (a regular partition, §4.2), so opening
+the leaf under the walker touches only the faces around it.
 """
 
 import math
 import time
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -18,29 +24,203 @@ from .build import (
     CANDIDATES,
     ON_LINE,
     SCORE_SAMPLE,
-    grouped_running_max,
+    Growing,
+    LineTable,
+    Partition,
+    Splits,
+    _root_polygon,
     bound_cell_lines,
+    build,
+    face_edges,
+    grouped_running_max,
     intersections,
+    union_segments,
 )
-from .cells import CellRecord, CellsBase, CellStructure
-from .geometry import along
+from .cells import CellRecord, CellsBase
+from .geometry import Grid, Pieces, along, ranks, scene_pieces
 from .halfedge import Topology, packed
 
 BIG_LEAF = 256        # build_ahead splits a leaf with more waiting pieces one line at a time
+KD_FACES = 48         # a leaf holding more raw faces than this is halved before it is opened
+
+
+class LazyPartition(Partition):
+    """A ``Partition`` whose leaves hold *raw* faces (by bounding box) until opened."""
+
+    def __init__(self, scene, avatar):
+        self.avatar, self.scene = avatar, scene
+        self.grid = grid = Grid.fitting(scene)
+        self.lines = LineTable(np.zeros((0, 3), dtype=np.int64))
+        root = _root_polygon(self.lines)
+        self.root_lines = frozenset(root[2])
+        self.splits = Splits(root)
+        self.set_segments(np.zeros(0, np.int64), np.zeros((0, 2)), np.zeros((0, 2)))
+        self.pending = {}
+        self._rng = np.random.default_rng(0)
+        faces = scene.face_count
+        origin = (grid.origin_x, grid.origin_y)
+        self.face_lo = (scene.face_lo - origin) * grid.scale
+        self.face_hi = (scene.face_hi - origin) * grid.scale
+        self.raw = {0: np.arange(faces)} if faces else {}
+        self.face_done = np.zeros(faces, dtype=bool)
+        self.face_rows = np.zeros((faces, 2), dtype=np.int64)   # its face edges' rows
+        self.pieces = Pieces(*(np.zeros(0, t) for t in (np.int64, bool, bool)),
+                             np.zeros(1, np.int64), np.zeros(0, np.int64), scene.vertices,
+                             grid)
+        self.edges = SimpleNamespace(
+            piece=Growing(np.int64), line=Growing(np.int64), t0=Growing(np.float64),
+            t1=Growing(np.float64), start=Growing(np.float64, row_shape=(2,)),
+            end=Growing(np.float64, row_shape=(2,)), abc=Growing(np.int64, row_shape=(3,)))
+        self._by_line = {}        # line -> [(t0, t1, piece, vertical) of its face edges]
+
+    def waiting_nodes(self):
+        return list(self.pending) + list(self.raw)
+
+    # ----- opening a leaf of raw faces ---------------------------------------------------
+    def open(self, node):
+        """Halve a leaf of many raw faces, or turn its faces into waiting pieces."""
+        faces = self.raw.pop(node)
+        if len(faces) <= KD_FACES or not self._halve(node, faces):
+            self._make_pieces(faces[~self.face_done[faces]])
+            self._queue_clipped(node, faces)
+
+    def _halve(self, node, faces):
+        """Split by an axis line at the median face; False if that separates too little."""
+        _, x, y, _ = self.splits.polygons(np.array([node]))
+        axis = 0 if np.ptp(x) >= np.ptp(y) else 1
+        ends = (x.min(), x.max()) if axis == 0 else (y.min(), y.max())
+        lo, hi = self.face_lo[faces, axis], self.face_hi[faces, axis]
+        cut = round(float(np.median((lo + hi) / 2)))
+        if not ends[0] < cut < ends[1]:
+            cut = round(float(sum(ends) / 2))
+        # a face goes where its box reaches; one touching the line from above, to both
+        positive, negative = hi > cut, lo <= cut
+        if max(positive.sum(), negative.sum()) > 0.9 * len(faces):
+            return False
+        line = self.lines.id_of(1, 0, -cut) if axis == 0 else self.lines.id_of(0, 1, -cut)
+        if not len(self.splits.cut(np.array([node]), np.array([line]), self.lines, bound=True)):
+            return False
+        child = int(self.splits.positive.data[node])
+        for kid, inside in ((child, positive), (child + 1, negative)):
+            if inside.any():
+                self.raw[kid] = faces[inside]
+        return True
+
+    def _make_pieces(self, faces):
+        """Pieces and face edges of faces seen for the first time."""
+        if not len(faces):
+            return
+        scene, grid = self.scene, self.grid
+        counts = scene.corner_start[faces + 1] - scene.corner_start[faces]
+        corners = scene.corners[np.repeat(scene.corner_start[faces], counts) + ranks(counts)]
+        used, local = np.unique(corners, return_inverse=True)
+        part = SimpleNamespace(vertices=scene.vertices[used],
+                               corner_start=np.concatenate([[0], np.cumsum(counts)]),
+                               corners=local)
+        pieces = scene_pieces(part, grid, self.avatar.min_walkable_nz)
+        pieces.face, pieces.vertex = faces[pieces.face], used[pieces.vertex]
+        first_piece = len(self.pieces)
+        self.pieces = self.pieces.joined(pieces, scene.vertices, grid)
+        edges = face_edges(pieces)
+        ids = np.array([self.lines.id_of(*row) for row in edges.unique_lines.tolist()],
+                       dtype=np.int64)
+        line = ids[edges.line] if len(ids) else edges.line
+        face = pieces.face[edges.piece]
+        order = np.argsort(face, kind="stable")
+        first_row = self.edges.piece.size
+        store = self.edges
+        for name, values in (("piece", edges.piece + first_piece), ("line", line),
+                             ("t0", edges.t0), ("t1", edges.t1), ("start", edges.start),
+                             ("end", edges.end), ("abc", edges.abc)):
+            getattr(store, name).extend(values[order])
+        per_face = np.bincount(np.searchsorted(faces, face), minlength=len(faces))
+        ends = first_row + np.cumsum(per_face)
+        self.face_rows[faces] = np.column_stack([ends - per_face, ends])
+        self.face_done[faces] = True
+        self._index_by_line(line[order], edges.abc[order], edges.t0[order], edges.t1[order],
+                            edges.piece[order] + first_piece)
+
+    def _index_by_line(self, line, abc, t0, t1, piece):
+        norm = np.hypot(*abc[:, :2].T.astype(np.float64))
+        vertical = self.pieces.vertical[piece]
+        order = np.argsort(line, kind="stable")
+        bounds = np.flatnonzero(np.diff(line[order])) + 1
+        for rows in np.split(order, bounds):
+            if len(rows):
+                key = int(line[rows[0]])
+                chunk = (t0[rows] / norm[rows], t1[rows] / norm[rows], piece[rows],
+                         vertical[rows])
+                self._by_line.setdefault(key, []).append(chunk)
+
+    def edges_on(self, line):
+        """(t0, t1, piece, vertical) of the face edges seen so far on ``line``."""
+        chunks = self._by_line.get(line)
+        if not chunks:
+            return None
+        if len(chunks) > 1:
+            chunks[:] = [tuple(np.concatenate(parts) for parts in zip(*chunks))]
+        return chunks[0]
+
+    def _queue_clipped(self, node, faces):
+        """The node's part of its faces' edges, as pieces waiting in it. Parts on the
+        node's border are inserted already (its border is made of cell edges)."""
+        counts = self.face_rows[faces, 1] - self.face_rows[faces, 0]
+        rows = np.repeat(self.face_rows[faces, 0], counts) + ranks(counts)
+        store = self.edges
+        line, p, q = union_segments(*(getattr(store, name).data[rows]
+                                      for name in ("line", "t0", "t1", "start", "end")))
+        u0, u1 = self._clip(node, p, q)
+        keep = u1 - u0 > 1e-12
+        first = len(self.seg_line)
+        self.set_segments(np.concatenate([self.seg_line, line[keep]]),
+                          np.concatenate([self.seg_p, p[keep]]),
+                          np.concatenate([self.seg_q, q[keep]]))
+        if keep.any():
+            self.pending[node] = (np.arange(first, len(self.seg_line)), u0[keep], u1[keep])
+
+    def _clip(self, node, p, q):
+        """The parameter range (u0, u1) of each segment p-q inside the node's polygon."""
+        _, x, y, edge_line = self.splits.polygons(np.array([node]))
+        cx, cy = x.mean(), y.mean()
+        u0, u1 = np.zeros(len(p)), np.ones(len(p))
+        for a, b, c in self.lines.abc[np.unique(edge_line)].astype(np.float64).tolist():
+            inward = 1.0 if a * cx + b * cy + c > 0 else -1.0
+            d0 = inward * (a * p[:, 0] + b * p[:, 1] + c)
+            d1 = inward * (a * q[:, 0] + b * q[:, 1] + c)
+            eps = ON_LINE * math.hypot(a, b)
+            out = (d0 <= eps) & (d1 <= eps)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = d0 / (d0 - d1)
+            u0 = np.where(out, 1.0, np.where((d0 < 0) & (d1 > 0), np.maximum(u0, t), u0))
+            u1 = np.where(out, 0.0, np.where((d0 > 0) & (d1 < 0), np.minimum(u1, t), u1))
+        return u0, u1
 
 
 class IncrementalCells(CellsBase):
     """A cell structure that builds itself as it is walked (see ``navcell.build``)."""
 
-    def __init__(self, partition, build_seconds):
-        super().__init__(partition.scene, partition.avatar, partition.grid, partition.pieces)
-        self._partition = partition
-        self.build_seconds = build_seconds
-        self.face_edge_count = len(partition.edges)
+    def __init__(self, scene, avatar):
+        started = time.perf_counter()
+        self._partition = partition = LazyPartition(scene, avatar)
+        super().__init__(avatar, partition.grid)
+        self.build_seconds = time.perf_counter() - started
         self._rng = np.random.default_rng(0)
-        self._edge_index = None
         self._flat_boxes = None
+        self._totals = None
         self._focus = (0.0, 0.0)
+
+    @property
+    def scene(self):
+        return self._partition.scene
+
+    @property
+    def pieces(self):
+        """The pieces made so far (piece ids are in the order faces were opened)."""
+        return self._partition.pieces
+
+    @property
+    def face_edge_count(self):
+        return self._scene_totals()[0]
 
     # ----- point location, splitting on the way ----------------------------------------------
     def locate(self, gx, gy):
@@ -54,14 +234,24 @@ class IncrementalCells(CellsBase):
                 a, b, c = self._coef(line)
                 node = int(splits.positive.data[node] if a * gx + b * gy + c > 0
                            else splits.negative.data[node])
-            elif node in self._partition.pending:
-                self._split_toward(node, gx, gy)
-            else:
+            elif not self._open(node, gx, gy):
                 return node
 
     def _coef(self, line):
         a, b, c = self._partition.lines.abc[line].tolist()
         return float(a), float(b), float(c)
+
+    def _open(self, node, gx, gy):
+        """Work on a leaf that is not finished, toward a point; False if it is finished."""
+        partition = self._partition
+        if node in partition.raw:
+            partition.open(node)
+            self._bound_finished(node)
+        elif node in partition.pending:
+            self._split_toward(node, gx, gy)
+        else:
+            return False
+        return True
 
     def _split_toward(self, node, gx, gy):
         """Split a waiting leaf once, by the candidate line (§4.2, incremental) that leaves
@@ -87,7 +277,7 @@ class IncrementalCells(CellsBase):
             n = todo.pop()
             if splits.line.data[n] >= 0:
                 todo += [int(splits.positive.data[n]), int(splits.negative.data[n])]
-            elif n not in partition.pending:
+            elif n not in partition.pending and n not in partition.raw:
                 done.append(n)
         bound_cell_lines(partition.lines, splits, np.array(done, dtype=np.int64))
 
@@ -156,8 +346,7 @@ class IncrementalCells(CellsBase):
             while True:
                 ln = int(splits.line.data[node])
                 if ln < 0:
-                    if node in partition.pending:
-                        self._split_toward(node, (ax + bx) / 2, (ay + by) / 2)
+                    if self._open(node, (ax + bx) / 2, (ay + by) / 2):
                         continue
                     found.append((node, (ax, ay, bx, by)))
                     break
@@ -181,30 +370,27 @@ class IncrementalCells(CellsBase):
                 node = positive if da + db > 0 else negative
         return found
 
+    def outline(self, cell):
+        """The cell's polygon (.xs, .ys), without finding its neighbours."""
+        rec = self._records.get(cell)
+        if rec is not None:
+            return rec
+        _, x, y, _ = self._partition.splits.polygons(np.array([cell]))
+        return SimpleNamespace(xs=x.tolist(), ys=y.tolist())
+
     def _edge_piece_ids(self, edge):
         """The pieces a cell edge refers to, found among the face edges on its line, with
         the rules of ``halfedge.face_edge_refs``: flat pieces covering its middle an odd
         number of times, vertical pieces overlapping it at all."""
         line, t0, t1 = edge
-        lines, lo, hi, piece, vertical = self._face_edges_by_line()
-        first, last = np.searchsorted(lines, [line, line + 1])
-        lo, hi, piece, vertical = lo[first:last], hi[first:last], piece[first:last], \
-            vertical[first:last]
+        on_line = self._partition.edges_on(line)
+        if on_line is None:
+            return []
+        lo, hi, piece, vertical = on_line
         mid = (t0 + t1) / 2
-        flat_hits = piece[~vertical & (lo <= mid) & (hi > mid)]
-        ids, count = np.unique(flat_hits, return_counts=True)
+        ids, count = np.unique(piece[~vertical & (lo <= mid) & (hi > mid)], return_counts=True)
         walls = np.unique(piece[vertical & (hi > t0) & (lo < t1)])
         return ids[count % 2 == 1].tolist() + walls.tolist()
-
-    def _face_edges_by_line(self):
-        if self._edge_index is None:
-            edges = self._partition.edges
-            order = np.argsort(edges.line, kind="stable")
-            norm = np.hypot(*edges.abc[order, :2].T.astype(np.float64))
-            self._edge_index = (edges.line[order], edges.t0[order] / norm,
-                                edges.t1[order] / norm, edges.piece[order],
-                                self.pieces.vertical[edges.piece[order]])
-        return self._edge_index
 
     # ----- the faces over a point ------------------------------------------------------------
     def faces_at(self, gx, gy):
@@ -225,8 +411,8 @@ class IncrementalCells(CellsBase):
         return cell, frozenset(faces)
 
     def _boxes(self):
-        """Bounding boxes of the flat pieces (lo, hi, piece ids)."""
-        if self._flat_boxes is None:
+        """Bounding boxes of the flat pieces made so far (lo, hi, piece ids)."""
+        if self._flat_boxes is None or self._flat_boxes[3] != len(self.pieces):
             pieces = self.pieces
             flat = np.flatnonzero(~pieces.vertical)
             if len(flat):
@@ -234,8 +420,8 @@ class IncrementalCells(CellsBase):
                 hi = np.maximum.reduceat(pieces.snapped, pieces.starts[:-1])[flat]
             else:
                 lo = hi = np.zeros((0, 2))
-            self._flat_boxes = (lo, hi, flat)
-        return self._flat_boxes
+            self._flat_boxes = (lo, hi, flat, len(pieces))
+        return self._flat_boxes[:3]
 
     # ----- building ahead, finishing, editing -----------------------------------------------
     def build_ahead(self, seconds):
@@ -243,8 +429,11 @@ class IncrementalCells(CellsBase):
         ``seconds`` (call it when a frame has time to spare). True once nothing waits."""
         deadline = time.perf_counter() + seconds
         partition = self._partition
-        while partition.pending and time.perf_counter() < deadline:
+        while (partition.pending or partition.raw) and time.perf_counter() < deadline:
             node = self._nearest_waiting()
+            if node in partition.raw:
+                self._open(node, *self._focus)
+                continue
             seg, u0, u1 = partition.pending[node]
             if len(seg) > BIG_LEAF:
                 partition.pending.pop(node)
@@ -254,10 +443,10 @@ class IncrementalCells(CellsBase):
             else:
                 partition.descend(*partition.take([node]), choose=partition.choose_full)
                 self._bound_finished(node)
-        return not partition.pending
+        return not (partition.pending or partition.raw)
 
     def _nearest_waiting(self):
-        nodes = np.fromiter(self._partition.pending, dtype=np.int64)
+        nodes = np.array(self._partition.waiting_nodes(), dtype=np.int64)
         counts, x, y, _ = self._partition.splits.polygons(nodes)
         owner = np.repeat(np.arange(len(nodes)), counts)
         cx = np.bincount(owner, weights=x) / counts
@@ -266,27 +455,21 @@ class IncrementalCells(CellsBase):
         return int(nodes[np.argmin((cx - fx) ** 2 + (cy - fy) ** 2)])
 
     def completed(self):
-        """The full structure: every waiting piece inserted (for saving, say)."""
-        started = time.perf_counter()
-        partition = self._partition
-        partition.descend(*partition.take(), choose=partition.choose_full)
-        bound_cell_lines(partition.lines, partition.splits, partition.splits.leaves())
-        return CellStructure.from_partition(
-            partition, self.build_seconds + time.perf_counter() - started)
+        """The full structure of the same scene (for saving, say)."""
+        return build(self.scene, self.avatar)
 
     def add_object(self, object_id, vertices, polygons):
-        """Add an object's faces: they wait in the leaves they reach."""
-        self._partition.add_object(object_id, vertices, polygons)
-        self._restart()
+        """Add an object's faces. Nothing is built up front here, so the structure starts
+        again on the edited scene, as lazily as at first."""
+        self._restart(self.scene.with_object(object_id, vertices, polygons))
 
     def remove_object(self, object_id):
-        """Remove an object's faces; leaves apart only for them merge."""
-        self._partition.remove_object(object_id)
-        self._restart()
+        """Remove an object's faces (later faces move up); starts again lazily."""
+        self._restart(self.scene.without_object(object_id))
 
-    def _restart(self):
+    def _restart(self, scene):
         version = self.version
-        self.__init__(self._partition, self.build_seconds)
+        self.__init__(scene, self.avatar)
         self.version = version + 1
 
     # ----- reports -----------------------------------------------------------------------
@@ -297,12 +480,25 @@ class IncrementalCells(CellsBase):
         return self._stats(topology.cell_count, len(topology.edge_line),
                            len(topology.vertex_xy), self._inserted_count())
 
+    def _scene_totals(self):
+        """(face edges, distinct face-edge lines) of the whole scene, counted once."""
+        if self._totals is None:
+            edges = face_edges(scene_pieces(self.scene, self.grid, self.avatar.min_walkable_nz))
+            self._totals = (len(edges), len(edges.unique_lines))
+        return self._totals
+
     def _inserted_count(self):
-        """Face edges that no waiting piece overlaps."""
-        partition, edges = self._partition, self._partition.edges
+        """Face edges seen so far that no waiting piece overlaps, of faces no leaf holds
+        raw."""
+        partition = self._partition
+        edges = SimpleNamespace(**{name: g.data for name, g in vars(partition.edges).items()})
+        raw = np.zeros(self.scene.face_count, dtype=bool)
+        for faces in partition.raw.values():
+            raw[faces] = True
+        settled = ~raw[self.pieces.face[edges.piece]]
         seg, u0, u1, _ = partition.waiting()
         if not len(seg):
-            return len(edges)
+            return int(settled.sum())
         line = partition.seg_line[seg]
         abc = partition.lines.abc[line].astype(np.float64)
         norm = np.hypot(abc[:, 0], abc[:, 1])
@@ -319,23 +515,25 @@ class IncrementalCells(CellsBase):
         found = last >= 0
         last = np.maximum(last, 0)
         overlapped = found & (line[last] == edges.line) & (reach[last] > et0)
-        return int(len(edges) - overlapped.sum())
+        return int((settled & ~overlapped).sum())
 
     @property
     def nbytes(self):
         splits = self._partition.splits
         stores = (splits.line, splits.positive, splits.negative, splits.bound, splits.start,
                   splits.count, splits.x, splits.y, splits.edge_line)
-        waiting = sum(a.nbytes for v in self._partition.pending.values() for a in v)
-        return sum(g.data.nbytes for g in stores) + self._partition.lines.abc.nbytes + waiting
+        partition = self._partition
+        waiting = sum(a.nbytes for v in partition.pending.values() for a in v) + \
+            sum(faces.nbytes for faces in partition.raw.values())
+        seen = sum(g.data.nbytes for g in vars(partition.edges).values())
+        return sum(g.data.nbytes for g in stores) + partition.lines.abc.nbytes + waiting + seen
 
     @property
     def lines_inserted(self):
         """Distinct face-edge lines some split has used, and how many lines there are."""
         splits = self._partition.splits
         used = splits.line.data[(splits.line.data >= 0) & ~splits.bound.data]
-        used = used[used < self._partition.face_line_count]
-        return len(np.unique(used)), self._partition.face_line_count
+        return len(np.unique(used)), self._scene_totals()[1]
 
 
 def _inside(ring, px, py):

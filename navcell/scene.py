@@ -1,5 +1,6 @@
 """Scene input and avatar parameters, with the checks that make bad input fail early."""
 
+import itertools
 import math
 import operator
 from dataclasses import dataclass, fields, replace
@@ -36,6 +37,22 @@ class SceneMesh:
         self.vertices = verts
         self.polygons = polys
         self.object_ids = ids.astype(np.int64)
+        self._set_corners()
+
+    def _set_corners(self):
+        """The polygons as arrays too (CSR: ``corner_start``, ``corners``) and their boxes,
+        made once here so that builds do not walk the Python lists again."""
+        lengths = np.fromiter(map(len, self.polygons), np.int64, len(self.polygons))
+        self.corner_start = np.concatenate([[0], np.cumsum(lengths)])
+        self.corners = np.fromiter(itertools.chain.from_iterable(self.polygons), np.int64,
+                                   int(self.corner_start[-1]))
+        # each face's x, y bounding box: where an incremental build looks for faces
+        if len(self.polygons):
+            corner_xy = self.vertices[self.corners, :2]
+            self.face_lo = np.minimum.reduceat(corner_xy, self.corner_start[:-1])
+            self.face_hi = np.maximum.reduceat(corner_xy, self.corner_start[:-1])
+        else:
+            self.face_lo = self.face_hi = np.zeros((0, 2))
 
     @property
     def face_count(self):
@@ -46,6 +63,7 @@ class SceneMesh:
         """A scene from parts already checked: no per-polygon work."""
         scene = cls.__new__(cls)
         scene.vertices, scene.polygons, scene.object_ids = vertices, polygons, object_ids
+        scene._set_corners()
         return scene
 
     def with_object(self, object_id, vertices, polygons):

@@ -763,8 +763,8 @@ def _near_pieces(cells, cell, faces, radius):
                 found.update(cells.edge_verticals_ids(edge))
                 if other < 0 or other in seen:
                     continue
-                orec = cells.record(other)
-                if _polygon_gap(home, orec) > radius:
+                # the outline is enough to tell: a record is made only for cells searched
+                if _polygon_gap(home, cells.outline(other)) > radius:
                     continue
                 seen[other] = seen[c] ^ cells.edge_toggles(edge)
                 found.update(seen[other])
@@ -774,7 +774,8 @@ def _near_pieces(cells, cell, faces, radius):
 
 
 def _polygon_gap(a, b):
-    """Distance between two convex cells that do not overlap (0 when they touch)."""
+    """Distance between two convex cells (records or outlines: .xs, .ys) that do not
+    overlap (0 when they touch)."""
     best = math.inf
     for p, q in ((a, b), (b, a)):
         n = len(q.xs)
