@@ -102,9 +102,17 @@ def blender_costs(scene, rng):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="python -m navcell.bench", description=__doc__)
+    parser.add_argument("what", nargs="?", choices=("costs", "paper"), default="costs",
+                        help="costs: build and walk costs against Blender's (default); "
+                             "paper: the paper's tables, ours next to its own")
     parser.add_argument("--sizes", type=int, nargs="*", default=[1000, 10000, 100000],
                         help="random-box scene sizes in faces (default: 1k 10k 100k)")
     args = parser.parse_args(argv)
+    if args.what == "paper":
+        from .paper import main as paper_tables
+
+        paper_tables()
+        return
     rng = np.random.default_rng(1)
     columns = ("scene", "faces", "cells", "cell edges", "cells/face", "build s",
                "BVH build s", "build/BVH", "nbytes/scene", "move us", "crossed/frame",

@@ -23,8 +23,8 @@ from .geometry import (
 from .scene import Avatar
 
 MAX_CELL_LINES = 8      # §4.3 footnote: bound on a cell's non-collinear boundary lines
-CANDIDATES = 6          # §4.2: splitters tried per cell
-SCORE_SAMPLE = 48       # pieces of a cell the candidates are scored on
+CANDIDATES = 12         # §4.2: splitters tried per cell
+SCORE_SAMPLE = 96       # pieces of a cell the candidates are scored on
 ON_LINE = 1e-6          # grid units: a polygon vertex this close to a split line is on it
 
 
@@ -492,8 +492,12 @@ def choose_splitters(abc, seg_line, seg_p, seg_q, piece_seg, u0, u1, node, rng):
     Up to CANDIDATES pieces per cell are tried, all cells at once; ties go to the more
     even split. Returns (cells, chosen lines).
     """
+    # a piece cut at both ends spans its cell: splitting along it extends no line past
+    # face edges (a free cut), so those are sampled first and win
+    free = (u0 > 0) & (u1 < 1)
     # one int64 key: the cell, then a random rank, so each cell's first few are a sample
-    order = np.argsort((node << 21) | rng.integers(0, 1 << 21, len(node)))
+    rank_key = rng.integers(0, 1 << 20, len(node)) | ((~free).astype(np.int64) << 20)
+    order = np.argsort((node << 21) | rank_key)
     sorted_node = node[order]
     first = np.flatnonzero(np.concatenate([[True], sorted_node[1:] != sorted_node[:-1]]))
     nodes = sorted_node[first]
@@ -510,6 +514,8 @@ def choose_splitters(abc, seg_line, seg_p, seg_q, piece_seg, u0, u1, node, rng):
     node_index = np.searchsorted(nodes, node[sample])
     p, q = seg_p[piece_seg[sample]], seg_q[piece_seg[sample]]
     lo, hi = u0[sample], u1[sample]
+    cand_free = np.zeros((len(nodes), CANDIDATES), dtype=bool)
+    cand_free[np.searchsorted(nodes, node[picked]), slot] = free[picked]
     scores = np.full((len(nodes), CANDIDATES), np.inf)
     for j in range(CANDIDATES):
         line = cand[node_index, j]
@@ -525,7 +531,7 @@ def choose_splitters(abc, seg_line, seg_p, seg_q, piece_seg, u0, u1, node, rng):
         cuts = np.bincount(node_index, weights=cut, minlength=len(nodes))
         balance = np.abs(np.bincount(node_index, weights=side, minlength=len(nodes)))
         score = cuts * len(sample) + balance
-        scores[:, j] = np.where(cand[:, j] >= 0, score, np.inf)
+        scores[:, j] = np.where(cand[:, j] >= 0, np.where(cand_free[:, j], -1.0, score), np.inf)
     best = np.where(counts > 1, np.argmin(scores, axis=1), 0)
     return nodes, cand[np.arange(len(nodes)), best]
 

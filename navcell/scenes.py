@@ -101,11 +101,13 @@ class SceneBuilder:
         return self
 
 
-def random_boxes(faces, seed=0, density=0.02):
-    """Table 1-like scenes: a ground plane and random boxes (five faces each)."""
+def random_boxes(faces, seed=0, density=0.02, extent=None):
+    """Table 1-like scenes: a ground plane and random boxes (five faces each), spread at
+    ``density`` boxes per square unit, or over a square of side ``extent`` (the paper's
+    worlds were all of one extent, so the larger ones were more cluttered)."""
     rng = np.random.default_rng(seed)
     boxes = max(1, (faces - 1) // 5)
-    size = math.sqrt(boxes / density)
+    size = extent or math.sqrt(boxes / density)
     b = SceneBuilder().floor(0, 0, size, size)
     for _ in range(boxes):
         x, y = rng.uniform(0, size - 3, 2)
