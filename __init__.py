@@ -2,10 +2,10 @@
 
 import bpy
 
-from .operators import bake, clear, export, walk
+from .operators import bake, clear, export, update, walk
 from .ui import menus, overlay, panel, prefs, settings
 
-classes = (*settings.classes, *prefs.classes, *bake.classes, *clear.classes,
+classes = (*settings.classes, *prefs.classes, *bake.classes, *update.classes, *clear.classes,
            *export.classes, *walk.classes, *panel.classes, *menus.classes)
 
 

@@ -505,7 +505,10 @@ class Walker:
             else:
                 s, sc, gap = _segment_param_distance(p, qx, qy)
                 if gap < r:
-                    half = math.sqrt(r * r - gap * gap)
+                    # the disk meets the wall's line over s +- half: from the distance to
+                    # the line, not to the segment (they differ past the wall's ends)
+                    across = (qx - p.x0) * -p.uy + (qy - p.y0) * p.ux
+                    half = math.sqrt(max(r * r - across * across, 0.0))
                     if _ring_meets_box(p.ring, s - half, s + half, lo, hi):
                         nx, ny = qx - (p.x0 + p.ux * sc), qy - (p.y0 + p.uy * sc)
                         if gap <= 1e-6 * r:

@@ -2,10 +2,12 @@
 
 Two ID properties whose names start with an underscore, so Blender's Custom Properties
 panel does not list them: the structure as the bytes of a .navcell.npz file, and a small
-JSON record (format version, stats, avatar, and a fingerprint per baked object).
+JSON record (format version, stats, avatar, a fingerprint and object id per baked
+object, and a token naming this bake).
 """
 
 import json
+import uuid
 
 from ..navcell.fileformat import dumps, loads
 
@@ -13,16 +15,26 @@ STRUCTURE = "_navcell_structure"
 RECORD = "_navcell_record"
 VERSION = 1
 
-_cache = {}   # scene pointer -> (the bytes object's identity, the loaded structure)
+_cache = {}   # scene pointer -> (bake token, the loaded structure)
 
 
-def store(scene, cells, objects):
-    """Save ``cells`` baked from ``objects`` ({name: fingerprint}) into the scene."""
+def store(scene, cells, objects, ids=None):
+    """Save ``cells`` baked from ``objects`` ({name: fingerprint}, in object id order, or
+    with ``ids`` {name: object id}) into the scene."""
     stats = cells.stats()
+    token = uuid.uuid4().hex
+    ids = ids if ids is not None else {name: i for i, name in enumerate(objects)}
     scene[STRUCTURE] = dumps(cells, "npz")
     scene[RECORD] = json.dumps({"version": VERSION, "stats": stats, "objects": objects,
-                                "avatar": cells.avatar.to_dict()})
-    _cache.pop(scene.as_pointer(), None)
+                                "ids": ids, "avatar": cells.avatar.to_dict(),
+                                "bake": token})
+    # the structure in hand stays the loaded one: an update edits it in place next time
+    _cache[scene.as_pointer()] = (token, cells)
+
+
+def object_ids(record):
+    """{object name: object id in the baked scene} of a bake's record."""
+    return record.get("ids") or {name: i for i, name in enumerate(record["objects"])}
 
 
 def record(scene):
@@ -45,13 +57,13 @@ def structure(scene):
     raw = scene.get(STRUCTURE)
     if raw is None:
         return None
-    record(scene)
+    token = record(scene).get("bake")
     key = scene.as_pointer()
     cached = _cache.get(key)
-    if cached is not None and cached[0] == id(raw) and cached[1] == len(raw):
-        return cached[2]
+    if cached is not None and token is not None and cached[0] == token:
+        return cached[1]
     cells = loads(bytes(raw), "npz", name=f"the bake in scene {scene.name!r}")
-    _cache[key] = (id(raw), len(raw), cells)
+    _cache[key] = (token, cells)
     return cells
 
 

@@ -16,6 +16,7 @@ from ..ui import overlay
 from . import storage
 
 TIMER_HZ = 60
+BUILD_AHEAD_MIN = 0.002     # seconds a frame must have left to build ahead in
 MOVE_KEYS = {  # event type -> (input, value)
     "W": ("forward", 1), "UP_ARROW": ("forward", 1), "S": ("forward", -1),
     "DOWN_ARROW": ("forward", -1), "D": ("right", 1), "RIGHT_ARROW": ("right", 1),
@@ -77,8 +78,9 @@ class NAVCELL_OT_walk(bpy.types.Operator):
         if not objects:
             raise ValueError("no visible mesh objects to walk on")
         mesh = scene_mesh(context.evaluated_depsgraph_get(), objects)
-        cells = build(mesh, context.scene.navcell.avatar())
-        return cells, f"NavCell: no bake yet, built {mesh.face_count} faces on the fly"
+        cells = build(mesh, context.scene.navcell.avatar(), incremental=True)
+        return cells, (f"NavCell: no bake yet, building {mesh.face_count} faces "
+                       "incrementally as you walk")
 
     def _begin(self, context, cells):
         rv3d = context.region_data
@@ -191,6 +193,11 @@ class NAVCELL_OT_walk(bpy.types.Operator):
         self.controller.update(self._inputs(), dt)
         overlay.walking["cell"] = self.controller.walker.cell
         self._show(context)
+        cells = self.controller.walker.cells
+        spare = 1.0 / TIMER_HZ - (time.perf_counter() - now)
+        if hasattr(cells, "build_ahead") and spare > BUILD_AHEAD_MIN:
+            # an incremental build uses the rest of the frame to build around the walker
+            cells.build_ahead(spare / 2)
 
     def _teleport(self, context):
         pose = self.controller.pose()

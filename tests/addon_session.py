@@ -63,8 +63,14 @@ def moves(cells):
         walker.place(x, y)
         a, d = rng.uniform(0, 2 * math.pi), rng.uniform(0.1, 3)
         s = walker.move(x + d * math.cos(a), y + d * math.sin(a), slide=False)
-        out.append((round(s.x, 6), round(s.y, 6), round(s.z, 6), s.event))
+        out.append((s.x, s.y, s.z, s.event))
     return out
+
+
+def same_moves(a, b):
+    """Equal moves: the same events, positions within float32 noise of Blender's meshes."""
+    return all(math.isclose(p, q, abs_tol=1e-5) for m, n in zip(a, b) for p, q in
+               zip(m[:3], n[:3])) and [m[3] for m in a] == [n[3] for n in b]
 
 
 # the same geometry built directly: every visible object's faces, in object order
@@ -78,7 +84,7 @@ direct = navcell.build(navcell.SceneMesh(np.concatenate(verts), polys))
 bake_module = sys.modules[MODULE + ".operators.storage"]
 baked = bake_module.structure(bpy.context.scene)
 assert baked.stats()["faces"] == direct.stats()["faces"] == len(polys)
-assert moves(baked) == moves(direct), "the bake walks differently from a direct build"
+assert same_moves(moves(baked), moves(direct)), "the bake walks differently from a direct build"
 
 blend = work / "baked.blend"
 bpy.ops.wm.save_as_mainfile(filepath=str(blend))
@@ -86,25 +92,52 @@ bpy.ops.wm.read_homefile(use_empty=True)
 assert bake_module.structure(bpy.context.scene) is None
 bpy.ops.wm.open_mainfile(filepath=str(blend))
 reloaded = bake_module.structure(bpy.context.scene)
-assert moves(reloaded) == moves(direct), "the bake changed on save and reload"
+assert same_moves(moves(reloaded), moves(direct)), "the bake changed on save and reload"
 
 # appending the scene into another file brings the bake along
 bpy.ops.wm.read_homefile(use_empty=True)
 bpy.ops.wm.append(filepath=str(blend) + "/Scene/Scene", directory=str(blend) + "/Scene/",
                   filename="Scene")
 appended = next(s for s in bpy.data.scenes if s.get("_navcell_record"))
-assert moves(bake_module.structure(appended)) == moves(direct), "appending lost the bake"
+assert same_moves(moves(bake_module.structure(appended)), moves(direct)), "appending lost the bake"
 bpy.ops.wm.open_mainfile(filepath=str(blend))
 
 for name in ("demo.navcell.npz", "demo.navcell.json"):
     assert "FINISHED" in bpy.ops.navcell.export(filepath=str(work / name))
-    assert moves(navcell.load(work / name)) == moves(direct)
+    assert same_moves(moves(navcell.load(work / name)), moves(direct))
 try:
     bpy.ops.navcell.export(filepath=str(work / "missing" / "x.navcell.npz"))
     raise AssertionError("export into a missing folder did not fail")
 except RuntimeError as exc:
     assert "NavCell export" in str(exc) and "no such folder" in str(exc), exc
 assert not (work / "missing").exists()
+
+
+
+def world_mesh():
+    """The visible objects' faces in world space, as a SceneMesh."""
+    verts, polys = [], []
+    for obj in bpy.context.scene.objects:
+        if obj.type == "MESH" and obj.visible_get():
+            base = sum(len(v) for v in verts)
+            verts.append([(obj.matrix_world @ v.co)[:] for v in obj.data.vertices])
+            polys += [[base + i for i in p.vertices] for p in obj.data.polygons]
+    return navcell.SceneMesh(np.concatenate(verts), polys)
+
+
+# re-bake only what changed: one object moved, one deleted
+bpy.data.objects["part3"].location.x += 0.5
+bpy.data.objects.remove(bpy.data.objects["part2"])
+bpy.context.view_layer.update()
+assert "FINISHED" in bpy.ops.navcell.update()
+updated = bake_module.structure(bpy.context.scene)
+fresh_moves = moves(navcell.build(world_mesh()))
+assert same_moves(moves(updated), fresh_moves), \
+    [(m, n) for m, n in zip(moves(updated), fresh_moves) if m != n][:5]
+record = bake_module.record(bpy.context.scene)
+assert "part2" not in record["objects"] and "part3" in record["objects"]
+assert "FINISHED" in bpy.ops.navcell.update()      # nothing changed now: a no-op
+assert same_moves(moves(bake_module.structure(bpy.context.scene)), moves(updated))
 
 assert "FINISHED" in bpy.ops.navcell.clear()
 assert bake_module.structure(bpy.context.scene) is None
@@ -116,7 +149,8 @@ def registered():
 
 
 assert registered() == {"NAVCELL_OT_bake", "NAVCELL_OT_clear", "NAVCELL_OT_export",
-                        "NAVCELL_OT_walk", "NAVCELL_PT_main", "NAVCELL_MT_view"}, registered()
+                        "NAVCELL_OT_update", "NAVCELL_OT_walk", "NAVCELL_PT_main",
+                        "NAVCELL_MT_view"}, registered()
 bpy.ops.preferences.addon_disable(module=MODULE)
 assert not hasattr(bpy.types.Scene, "navcell") and not registered(), registered()
 assert all("navcell" not in getattr(h, "__module__", "") for h in

@@ -153,8 +153,11 @@ class Reference:
                 a, c = f.seg
                 s, dist = _seg_param_distance(a, c, f.u, x, y)
                 if dist < r:
-                    half = math.sqrt(r * r - dist * dist)
-                    s_a = (np.asarray([x, y]) - f.pts[0, :2]) @ f.u
+                    # the disk's chord along the face's line: from the distance to the line
+                    rel = np.asarray([x, y]) - f.pts[0, :2]
+                    across = rel[0] * f.u[1] - rel[1] * f.u[0]
+                    half = math.sqrt(max(r * r - across * across, 0.0))
+                    s_a = rel @ f.u
                     if f.extent_meets(s_a - half, s_a + half, lo, hi):
                         return i
                 del s

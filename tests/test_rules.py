@@ -63,6 +63,20 @@ def test_knee_high_block_stops_the_body_by_its_radius():
     assert w.position[0] == pytest.approx(-0.25, abs=0.002)
 
 
+@pytest.mark.parametrize("start_y, angle", [(2.05, 160), (2.1, 180), (2.2, 200)])
+def test_a_wall_end_keeps_the_radius(start_y, angle):
+    # walking past the end of a wall at x = 0 (y up to 2) from beyond it: no frame may
+    # bring the body closer than its radius to the wall's end
+    b = ground().wall(0, -2, 0, 2, 0, 2.5)
+    w = walker_on(b, (0.3, start_y))
+    heading = math.radians(angle)
+    steps = frames(w, (0.3 + 2 * math.cos(heading), start_y + 2 * math.sin(heading)),
+                   slide=False)
+    closest = min(math.hypot(s.x, max(s.y - 2, 0.0)) for s in steps)
+    assert closest > 0.25 - 1e-4
+    assert steps[-1].event == "blocked"
+
+
 def test_door_with_lintel_passes_and_low_lintel_blocks():
     def door(lintel):
         b = ground()

@@ -162,10 +162,15 @@ op = Driven()
 assert op.invoke(ctx, event("NONE", "NOTHING")) == {"CANCELLED"}
 assert "constraints" in op.reports[-1][1]
 
-# 4. no bake yet: it builds on the fly and says so
+# 4. no bake yet: it builds incrementally on the fly, says so, and builds ahead in spare time
 bpy.ops.navcell.clear()
 ctx = context_for(RegionView((-2, 0, 1.6), 0.0))
 op = Driven()
 assert op.invoke(ctx, event("NONE", "NOTHING")) == {"RUNNING_MODAL"}
-assert "no bake yet" in op.reports[-1][1]
+assert "no bake yet" in op.reports[-1][1] and "incrementally" in op.reports[-1][1]
+cells = op.controller.walker.cells
+assert isinstance(cells, importlib.import_module(MODULE + ".navcell.incremental").IncrementalCells)
+before = cells.stats()["face_edges_inserted"]
+hold(op, ctx, "W", 0.5)
+assert cells.stats()["face_edges_inserted"] > before
 print("WALK OK", math.pi > 3, Quaternion() is not None)

@@ -12,6 +12,7 @@ class NAVCELL_MT_view(bpy.types.Menu):
         layout = self.layout
         layout.operator("navcell.walk")
         layout.operator("navcell.bake")
+        layout.operator("navcell.update")
         layout.operator("navcell.clear")
         layout.operator("navcell.export")
 

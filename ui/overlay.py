@@ -6,6 +6,7 @@ import gpu
 import numpy as np
 from gpu_extras.batch import batch_for_shader
 
+from ..navcell.cells import CellStructure
 from ..navcell.geometry import ranks
 from ..operators import storage
 
@@ -63,12 +64,11 @@ def _build(cells):
 
 
 def _current(cells, cell):
-    counts, x, y = cell_polygons(cells)
-    start = int(np.cumsum(counts)[cell] - counts[cell])
-    n = int(counts[cell])
+    outline = cells.outline(cell)
+    x, y = cells.grid.to_world(np.array(outline.xs), np.array(outline.ys))
+    n = len(x)
     z = ground_height(cells) + 0.002
-    corners = np.column_stack([x[start:start + n], y[start:start + n],
-                               np.full(n, z)]).astype(np.float32)
+    corners = np.column_stack([x, y, np.full(n, z)]).astype(np.float32)
     index, _ = fans(np.array([n]))
     return batch_for_shader(gpu.shader.from_builtin("UNIFORM_COLOR"), "TRIS",
                             {"pos": corners[index]})
@@ -86,19 +86,19 @@ def draw():
             return
     if cells is None:
         return
-    key = id(cells)
-    if key not in _batches or _batches[key][0] is not cells:
-        _batches.clear()
-        _batches[key] = (cells, *_build(cells))
-    _, triangles, lines = _batches[key]
     gpu.state.blend_set("ALPHA")
     # a map over everything, but under walls and floors while walking among them
     gpu.state.depth_test_set("LESS_EQUAL" if walking["cells"] is cells else "NONE")
-    smooth = gpu.shader.from_builtin("SMOOTH_COLOR")
-    triangles.draw(smooth)
     flat = gpu.shader.from_builtin("UNIFORM_COLOR")
-    flat.uniform_float("color", EDGE)
-    lines.draw(flat)
+    if isinstance(cells, CellStructure):   # an incremental build has no whole map yet
+        key = id(cells)
+        if key not in _batches or _batches[key][0] is not cells:
+            _batches.clear()
+            _batches[key] = (cells, *_build(cells))
+        _, triangles, lines = _batches[key]
+        triangles.draw(gpu.shader.from_builtin("SMOOTH_COLOR"))
+        flat.uniform_float("color", EDGE)
+        lines.draw(flat)
     if walking["cells"] is cells and walking["cell"] >= 0:
         flat.uniform_float("color", CURRENT)
         _current(cells, walking["cell"]).draw(flat)

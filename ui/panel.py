@@ -111,7 +111,9 @@ class NAVCELL_PT_main(bpy.types.Panel):
                 col.label(text=name, icon="OBJECT_DATA")
             if len(stale) > 8:
                 col.label(text=f"... and {len(stale) - 8} more")
-            col.operator("navcell.bake", text="Bake Again", icon="FILE_REFRESH")
+            row = col.row(align=True)
+            row.operator("navcell.update", text="Update Changed", icon="FILE_REFRESH")
+            row.operator("navcell.bake", text="Bake All Again")
 
 
 classes = (NAVCELL_PT_main,)
