@@ -13,6 +13,8 @@ import numpy as np
 from .geometry import ROOT_MARGIN
 from .halfedge import Topology, face_edge_refs
 
+UNRESOLVED = -3    # a record's neighbour not looked up yet (incremental builds)
+
 
 class CellRecord:
     """One cell as the walker needs it.
@@ -74,6 +76,13 @@ class CellsBase:
         if rec is None:
             rec = self._records[cell] = self._make_record(cell)
         return rec
+
+    def neighbours(self, rec):
+        """(edge, cell across it) for every half-edge of a record."""
+        return [(edge, other) for entries in rec.crossings for _, _, edge, other in entries]
+
+    def resolve(self, edge, qx, qy):
+        raise NotImplementedError("a full structure's records name every neighbour")
 
     def outline(self, cell):
         """The cell's polygon (.xs, .ys); a full structure has it in the record."""

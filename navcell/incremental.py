@@ -36,12 +36,13 @@ from .build import (
     intersections,
     union_segments,
 )
-from .cells import CellRecord, CellsBase
+from .cells import UNRESOLVED, CellRecord, CellsBase
 from .geometry import Grid, Pieces, along, ranks, scene_pieces
-from .halfedge import Topology, packed
+from .halfedge import MERGE, Topology, packed
 
 BIG_LEAF = 256        # build_ahead splits a leaf with more waiting pieces one line at a time
 KD_FACES = 48         # a leaf holding more raw faces than this is halved before it is opened
+NUDGE = 1e-3          # grid units: half the piece of an edge searched for the cell across
 
 
 class LazyPartition(Partition):
@@ -93,8 +94,9 @@ class LazyPartition(Partition):
         cut = round(float(np.median((lo + hi) / 2)))
         if not ends[0] < cut < ends[1]:
             cut = round(float(sum(ends) / 2))
-        # a face goes where its box reaches; one touching the line from above, to both
-        positive, negative = hi > cut, lo <= cut
+        # a face goes where its box reaches, one touching the line to both sides: every
+        # face with an edge on a cell's border is then opened with the cell
+        positive, negative = hi >= cut, lo <= cut
         if max(positive.sum(), negative.sum()) > 0.9 * len(faces):
             return False
         line = self.lines.id_of(1, 0, -cut) if axis == 0 else self.lines.id_of(0, 1, -cut)
@@ -208,6 +210,7 @@ class IncrementalCells(CellsBase):
         self._flat_boxes = None
         self._totals = None
         self._focus = (0.0, 0.0)
+        self._neighbours = {}
 
     @property
     def scene(self):
@@ -300,8 +303,11 @@ class IncrementalCells(CellsBase):
 
     # ----- records ---------------------------------------------------------------------------
     def _make_record(self, cell):
-        partition = self._partition
-        _, x, y, edge_line = partition.splits.polygons(np.array([cell]))
+        """The record of a finished cell. Its neighbours are found only when the walker
+        crosses to one (``resolve``) or searches around it (``neighbours``), so making a
+        record splits nothing; each edge is cut where face edges on its line end, so that
+        what crossing it toggles is the same all along each part."""
+        _, x, y, edge_line = self._partition.splits.polygons(np.array([cell]))
         xs, ys, lines_of = x.tolist(), y.tolist(), edge_line.tolist()
         count = len(xs)
         line_index, lines, crossings, edges, run = {}, [], [], [], {}
@@ -314,15 +320,15 @@ class IncrementalCells(CellsBase):
                 crossings.append([])
             along = (xs[j] - xs[k]) * -b + (ys[j] - ys[k]) * a
             run[ln] = run.get(ln, 0.0) + along
-            parts = self._across(ln, xs[k], ys[k], xs[j], ys[j], 1 if along > 0 else -1)
             norm = math.hypot(a, b)
-            first = None
-            for other, (px, py, qx, qy) in parts:
-                t0, t1 = sorted(((py * a - px * b) / norm, (qy * a - qx * b) / norm))
-                key = (ln, t0, t1)
-                first = first or key
-                crossings[line_index[ln]].append((t0, t1, key, other))
-            edges.append(first)
+            t_start, t_end = sorted(((ys[k] * a - xs[k] * b) / norm,
+                                     (ys[j] * a - xs[j] * b) / norm))
+            other = -1 if ln in self._partition.root_lines else UNRESOLVED
+            side = 1 if along > 0 else -1
+            cuts = self._face_edge_ends(ln, t_start, t_end)
+            for t0, t1 in zip(cuts, cuts[1:]):
+                crossings[line_index[ln]].append((t0, t1, (ln, t0, t1, side), other))
+            edges.append((ln, cuts[0], cuts[1], side))
         # which side of each line the cell is on: as CellStructure._make_record decides
         cx, cy = sum(xs) / count, sum(ys) / count
         lines = [(a, b, c, run[ln] < 0 if abs(run[ln]) > 1e-6 * math.hypot(a, b)
@@ -330,6 +336,49 @@ class IncrementalCells(CellsBase):
                  for ln, (a, b, c) in zip(line_index, lines)]
         return CellRecord(cell, tuple(lines), tuple(tuple(c) for c in crossings),
                           tuple(xs), tuple(ys), tuple(edges))
+
+    def _face_edge_ends(self, line, t_start, t_end):
+        """t_start, the ends of face edges on ``line`` strictly between, and t_end."""
+        on_line = self._partition.edges_on(line)
+        inner = []
+        if on_line is not None:
+            ends = np.concatenate(on_line[:2])
+            inner = np.unique(ends[(ends > t_start + MERGE) & (ends < t_end - MERGE)]).tolist()
+        return [t_start, *inner, t_end]
+
+    def resolve(self, edge, qx, qy):
+        """The finished cell across ``edge`` (a key of a record) at the point q on it."""
+        line, _, _, side = edge
+        a, b, _ = self._coef(line)
+        norm = math.hypot(a, b)
+        ux, uy = -b / norm, a / norm
+        found = self._across(line, qx - NUDGE * ux, qy - NUDGE * uy, qx + NUDGE * ux,
+                             qy + NUDGE * uy, side)
+        return found[len(found) // 2][0]
+
+    def neighbours(self, rec):
+        """(edge, cell) of every cell across the record's edges, finishing them."""
+        found = self._neighbours.get(rec.cell)
+        if found is None:
+            found = self._neighbours[rec.cell] = []
+            for entries in rec.crossings:
+                for t0, t1, edge, other in entries:
+                    if other != UNRESOLVED:
+                        found.append((edge, other))
+                        continue
+                    ax, ay, bx, by = self._points_on(edge[0], t0, t1)
+                    found += [(edge, cell) for cell, _ in
+                              self._across(edge[0], ax, ay, bx, by, edge[3])]
+        return found
+
+    def _points_on(self, line, t0, t1):
+        """The points at t0 and t1 along a line (t as in the records)."""
+        a, b, c = self._coef(line)
+        nn = a * a + b * b
+        norm = math.sqrt(nn)
+        fx, fy = -a * c / nn, -b * c / nn       # the line's point nearest the origin
+        ux, uy = -b / norm, a / norm
+        return fx + t0 * ux, fy + t0 * uy, fx + t1 * ux, fy + t1 * uy
 
     def _across(self, line, ax, ay, bx, by, side):
         """The finished cells on ``side`` (+1: a x + b y + c > 0) of ``line`` along the
@@ -382,7 +431,7 @@ class IncrementalCells(CellsBase):
         """The pieces a cell edge refers to, found among the face edges on its line, with
         the rules of ``halfedge.face_edge_refs``: flat pieces covering its middle an odd
         number of times, vertical pieces overlapping it at all."""
-        line, t0, t1 = edge
+        line, t0, t1, _ = edge
         on_line = self._partition.edges_on(line)
         if on_line is None:
             return []

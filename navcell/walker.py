@@ -10,6 +10,8 @@ refined by bisection; a cached disk that no obstacle reaches lets most frames sk
 
 import math
 
+from .cells import UNRESOLVED
+
 EPS_H = 1e-9          # height noise: a face must rise more than this to take over the floor
 EQUAL_H = 0.001       # RULES.md: heights within this are equal (no step, no fall)
 REFINE = 2e-7         # world units: how close a radius stop is pinned down (well under
@@ -386,7 +388,9 @@ class Walker:
     def _cross(self, edge, other, qx, qy, t, a, b):
         cells = self.cells
         if other < 0:
-            raise _Stop(t, -1, a, b)      # the root cell's border: the end of the world
+            if other != UNRESOLVED:
+                raise _Stop(t, -1, a, b)      # the root cell's border: the end of the world
+            other = cells.resolve(edge, qx, qy)
         faces = self._faces ^ cells.edge_toggles(edge)
         verticals = cells.edge_verticals(edge)
         piece = cells.piece
@@ -760,18 +764,16 @@ def _near_pieces(cells, cell, faces, radius):
     queue = [cell]
     while queue:
         c = queue.pop()
-        rec = cells.record(c)
-        for entries in rec.crossings:
-            for _, _, edge, other in entries:
-                found.update(cells.edge_verticals_ids(edge))
-                if other < 0 or other in seen:
-                    continue
-                # the outline is enough to tell: a record is made only for cells searched
-                if _polygon_gap(home, cells.outline(other)) > radius:
-                    continue
-                seen[other] = seen[c] ^ cells.edge_toggles(edge)
-                found.update(seen[other])
-                queue.append(other)
+        for edge, other in cells.neighbours(cells.record(c)):
+            found.update(cells.edge_verticals_ids(edge))
+            if other < 0 or other in seen:
+                continue
+            # the outline is enough to tell: a record is made only for cells searched
+            if _polygon_gap(home, cells.outline(other)) > radius:
+                continue
+            seen[other] = seen[c] ^ cells.edge_toggles(edge)
+            found.update(seen[other])
+            queue.append(other)
     piece = cells.piece
     return tuple(piece(i) for i in sorted(found))
 
