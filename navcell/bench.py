@@ -64,6 +64,27 @@ def tour(walker, scene, rng):
     return statistics.median(times) * 1e6, crossed / FRAMES
 
 
+def incremental_start(scene, rng):
+    """(seconds for an incremental build + place + first move, share of face edges
+    inserted after 200 more frames of walking)."""
+    lo, hi = scene.face_lo.min(axis=0), scene.face_hi.max(axis=0)
+    started = time.perf_counter()
+    cells = build(scene, Avatar(), incremental=True)
+    walker = Walker(cells)
+    x, y = rng.uniform(lo, hi)
+    walker.place(x, y)
+    walker.move(x + 0.01, y)
+    seconds = time.perf_counter() - started
+    heading = rng.uniform(0, 2 * math.pi)
+    for frame in range(200):
+        if frame % 60 == 0:
+            heading = rng.uniform(0, 2 * math.pi)
+        x, y, _ = walker.position
+        walker.move(x + SPEED / HZ * math.cos(heading), y + SPEED / HZ * math.sin(heading))
+    stats = cells.stats()
+    return seconds, stats["face_edges_inserted"] / stats["face_edges"]
+
+
 def blender_costs(scene, rng):
     """(BVHTree.FromPolygons s, median us of BVHTree.ray_cast, of scene.ray_cast)."""
     try:
@@ -116,13 +137,15 @@ def main(argv=None):
     rng = np.random.default_rng(1)
     columns = ("scene", "faces", "cells", "cell edges", "cells/face", "build s",
                "BVH build s", "build/BVH", "nbytes/scene", "move us", "crossed/frame",
-               "BVH ray us", "scene ray us", "move/scene ray")
+               "BVH ray us", "scene ray us", "move/scene ray", "incremental start s",
+               "start/build", "inserted after 200 frames")
     print("| " + " | ".join(columns) + " |")
     print("|" + "|".join("---" for _ in columns) + "|")
     for name, scene in scenes(args.sizes):
         cells = build(scene, Avatar())
         stats = cells.stats()
         move_us, per_frame = tour(Walker(cells), scene, rng)
+        start_seconds, inserted = incremental_start(scene, rng)
         blender = blender_costs(scene, rng)
         if blender is None:
             bvh_build, bvh_us, scene_us = (math.nan,) * 3
@@ -133,7 +156,8 @@ def main(argv=None):
                f"{bvh_build:.3f}", f"{stats['build_seconds'] / bvh_build:.0f}",
                f"{stats['nbytes'] / scene_bytes(scene):.2f}", f"{move_us:.1f}",
                f"{per_frame:.3f}", f"{bvh_us:.1f}", f"{scene_us:.1f}",
-               f"{move_us / scene_us:.2f}")
+               f"{move_us / scene_us:.2f}", f"{start_seconds:.3f}",
+               f"{start_seconds / stats['build_seconds']:.1%}", f"{inserted:.1%}")
         print("| " + " | ".join(str(v) for v in row) + " |", flush=True)
 
 
