@@ -5,10 +5,12 @@ Plain Python on numpy, no Blender. See docs in ``shared/docs/API.md`` and ``RULE
 
 from .build import build
 from .cells import CellStructure
+from .check import Reach, Report, check, reachable
 from .fileformat import FormatError, load, save
 from .incremental import IncrementalCells
 from .scene import PRESETS, Avatar, SceneMesh
 from .walker import Step, Walker
 
-__all__ = ["Avatar", "CellStructure", "FormatError", "IncrementalCells", "PRESETS", "SceneMesh",
-           "Step", "Walker", "build", "load", "save"]
+__all__ = ["Avatar", "CellStructure", "FormatError", "IncrementalCells", "PRESETS", "Reach",
+           "Report", "SceneMesh", "Step", "Walker", "build", "check", "load", "reachable",
+           "save"]

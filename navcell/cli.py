@@ -1,9 +1,10 @@
-"""python -m navcell: bake scenes into cell structures, inspect, walk and map them.
+"""python -m navcell: bake scenes into cell structures, inspect, walk, map and check them.
 
 Exit codes: 0 done, 2 bad input or usage (one line on stderr), 1 anything else.
 """
 
 import argparse
+import json
 import math
 import sys
 import time
@@ -12,7 +13,9 @@ from multiprocessing import get_context
 from pathlib import Path
 
 from .build import build
+from .check import SPACING, check, report_maps
 from .fileformat import load, save
+from .files import write_atomically
 from .picture import render_storeys, write_png
 from .scene import PRESETS, Avatar
 from .scenes import DEMO_TOUR, demo_building
@@ -88,6 +91,22 @@ def _parser():
     map_.add_argument("-o", "--output", required=True, help="the .png to write")
     map_.add_argument("--width", type=int, default=900, help="pixels per panel")
     map_.set_defaults(run=run_map)
+
+    check = sub.add_parser("check", help="what an avatar can reach, and what is in its way",
+                           description="Search the floor reachable from --from by the walking "
+                           "rules and report unreachable floor, headroom under --headroom, "
+                           "rises over --riser and (for the wheelchair) ramps over 1:12; "
+                           "writes the report as JSON and a PNG map per storey.")
+    check.add_argument("file")
+    check.add_argument("--from", dest="start", required=True, type=_point, metavar="X,Y,Z")
+    check.add_argument("--preset", choices=sorted(PRESETS), default=None,
+                       help="the avatar (default: the one the file was built for)")
+    check.add_argument("--headroom", type=float, default=2.0, help="free height (2.0)")
+    check.add_argument("--riser", type=float, default=0.2, help="highest rise (0.2)")
+    check.add_argument("--spacing", type=float, default=SPACING,
+                       help=f"grid spacing of the search ({SPACING})")
+    check.add_argument("-o", "--output", default=".", help="folder for the JSON and PNGs")
+    check.set_defaults(run=run_check)
 
     demo = sub.add_parser("demo", help="the main job: bake, export and tour a demo building",
                           description="Build the built-in demo building (two storeys, a "
@@ -227,6 +246,30 @@ def run_map(args):
     image, bands = render_storeys(cells, width=args.width)
     write_png(target, image)
     print(f"{target}: {len(bands)} storey panel(s), {image.shape[1]} x {image.shape[0]} px")
+    return 0
+
+
+# ----- check ---------------------------------------------------------------------------------
+def run_check(args):
+    if len(args.start) != 3:
+        raise UsageError("--from takes X,Y,Z (a point on or just above the floor)")
+    out = Path(args.output)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"-o {out} exists and is not a folder")
+    cells = load(args.file)
+    out.mkdir(parents=True, exist_ok=True)
+    avatar = Avatar.preset(args.preset) if args.preset else cells.avatar
+    report = check(cells, args.start, avatar, headroom=args.headroom, riser=args.riser,
+                   spacing=args.spacing)
+    for line in report.lines():
+        print(line)
+    stem = Path(args.file).name.split(".")[0]
+    json_path = out / f"{stem}.check.json"
+    write_atomically(json_path, json.dumps(report.to_dict(), indent=1).encode())
+    maps = report_maps(report, cells)
+    for k, image in enumerate(maps, 1):
+        write_png(out / f"{stem}.check-storey{k}.png", image)
+    print(f"wrote {json_path} and {len(maps)} storey map(s)")
     return 0
 
 

@@ -175,6 +175,35 @@ class Walker:
         self._placed = True
         return self._result(event, None, 0)
 
+    def snapshot(self):
+        """The walker's whole state, for ``restore``: a search can try several moves from
+        one place without placing the walker again."""
+        return (self._gx, self._gy, self._z, self._cell, self._faces, self._objects,
+                self._floor)
+
+    def restore(self, state):
+        self._gx, self._gy, self._z, self._cell, self._faces, self._objects, self._floor = \
+            state
+        self.held_away = None
+
+    def stand(self, cell, faces, floor, x, y):
+        """Stand on piece ``floor`` at (x, y) in ``cell`` whose flat pieces are ``faces``,
+        without searching (for sweeps over a structure's cells); returns the walker."""
+        self._set_cell(cell, faces)
+        self._gx, self._gy = self._grid.to_grid(float(x), float(y))
+        self._floor = floor
+        self._z = floor.height(self._gx, self._gy)
+        self._placed = True
+        return self
+
+    def fits(self):
+        """True when nothing reaches into the body's band within its radius where it
+        stands (rule 4): the body could stand here at all."""
+        if self._radius <= 0:
+            return True
+        return self._radius_hit(self._gx, self._gy, self._floor_height(self._gx, self._gy)) \
+            is None
+
     def escape(self, x, y):
         """Move as a point, ignoring the body's radius.
 
@@ -489,7 +518,8 @@ class Walker:
         r = self._radius
         step = self._step
         min_nz = self._min_nz
-        near = self._near_pieces()
+        # every piece that can matter here or for the obstacle-free disk below
+        near = self._near_pieces().around(qx, qy, r * (1.0 + SAFE_REACH))
         top = b
         for p in near:
             if not p.vertical and p.nz >= min_nz and p.zmax > b and p.zmin <= b + step:
@@ -755,6 +785,48 @@ def _segment_param_distance(p, qx, qy):
     return s, sc, math.hypot(qx - (p.x0 + p.ux * sc), qy - (p.y0 + p.uy * sc))
 
 
+class NearPieces:
+    """The pieces near a cell, bucketed on a grid of squares ``size`` across, so that a
+    question about one point looks only at the pieces around it. Pieces too big for the
+    buckets (a whole floor) are always looked at."""
+
+    SPAN = 16      # buckets a piece may cover in each axis before it is always looked at
+
+    def __init__(self, pieces, size):
+        self.size = size
+        self.always = []
+        self.buckets = {}
+        for p in pieces:
+            x0, y0, x1, y1 = _piece_box(p)
+            i0, i1 = math.floor(x0 / size), math.floor(x1 / size)
+            j0, j1 = math.floor(y0 / size), math.floor(y1 / size)
+            if i1 - i0 >= self.SPAN or j1 - j0 >= self.SPAN:
+                self.always.append(p)
+                continue
+            for i in range(i0, i1 + 1):
+                for j in range(j0, j1 + 1):
+                    self.buckets.setdefault((i, j), []).append(p)
+
+    def around(self, qx, qy, reach):
+        """The pieces whose boxes may come within ``reach`` of q, by piece index."""
+        size = self.size
+        found = {p.index: p for p in self.always}
+        for i in range(math.floor((qx - reach) / size), math.floor((qx + reach) / size) + 1):
+            for j in range(math.floor((qy - reach) / size),
+                           math.floor((qy + reach) / size) + 1):
+                for p in self.buckets.get((i, j), ()):
+                    found[p.index] = p
+        return [found[k] for k in sorted(found)]
+
+
+def _piece_box(p):
+    if p.vertical:
+        xa, ya = p.x0 + p.ux * p.smin, p.y0 + p.uy * p.smin
+        xb, yb = p.x0 + p.ux * p.smax, p.y0 + p.uy * p.smax
+        return min(xa, xb), min(ya, yb), max(xa, xb), max(ya, yb)
+    return min(p.xs), min(p.ys), max(p.xs), max(p.ys)
+
+
 def _near_pieces(cells, cell, faces, radius):
     """Breadth-first over cells within ``radius`` of ``cell``: their flat pieces (by
     exclusive-or along the search) and the vertical pieces on their edges."""
@@ -775,7 +847,7 @@ def _near_pieces(cells, cell, faces, radius):
             found.update(seen[other])
             queue.append(other)
     piece = cells.piece
-    return tuple(piece(i) for i in sorted(found))
+    return NearPieces([piece(i) for i in sorted(found)], max(2.0 * radius, 1.0))
 
 
 def _polygon_gap(a, b):

@@ -1,0 +1,133 @@
+"""The architect's checks: reachability by the walking rules, and the report's findings."""
+
+import json
+
+import pytest
+
+import navcell
+from navcell.cli import main
+from navcell.picture import storeys
+from navcell.scenes import SceneBuilder
+
+ADULT = navcell.Avatar()
+WHEELCHAIR = navcell.Avatar.preset("wheelchair")
+
+
+def ground(b=None, size=12):
+    return (b or SceneBuilder()).floor(-2, -2, size, size)
+
+
+def reach_from(builder, start, avatar=ADULT):
+    cells = navcell.build(builder.mesh(), ADULT)
+    return navcell.reachable(cells, start, avatar)
+
+
+def test_landing_behind_a_balustrade_is_not_reached():
+    # stairs up to a landing; a second platform beyond a balustrade at the landing's far end
+    b = ground().stairs(0, 0, 1.2, 6, 0.17, 0.3)
+    b.box(1.8, 0, 4, 1.2, 0, 1.02).box(4, 0, 6, 1.2, 0, 1.02)
+    b.wall(4, -0.1, 4, 1.3, 1.02, 2.1)                    # the balustrade, no gap
+    b.wall(1.8, 1.2, 6, 1.2, 1.02, 2.1).wall(1.8, 0, 6, 0, 1.02, 2.1)
+    b.wall(6, 0, 6, 1.2, 1.02, 2.1)
+    reach = reach_from(b, (-1, 0.6, 0))
+    assert reach.contains(3, 0.6, 1.02)                   # the landing, by the stairs
+    assert not reach.contains(5, 0.6, 1.02)               # behind the balustrade
+    assert reach.contains(5, 3, 0)                        # the ground beside it
+
+
+def test_a_bridge_with_no_way_up_is_walked_under_not_on():
+    b = ground().box(3, 2, 4, 6, 2.6, 2.8, bottom=True)
+    reach = reach_from(b, (0, 0, 0))
+    assert reach.contains(3.5, 4, 0)
+    assert not reach.contains(3.5, 4, 2.8)
+
+
+def test_a_ramp_too_steep_for_a_wheelchair_but_fine_on_foot():
+    b = ground().ramp(2, 0, 6, 1.5, 0, 0.5).box(6, 0, 8, 1.5, 0, 0.5)          # 1:8
+    b.ramp(2, 4, 8, 5.5, 0, 0.5).box(8, 4, 10, 5.5, 0, 0.5)                    # 1:12
+    cells = navcell.build(b.mesh(), ADULT)
+    walking = navcell.reachable(cells, (0, 3, 0), ADULT)
+    rolling = navcell.reachable(cells, (0, 3, 0), WHEELCHAIR)
+    assert walking.contains(7, 0.75, 0.5) and walking.contains(9, 4.75, 0.5)
+    assert not rolling.contains(7, 0.75, 0.5)
+    assert rolling.contains(9, 4.75, 0.5)
+    report = navcell.check(cells, (0, 3, 0), WHEELCHAIR)
+    ramps = report.steep_ramps
+    assert len(ramps) == 1 and abs(ramps[0].value - 1 / 8) < 1e-6
+    assert 2 < ramps[0].centroid[0] < 6 and ramps[0].centroid[1] < 1.6
+
+
+@pytest.mark.parametrize("door, passes", [(1.0, True), (0.7, False)])
+def test_a_door_wide_enough_for_the_wheelchair_or_not(door, passes):
+    b = ground()
+    b.wall(5, -2, 5, 3 - door / 2, 0, 2.5).wall(5, 3 + door / 2, 5, 12, 0, 2.5)
+    b.wall(5, 3 - door / 2, 5, 3 + door / 2, 2.1, 2.5)
+    rolling = reach_from(b, (2, 3, 0), WHEELCHAIR)
+    assert rolling.contains(8, 3, 0) == passes
+    assert reach_from(b, (2, 3, 0)).contains(8, 3, 0)     # on foot, both doors
+
+
+def test_a_low_beam_is_walked_around_and_reported():
+    b = ground().box(4, -2, 4.3, 7, 1.5, 1.7, bottom=True)   # a beam, open beyond y = 7
+    cells = navcell.build(b.mesh(), ADULT)
+    reach = navcell.reachable(cells, (2, 0, 0), ADULT)
+    assert reach.contains(6, 0, 0)                        # around the beam's end
+    assert not reach.contains(4.15, 0, 0)                 # under it: no clearance
+    report = navcell.check(cells, (2, 0, 0), ADULT)
+    low = report.low_headroom
+    assert low and min(r.value for r in low) == pytest.approx(1.5)
+    assert any(4 <= r.centroid[0] <= 4.3 for r in low)
+    # under the beam no body stands, so nothing on the ground is unreachable (the beam's
+    # top is walkable floor that no stair reaches, and is reported as such)
+    assert [r.level for r in report.unreachable] == [pytest.approx(1.7)]
+
+
+def test_a_storey_reached_only_by_stairs():
+    b = ground().stairs(0, 0, 1.2, 10, 0.18, 0.28)
+    b.floor(2.8, -2, 12, 12, z=1.8)
+    cells = navcell.build(b.mesh(), ADULT)
+    assert navcell.reachable(cells, (-1, 0.6, 0), ADULT).contains(8, 8, 1.8)
+    rolling = navcell.reachable(cells, (-1, 0.6, 0), WHEELCHAIR)
+    assert not rolling.contains(8, 8, 1.8) and rolling.contains(-1.5, 5, 0)
+    report = navcell.check(cells, (-1, 0.6, 0), WHEELCHAIR)
+    upstairs = [r for r in report.unreachable if r.level > 1.7]
+    assert upstairs and upstairs[0].area > 50
+    assert not navcell.check(cells, (-1, 0.6, 0), ADULT, riser=0.2).high_risers
+    risers = navcell.check(cells, (-1, 0.6, 0), ADULT, riser=0.15).high_risers
+    assert risers and risers[0].value == pytest.approx(0.18, abs=1e-6)
+
+
+def test_area_faces_and_regions():
+    b = ground(size=8).box(2, 2, 4, 4, 0, 3)              # a pillar in a 10 x 10 floor
+    reach = reach_from(b, (0, 0, 0))
+    expected = 100 - (2 + 0.5) ** 2                       # less the pillar and the radius
+    assert reach.area == pytest.approx(expected, rel=0.08)
+    assert reach.faces == [0]
+    assert len(reach.regions) == 1 and reach.regions[0].level == 0
+
+
+def test_a_start_off_the_model_reaches_nothing():
+    reach = reach_from(ground(), (50, 50, 0))
+    assert reach.area == 0 and not reach.contains(0, 0, 0)
+
+
+def test_check_command_prints_and_writes_json_and_maps(tmp_path):
+    b = ground().box(3, 2, 4, 6, 2.6, 2.8, bottom=True)
+    path = tmp_path / "bridge.navcell.npz"
+    navcell.save(navcell.build(b.mesh()), path)
+    out = tmp_path / "report"
+    assert main(["check", str(path), "--from", "0,0,0", "-o", str(out)]) == 0
+    data = json.loads((out / "bridge.check.json").read_text())
+    assert data["unreachable"] and data["unreachable"][0]["level"] == pytest.approx(2.8)
+    maps = sorted(out.glob("bridge.check-storey*.png"))
+    assert len(maps) == len(storeys(navcell.load(path)))
+    assert all(m.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for m in maps)
+    assert main(["check", str(path), "--from", "0,0"]) == 2
+
+
+def test_bad_check_arguments_say_what():
+    cells = navcell.build(ground().mesh())
+    with pytest.raises(ValueError, match="spacing must be positive"):
+        navcell.reachable(cells, (0, 0, 0), spacing=0)
+    with pytest.raises(ValueError, match="headroom must be positive"):
+        navcell.check(cells, (0, 0, 0), headroom=-1)
