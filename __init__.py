@@ -2,11 +2,11 @@
 
 import bpy
 
-from .operators import bake, clear, export, update, walk
+from .operators import bake, check, clear, export, update, walk
 from .ui import menus, overlay, panel, prefs, settings
 
 classes = (*settings.classes, *prefs.classes, *bake.classes, *update.classes, *clear.classes,
-           *export.classes, *walk.classes, *panel.classes, *menus.classes)
+           *export.classes, *walk.classes, *check.classes, *panel.classes, *menus.classes)
 
 
 def register():

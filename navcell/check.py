@@ -52,7 +52,7 @@ class Reach:
     def __init__(self, cells, avatar, start, spacing, states, rises):
         self.cells, self.avatar, self.start, self.spacing = cells, avatar, start, spacing
         self._states = states          # (i, j, face) -> walker snapshot there
-        self.rises = rises             # [(x, y, z_from, z_to)] of steps taken up
+        self.rises = rises             # [(x, y, z_from, z_to)] of each step taken up
         self._walker = Walker(cells, avatar)
         self._near = {}
         for i, j, face in states:
@@ -130,8 +130,7 @@ def reachable(cells, start, avatar=None, spacing=SPACING):
             reached = (i + di, j + dj, step.face)
             if reached in states:
                 continue
-            if step.z - snap[2] > 1e-3:
-                rises.append((tx, ty, snap[2], step.z))
+            rises += [(tx, ty, low, high) for low, high in walker.rises]
             states[reached] = walker.snapshot()
             queue.append(reached)
             if len(states) > MAX_STATES:
@@ -213,7 +212,10 @@ def check(cells, start, avatar=None, headroom=2.0, riser=0.2, spacing=SPACING):
     # low headroom where the body gets to: reached floor, and floor within its radius and
     # a grid step of it (under a beam or a stair soffit the body itself cannot go)
     near = _around(reach, math.ceil(avatar.radius / spacing) + 1)
-    low = [s for s in floor if s[4] < headroom and near(s[0], s[1], s[3])]
+    # a head strikes what is lower than the headroom but higher than half the body (lower
+    # down it is furniture, a step, or the underside of a solid: no headroom question)
+    low = [s for s in floor if avatar.clearance / 2 <= s[4] < headroom and
+           near(s[0], s[1], s[3])]
     report.low_headroom = regions_of(cells, reach, low, value=min)
     high = [(round((x - reach.start[0]) / spacing), round((y - reach.start[1]) / spacing),
              -1, z0, z1 - z0) for x, y, z0, z1 in reach.rises if z1 - z0 > riser]

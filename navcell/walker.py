@@ -123,6 +123,7 @@ class Walker:
         self._placed = False
         self._version = cells.version
         self.held_away = None    # set by a move that the radius rule held at its start
+        self.rises = []          # (from, to) of each step up the last move took
 
     def _use_grid(self, grid):
         self._grid = grid
@@ -237,6 +238,7 @@ class Walker:
         if fast is not None:
             return fast
         self._flags = set()
+        self.rises = []
         self._crossed = 0
         stop = self._advance(tx, ty)
         first = stop
@@ -445,6 +447,7 @@ class Walker:
             self._flags.add(self._landed_event)
         if z - z0 > EQUAL_H:
             self._flags.add("stepped")
+            self.rises.append((z0, z))
         elif z0 - z > EQUAL_H:
             self._flags.add("fell")
 

@@ -9,6 +9,7 @@ object, and a token naming this bake).
 import json
 import uuid
 
+from ..navcell.build import build
 from ..navcell.fileformat import dumps, loads
 
 STRUCTURE = "_navcell_structure"
@@ -72,3 +73,20 @@ def clear(scene):
         if key in scene:
             del scene[key]
     _cache.pop(scene.as_pointer(), None)
+
+
+def structure_or_build(context, incremental=False):
+    """(the scene's bake, None), or with no bake (a structure of the visible meshes built
+    now, a note saying so)."""
+    cells = structure(context.scene)
+    if cells is not None:
+        return cells, None
+    from ..navcell.blender import mesh_objects, scene_mesh
+
+    objects = mesh_objects(context.view_layer)
+    if not objects:
+        raise ValueError("no visible mesh objects to walk on")
+    mesh = scene_mesh(context.evaluated_depsgraph_get(), objects)
+    cells = build(mesh, context.scene.navcell.avatar(), incremental=incremental)
+    how = "incrementally as you walk" if incremental else "for this once"
+    return cells, f"NavCell: no bake yet, building {mesh.face_count} faces {how}"

@@ -10,7 +10,6 @@ import time
 import bpy
 from mathutils import Matrix, Vector
 
-from ..navcell.build import build
 from ..navcell.controller import Inputs, WalkController
 from ..ui import overlay
 from . import storage
@@ -52,7 +51,7 @@ class NAVCELL_OT_walk(bpy.types.Operator):
 
     def invoke(self, context, event):
         try:
-            cells, note = self._structure(context)
+            cells, note = storage.structure_or_build(context, incremental=True)
             self._begin(context, cells)
         except ValueError as exc:
             self.report({"ERROR"}, f"NavCell walk: {exc}")
@@ -67,20 +66,6 @@ class NAVCELL_OT_walk(bpy.types.Operator):
         context.workspace.status_text_set(HINTS)
         self._show(context)
         return {"RUNNING_MODAL"}
-
-    def _structure(self, context):
-        cells = storage.structure(context.scene)
-        if cells is not None:
-            return cells, None
-        from ..navcell.blender import mesh_objects, scene_mesh
-
-        objects = mesh_objects(context.view_layer)
-        if not objects:
-            raise ValueError("no visible mesh objects to walk on")
-        mesh = scene_mesh(context.evaluated_depsgraph_get(), objects)
-        cells = build(mesh, context.scene.navcell.avatar(), incremental=True)
-        return cells, (f"NavCell: no bake yet, building {mesh.face_count} faces "
-                       "incrementally as you walk")
 
     def _begin(self, context, cells):
         rv3d = context.region_data

@@ -139,6 +139,18 @@ assert "part2" not in record["objects"] and "part3" in record["objects"]
 assert "FINISHED" in bpy.ops.navcell.update()      # nothing changed now: a no-op
 assert same_moves(moves(bake_module.structure(bpy.context.scene)), moves(updated))
 
+# the check from the 3D cursor: a report kept for the panel and the overlay
+bpy.context.scene.cursor.location = (1.0, 1.0, 0.0)
+assert "FINISHED" in bpy.ops.navcell.check()
+checks = sys.modules[MODULE + ".operators.check"]
+report = checks.report_of(bpy.context.scene)
+direct_report = navcell.check(bake_module.structure(bpy.context.scene), (1.0, 1.0, 0.0))
+assert math.isclose(report.reachable_area, direct_report.reachable_area)
+assert len(report.findings()) == len(direct_report.findings())
+overlay = sys.modules[MODULE + ".ui.overlay"]
+points = overlay.finding_points(report)
+assert sum(len(p) for p in points.values()) == sum(len(r.points) for _, r in report.findings())
+
 assert "FINISHED" in bpy.ops.navcell.clear()
 assert bake_module.structure(bpy.context.scene) is None
 
@@ -148,9 +160,9 @@ def registered():
     return {name for name in dir(bpy.types) if name.startswith("NAVCELL_")}
 
 
-assert registered() == {"NAVCELL_OT_bake", "NAVCELL_OT_clear", "NAVCELL_OT_export",
-                        "NAVCELL_OT_update", "NAVCELL_OT_walk", "NAVCELL_PT_main",
-                        "NAVCELL_MT_view"}, registered()
+assert registered() == {"NAVCELL_OT_bake", "NAVCELL_OT_check", "NAVCELL_OT_clear",
+                        "NAVCELL_OT_export", "NAVCELL_OT_frame_finding", "NAVCELL_OT_update",
+                        "NAVCELL_OT_walk", "NAVCELL_PT_main", "NAVCELL_MT_view"}, registered()
 bpy.ops.preferences.addon_disable(module=MODULE)
 assert not hasattr(bpy.types.Scene, "navcell") and not registered(), registered()
 assert all("navcell" not in getattr(h, "__module__", "") for h in

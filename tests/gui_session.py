@@ -8,6 +8,7 @@ import os
 import subprocess
 
 import bpy
+from mathutils import Vector
 
 bpy.context.preferences.view.show_splash = False
 ZIP, OUT = os.environ["NAVCELL_ZIP"], os.environ["NAVCELL_OUT"]
@@ -65,6 +66,18 @@ def after_bake():
         bpy.ops.ed.redo()
     report(f"UNDO {undone and '_navcell_record' in bpy.context.scene}")
     scene = bpy.context.scene
+    # the check from the 3D cursor, then framing its first finding from the panel's list
+    scene.cursor.location = (1.0, 1.0, 0.0)
+    with bpy.context.temp_override(window=window, area=area, region=region):
+        bpy.ops.navcell.check()
+        checks = __import__(MODULE + ".operators.check", fromlist=["report_of"])
+        findings = checks.report_of(scene).findings()
+        framed = False
+        if findings:
+            bpy.ops.navcell.frame_finding(index=0)
+            centre = findings[0][1].centroid
+            framed = (area.spaces.active.region_3d.view_location - Vector(centre)).length < 1e-4
+    report(f"CHECK {len(findings)} findings, framed {framed}")
     scene.navcell.show_overlay = True
     with bpy.context.temp_override(window=window, area=area, region=region):
         bpy.ops.view3d.view_axis(type="TOP")

@@ -60,6 +60,7 @@ def test_real_gui_blender_bakes_from_the_panel(extension_zip, tmp_path):
     assert "BAKED faces 165 cells" in result, result + log
     assert "Traceback" not in log, log   # the overlay drew without errors
     assert "UNDO True" in result, result  # undo takes the bake away, redo brings it back
+    assert "framed True" in result, result  # the check found something and framed it
     assert (out / "panel.png").stat().st_size > 10000
 
 

@@ -15,6 +15,7 @@ class NAVCELL_MT_view(bpy.types.Menu):
         layout.operator("navcell.update")
         layout.operator("navcell.clear")
         layout.operator("navcell.export")
+        layout.operator("navcell.check")
 
 
 def view_menu(self, context):

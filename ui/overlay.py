@@ -8,6 +8,7 @@ from gpu_extras.batch import batch_for_shader
 
 from ..navcell.cells import CellStructure
 from ..navcell.geometry import ranks
+from ..operators import check as checks
 from ..operators import storage
 
 LIGHT, DEEP = np.array([0.85, 0.9, 1.0, 0.25]), np.array([0.15, 0.35, 0.75, 0.55])
@@ -15,6 +16,7 @@ EDGE = (0.1, 0.1, 0.2, 0.6)
 CURRENT = (1.0, 0.55, 0.1, 0.7)
 walking = {"cells": None, "cell": -1}   # set by the walk operator while it runs
 _batches = {}                           # id(cells) -> (cells, triangles, lines)
+_findings = [None, {}]                  # the report drawn, its batches per kind
 _handle = None
 
 
@@ -74,8 +76,15 @@ def _current(cells, cell):
                             {"pos": corners[index]})
 
 
+FINDING_COLOURS = {"unreachable": (0.85, 0.2, 0.15, 0.6), "low_headroom": (0.95, 0.6, 0.1, 0.6),
+                   "high_risers": (0.15, 0.35, 0.9, 0.8), "steep_ramps": (0.6, 0.25, 0.75, 0.6)}
+
+
 def draw():
     scene = bpy.context.scene
+    report = checks.report_of(scene)
+    if report is not None and scene.navcell.show_findings:
+        _draw_findings(report)
     if not scene.navcell.show_overlay:
         return
     cells = walking["cells"]
@@ -106,6 +115,34 @@ def draw():
     gpu.state.blend_set("NONE")
 
 
+def finding_points(report):
+    """{kind: (N, 3) float32 points} of the report's findings: a point per grid sample,
+    just above the floor it is on."""
+    spacing, (x0, y0, _) = report.reach.spacing, report.reach.start
+    height = {(s[0], s[1], s[2]): s[3] for s in report.floor}
+    points = {}
+    for kind, region in report.findings():
+        for i, j in region.points:
+            z = next((height[(i, j, f)] for f in region.faces if (i, j, f) in height),
+                     region.level)
+            points.setdefault(kind, []).append((x0 + i * spacing, y0 + j * spacing, z + 0.02))
+    return {kind: np.array(p, dtype=np.float32) for kind, p in points.items()}
+
+
+def _draw_findings(report):
+    shader = gpu.shader.from_builtin("UNIFORM_COLOR")
+    if _findings[0] is not report:
+        _findings[:] = [report, {kind: batch_for_shader(shader, "POINTS", {"pos": pts})
+                                 for kind, pts in finding_points(report).items()}]
+    gpu.state.blend_set("ALPHA")
+    gpu.state.point_size_set(6.0)
+    for kind, batch in _findings[1].items():
+        shader.uniform_float("color", FINDING_COLOURS[kind])
+        batch.draw(shader)
+    gpu.state.point_size_set(1.0)
+    gpu.state.blend_set("NONE")
+
+
 def register():
     global _handle
     _handle = bpy.types.SpaceView3D.draw_handler_add(draw, (), "WINDOW", "POST_VIEW")
@@ -117,4 +154,5 @@ def unregister():
         bpy.types.SpaceView3D.draw_handler_remove(_handle, "WINDOW")
         _handle = None
     _batches.clear()
+    _findings[:] = [None, {}]
     walking.update(cells=None, cell=-1)

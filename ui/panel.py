@@ -3,9 +3,11 @@
 import bpy
 
 from ..navcell.blender import fingerprint
+from ..operators import check as checks
 from ..operators import storage
 from .prefs import apply_default_avatar
 
+MAX_LISTED = 12     # findings listed in the panel (all are in the report and the overlay)
 _changed = set()     # names of objects the depsgraph reported changed since last checked
 _stale = {}          # scene pointer -> set of baked object names that no longer match
 
@@ -85,6 +87,31 @@ class NAVCELL_PT_main(bpy.types.Panel):
         layout.operator("navcell.export", icon="EXPORT")
         layout.prop(settings, "show_overlay")
         self._draw_bake(context, layout)
+        self._draw_check(context, layout)
+
+    def _draw_check(self, context, layout):
+        settings = context.scene.navcell
+        box = layout.box()
+        box.label(text="Check", icon="VIEWZOOM")
+        col = box.column(align=True)
+        col.prop(settings, "check_headroom")
+        col.prop(settings, "check_riser")
+        box.operator("navcell.check", icon="PIVOT_CURSOR")
+        report = checks.report_of(context.scene)
+        if report is None:
+            return
+        box.prop(settings, "show_findings")
+        box.label(text=f"Reachable: {report.reachable_area:.1f} square units")
+        findings = report.findings()
+        if not findings:
+            box.label(text="No findings", icon="CHECKMARK")
+        col = box.column(align=True)
+        for index, (kind, region) in enumerate(findings[:MAX_LISTED]):
+            text = f"{checks.LABELS[kind]}: {region.area:.1f} at level {region.level:.2f}"
+            col.operator("navcell.frame_finding", text=text,
+                         icon="ERROR").index = index
+        if len(findings) > MAX_LISTED:
+            col.label(text=f"... and {len(findings) - MAX_LISTED} more")
 
     def _draw_bake(self, context, layout):
         try:
@@ -119,4 +146,5 @@ class NAVCELL_PT_main(bpy.types.Panel):
 classes = (NAVCELL_PT_main,)
 handlers = ((bpy.app.handlers.depsgraph_update_post, note_changes),
             (bpy.app.handlers.load_post, forget_changes),
+            (bpy.app.handlers.load_post, checks.forget),
             (bpy.app.handlers.load_post, apply_default_avatar))

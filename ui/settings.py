@@ -71,6 +71,15 @@ class NavCellSettings(bpy.types.PropertyGroup):
         "the number of faces over each cell", default=False)
     collection: bpy.props.PointerProperty(
         name="Collection", description="The collection to bake", type=bpy.types.Collection)
+    check_headroom: bpy.props.FloatProperty(
+        name="Headroom", description="Free height a check asks for (UK 2.0 m, US IRC "
+        "2.03 m)", default=2.0, min=0.01, subtype="DISTANCE")
+    check_riser: bpy.props.FloatProperty(
+        name="Riser", description="Highest rise a check lets pass (codes: 0.196-0.22 m)",
+        default=0.2, min=0.001, subtype="DISTANCE")
+    show_findings: bpy.props.BoolProperty(
+        name="Show Findings", description="Shade the last check's findings on the floor",
+        default=True)
 
     def avatar(self):
         """The navcell.Avatar of these settings (ValueError names a bad field)."""
