@@ -27,6 +27,7 @@ MAX_STATES = 2_000_000   # a search bigger than this asks for a coarser spacing
 MIN_REGION = 4           # samples: smaller unreached patches are noise along walls
 WHEELCHAIR_GRADIENT = 1 / 12
 WHEELCHAIR_SLOPE = PRESETS["wheelchair"]["max_slope"]   # avatars this strict get ramp findings
+OFFSET = (0.381966, 0.618034)   # of the spacing: where the grid sits off the start
 NEIGHBOURS = ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1))
 
 
@@ -51,15 +52,25 @@ class Reach:
 
     def __init__(self, cells, avatar, start, spacing, states, rises):
         self.cells, self.avatar, self.start, self.spacing = cells, avatar, start, spacing
+        # grid points sit off the start by odd fractions of the spacing, so that they do
+        # not fall, row after row, exactly a radius from walls on round coordinates
+        self.origin = (start[0] + OFFSET[0] * spacing, start[1] + OFFSET[1] * spacing)
         self._states = states          # (i, j, face) -> walker snapshot there
         self.rises = rises             # [(x, y, z_from, z_to)] of each step taken up
         self._walker = Walker(cells, avatar)
         self._near = {}
-        for i, j, face in states:
+
+    def index_states(self):
+        for i, j, face in self._states:
             self._near.setdefault((i, j), []).append(face)
 
     def point(self, i, j):
-        return self.start[0] + i * self.spacing, self.start[1] + j * self.spacing
+        return self.origin[0] + i * self.spacing, self.origin[1] + j * self.spacing
+
+    def index(self, x, y):
+        """The grid point nearest (x, y)."""
+        return (round((x - self.origin[0]) / self.spacing),
+                round((y - self.origin[1]) / self.spacing))
 
     @property
     def area(self):
@@ -88,8 +99,8 @@ class Reach:
         if placed.face < 0 or placed.event == "teleported":
             return False
         face = placed.face
-        fi = (x - self.start[0]) / self.spacing
-        fj = (y - self.start[1]) / self.spacing
+        fi = (x - self.origin[0]) / self.spacing
+        fj = (y - self.origin[1]) / self.spacing
         near = [(math.hypot(i - fi, j - fj), i, j, f)
                 for i in range(math.floor(fi) - 1, math.floor(fi) + 3)
                 for j in range(math.floor(fj) - 1, math.floor(fj) + 3)
@@ -108,12 +119,13 @@ def reachable(cells, start, avatar=None, spacing=SPACING):
     avatar = avatar or cells.avatar
     if not spacing > 0:
         raise ValueError(f"reachable: spacing must be positive, got {spacing}")
-    x0, y0, z0 = (float(v) for v in start)
+    start = tuple(float(v) for v in start)
     walker = Walker(cells, avatar)
-    first = walker.place(x0, y0, z0)
+    first = walker.place(*start)
     states, rises = {}, []
+    reach = Reach(cells, avatar, start, spacing, states, rises)
     if first.face >= 0:
-        states[(0, 0, first.face)] = walker.snapshot()
+        states[(*reach.index(first.x, first.y), first.face)] = walker.snapshot()
     queue = deque(states)
     while queue:
         key = queue.popleft()
@@ -123,20 +135,22 @@ def reachable(cells, start, avatar=None, spacing=SPACING):
             if (i + di, j + dj, face) in states:
                 continue    # reached on this same floor already: nothing new that way
             walker.restore(snap)
-            tx, ty = x0 + (i + di) * spacing, y0 + (j + dj) * spacing
-            step = walker.move(tx, ty, slide=False)
-            if step.event == "blocked" or step.face < 0:
+            # sliding along what stops it finds door gaps a straight move to a grid point
+            # misses; wherever the body ends, it stood there by the rules
+            step = walker.move(*reach.point(i + di, j + dj), slide=True)
+            if step.face < 0:
                 continue
-            reached = (i + di, j + dj, step.face)
+            reached = (*reach.index(step.x, step.y), step.face)
             if reached in states:
                 continue
-            rises += [(tx, ty, low, high) for low, high in walker.rises]
+            rises += [(step.x, step.y, low, high) for low, high in walker.rises]
             states[reached] = walker.snapshot()
             queue.append(reached)
             if len(states) > MAX_STATES:
                 raise ValueError(f"reachable: more than {MAX_STATES} floor samples; use a "
                                  f"coarser spacing than {spacing}")
-    return Reach(cells, avatar, (x0, y0, z0), spacing, states, rises)
+    reach.index_states()
+    return reach
 
 
 # ----- the report ------------------------------------------------------------------------------
@@ -217,8 +231,8 @@ def check(cells, start, avatar=None, headroom=2.0, riser=0.2, spacing=SPACING):
     low = [s for s in floor if avatar.clearance / 2 <= s[4] < headroom and
            near(s[0], s[1], s[3])]
     report.low_headroom = regions_of(cells, reach, low, value=min)
-    high = [(round((x - reach.start[0]) / spacing), round((y - reach.start[1]) / spacing),
-             -1, z0, z1 - z0) for x, y, z0, z1 in reach.rises if z1 - z0 > riser]
+    high = [(*reach.index(x, y), -1, z0, z1 - z0) for x, y, z0, z1 in reach.rises
+            if z1 - z0 > riser]
     report.high_risers = regions_of(cells, reach, high, value=max)
     if avatar.max_slope <= WHEELCHAIR_SLOPE:
         report.steep_ramps = _steep_ramps(cells, reach)
@@ -228,7 +242,7 @@ def check(cells, start, avatar=None, headroom=2.0, riser=0.2, spacing=SPACING):
 def floor_samples(cells, reach, avatar):
     """(i, j, face, z, free height, standable) of every grid point on every face walkable
     for ``avatar``: the grid of ``reach``, over the whole scene."""
-    spacing, (x0, y0, _) = reach.spacing, reach.start
+    spacing, (x0, y0) = reach.spacing, reach.origin
     grid = cells.grid
     piece = cells.piece
     samples = []
@@ -299,8 +313,8 @@ def regions_of(cells, reach, samples, value=None):
         found.append(patch)
     out = []
     for patch in found:
-        xs = [reach.start[0] + s[0] * spacing for s in patch]
-        ys = [reach.start[1] + s[1] * spacing for s in patch]
+        xs = [reach.origin[0] + s[0] * spacing for s in patch]
+        ys = [reach.origin[1] + s[1] * spacing for s in patch]
         zs = [s[3] for s in patch]
         out.append(Region(level=min(zs), area=len(patch) * spacing ** 2,
                           centroid=(sum(xs) / len(xs), sum(ys) / len(ys), sum(zs) / len(zs)),
@@ -344,7 +358,7 @@ def _steep_ramps(cells, reach):
 
 def _all_walkable(cells, reach, avatar):
     """(i, j, piece index, z) of grid points on pieces walkable for ``avatar``."""
-    spacing, (x0, y0, _) = reach.spacing, reach.start
+    spacing, (x0, y0) = reach.spacing, reach.origin
     grid = cells.grid
     for cell, faces in enumerate(cells.cell_faces()):
         if not faces:

@@ -57,7 +57,7 @@ def test_a_ramp_too_steep_for_a_wheelchair_but_fine_on_foot():
     assert 2 < ramps[0].centroid[0] < 6 and ramps[0].centroid[1] < 1.6
 
 
-@pytest.mark.parametrize("door, passes", [(1.0, True), (0.7, False)])
+@pytest.mark.parametrize("door, passes", [(1.0, True), (0.9, True), (0.85, True), (0.78, False)])
 def test_a_door_wide_enough_for_the_wheelchair_or_not(door, passes):
     b = ground()
     b.wall(5, -2, 5, 3 - door / 2, 0, 2.5).wall(5, 3 + door / 2, 5, 12, 0, 2.5)
@@ -131,3 +131,32 @@ def test_bad_check_arguments_say_what():
         navcell.reachable(cells, (0, 0, 0), spacing=0)
     with pytest.raises(ValueError, match="headroom must be positive"):
         navcell.check(cells, (0, 0, 0), headroom=-1)
+
+
+def courtyard():
+    """Rooms round a courtyard, and galleries over its edge that no stair reaches."""
+    b = SceneBuilder().floor(-2, -2, 26, 26)
+    for x0, y0, x1, y1 in ((0, 0, 11, 0), (13, 0, 24, 0), (24, 0, 24, 24), (24, 24, 0, 24),
+                           (0, 24, 0, 0)):
+        b.wall(x0, y0, x1, y1, 0, 7)
+    for x0, y0, x1, y1 in ((8, 8, 11, 8), (13, 8, 16, 8), (16, 8, 16, 16), (16, 16, 8, 16),
+                           (8, 16, 8, 8)):
+        b.wall(x0, y0, x1, y1, 0, 3.2)
+    for x0, y0, x1, y1 in ((6, 6, 18, 8), (6, 16, 18, 18), (6, 8, 8, 16), (16, 8, 18, 16)):
+        b.box(x0, y0, x1, y1, 3.2, 3.4, bottom=True)
+    b.wall(6, 0, 6, 2.5, 0, 3.2).wall(6, 3.4, 6, 6, 0, 3.2)        # a room, a 0.9 door
+    return b.mesh()
+
+
+@pytest.mark.parametrize("avatar", [ADULT, WHEELCHAIR], ids=["adult", "wheelchair"])
+def test_a_courtyard_with_galleries_no_stair_reaches(avatar):
+    cells = navcell.build(courtyard())
+    reach = navcell.reachable(cells, (12, -1, 0), avatar)
+    assert reach.contains(12, 12, 0)                      # the courtyard, through the door
+    assert reach.contains(3, 3, 0)                        # the room beyond the 0.9 door
+    assert reach.contains(12, 7, 0)                       # under the gallery
+    assert not reach.contains(12, 7, 3.4) and not reach.contains(17, 12, 3.4)
+    assert not reach.contains(30, 30, 0)                  # off the model
+    report = navcell.check(cells, (12, -1, 0), avatar)
+    galleries = [r for r in report.unreachable if r.level > 3]
+    assert sum(r.area for r in galleries) > 0.8 * (4 * 12 * 2 - 4 * 4)

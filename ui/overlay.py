@@ -118,7 +118,7 @@ def draw():
 def finding_points(report):
     """{kind: (N, 3) float32 points} of the report's findings: a point per grid sample,
     just above the floor it is on."""
-    spacing, (x0, y0, _) = report.reach.spacing, report.reach.start
+    spacing, (x0, y0) = report.reach.spacing, report.reach.origin
     height = {(s[0], s[1], s[2]): s[3] for s in report.floor}
     points = {}
     for kind, region in report.findings():
