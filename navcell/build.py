@@ -58,13 +58,17 @@ class Partition:
         self.grid = grid or Grid.fitting(scene)
         self.lines = None
         self._use_scene(scene)
+        self._start_tree()
+        self.set_segments(*self.edges.bsp_segments())
+        self.queue(np.arange(len(self.seg_line)), 0)
+
+    def _start_tree(self):
+        """The root cell, around everything, with nothing waiting in it yet."""
         root = _root_polygon(self.lines)
         self.root_lines = frozenset(root[2])
         self.splits = Splits(root)
-        self.set_segments(*self.edges.bsp_segments())
         self.pending = {}
         self._rng = np.random.default_rng(0)
-        self.queue(np.arange(len(self.seg_line)), 0)
 
     def _use_scene(self, scene):
         """Pieces and face edges of ``scene``, their lines added to the line table."""

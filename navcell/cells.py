@@ -81,9 +81,6 @@ class CellsBase:
         """(edge, cell across it) for every half-edge of a record."""
         return [(edge, other) for entries in rec.crossings for _, _, edge, other in entries]
 
-    def resolve(self, edge, qx, qy):
-        raise NotImplementedError("a full structure's records name every neighbour")
-
     def outline(self, cell):
         """The cell's polygon (.xs, .ys); a full structure has it in the record."""
         return self.record(cell)

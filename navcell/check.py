@@ -242,32 +242,34 @@ def check(cells, start, avatar=None, headroom=2.0, riser=0.2, spacing=SPACING):
 def floor_samples(cells, reach, avatar):
     """(i, j, face, z, free height, standable) of every grid point on every face walkable
     for ``avatar``: the grid of ``reach``, over the whole scene."""
-    spacing, (x0, y0) = reach.spacing, reach.origin
-    grid = cells.grid
-    piece = cells.piece
     samples = []
     walker = Walker(cells, avatar)
+    for cell, faces, i, j, x, y, heights in _grid_sweep(cells, reach):
+        for k, (z, p) in enumerate(heights):
+            if p.nz < avatar.min_walkable_nz:
+                continue
+            above = [h for h, _ in heights[k + 1:] if h > z + 1e-6]
+            free = min(above) - z if above else math.inf
+            # a point the body cannot stand on at all is no finding of 'not reachable'
+            fits = free >= avatar.clearance and walker.stand(cell, faces, p, x, y).fits()
+            samples.append((i, j, p.face, z, free, fits))
+    return samples
+
+
+def _grid_sweep(cells, reach):
+    """(cell, its flat pieces, i, j, x, y, [(height, piece)] ascending) for every grid
+    point of ``reach``'s grid inside a cell with pieces over it."""
+    spacing, (x0, y0) = reach.spacing, reach.origin
+    grid = cells.grid
     for cell, faces in enumerate(cells.cell_faces()):
         if not faces:
             continue
-        rec = cells.record(cell)
-        inside = _grid_points_in(rec, grid, x0, y0, spacing)
-        if not len(inside):
-            continue
-        flat = [piece(p) for p in faces]
-        for i, j in inside.tolist():
+        flat = [cells.piece(p) for p in faces]
+        for i, j in _grid_points_in(cells.record(cell), grid, x0, y0, spacing).tolist():
             x, y = x0 + i * spacing, y0 + j * spacing
             gx, gy = grid.to_grid(x, y)
-            heights = sorted((p.height(gx, gy), p) for p in flat)
-            for k, (z, p) in enumerate(heights):
-                if p.nz < avatar.min_walkable_nz:
-                    continue
-                above = [h for h, _ in heights[k + 1:] if h > z + 1e-6]
-                free = min(above) - z if above else math.inf
-                # a point the body cannot stand on at all is no finding of 'not reachable'
-                fits = free >= avatar.clearance and walker.stand(cell, faces, p, x, y).fits()
-                samples.append((i, j, p.face, z, free, fits))
-    return samples
+            yield cell, faces, i, j, x, y, sorted(((p.height(gx, gy), p) for p in flat),
+                                                  key=lambda hp: (hp[0], hp[1].index))
 
 
 def _grid_points_in(rec, grid, x0, y0, spacing):
@@ -346,30 +348,14 @@ def _steep_ramps(cells, reach):
     default = Avatar()
     near = _around(reach, math.ceil(reach.avatar.radius / reach.spacing) + 1)
     ramps, met = {}, set()
-    for i, j, face, z in _all_walkable(cells, reach, default):
-        piece = cells.piece(face)
-        gradient = math.hypot(piece.gx, piece.gy) * cells.grid.scale
-        if gradient > WHEELCHAIR_GRADIENT + 1e-9:
-            ramps.setdefault(piece.face, []).append((i, j, piece.face, z, gradient))
-            if near(i, j, z):
-                met.add(piece.face)
+    for _, _, i, j, _, _, heights in _grid_sweep(cells, reach):
+        for z, piece in heights:
+            gradient = math.hypot(piece.gx, piece.gy) * cells.grid.scale
+            if piece.nz >= default.min_walkable_nz and gradient > WHEELCHAIR_GRADIENT + 1e-9:
+                ramps.setdefault(piece.face, []).append((i, j, piece.face, z, gradient))
+                if near(i, j, z):
+                    met.add(piece.face)
     return [r for face in sorted(met) for r in regions_of(cells, reach, ramps[face], value=max)]
-
-
-def _all_walkable(cells, reach, avatar):
-    """(i, j, piece index, z) of grid points on pieces walkable for ``avatar``."""
-    spacing, (x0, y0) = reach.spacing, reach.origin
-    grid = cells.grid
-    for cell, faces in enumerate(cells.cell_faces()):
-        if not faces:
-            continue
-        rec = cells.record(cell)
-        inside = _grid_points_in(rec, grid, x0, y0, spacing)
-        pieces = [cells.piece(p) for p in faces if cells.piece(p).nz >= avatar.min_walkable_nz]
-        for i, j in inside.tolist():
-            gx, gy = grid.to_grid(x0 + i * spacing, y0 + j * spacing)
-            for p in pieces:
-                yield i, j, p.index, p.height(gx, gy)
 
 
 # ----- maps ----------------------------------------------------------------------------------

@@ -27,8 +27,6 @@ from .build import (
     Growing,
     LineTable,
     Partition,
-    Splits,
-    _root_polygon,
     bound_cell_lines,
     build,
     face_edges,
@@ -52,12 +50,8 @@ class LazyPartition(Partition):
         self.avatar, self.scene = avatar, scene
         self.grid = grid = Grid.fitting(scene)
         self.lines = LineTable(np.zeros((0, 3), dtype=np.int64))
-        root = _root_polygon(self.lines)
-        self.root_lines = frozenset(root[2])
-        self.splits = Splits(root)
+        self._start_tree()
         self.set_segments(np.zeros(0, np.int64), np.zeros((0, 2)), np.zeros((0, 2)))
-        self.pending = {}
-        self._rng = np.random.default_rng(0)
         faces = scene.face_count
         origin = (grid.origin_x, grid.origin_y)
         self.face_lo = (scene.face_lo - origin) * grid.scale

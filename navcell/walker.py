@@ -234,11 +234,12 @@ class Walker:
         tx, ty = self._grid.to_grid(float(x), float(y))
         if self._floor is None and not self._leave:
             return self._result("blocked", -1, 0)   # rule 1: over no floor, nowhere to go
+        if self.rises:
+            self.rises = []
         fast = self._fast_move(tx, ty)
         if fast is not None:
             return fast
         self._flags = set()
-        self.rises = []
         self._crossed = 0
         stop = self._advance(tx, ty)
         first = stop
