@@ -261,16 +261,20 @@ def run_check(args):
     avatar = Avatar.preset(args.preset) if args.preset else cells.avatar
     report = check(cells, args.start, avatar, headroom=args.headroom, riser=args.riser,
                    spacing=args.spacing)
+    write_check(report, cells, out, Path(args.file).name.split(".")[0])
+    return 0
+
+
+def write_check(report, cells, out, stem):
+    """Print a check's report; write it as <stem>.check.json and a map per storey."""
     for line in report.lines():
         print(line)
-    stem = Path(args.file).name.split(".")[0]
     json_path = out / f"{stem}.check.json"
     write_atomically(json_path, json.dumps(report.to_dict(), indent=1).encode())
     maps = report_maps(report, cells)
     for k, image in enumerate(maps, 1):
         write_png(out / f"{stem}.check-storey{k}.png", image)
     print(f"wrote {json_path} and {len(maps)} storey map(s)")
-    return 0
 
 
 # ----- the demo -----------------------------------------------------------------------------
@@ -298,6 +302,9 @@ def run_demo(args):
     write_png(target, image)
     levels = ", ".join(f"from {lo:.1f} m" if math.isfinite(lo) else "ground" for lo, _ in bands)
     print(f"map of the cells and the tour ({len(bands)} storeys: {levels}): {target}")
+    start = (*DEMO_TOUR[0], 0.0)
+    print(f"architect's check from the tour's start, for the {args.preset} avatar:")
+    write_check(check(loaded, start, avatar), loaded, out, "demo")
     return 0 if same == path else 1
 
 

@@ -1,5 +1,6 @@
 """python -m navcell: each subcommand, each input format, bad paths and bad flags."""
 
+import json
 import math
 import os
 import subprocess
@@ -201,4 +202,7 @@ def test_demo_is_the_main_job(tmp_path):
     assert "the structure before export walks the same tour: yes" in done.stdout
     assert "stepped 20" in done.stdout and "feet 3.40 m" in done.stdout
     assert (tmp_path / "demo-map.png").exists() and (tmp_path / "demo.navcell.npz").exists()
+    report = json.loads((tmp_path / "demo.check.json").read_text())
+    assert report["reachable_area"] > 400 and report["low_headroom"]
+    assert (tmp_path / "demo.check-storey2.png").exists()
     assert math.isclose(navcell.load(tmp_path / "demo.navcell.npz").avatar.radius, 0.25)
