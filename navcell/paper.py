@@ -21,7 +21,8 @@ PAPER_CROSSINGS = (0.25, 0.28, 0.30, 0.35, 0.35)
 EXTENT = 200.0          # every world one extent, as in the paper: bigger ones are denser
 FRAMES = 2000
 SPEED, HZ = 1.4, 10      # walking pace at a 1997 frame rate (the paper gives neither)
-SPIRAL_STEPS = 64       # 3 lines a step and a 48-sided column: 240 lines (the paper's: 204)
+SPIRAL_STEPS, SPIRAL_TURNS = 16, 3   # steps a turn; up to three steps over a point (§3.3)
+SPIRAL_RISE = 0.2
 PAPER_SPIRAL = (26, 57, 75, 104, 204)
 
 
@@ -98,37 +99,43 @@ def figure_8(built):
 
 
 def spiral_scene():
-    """Figure 5(a): wedge steps round a central column, on a floor."""
-    b = SceneBuilder().floor(-4, -4, 4, 4).spiral(0, 0, 0.6, 3.0, SPIRAL_STEPS, 0.2)
+    """Figure 5(a): wedge steps winding three times round a central column, on a floor
+    (the steps of every turn line up, so they share their lines)."""
+    steps = SPIRAL_STEPS * SPIRAL_TURNS
+    b = SceneBuilder().floor(-4, -4, 4, 4).spiral(0, 0, 0.6, 3.0, steps, SPIRAL_RISE,
+                                                  turn=2 * math.pi * SPIRAL_TURNS)
     sides = 48
     ring = [(0.5 * math.cos(2 * math.pi * k / sides), 0.5 * math.sin(2 * math.pi * k / sides))
             for k in range(sides)]
     for (x0, y0), (x1, y1) in zip(ring, ring[1:] + ring[:1]):
-        b.wall(x0, y0, x1, y1, 0, SPIRAL_STEPS * 0.2 + 2.0)
+        b.wall(x0, y0, x1, y1, 0, steps * SPIRAL_RISE + 2.0)
     return b.mesh()
 
 
-def section_5_4():
-    """Lines inserted by an incremental build at each quarter of one circuit."""
-    scene = spiral_scene()
-    cells = build(scene, Avatar.preset("paper"), incremental=True)
+def spiral_walk():
+    """An incremental build walked up the spiral, every step once, floor to top: (lines
+    inserted at each quarter of the walk, all lines, where the walk ended)."""
+    cells = build(spiral_scene(), Avatar.preset("paper"), incremental=True)
     walker = Walker(cells)
     radius = 1.8
-    walker.place(radius, -0.05)
+    walker.place(radius, -0.05, 0.0)
     counts = []
-    frames_per_step = 4
-    total = SPIRAL_STEPS * frames_per_step
+    total = SPIRAL_STEPS * SPIRAL_TURNS * 4        # four frames a step
     for frame in range(1, total + 1):
-        angle = 2 * math.pi * frame / total
+        angle = 2 * math.pi * SPIRAL_TURNS * frame / total
         walker.move(radius * math.cos(angle), radius * math.sin(angle))
         if frame % (total // 4) == 0:
             counts.append(cells.lines_inserted[0])
-    inserted, lines = cells.lines_inserted
-    final = walker.position[2]
-    table(("", "quarter 1", "quarter 2", "quarter 3", "circuit", "all lines"),
+    return counts, cells.lines_inserted[1], walker.position
+
+
+def section_5_4():
+    counts, lines, end = spiral_walk()
+    table(("", "quarter 1", "quarter 2", "quarter 3", "whole walk", "all lines"),
           [("lines inserted", *counts, lines), ("paper", *PAPER_SPIRAL)])
-    print(f"\n{inserted} of {lines} lines ({inserted / lines:.0%}) inserted for one circuit; "
-          f"the walk ended {final:.1f} up ({SPIRAL_STEPS} steps of 0.2).")
+    steps = SPIRAL_STEPS * SPIRAL_TURNS
+    print(f"\n{counts[-1]} of {lines} lines ({counts[-1] / lines:.0%}) inserted; the walk "
+          f"ended {end[2]:.1f} up ({steps} steps of {SPIRAL_RISE}).")
 
 
 def table(columns, rows):

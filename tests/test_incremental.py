@@ -9,6 +9,7 @@ from test_tours import WAYPOINTS, obstacle_course
 from walking import frames
 
 import navcell
+from navcell import paper
 from navcell.scenes import SceneBuilder, demo_building, random_boxes
 
 TOL = 1e-6
@@ -224,3 +225,9 @@ def test_bad_edits_say_what():
     with pytest.raises(ValueError, match="polygon 0 uses vertex index 5"):
         cells.add_object(5, [[0, 0, 0], [1, 0, 0], [1, 1, 0]], [[0, 1, 5]])
     assert cells.stats()["faces"] == building_with_objects().face_count
+
+
+def test_a_walk_up_the_paper_spiral_inserts_under_half_its_lines():
+    counts, lines, end = paper.spiral_walk()
+    assert end[2] == pytest.approx(paper.SPIRAL_STEPS * paper.SPIRAL_TURNS * paper.SPIRAL_RISE)
+    assert counts == sorted(counts) and counts[-1] <= 0.5 * lines
