@@ -39,6 +39,7 @@ from .geometry import Grid, Pieces, along, ranks, scene_pieces
 from .halfedge import MERGE, Topology, packed
 
 BIG_LEAF = 256        # build_ahead splits a leaf with more waiting pieces one line at a time
+MEDIAN_SAMPLE = 1001  # faces sampled for where to halve a big leaf
 KD_FACES = 48         # a leaf holding more raw faces than this is halved before it is opened
 NUDGE = 1e-3          # grid units: half the piece of an edge searched for the cell across
 
@@ -54,8 +55,11 @@ class LazyPartition(Partition):
         self.set_segments(np.zeros(0, np.int64), np.zeros((0, 2)), np.zeros((0, 2)))
         faces = scene.face_count
         origin = (grid.origin_x, grid.origin_y)
-        self.face_lo = (scene.face_lo - origin) * grid.scale
-        self.face_hi = (scene.face_hi - origin) * grid.scale
+        # per axis, contiguous: halving a leaf reads one axis of many faces
+        lo = (scene.face_lo - origin) * grid.scale
+        hi = (scene.face_hi - origin) * grid.scale
+        self.face_lo = (np.ascontiguousarray(lo[:, 0]), np.ascontiguousarray(lo[:, 1]))
+        self.face_hi = (np.ascontiguousarray(hi[:, 0]), np.ascontiguousarray(hi[:, 1]))
         self.raw = {0: np.arange(faces)} if faces else {}
         self.face_done = np.zeros(faces, dtype=bool)
         self.face_rows = np.zeros((faces, 2), dtype=np.int64)   # its face edges' rows
@@ -84,8 +88,12 @@ class LazyPartition(Partition):
         _, x, y, _ = self.splits.polygons(np.array([node]))
         axis = 0 if np.ptp(x) >= np.ptp(y) else 1
         ends = (x.min(), x.max()) if axis == 0 else (y.min(), y.max())
-        lo, hi = self.face_lo[faces, axis], self.face_hi[faces, axis]
-        cut = round(float(np.median((lo + hi) / 2)))
+        lo, hi = self.face_lo[axis][faces], self.face_hi[axis][faces]
+        # the median of a sample of faces is as good a place to halve as the exact one
+        sample = faces if len(faces) <= MEDIAN_SAMPLE else \
+            faces[self._rng.integers(0, len(faces), MEDIAN_SAMPLE)]
+        centres = (self.face_lo[axis][sample] + self.face_hi[axis][sample]) / 2
+        cut = round(float(np.median(centres)))
         if not ends[0] < cut < ends[1]:
             cut = round(float(sum(ends) / 2))
         # a face goes where its box reaches, one touching the line to both sides: every
