@@ -286,7 +286,7 @@ class Walker:
         self._cell = cell
         self._faces = faces
         piece = self.cells.piece
-        self._objects = tuple(piece(p) for p in sorted(faces))
+        self._objects = tuple(_in_face_order(piece(p) for p in faces))
 
     def _floor_height(self, gx, gy):
         return self._floor.height(gx, gy) if self._floor is not None else self._z
@@ -426,7 +426,7 @@ class Walker:
         faces = self._faces ^ cells.edge_toggles(edge)
         verticals = cells.edge_verticals(edge)
         piece = cells.piece
-        flat = [piece(i) for i in faces]
+        flat = _in_face_order(piece(i) for i in faces)
         walkable = [(p.height(qx, qy), p) for p in flat if p.nz >= self._min_nz]
         z0 = self._floor_height(qx, qy)
         floor, z = self._landing(walkable, z0, t, a, b)
@@ -820,7 +820,13 @@ class NearPieces:
                            math.floor((qy + reach) / size) + 1):
                 for p in self.buckets.get((i, j), ()):
                     found[p.index] = p
-        return [found[k] for k in sorted(found)]
+        return _in_face_order(found.values())
+
+
+def _in_face_order(pieces):
+    """Pieces by scene face (then piece): when two stop a move at once, the one reported
+    is the same whatever the cells, full or incremental, and however pieces are numbered."""
+    return sorted(pieces, key=lambda p: (p.face, p.index))
 
 
 def _piece_box(p):
