@@ -8,10 +8,13 @@ collinearity, coincident walls and T-junctions exact decisions, at any distance 
 origin.
 """
 
+import math
+
 import numpy as np
 
-GRID = 2 ** 24           # grid units across the scene's larger horizontal extent
+GRID = 2 ** 24           # at most this many grid units across the scene (at least half)
 ROOT_MARGIN = 2 ** 26    # empty border around the scene inside the root cell: 4 scenes wide
+ORIGIN_OFFSET = 0.381966   # grid units between the origin and a whole multiple of a unit
 VERTICAL_NZ = 1e-9       # |n_z| below this (unit normal) is a vertical face
 
 
@@ -25,12 +28,19 @@ class Grid:
 
     @classmethod
     def fitting(cls, scene):
-        """The grid of a scene's faces (vertices no face uses do not count)."""
+        """The grid of a scene's faces (vertices no face uses do not count): a power of two
+        units per world unit, so that the scene spans between GRID / 2 and GRID units, and
+        an origin ORIGIN_OFFSET off a whole multiple of a unit. A point then snaps to the
+        same world position in every grid of that scale: a scene edited in place snaps as
+        a fresh build of it does, unless the edit halves or doubles the scene's extent."""
         if scene.face_count == 0:
             return cls(0.0, 0.0, 1.0)
         lo = scene.face_lo.min(axis=0)
         extent = float((scene.face_hi.max(axis=0) - lo).max())
-        return cls(lo[0], lo[1], GRID / extent if extent > 0 else 1.0)
+        scale = 2.0 ** math.floor(math.log2(GRID / extent)) if extent > 0 else 1.0
+        # a fraction of a unit off: round world coordinates then fall between grid points
+        # (as with any other scale), not exactly on the lines through them
+        return cls(*((math.floor(v * scale) - ORIGIN_OFFSET) / scale for v in lo[:2]), scale)
 
     def to_grid(self, x, y):
         return (x - self.origin_x) * self.scale, (y - self.origin_y) * self.scale

@@ -122,7 +122,8 @@ def spiral_walk():
     counts = []
     total = SPIRAL_STEPS * SPIRAL_TURNS * 4        # four frames a step
     for frame in range(1, total + 1):
-        angle = 2 * math.pi * SPIRAL_TURNS * frame / total
+        # the last target half a frame short of the top step's end: the stair has no landing
+        angle = 2 * math.pi * SPIRAL_TURNS * (frame - 0.5) / total
         walker.move(radius * math.cos(angle), radius * math.sin(angle))
         if frame % (total // 4) == 0:
             counts.append(cells.lines_inserted[0])

@@ -17,6 +17,7 @@ EQUAL_H = 0.001       # RULES.md: heights within this are equal (no step, no fal
 REFINE = 2e-7         # world units: how close a radius stop is pinned down (well under
                       # the tolerance a full and an incremental build agree within)
 BACKOFF = 1e-6        # world units: a stopped body stands this far short of the stop
+SNAP = 1.0            # grid units: how far snapping moves a face edge off the face itself
 SAFE_REACH = 2.0      # radii: the most a cached obstacle-free disk may span
 MAX_CROSSINGS = 100000
 MAX_SLIDES = 4
@@ -549,7 +550,7 @@ class Walker:
                     half = math.sqrt(max(r * r - across * across, 0.0))
                     if _ring_meets_box(p.ring, s - half, s + half, lo, hi):
                         nx, ny = qx - (p.x0 + p.ux * sc), qy - (p.y0 + p.uy * sc)
-                        if gap <= 1e-6 * r:
+                        if gap <= SNAP:     # on the wall, as far as snapping can tell
                             nx, ny = self._into_cell(qx, qy, -p.uy, p.ux)
                         return p.index, nx, ny
         for reach in (SAFE_REACH * r, SAFE_REACH * r / 8):

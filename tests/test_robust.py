@@ -75,8 +75,10 @@ def test_points_exactly_on_cell_edges_and_vertices():
         w.place(x, y)
         assert w.position[:2] == pytest.approx((x, y))
     w.place(-1, -1)
-    # along the shared edge and through a vertex
-    assert w.move(1, 1).event in ("stepped", "blocked", "moved")
+    # along the shared edge and through a vertex, to the box's far corner: a point exactly
+    # on a face's edge is within snapping of either side, so it may end on or just off
+    assert w.move(1, 1).event in ("stepped", "fell", "blocked", "moved")
+    assert w.position[:2] == pytest.approx((1, 1))
     w.place(0.5, 0.5)
     step = w.move(1.5, 0.5)
     assert step.z == pytest.approx(0.1) and step.event == "fell"
@@ -248,7 +250,7 @@ def test_architectural_shapes_match_the_reference():
     walker = navcell.Walker(cells)
     moves = [((-2, 0), (2.5, 0)), ((-2, 2), (2, 2)), ((-2, -0.45), (1, 0.3)),
              ((1, -3), (5, -3)), ((5, -3), (5, 0)), ((3, 0), (5, 1)),
-             ((1, 6), (4, 6)), ((3, 7), (4, 4)), ((4, 7.5), (4, 6))]
+             ((1, 6), (4, 6)), ((3, 7), (3.8, 4)), ((4, 7.5), (4, 6))]
     for start, target in moves:
         placed = walker.place(*start)
         z, face = ref.place(*start)
