@@ -77,8 +77,9 @@ class CellsBase:
             rec = self._records[cell] = self._make_record(cell)
         return rec
 
-    def neighbours(self, rec):
-        """(edge, cell across it) for every half-edge of a record."""
+    def neighbours(self, rec, near=None):
+        """(edge, cell across it) for every half-edge of a record (``near``: see
+        ``IncrementalCells.neighbours``; a full structure has them all already)."""
         return [(edge, other) for entries in rec.crossings for _, _, edge, other in entries]
 
     def outline(self, cell):

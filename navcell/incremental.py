@@ -258,6 +258,9 @@ class IncrementalCells(CellsBase):
             return False
         return True
 
+    def _waiting(self, node):
+        return node in self._partition.pending or node in self._partition.raw
+
     def _split_toward(self, node, gx, gy):
         """Split a waiting leaf once, by the candidate line (§4.2, incremental) that leaves
         the fewest waiting pieces on the point's side."""
@@ -358,11 +361,13 @@ class IncrementalCells(CellsBase):
                              qy + NUDGE * uy, side)
         return found[len(found) // 2][0]
 
-    def neighbours(self, rec):
-        """(edge, cell) of every cell across the record's edges, finishing them."""
-        found = self._neighbours.get(rec.cell)
+    def neighbours(self, rec, near=None):
+        """(edge, cell) of the cells across the record's edges, finishing them; with
+        ``near`` (a test of an outline), only those in unfinished leaves that pass it."""
+        key = (rec.cell, near is None)
+        found = self._neighbours.get(key) if near is None else None
         if found is None:
-            found = self._neighbours[rec.cell] = []
+            found = []
             for entries in rec.crossings:
                 for t0, t1, edge, other in entries:
                     if other != UNRESOLVED:
@@ -370,7 +375,9 @@ class IncrementalCells(CellsBase):
                         continue
                     ax, ay, bx, by = self._points_on(edge[0], t0, t1)
                     found += [(edge, cell) for cell, _ in
-                              self._across(edge[0], ax, ay, bx, by, edge[3])]
+                              self._across(edge[0], ax, ay, bx, by, edge[3], near)]
+            if near is None:
+                self._neighbours[key] = found
         return found
 
     def _points_on(self, line, t0, t1):
@@ -382,10 +389,11 @@ class IncrementalCells(CellsBase):
         ux, uy = -b / norm, a / norm
         return fx + t0 * ux, fy + t0 * uy, fx + t1 * ux, fy + t1 * uy
 
-    def _across(self, line, ax, ay, bx, by, side):
+    def _across(self, line, ax, ay, bx, by, side, near=None):
         """The finished cells on ``side`` (+1: a x + b y + c > 0) of ``line`` along the
         segment a-b of it: [(cell, (x0, y0, x1, y1)), ...]; the root's border has one
-        entry with cell -1."""
+        entry with cell -1. With ``near``, an unfinished leaf whose outline fails it is
+        passed over, not split: none of the cells it will hold can pass either."""
         partition = self._partition
         if line in partition.root_lines:
             return [(-1, (ax, ay, bx, by))]
@@ -397,6 +405,9 @@ class IncrementalCells(CellsBase):
             while True:
                 ln = int(splits.line.data[node])
                 if ln < 0:
+                    if near is not None and self._waiting(node) and \
+                            not near(self.outline(node)):
+                        break
                     if self._open(node, (ax + bx) / 2, (ay + by) / 2):
                         continue
                     found.append((node, (ax, ay, bx, by)))

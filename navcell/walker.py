@@ -842,12 +842,16 @@ def _near_pieces(cells, cell, faces, radius):
     """Breadth-first over cells within ``radius`` of ``cell``: their flat pieces (by
     exclusive-or along the search) and the vertical pieces on their edges."""
     home = cells.record(cell)
+
+    def close(outline):
+        return _polygon_gap(home, outline) <= radius
+
     seen = {cell: faces}
     found = set(faces)
     queue = [cell]
     while queue:
         c = queue.pop()
-        for edge, other in cells.neighbours(cells.record(c)):
+        for edge, other in cells.neighbours(cells.record(c), close):
             found.update(cells.edge_verticals_ids(edge))
             if other < 0 or other in seen:
                 continue
