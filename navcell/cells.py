@@ -35,6 +35,20 @@ class CellRecord:
         self.edges = edges      # edge of the half-edge leaving each vertex
 
 
+def sided_record(cell, line_index, lines, run, crossings, xs, ys, edges):
+    """The CellRecord of a cell's gathered lines, knowing for each line id in
+    ``line_index`` the summed direction ``run`` of the cell's edges along it."""
+    # a CCW cell lies left of its half-edges: on the negative side of a line whose
+    # direction (-b, a) they follow, on the positive side otherwise; where they are too
+    # short to tell (vertices merged), the cell's centre says
+    cx, cy = sum(xs) / len(xs), sum(ys) / len(ys)
+    lines = [(a, b, c, run[ln] < 0 if abs(run[ln]) > 1e-6 * math.hypot(a, b)
+              else a * cx + b * cy + c > 0)
+             for ln, (a, b, c) in zip(line_index, lines)]
+    return CellRecord(cell, tuple(lines), tuple(tuple(c) for c in crossings),
+                      tuple(xs), tuple(ys), tuple(edges))
+
+
 class FlatPiece:
     """A piece that projects to a polygon: a plane z = z0 + gx (x - x0) + gy (y - y0)."""
 
@@ -233,15 +247,7 @@ class CellStructure(CellsBase):
             t1 = (ys[j] * a - xs[j] * b) / norm
             other = self._cell_of(twin) if twin >= 0 else -1
             crossings[line_index[ln]].append((min(t0, t1), max(t0, t1), edge, other))
-        # a CCW cell lies left of its half-edges: on the negative side of a line whose
-        # direction (-b, a) they follow, on the positive side otherwise; where they are too
-        # short to tell (vertices merged), the cell's centre says
-        cx, cy = sum(xs) / count, sum(ys) / count
-        lines = [(a, b, c, run[ln] < 0 if abs(run[ln]) > 1e-6 * math.hypot(a, b)
-                  else a * cx + b * cy + c > 0)
-                 for ln, (a, b, c) in zip(line_index, lines)]
-        return CellRecord(cell, tuple(lines), tuple(tuple(c) for c in crossings),
-                          tuple(xs), tuple(ys), tuple(edges))
+        return sided_record(cell, line_index, lines, run, crossings, xs, ys, edges)
 
     def _cell_of(self, half_edge):
         return int(np.searchsorted(self.topology.cell_start, half_edge, side="right")) - 1

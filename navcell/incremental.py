@@ -34,7 +34,7 @@ from .build import (
     intersections,
     union_segments,
 )
-from .cells import UNRESOLVED, CellRecord, CellsBase
+from .cells import UNRESOLVED, CellsBase, sided_record
 from .geometry import Grid, Pieces, along, ranks, scene_pieces
 from .halfedge import MERGE, Topology, packed
 
@@ -334,13 +334,7 @@ class IncrementalCells(CellsBase):
             for t0, t1 in zip(cuts, cuts[1:]):
                 crossings[line_index[ln]].append((t0, t1, (ln, t0, t1, side), other))
             edges.append((ln, cuts[0], cuts[1], side))
-        # which side of each line the cell is on: as CellStructure._make_record decides
-        cx, cy = sum(xs) / count, sum(ys) / count
-        lines = [(a, b, c, run[ln] < 0 if abs(run[ln]) > 1e-6 * math.hypot(a, b)
-                  else a * cx + b * cy + c > 0)
-                 for ln, (a, b, c) in zip(line_index, lines)]
-        return CellRecord(cell, tuple(lines), tuple(tuple(c) for c in crossings),
-                          tuple(xs), tuple(ys), tuple(edges))
+        return sided_record(cell, line_index, lines, run, crossings, xs, ys, edges)
 
     def _face_edge_ends(self, line, t_start, t_end):
         """t_start, the ends of face edges on ``line`` strictly between, and t_end."""
