@@ -58,11 +58,7 @@ class Reach:
         self._states = states          # (i, j, face) -> walker snapshot there
         self.rises = rises             # [(x, y, z_from, z_to)] of each step taken up
         self._walker = Walker(cells, avatar)
-        self._near = {}
-
-    def index_states(self):
-        for i, j, face in self._states:
-            self._near.setdefault((i, j), []).append(face)
+        self._near = None          # (i, j) -> faces reached there, made on first query
 
     def point(self, i, j):
         return self.origin[0] + i * self.spacing, self.origin[1] + j * self.spacing
@@ -99,6 +95,10 @@ class Reach:
         if placed.face < 0 or placed.event == "teleported":
             return False
         face = placed.face
+        if self._near is None:
+            self._near = {}
+            for i, j, f in self._states:
+                self._near.setdefault((i, j), []).append(f)
         fi = (x - self.origin[0]) / self.spacing
         fj = (y - self.origin[1]) / self.spacing
         near = [(math.hypot(i - fi, j - fj), i, j, f)
@@ -149,7 +149,6 @@ def reachable(cells, start, avatar=None, spacing=SPACING):
             if len(states) > MAX_STATES:
                 raise ValueError(f"reachable: more than {MAX_STATES} floor samples; use a "
                                  f"coarser spacing than {spacing}")
-    reach.index_states()
     return reach
 
 

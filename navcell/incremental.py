@@ -208,7 +208,6 @@ class IncrementalCells(CellsBase):
         self._partition = partition = LazyPartition(scene, avatar)
         super().__init__(avatar, partition.grid)
         self.build_seconds = time.perf_counter() - started
-        self._rng = np.random.default_rng(0)
         self._flat_boxes = None
         self._totals = None
         self._focus = (0.0, 0.0)
@@ -285,13 +284,13 @@ class IncrementalCells(CellsBase):
             n = todo.pop()
             if splits.line.data[n] >= 0:
                 todo += [int(splits.positive.data[n]), int(splits.negative.data[n])]
-            elif n not in partition.pending and n not in partition.raw:
+            elif not self._waiting(n):
                 done.append(n)
         bound_cell_lines(partition.lines, splits, np.array(done, dtype=np.int64))
 
     def _line_toward(self, seg, u0, u1, gx, gy):
         partition = self._partition
-        rng = self._rng
+        rng = self._partition._rng
         candidates = partition.seg_line[seg[rng.choice(len(seg), min(CANDIDATES, len(seg)),
                                                        replace=False)]]
         sample = rng.choice(len(seg), min(SCORE_SAMPLE, len(seg)), replace=False)
@@ -358,8 +357,7 @@ class IncrementalCells(CellsBase):
     def neighbours(self, rec, near=None):
         """(edge, cell) of the cells across the record's edges, finishing them; with
         ``near`` (a test of an outline), only those in unfinished leaves that pass it."""
-        key = (rec.cell, near is None)
-        found = self._neighbours.get(key) if near is None else None
+        found = self._neighbours.get(rec.cell) if near is None else None
         if found is None:
             found = []
             for entries in rec.crossings:
@@ -371,7 +369,7 @@ class IncrementalCells(CellsBase):
                     found += [(edge, cell) for cell, _ in
                               self._across(edge[0], ax, ay, bx, by, edge[3], near)]
             if near is None:
-                self._neighbours[key] = found
+                self._neighbours[rec.cell] = found
         return found
 
     def _points_on(self, line, t0, t1):
