@@ -9,8 +9,8 @@ from .check import Reach, Report, check, reachable
 from .fileformat import FormatError, load, save
 from .incremental import IncrementalCells
 from .scene import PRESETS, Avatar, SceneMesh
-from .walker import Step, Walker
+from .walker import Step, Stop, Walker
 
 __all__ = ["Avatar", "CellStructure", "FormatError", "IncrementalCells", "PRESETS", "Reach",
-           "Report", "SceneMesh", "Step", "Walker", "build", "check", "load", "reachable",
+           "Report", "SceneMesh", "Step", "Stop", "Walker", "build", "check", "load", "reachable",
            "save"]

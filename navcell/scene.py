@@ -7,6 +7,8 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
+MIN_RADIUS = 0.001   # RULES.md: a radius is 0 or at least this (smaller models nothing)
+
 
 class SceneMesh:
     """World-space vertices and n-gon polygons, as Blender keeps them.
@@ -122,6 +124,7 @@ class Avatar:
     max_drop: float | None = None
     radius: float = 0.25
     leave_model: bool = False
+    crouch_clearance: float | None = None
 
     def __post_init__(self):
         for f in fields(self):
@@ -130,7 +133,7 @@ class Avatar:
                 if not isinstance(value, (bool, np.bool_)):
                     raise ValueError(f"Avatar leave_model must be True or False, got {value!r}")
                 continue
-            if value is None and f.name == "max_drop":
+            if value is None and f.name in ("max_drop", "crouch_clearance"):
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) \
                     or not math.isfinite(value):
@@ -149,8 +152,17 @@ class Avatar:
             raise ValueError(f"Avatar max_slope must be in (0, 90) degrees, got {self.max_slope}")
         if self.max_drop is not None and self.max_drop < 0:
             raise ValueError(f"Avatar max_drop must be None or >= 0, got {self.max_drop}")
-        if self.radius < 0:
-            raise ValueError(f"Avatar radius must be >= 0, got {self.radius}")
+        if not (self.radius == 0 or MIN_RADIUS <= self.radius < self.clearance / 2):
+            raise ValueError(
+                f"Avatar radius must be 0 or in [{MIN_RADIUS}, clearance / 2 = "
+                f"{self.clearance / 2}), got {self.radius}")
+        if self.crouch_clearance is not None and not (
+                0 < self.crouch_clearance <= self.clearance
+                and self.eye_height - (self.clearance - self.crouch_clearance) > 0):
+            raise ValueError(
+                f"Avatar crouch_clearance must be None or in (clearance - eye_height = "
+                f"{self.clearance - self.eye_height}, clearance = {self.clearance}], "
+                f"got {self.crouch_clearance}")
 
     @classmethod
     def preset(cls, name):
@@ -167,6 +179,13 @@ class Avatar:
         return max(self.step_height, 0.001)
 
     @property
+    def lowest_eye(self):
+        """The eye height above the feet when crouched as low as the body goes (rule 7)."""
+        if self.crouch_clearance is None:
+            return self.eye_height
+        return self.crouch_clearance - (self.clearance - self.eye_height)
+
+    @property
     def min_walkable_nz(self):
         return math.cos(math.radians(self.max_slope))
 
@@ -179,8 +198,9 @@ class Avatar:
 
 PRESETS = {
     "paper": dict(eye_height=1.4, clearance=1.4, step_height=0.3, radius=0.0),
-    "adult": dict(),
-    "child": dict(eye_height=1.0, clearance=1.2, step_height=0.2, radius=0.2),
+    "adult": dict(crouch_clearance=1.2),
+    "child": dict(eye_height=1.0, clearance=1.2, step_height=0.2, radius=0.2,
+                  crouch_clearance=0.9),
     "wheelchair": dict(eye_height=1.2, clearance=1.5, step_height=0.02,
                        max_slope=4.8, radius=0.4),  # 4.8 degrees lets a 1:12 ramp pass
 }

@@ -23,17 +23,35 @@ MAX_CROSSINGS = 100000
 MAX_SLIDES = 4
 
 
+class Stop:
+    """Why a move was blocked: ``rule`` is 'wall' (something in the body's way), 'step' (a
+    rise higher than the step height; ``height`` is the rise), 'headroom' (something
+    over the head; ``height`` is the free height there), 'drop' (a fall longer than
+    max_drop) or 'edge' (the model's edge)."""
+
+    __slots__ = ("rule", "height")
+
+    def __init__(self, rule, height=None):
+        self.rule, self.height = rule, height
+
+    def __repr__(self):
+        return f"Stop({self.rule!r}, {self.height!r})"
+
+
 class Step:
-    """The result of ``Walker.place`` or ``Walker.move``."""
+    """The result of ``Walker.place`` or ``Walker.move``; ``stop`` says why a blocked move
+    stopped (a ``Stop``; None when it was not blocked)."""
 
-    __slots__ = ("x", "y", "z", "face", "event", "blocked_by", "cells_crossed")
+    __slots__ = ("x", "y", "z", "face", "event", "blocked_by", "cells_crossed", "eye", "stop")
 
-    def __init__(self, x, y, z, face, event, blocked_by, cells_crossed):
+    def __init__(self, x, y, z, face, event, blocked_by, cells_crossed, eye, stop=None):
         self.x, self.y, self.z = x, y, z
         self.face = face
         self.event = event
         self.blocked_by = blocked_by
         self.cells_crossed = cells_crossed
+        self.eye = eye
+        self.stop = stop
 
     def __repr__(self):
         return (f"Step(x={self.x:.4f}, y={self.y:.4f}, z={self.z:.4f}, face={self.face}, "
@@ -276,11 +294,14 @@ class Walker:
                 event = "outside"
         else:
             face = floor.face
+        stop = None
         if event == "blocked":
             blocked_by = -1 if blocker is None or blocker < 0 else self.cells.piece(blocker).face
+            stop = Stop("edge" if blocked_by < 0 else "wall")
         else:
             blocked_by = None
-        return Step(x, y, self._z, face, event, blocked_by, crossed)
+        return Step(x, y, self._z, face, event, blocked_by, crossed, self.avatar.eye_height,
+                    stop)
 
     # ----- state ------------------------------------------------------------------------
     def _set_cell(self, cell, faces):

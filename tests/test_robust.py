@@ -186,7 +186,9 @@ def test_bad_object_ids():
     (dict(step_height=1.8), "step_height"), (dict(max_slope=0), "max_slope"),
     (dict(max_slope=90), "max_slope"), (dict(radius=-1), "radius"),
     (dict(max_drop=-1), "max_drop"), (dict(clearance=float("nan")), "clearance"),
-    (dict(leave_model="yes"), "leave_model"),
+    (dict(leave_model="yes"), "leave_model"), (dict(radius=1e-6), "radius"),
+    (dict(radius=0.9), "radius"), (dict(crouch_clearance=0.1), "crouch_clearance"),
+    (dict(crouch_clearance=2.0), "crouch_clearance"),
 ])
 def test_bad_avatar_names_the_parameter(changes, name):
     with pytest.raises(ValueError, match=name):
@@ -194,7 +196,11 @@ def test_bad_avatar_names_the_parameter(changes, name):
 
 
 def test_presets():
-    assert navcell.Avatar.preset("adult") == navcell.Avatar()
+    # the core never crouches unless asked; the adult preset does (RULES.md rule 7)
+    assert navcell.Avatar.preset("adult") == navcell.Avatar(crouch_clearance=1.2)
+    assert navcell.Avatar().crouch_clearance is None
+    assert navcell.Avatar.preset("child").crouch_clearance == 0.9
+    assert navcell.Avatar.preset("wheelchair").crouch_clearance is None
     paper = navcell.Avatar.preset("paper")
     assert (paper.eye_height, paper.clearance, paper.step_height, paper.radius) == \
         (1.4, 1.4, 0.3, 0.0)
