@@ -5,12 +5,12 @@ Plain Python on numpy, no Blender. See docs in ``shared/docs/API.md`` and ``RULE
 
 from .build import build
 from .cells import CellStructure
-from .check import Reach, Report, check, reachable
+from .check import Cancelled, Reach, Report, check, reachable
 from .fileformat import FormatError, load, save
 from .incremental import IncrementalCells
 from .scene import PRESETS, Avatar, SceneMesh
 from .walker import Step, Stop, Walker
 
-__all__ = ["Avatar", "CellStructure", "FormatError", "IncrementalCells", "PRESETS", "Reach",
-           "Report", "SceneMesh", "Step", "Stop", "Walker", "build", "check", "load", "reachable",
-           "save"]
+__all__ = ["Avatar", "Cancelled", "CellStructure", "FormatError", "IncrementalCells",
+           "PRESETS", "Reach", "Report", "SceneMesh", "Step", "Stop", "Walker", "build",
+           "check", "load", "reachable", "save"]

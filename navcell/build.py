@@ -28,11 +28,13 @@ SCORE_SAMPLE = 96       # pieces of a cell the candidates are scored on
 ON_LINE = 1e-6          # grid units: a polygon vertex this close to a split line is on it
 
 
-def build(scene, avatar=None, incremental=False):
+def build(scene, avatar=None, incremental=False, progress=None):
     """The cell structure of ``scene`` for ``avatar`` (defaults: ``Avatar()``).
 
     ``incremental``: return at once and insert face edges only where the walker goes
-    (§4.1, Figure 4); every move gives what the full structure gives.
+    (§4.1, Figure 4); every move gives what the full structure gives. ``progress``, if
+    given, is called now and then with the fraction done (0 to 1); an exception it raises
+    (``navcell.Cancelled``, say) ends the build.
     """
     avatar = avatar or Avatar()
     if incremental:
@@ -40,7 +42,7 @@ def build(scene, avatar=None, incremental=False):
         return IncrementalCells(scene, avatar)
     started = time.perf_counter()
     partition = Partition(scene, avatar)
-    partition.refine_all()
+    partition.refine_all(progress)
     return CellStructure.from_partition(partition, time.perf_counter() - started)
 
 
@@ -122,21 +124,25 @@ class Partition:
                 self.pending[key] = (s, a, b)
 
     # ----- splitting ----------------------------------------------------------------------
-    def refine_all(self):
+    def refine_all(self, progress=None):
         """Split every leaf until no piece waits (the full build), then bound cell sizes."""
-        self.descend(*self.take(), choose=self.choose_full)
+        self.descend(*self.take(), choose=self.choose_full, progress=progress)
         bound_cell_lines(self.lines, self.splits, self.splits.leaves())
 
     def choose_full(self, seg, u0, u1, node):
         return choose_splitters(self.lines.abc, self.seg_line, self.seg_p, self.seg_q, seg,
                                 u0, u1, node, self._rng)
 
-    def descend(self, seg, u0, u1, node, choose=None, inserted=None):
+    def descend(self, seg, u0, u1, node, choose=None, inserted=None, progress=None):
         """Send pieces down the tree. An inner node sends them by its line; a leaf is split
         by the line ``choose`` gives it, or, without ``choose``, keeps them waiting.
-        ``inserted`` (an array per node) counts the pieces inserted at each node."""
+        ``inserted`` (an array per node) counts the pieces inserted at each node;
+        ``progress`` gets the share of the segments inserted so far after each pass."""
         splits = self.splits
+        total = max(len(seg), 1)
         while len(seg):
+            if progress is not None:
+                progress(min(1.0, 1.0 - len(np.unique(seg)) / total))
             leaf = splits.line.data[node] < 0
             if choose is None:
                 if leaf.any():

@@ -114,8 +114,15 @@ class Reach:
         return False
 
 
-def reachable(cells, start, avatar=None, spacing=SPACING):
-    """Everything a body can walk to from ``start`` (x, y, z) by RULES.md (see module)."""
+class Cancelled(Exception):
+    """Raised by a ``progress`` callback to end a build or a check early."""
+
+
+def reachable(cells, start, avatar=None, spacing=SPACING, progress=None):
+    """Everything a body can walk to from ``start`` (x, y, z) by RULES.md (see module).
+
+    ``progress``, if given, is called now and then with an estimate of the fraction done;
+    an exception it raises (``Cancelled``) ends the search."""
     avatar = avatar or cells.avatar
     if not spacing > 0:
         raise ValueError(f"reachable: spacing must be positive, got {spacing}")
@@ -127,7 +134,10 @@ def reachable(cells, start, avatar=None, spacing=SPACING):
     if first.face >= 0:
         states[(*reach.index(first.x, first.y), first.face)] = walker.snapshot()
     queue = deque(states)
+    floor_estimate = max(1.0, _walkable_area(cells) / spacing ** 2)
     while queue:
+        if progress is not None and len(states) % 256 == 0:
+            progress(min(0.99, len(states) / floor_estimate))
         key = queue.popleft()
         i, j, face = key
         snap = states[key]
@@ -152,6 +162,17 @@ def reachable(cells, start, avatar=None, spacing=SPACING):
     return reach
 
 
+def _walkable_area(cells):
+    """The projected area of the walkable faces: what a search could reach at most."""
+    pieces = cells.pieces
+    total = 0.0
+    for i in np.flatnonzero(pieces.walkable).tolist():
+        xy = pieces.xy[pieces.starts[i]:pieces.starts[i + 1]]
+        x, y = xy[:, 0], xy[:, 1]
+        total += abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))) / 2
+    return total / cells.grid.scale ** 2
+
+
 # ----- the report ------------------------------------------------------------------------------
 @dataclass
 class Report:
@@ -161,6 +182,7 @@ class Report:
     avatar: Avatar
     reachable_area: float
     unreachable: list = field(default_factory=list)
+    roofs: list = field(default_factory=list)
     low_headroom: list = field(default_factory=list)
     high_risers: list = field(default_factory=list)
     steep_ramps: list = field(default_factory=list)
@@ -169,7 +191,7 @@ class Report:
     reach: Reach = field(default=None, repr=False)
     floor: list = field(default_factory=list, repr=False)   # floor_samples
 
-    KINDS = ("unreachable", "low_headroom", "high_risers", "steep_ramps")
+    KINDS = ("unreachable", "roofs", "low_headroom", "high_risers", "steep_ramps")
 
     def findings(self):
         """(kind, region) of every finding, in report order."""
@@ -184,7 +206,8 @@ class Report:
     def lines(self):
         """The report as text, a line a finding."""
         out = [f"reachable from {_xyz(self.start)}: {self.reachable_area:.1f} square units"]
-        labels = {"unreachable": "not reachable", "low_headroom": "headroom under "
+        labels = {"unreachable": "not reachable", "roofs": "roof nobody reaches",
+                  "low_headroom": "headroom under "
                   f"{self.headroom:g}", "high_risers": f"rise over {self.riser:g}",
                   "steep_ramps": "ramp steeper than 1:12"}
         for kind, region in self.findings():
@@ -208,14 +231,15 @@ def _value(kind, value):
     return f"gradient 1:{1 / value:.1f}"
 
 
-def check(cells, start, avatar=None, headroom=2.0, riser=0.2, spacing=SPACING):
-    """Reachability from ``start`` and the findings an architect asks for (see module)."""
+def check(cells, start, avatar=None, headroom=2.0, riser=0.2, spacing=SPACING, progress=None):
+    """Reachability from ``start`` and the findings an architect asks for (see module);
+    ``progress`` as for ``reachable``."""
     avatar = avatar or cells.avatar
     for name, value in (("headroom", headroom), ("riser", riser)):
         if not value > 0:
             raise ValueError(f"check: {name} must be positive, got {value}")
     cells = cells.completed() if hasattr(cells, "completed") else cells
-    reach = reachable(cells, start, avatar, spacing)
+    reach = reachable(cells, start, avatar, spacing, progress)
     floor = floor_samples(cells, reach, avatar)
     report = Report(tuple(reach.start), avatar, reach.area, headroom=headroom, riser=riser,
                     reach=reach, floor=floor)
@@ -359,6 +383,7 @@ def _steep_ramps(cells, reach):
 
 # ----- maps ----------------------------------------------------------------------------------
 COLOURS = {"floor": (215, 215, 210), "reached": (120, 190, 120), "unreachable": (215, 60, 50),
+           "roofs": (150, 150, 150),
            "low_headroom": (240, 160, 30), "high_risers": (40, 90, 220),
            "steep_ramps": (150, 60, 190)}
 BACKGROUND = (255, 255, 255)

@@ -14,7 +14,7 @@ results = {}     # scene pointer -> the last check's Report (not saved with the 
 def forget(*_):
     """A new file: the last file's check results no longer apply."""
     results.clear()
-LABELS = {"unreachable": "Not reachable", "low_headroom": "Low headroom",
+LABELS = {"unreachable": "Not reachable", "roofs": "Roof", "low_headroom": "Low headroom",
           "high_risers": "High rise", "steep_ramps": "Ramp over 1:12"}
 
 

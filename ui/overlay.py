@@ -76,7 +76,8 @@ def _current(cells, cell):
                             {"pos": corners[index]})
 
 
-FINDING_COLOURS = {"unreachable": (0.85, 0.2, 0.15, 0.6), "low_headroom": (0.95, 0.6, 0.1, 0.6),
+FINDING_COLOURS = {"unreachable": (0.85, 0.2, 0.15, 0.6), "roofs": (0.5, 0.5, 0.5, 0.6),
+                   "low_headroom": (0.95, 0.6, 0.1, 0.6),
                    "high_risers": (0.15, 0.35, 0.9, 0.8), "steep_ramps": (0.6, 0.25, 0.75, 0.6)}
 
 
