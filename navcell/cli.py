@@ -16,6 +16,8 @@ from .build import build
 from .check import SPACING, check, report_maps
 from .fileformat import load, save
 from .files import write_atomically
+from .ifc import DOORS, read_ifc
+from .optional import MissingDependency
 from .picture import render_storeys, write_png
 from .scene import PRESETS, Avatar
 from .scenes import DEMO_TOUR, demo_building
@@ -40,7 +42,7 @@ def main(argv=None):
         args = _parser().parse_args(argv)
         return args.run(args)
     except (UsageError, ValueError, FileNotFoundError, IsADirectoryError,
-            NotADirectoryError, PermissionError) as exc:
+            NotADirectoryError, PermissionError, MissingDependency) as exc:
         print(f"navcell: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
@@ -58,15 +60,23 @@ def _parser():
     bake = sub.add_parser("bake", help="bake scene files into .navcell files",
                           description="Read each input with Blender's own importer "
                           "(default axes: a Y-up OBJ comes out Z-up as File > Import gives "
-                          "it), build its cell structure and write it.")
+                          "it), or an IFC file with ifcopenshell, build its cell structure "
+                          "and write it.")
     bake.add_argument("inputs", nargs="+", metavar="INPUT",
-                      help=".blend, .obj, .gltf, .glb, .fbx, .ply or .stl")
+                      help=".blend, .obj, .gltf, .glb, .fbx, .ply, .stl or .ifc")
     bake.add_argument("-o", "--output", required=True,
                       help="a .navcell.npz/.navcell.json file, or a folder (one output per "
                       "input, named after it)")
     bake.add_argument("--collection", help="only the visible meshes of this collection")
     bake.add_argument("--objects", help="only these objects (comma-separated names)")
-    bake.add_argument("--jobs", type=int, default=1, help="processes for many inputs")
+    bake.add_argument("--jobs", type=int, help="processes for many inputs (with --scheduler "
+                      "local: worker processes, default one per core)")
+    bake.add_argument("--doors", choices=DOORS, default="pass",
+                      help="IFC inputs: walk through doors (pass, the default: IfcDoor "
+                      "products are left out) or keep them closed (block)")
+    bake.add_argument("--scheduler", metavar="ADDRESS",
+                      help="one task per input on a Dask cluster: its scheduler's address "
+                      "(tcp://host:8786), or 'local' for a cluster of processes here")
     _avatar_flags(bake)
     bake.set_defaults(run=run_bake)
 
@@ -152,12 +162,16 @@ def run_bake(args):
         if not path.is_file():
             raise FileNotFoundError(f"{path}: no such file")
     outputs = _outputs(inputs, Path(args.output))
-    if args.jobs < 1:
+    if args.jobs is not None and args.jobs < 1:
         raise UsageError("--jobs must be at least 1")
     names = args.objects.split(",") if args.objects else None
-    tasks = [(str(i), str(o), avatar.to_dict(), args.collection, names)
+    tasks = [(str(i), str(o), avatar.to_dict(), args.collection, names, args.doors)
              for i, o in zip(inputs, outputs)]
-    if args.jobs == 1 or len(tasks) == 1:
+    if args.scheduler is not None:
+        from .cluster import bake_on_cluster
+
+        return bake_on_cluster(tasks, args.scheduler, args.jobs)
+    if args.jobs in (None, 1) or len(tasks) == 1:
         for task in tasks:
             print(bake_one(*task), flush=True)
     else:
@@ -187,26 +201,48 @@ def _outputs(inputs, output):
     return targets
 
 
-def bake_one(source, target, avatar, collection=None, names=None):
+def bake_one(source, target, avatar, collection=None, names=None, doors="pass"):
     """Bake one file (in this process); returns the line to report."""
+    started = time.perf_counter()
+    cells = bake_cells(source, avatar, collection, names, doors)
+    save(cells, target)
+    stats = cells.stats()
+    return (f"{source} -> {target}: {stats['faces']} faces, {stats['cells']} cells, "
+            f"{time.perf_counter() - started:.1f} s")
+
+
+def bake_cells(source, avatar, collection=None, names=None, doors="pass"):
+    """The cell structure of one file (an avatar dict): IFC through ifcopenshell without
+    Blender, everything else through Blender's importers."""
+    if needs_blender(source):
+        scene, objects = _blender_scene(source, collection, names)
+    else:
+        if collection is not None or names is not None:
+            raise ValueError(f"{source}: --collection and --objects choose Blender objects; "
+                             "an IFC file has none (--doors chooses what to leave out)")
+        scene = read_ifc(source, doors=doors)
+        objects = len(scene.objects)
+    print(f"baking {source}: {scene.face_count} faces from {objects} objects",
+          file=sys.stderr, flush=True)
+    return build(scene, Avatar(**avatar))
+
+
+def needs_blender(source):
+    """True for inputs read by Blender's importers (bpy), False for IFC."""
+    return not str(source).lower().endswith(".ifc")
+
+
+def _blender_scene(source, collection, names):
     import bpy
 
     from .blender import mesh_objects, open_scene, scene_mesh
 
-    started = time.perf_counter()
     open_scene(source)
     view_layer = bpy.context.view_layer
     objects = mesh_objects(view_layer, collection=collection, names=names)
     if not objects:
         raise ValueError(f"{source}: no visible mesh objects to bake")
-    scene = scene_mesh(bpy.context.evaluated_depsgraph_get(), objects)
-    print(f"baking {source}: {scene.face_count} faces from {len(objects)} objects",
-          file=sys.stderr, flush=True)
-    cells = build(scene, Avatar(**avatar))
-    save(cells, target)
-    stats = cells.stats()
-    return (f"{source} -> {target}: {stats['faces']} faces, {stats['cells']} cells, "
-            f"{time.perf_counter() - started:.1f} s")
+    return scene_mesh(bpy.context.evaluated_depsgraph_get(), objects), len(objects)
 
 
 # ----- info, walk, map ----------------------------------------------------------------------

@@ -9,6 +9,7 @@ raises ``FormatError`` naming the file and the field, and never runs code.
 import io
 import json
 import math
+import re
 import zipfile
 
 import numpy as np
@@ -17,7 +18,7 @@ from .cells import CellStructure
 from .files import write_atomically
 from .geometry import Grid, Pieces
 from .halfedge import Topology
-from .scene import Avatar, SceneMesh
+from .scene import Avatar, SceneMesh, checked_objects
 
 FORMAT = "navcell"
 VERSION = 1
@@ -133,6 +134,8 @@ def _to_record(cells):
         "face_edges": int(cells.face_edge_count),
         "build_seconds": float(cells.build_seconds),
     }
+    if scene.objects:
+        meta["objects"] = {str(k): v for k, v in sorted(scene.objects.items())}
     return meta, arrays
 
 
@@ -242,8 +245,9 @@ def _from_record(path, meta, arrays):
                 for i in range(len(starts) - 1)]
     if len(a["object_ids"]) != len(polygons):
         fail("object_ids", f"has {len(a['object_ids'])} entries for {len(polygons)} polygons")
+    objects = _objects(fail, meta.get("objects", {}))
     try:
-        scene = SceneMesh(a["vertices"], polygons, a["object_ids"])
+        scene = SceneMesh(a["vertices"], polygons, a["object_ids"], objects)
     except ValueError as exc:
         fail("vertices/polygons", f"are not a valid scene: {exc}")
     pieces_n = len(a["piece_face"])
@@ -307,6 +311,22 @@ def _from_record(path, meta, arrays):
     return CellStructure(scene, avatar, grid, pieces, lines, (tree_line, a["tree_children"]),
                          topology, (a["edge_ref_start"], a["edge_refs"]),
                          face_edge_count=face_edges, build_seconds=float(build_seconds))
+
+
+def _objects(fail, stored):
+    """The object table of ``meta``: JSON keys are text, object ids are integers."""
+    if not isinstance(stored, dict):
+        fail("objects", "must be an object mapping object ids to descriptions")
+    objects = {}
+    for key, entry in stored.items():
+        object_id = int(key) if re.fullmatch(r"-?[0-9]+", key) else None
+        if object_id is None:
+            fail("objects", f"has key {key!r}, which is not an object id")
+        try:
+            objects[object_id] = checked_objects({object_id: entry})[object_id]
+        except ValueError:
+            fail(f"objects.{key}", "must map text fields to text")
+    return objects
 
 
 def _offsets(fail, name, offsets, total, count=None):

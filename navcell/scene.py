@@ -3,6 +3,7 @@
 import itertools
 import math
 import operator
+from collections.abc import Mapping
 from dataclasses import dataclass, fields, replace
 
 import numpy as np
@@ -14,9 +15,11 @@ class SceneMesh:
     """World-space vertices and n-gon polygons, as Blender keeps them.
 
     ``object_ids`` says which object each face belongs to (all 0 when omitted).
+    ``objects`` optionally describes them: {object_id: {"name": ..., "ifc_class": ...,
+    "global_id": ...}} (string fields; a file keeps them, docs/FORMAT.md).
     """
 
-    def __init__(self, vertices, polygons, object_ids=None):
+    def __init__(self, vertices, polygons, object_ids=None, objects=None):
         try:
             verts = np.asarray(vertices, dtype=np.float64)
         except (TypeError, ValueError):
@@ -39,6 +42,7 @@ class SceneMesh:
         self.vertices = verts
         self.polygons = polys
         self.object_ids = ids.astype(np.int64)
+        self.objects = checked_objects(objects)
         self._set_corners()
 
     def _set_corners(self):
@@ -61,10 +65,11 @@ class SceneMesh:
         return len(self.polygons)
 
     @classmethod
-    def _checked_parts(cls, vertices, polygons, object_ids):
+    def _checked_parts(cls, vertices, polygons, object_ids, objects):
         """A scene from parts already checked: no per-polygon work."""
         scene = cls.__new__(cls)
         scene.vertices, scene.polygons, scene.object_ids = vertices, polygons, object_ids
+        scene.objects = objects
         scene._set_corners()
         return scene
 
@@ -76,7 +81,8 @@ class SceneMesh:
         ids = np.full(len(shifted), operator.index(object_id), dtype=np.int64)
         return SceneMesh._checked_parts(np.vstack([self.vertices, part.vertices]),
                                         self.polygons + shifted,
-                                        np.concatenate([self.object_ids, ids]))
+                                        np.concatenate([self.object_ids, ids]),
+                                        self.objects)
 
     def without_object(self, object_id):
         """This scene without the faces of ``object_id``; later faces move up, unused
@@ -90,9 +96,30 @@ class SceneMesh:
         for poly in polygons:
             used[poly] = True
         new_index = np.cumsum(used) - 1
+        objects = {k: v for k, v in self.objects.items() if k != operator.index(object_id)}
         return SceneMesh._checked_parts(self.vertices[used],
                                         [new_index[p].tolist() for p in polygons],
-                                        self.object_ids[keep])
+                                        self.object_ids[keep], objects)
+
+
+def checked_objects(objects):
+    """``SceneMesh.objects`` checked: {int object id: {str field: str value}}."""
+    if objects is None:
+        return {}
+    if not isinstance(objects, Mapping):
+        raise ValueError(f"objects must map object ids to descriptions, got {objects!r}")
+    checked = {}
+    for key, entry in objects.items():
+        try:
+            object_id = operator.index(key)
+        except TypeError:
+            raise ValueError(f"objects: key {key!r} is not an integer object id") from None
+        if not isinstance(entry, Mapping) or not all(
+                isinstance(k, str) and isinstance(v, str) for k, v in entry.items()):
+            raise ValueError(f"objects: object {object_id} must be described by text fields "
+                             f"(name, ifc_class, global_id), got {entry!r}")
+        checked[object_id] = dict(entry)
+    return checked
 
 
 def _checked_polygon(index, polygon, vertex_count):

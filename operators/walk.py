@@ -13,6 +13,7 @@ from mathutils import Matrix, Vector
 from ..navcell.controller import Inputs, WalkController
 from ..ui import overlay
 from . import storage
+from .camera_keys import Recording
 
 TIMER_HZ = 60
 BUILD_AHEAD_MIN = 0.002     # seconds a frame must have left to build ahead in
@@ -27,7 +28,8 @@ CONFIRM = {"RET", "NUMPAD_ENTER", "LEFTMOUSE"}
 CANCEL = {"ESC", "RIGHTMOUSE"}
 HINTS = ("W A S D / arrows: walk    mouse: look    Shift: run    Alt: slow    wheel +/-: "
          "speed    Space / middle mouse: teleport    Tab / G: fly    C: collision    Q E: down "
-         "up (fly)    Enter / left mouse: confirm    Esc / right mouse: cancel")
+         "up (fly)    R: record    V: save viewpoint    Enter / left mouse: confirm    Esc / right "
+         "mouse: cancel")
 
 
 def prefs(context):
@@ -101,6 +103,7 @@ class NAVCELL_OT_walk(bpy.types.Operator):
         self.controller.start(eye.x, eye.y, eye.z, yaw, pitch)
         overlay.walking.update(cells=cells, cell=self.controller.walker.cell)
         self._held = {}
+        self._recording = Recording()
         self._look = [0.0, 0.0]
         self._last = time.perf_counter()
         self._unit = "m" if abs(metre - 1.0) < 1e-9 else "units"
@@ -139,6 +142,12 @@ class NAVCELL_OT_walk(bpy.types.Operator):
             c.toggle_collision()
         elif kind in {"SPACE", "MIDDLEMOUSE"}:
             self._teleport(context)
+        elif kind == "R":
+            self._recording.toggle(time.perf_counter(), c.pose())
+        elif kind == "V":
+            lens = self._camera.data.lens if self._camera else context.space_data.lens
+            name = self._recording.save_viewpoint(context, c.pose(), lens)
+            self.report({"INFO"}, f"NavCell: saved {name!r}")
         self._show(context)
         return {"RUNNING_MODAL"}
 
@@ -175,7 +184,7 @@ class NAVCELL_OT_walk(bpy.types.Operator):
         # than a tread, so the eye still rises one step at a time
         dt = min(now - self._last, 0.1)
         self._last = now
-        self.controller.update(self._inputs(), dt)
+        self._recording.add(now, self.controller.update(self._inputs(), dt))
         overlay.walking["cell"] = self.controller.walker.cell
         self._show(context)
         cells = self.controller.walker.cells
@@ -204,7 +213,7 @@ class NAVCELL_OT_walk(bpy.types.Operator):
             rv3d = context.region_data
             rv3d.view_rotation = rotation.to_quaternion()
             rv3d.view_location = eye - rotation @ Vector((0.0, 0.0, rv3d.view_distance))
-        context.area.header_text_set(self.controller.status(self._unit))
+        context.area.header_text_set(self._recording.label + self.controller.status(self._unit))
         context.area.tag_redraw()
 
     def _finish(self, context, keep):
@@ -224,6 +233,13 @@ class NAVCELL_OT_walk(bpy.types.Operator):
         elif not keep:
             rv3d = context.region_data
             rv3d.view_location, rv3d.view_rotation, rv3d.view_distance = self._saved
+        try:
+            recorded = self._recording.finish(context, self._camera, keep)
+        except ValueError as exc:
+            self.report({"ERROR"}, f"NavCell record: {exc}")
+        else:
+            if recorded:
+                self.report({"INFO"}, recorded)
         context.area.tag_redraw()
 
 

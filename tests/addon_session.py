@@ -162,7 +162,10 @@ def registered():
 
 assert registered() == {"NAVCELL_OT_bake", "NAVCELL_OT_check", "NAVCELL_OT_clear",
                         "NAVCELL_OT_export", "NAVCELL_OT_frame_finding", "NAVCELL_OT_update",
-                        "NAVCELL_OT_walk", "NAVCELL_PT_main", "NAVCELL_MT_view"}, registered()
+                        "NAVCELL_OT_walk", "NAVCELL_PT_main", "NAVCELL_MT_view",
+                        "NAVCELL_OT_bake_ifc", "NAVCELL_OT_walkthrough",
+                        "NAVCELL_OT_save_viewpoint", "NAVCELL_OT_go_to_viewpoint",
+                        "NAVCELL_PT_ifc", "NAVCELL_PT_walkthrough"}, registered()
 bpy.ops.preferences.addon_disable(module=MODULE)
 assert not hasattr(bpy.types.Scene, "navcell") and not registered(), registered()
 assert all("navcell" not in getattr(h, "__module__", "") for h in

@@ -1,0 +1,66 @@
+"""Stand-ins for what background bpy lacks, to drive modal operators through invoke() and
+modal(): a clock, a RegionView3D, a context and events (no event loop, no window)."""
+
+from types import SimpleNamespace
+
+from mathutils import Vector
+
+
+class Clock:
+    """Replaces an operator module's ``time``: advanced by hand."""
+
+    now = 100.0
+
+    def perf_counter(self):
+        return self.now
+
+
+class RegionView:
+    """Stand-in for RegionView3D: the eye is view_location + rotation @ (0, 0, distance).
+    ``rotation(yaw, pitch)`` is the walk operator's own view rotation."""
+
+    def __init__(self, eye, yaw, rotation, perspective="PERSP"):
+        self.view_perspective = perspective
+        self.view_distance = 5.0
+        self.view_rotation = rotation(yaw, 0.0).to_quaternion()
+        self.view_location = Vector(eye) - self.view_rotation @ Vector((0, 0, 5.0))
+
+    @property
+    def view_matrix(self):
+        raise AssertionError("view_matrix is stale until a redraw: do not read it")
+
+    def eye(self):
+        return self.view_location + self.view_rotation @ Vector((0, 0, self.view_distance))
+
+
+def context_for(bpy, rv3d):
+    """A context for a viewport showing ``rv3d``; ``calls`` records header, status and
+    cursor changes."""
+    calls = SimpleNamespace(header=[], status=[], cursor=[])
+    noop = lambda *a, **k: None  # noqa: E731
+    return SimpleNamespace(
+        scene=bpy.context.scene, view_layer=bpy.context.view_layer,
+        evaluated_depsgraph_get=bpy.context.evaluated_depsgraph_get,
+        preferences=bpy.context.preferences, region_data=rv3d,
+        region=SimpleNamespace(x=0, y=0, width=800, height=600),
+        space_data=SimpleNamespace(lens=50.0),
+        window_manager=SimpleNamespace(event_timer_add=lambda *a, **k: "timer",
+                                       event_timer_remove=noop, modal_handler_add=noop),
+        window=SimpleNamespace(cursor_modal_set=calls.cursor.append, cursor_warp=noop,
+                               cursor_modal_restore=lambda: calls.cursor.append("restore")),
+        workspace=SimpleNamespace(status_text_set=calls.status.append),
+        area=SimpleNamespace(header_text_set=calls.header.append, tag_redraw=noop,
+                             type="VIEW_3D"), calls=calls)
+
+
+def event(kind, value="PRESS", x=400, y=300):
+    return SimpleNamespace(type=kind, value=value, mouse_x=x, mouse_y=y)
+
+
+def hold(op, ctx, clock, key, seconds):
+    """Hold ``key`` for ``seconds`` of 60 Hz timer ticks."""
+    assert op.modal(ctx, event(key)) == {"RUNNING_MODAL"}
+    for _ in range(int(seconds * 60)):
+        clock.now += 1 / 60
+        assert op.modal(ctx, event("TIMER", "NOTHING")) == {"RUNNING_MODAL"}
+    op.modal(ctx, event(key, "RELEASE"))

@@ -1,0 +1,58 @@
+"""Sub-panels of the NavCell tab: baking an IFC file, the walkthrough animation and the
+viewpoints saved while walking."""
+
+import bpy
+
+from ..operators.camera_keys import viewpoints
+
+
+class NAVCELL_PT_ifc(bpy.types.Panel):
+    bl_label = "IFC"
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "NavCell"
+    bl_parent_id = "NAVCELL_PT_main"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        layout = self.layout
+        layout.label(text="Bake straight from the file, for the avatar above")
+        layout.operator("navcell.bake_ifc", text="Bake IFC File...", icon="FILE_3D")
+
+
+class NAVCELL_PT_walkthrough(bpy.types.Panel):
+    bl_label = "Walkthrough"
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "NavCell"
+    bl_parent_id = "NAVCELL_PT_main"
+
+    def draw(self, context):
+        layout = self.layout
+        active = context.active_object
+        camera = context.scene.camera
+        col = layout.column(align=True)
+        if active is not None and active.type == "CURVE":
+            col.label(text=f"Path: {active.name}", icon="CURVE_DATA")
+        else:
+            col.label(text="Make a curve active to walk along it", icon="INFO")
+        col.label(text=f"Camera: {camera.name if camera else 'a new one'}",
+                  icon="CAMERA_DATA")
+        row = layout.row()
+        row.enabled = active is not None and active.type == "CURVE"
+        row.operator("navcell.walkthrough", icon="RENDER_ANIMATION")
+        layout.label(text="While walking: R records, V saves a viewpoint")
+        box = layout.box()
+        row = box.row()
+        row.label(text="Viewpoints", icon="OUTLINER_OB_CAMERA")
+        row.operator("navcell.save_viewpoint", text="", icon="ADD")
+        saved = viewpoints(context.scene)
+        if not saved:
+            box.label(text="None saved yet")
+        col = box.column(align=True)
+        for obj in saved:
+            col.operator("navcell.go_to_viewpoint", text=obj.name,
+                         icon="HIDE_OFF").name = obj.name
+
+
+classes = (NAVCELL_PT_ifc, NAVCELL_PT_walkthrough)
