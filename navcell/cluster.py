@@ -5,23 +5,26 @@ images it names beside it), and the baked file comes back as bytes that this mac
 under -o: the workers need the project's environment, not the files. A task that fails
 says why in its result, so the other inputs go on; the exit code is 1 when any failed.
 
-Inputs read by Blender run bpy inside the worker process: bpy is one Blender per process,
-so a lock lets one such task at a time run in each worker process, however many threads it
-has. IFC inputs need no Blender and run side by side.
+Inputs read by Blender run bpy inside the worker process: bpy is one Blender per process
+that crashes when a second thread uses it, so each worker process runs such tasks one at
+a time on one thread of its own, however many threads it has. IFC inputs need no Blender
+and run side by side.
 """
 
-import contextlib
 import json
 import os
 import tempfile
 import threading
 import time
+import uuid
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from .files import write_atomically
 from .optional import require
 
-BLENDER_LOCK = threading.Lock()   # one bpy task at a time in this (worker) process
+_blender = []          # this (worker) process's one thread for bpy, made on first use
+_blender_made = threading.Lock()
 CONNECT_TIMEOUT = "10s"
 
 
@@ -58,10 +61,14 @@ def _run(client, distributed, tasks, scheduler, report):
     workers = len(client.scheduler_info().get("workers", {}))
     report(f"baking {len(tasks)} input(s) on {scheduler} ({workers} worker(s) now)")
     futures = {}
+    run = uuid.uuid4().hex[:8]
     for source, target, avatar, collection, names, doors in tasks:
-        files = client.scatter(input_files(source), hash=False)
-        future = client.submit(bake_task, Path(source).name, files, avatar, collection,
-                               names, doors, pure=False, key=f"navcell-bake-{len(futures)}")
+        # the input rides in the task itself, so that a task whose worker died (a crash
+        # in Blender) can run again on another
+        name = Path(source).name
+        future = client.submit(bake_task, name, input_files(source), avatar, collection,
+                               names, doors, pure=False,
+                               key=f"navcell-bake-{name}-{run}-{len(futures)}")
         futures[future] = (source, target)
     results = {}
     for done, future in enumerate(distributed.as_completed(futures), 1):
@@ -122,8 +129,9 @@ def bake_task(name, files, avatar, collection, names, doors):
                 target.parent.mkdir(parents=True, exist_ok=True)
                 target.write_bytes(data)
             source = str(Path(folder, name))
-            with BLENDER_LOCK if needs_blender(name) else contextlib.nullcontext():
-                cells = bake_cells(source, avatar, collection, names, doors)
+            task = (bake_cells, source, avatar, collection, names, doors)
+            cells = _blender_thread().submit(*task).result() if needs_blender(name) \
+                else bake_cells(*task[1:])
             data = dumps(cells, "npz")
         except Exception as exc:  # reported per input; the other inputs go on
             # name the input as the user gave it, not the worker's temporary copy
@@ -132,6 +140,13 @@ def bake_task(name, files, avatar, collection, names, doors):
     stats = cells.stats()
     return {"data": data, "faces": stats["faces"], "cells": stats["cells"],
             "seconds": time.perf_counter() - started, "worker": _worker_name()}
+
+
+def _blender_thread():
+    with _blender_made:
+        if not _blender:
+            _blender.append(ThreadPoolExecutor(1, thread_name_prefix="navcell-bpy"))
+    return _blender[0]
 
 
 def _worker_name():

@@ -1,11 +1,14 @@
 """`python -m navcell bake ... --scheduler`: one task per input on a Dask cluster that the
 tests start on this machine (a LocalCluster, or its address as a remote one's)."""
 
+import json
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
+import distributed
 import pytest
 from ifc_models import room_with_door
 from test_cli import climbs_and_stops, y_up_stair_obj
@@ -76,21 +79,45 @@ def test_local_cluster_bakes_each_input_and_a_failure_stops_none(inputs, tmp_pat
     assert {e["ifc_class"] for e in room.scene.objects.values()} == {"IfcSlab", "IfcWall"}
 
 
-def test_a_running_scheduler_by_its_address(inputs, tmp_path):
-    """The address of a cluster started elsewhere: one worker process with two threads, so
-    the two Blender inputs share one bpy and must take turns."""
-    distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=True,
-                                  dashboard_address=None) as cluster:
-        out = tmp_path / "baked"
-        done = run_cli("bake", inputs / "stair.obj", inputs / "steps.gltf", "-o", out,
-                       "--scheduler", cluster.scheduler_address, "--doors", "block")
+@pytest.fixture
+def running_cluster(tmp_path):
+    """A scheduler and one worker started the way README says, as their own processes (not
+    in this one, which has imported bpy): the worker has two threads, so two Blender
+    inputs share one bpy and must take turns. Yields the scheduler's address."""
+    dask = Path(sys.executable).with_name("dask")
+    ticket = tmp_path / "scheduler.json"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    common = dict(cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    scheduler = subprocess.Popen([str(dask), "scheduler", "--port", "0", "--no-dashboard",
+                                  "--scheduler-file", str(ticket)], **common)
+    worker = subprocess.Popen([str(dask), "worker", "--scheduler-file", str(ticket),
+                               "--nthreads", "2", "--nworkers", "1", "--no-dashboard"],
+                              **common)
+    try:
+        for _ in range(600):
+            if ticket.exists() and ticket.read_text().strip():
+                break
+            time.sleep(0.1)
+        address = json.loads(ticket.read_text())["address"]
+        with distributed.Client(address, timeout="60s") as client:
+            client.wait_for_workers(1, timeout=120)
+        yield address
+    finally:
+        for process in (worker, scheduler):
+            process.terminate()
+            process.wait(timeout=60)
+
+
+def test_a_running_scheduler_by_its_address(inputs, tmp_path, running_cluster):
+    out = tmp_path / "baked"
+    done = run_cli("bake", inputs / "stair.obj", inputs / "steps.gltf", "-o", out,
+                   "--scheduler", running_cluster)
     assert done.returncode == 0, done.stdout + done.stderr
     assert "2 input(s): 2 baked, 0 failed" in done.stdout
     assert "FAILED" not in done.stdout
-    stair, steps = (navcell.load(out / f"{name}.navcell.npz") for name in ("stair", "steps"))
-    assert stair.stats()["faces"] == steps.stats()["faces"]
-    assert climbs_and_stops(steps)[0][2] == pytest.approx(0.6, abs=1e-4)
+    for name in ("stair", "steps"):       # the glTF is the same stair, in triangles
+        top, _ = climbs_and_stops(navcell.load(out / f"{name}.navcell.npz"))
+        assert top[2] == pytest.approx(0.6, abs=1e-4)
 
 
 def test_cluster_usage_errors_are_one_line(inputs, tmp_path):
