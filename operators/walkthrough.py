@@ -42,12 +42,20 @@ class NAVCELL_OT_walkthrough(bpy.types.Operator):
         name="Camera", description="The camera to key (empty: the scene's camera, made if "
         "there is none)")
     speed: bpy.props.FloatProperty(
-        name="Speed", description="Walking speed, metres per second", default=1.4,
+        name="Speed (m/s)", description="Walking speed, metres per second", default=1.4,
         min=0.05, soft_max=5.0)
     look_ahead: bpy.props.FloatProperty(
-        name="Look Ahead", description="Look at the eye this many metres further along the "
+        name="Look Ahead (m)", description="Look at the eye this many metres further along the "
         "walk (tilts the view up and down stairs); 0 looks level", default=0.0, min=0.0,
         soft_max=5.0)
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.prop_search(self, "path", context.scene, "objects", icon="CURVE_DATA")
+        layout.prop_search(self, "camera", context.scene, "objects", icon="CAMERA_DATA")
+        layout.prop(self, "speed")
+        layout.prop(self, "look_ahead")
 
     def execute(self, context):
         scene = context.scene
@@ -139,9 +147,17 @@ def curve_points(curve):
     return [tuple(matrix @ Vector(p)) for p in points]
 
 
+def region_3d(context):
+    """The 3D view's RegionView3D, from its main region or its sidebar (where
+    ``context.region_data`` is None), or None outside a 3D view."""
+    if context.area is None or context.area.type != "VIEW_3D":
+        return None
+    return context.region_data or context.space_data.region_3d
+
+
 def view_pose(context):
     """The pose of the viewport's eye (or its camera, in camera view)."""
-    rv3d = context.region_data
+    rv3d = region_3d(context)
     if rv3d.view_perspective == "CAMERA" and context.scene.camera is not None:
         matrix = context.scene.camera.matrix_world
         eye, rotation = matrix.translation, matrix.to_3x3().normalized()
@@ -164,8 +180,7 @@ class NAVCELL_OT_save_viewpoint(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return context.area is not None and context.area.type == "VIEW_3D" and \
-            context.region_data is not None
+        return region_3d(context) is not None
 
     def execute(self, context):
         try:
@@ -188,8 +203,7 @@ class NAVCELL_OT_go_to_viewpoint(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return context.area is not None and context.area.type == "VIEW_3D" and \
-            context.region_data is not None
+        return region_3d(context) is not None
 
     def execute(self, context):
         obj = next((o for o in viewpoints(context.scene) if o.name == self.name), None)
@@ -203,7 +217,7 @@ class NAVCELL_OT_go_to_viewpoint(bpy.types.Operator):
             return {"CANCELLED"}
         matrix = obj.matrix_world.normalized()
         matrix.translation = eye
-        view_from(context.region_data, matrix)
+        view_from(region_3d(context), matrix)
         context.area.tag_redraw()
         return {"FINISHED"}
 

@@ -16,7 +16,7 @@ class NAVCELL_PT_ifc(bpy.types.Panel):
 
     def draw(self, context):
         layout = self.layout
-        layout.label(text="Bake straight from the file, for the avatar above")
+        layout.label(text="No import: baked from the file")
         layout.operator("navcell.bake_ifc", text="Bake IFC File...", icon="FILE_3D")
 
 
@@ -41,7 +41,7 @@ class NAVCELL_PT_walkthrough(bpy.types.Panel):
         row = layout.row()
         row.enabled = active is not None and active.type == "CURVE"
         row.operator("navcell.walkthrough", icon="RENDER_ANIMATION")
-        layout.label(text="While walking: R records, V saves a viewpoint")
+        layout.label(text="In the walk: R records, V saves a view")
         box = layout.box()
         row = box.row()
         row.label(text="Viewpoints", icon="OUTLINER_OB_CAMERA")
