@@ -49,16 +49,21 @@ class Walkthrough:
 
 def walk_path(cells, points, fps=24.0, speed=1.4, avatar=None, look_ahead=0.0, ease=True,
               metre=1.0):
-    """Walk ``points`` ((x, y, z) in order; z finds the floor to start on) at ``speed``
-    scene units per second; the poses of ``fps`` frames a second. ``metre`` is the scene
-    units in a metre."""
+    """Walk ``points`` ((x, y, z) in order) at ``speed`` scene units per second; the poses
+    of ``fps`` frames a second. ``metre`` is the scene units in a metre.
+
+    The walk starts on the highest floor at the first point that is at most half the
+    body's clearance above it: a path drawn on the floor, a little under it (a house on a
+    plinth, the path at z = 0) or at eye height starts where it looks as if it would.
+    After that the avatar follows the floors; the other points' z is not used."""
     if not (fps > 0 and speed > 0 and look_ahead >= 0):
         raise ValueError(f"walkthrough needs fps > 0, speed > 0 and look_ahead >= 0, got "
                          f"fps {fps}, speed {speed}, look_ahead {look_ahead}")
     path = _path(points)
     walker = Walker(cells, avatar)
+    body = walker.avatar
     x, y, z = path[0]
-    start = walker.place(x, y, z)
+    start = walker.place(x, y, z + max(body.clearance / 2 - body.step_height, 0.0))
     if start.face < 0:
         raise ValueError(f"the path starts at ({x:.2f}, {y:.2f}) over no floor of the bake")
     eyes, feet, events = _walk(walker, path, start, speed / fps, 1.0 / fps, ease,

@@ -4,7 +4,7 @@ A pose is ``navcell.controller.Pose``: the eye and where it looks (yaw, pitch).
 """
 
 import bpy
-from mathutils import Euler, Matrix, Vector
+from mathutils import Euler, Vector
 
 from ..navcell.walker import Walker
 from ..navcell.walkthrough import camera_euler, resample
@@ -208,8 +208,3 @@ class Recording:
             bpy.ops.ed.undo_push(message="NavCell Walk")
         return message
 
-
-def camera_matrix(pose):
-    """The world matrix of a camera at a pose."""
-    rotation = Euler(camera_euler(pose.yaw, pose.pitch), "XYZ").to_matrix().to_4x4()
-    return Matrix.Translation((pose.x, pose.y, pose.z)) @ rotation

@@ -1,9 +1,12 @@
-"""Stand-ins for what background bpy lacks, to drive modal operators through invoke() and
-modal(): a clock, a RegionView3D, a context and events (no event loop, no window)."""
+"""Stand-ins for what background bpy lacks, to drive modal and view operators through
+invoke(), modal() and execute(): a clock, a RegionView3D, a context, events, and an
+operator's methods on a plain object (no event loop, no window, no bare operator)."""
 
+import math
 from types import SimpleNamespace
 
-from mathutils import Vector
+import bpy  # noqa: I001  (bpy before mathutils)
+from mathutils import Matrix, Vector
 
 
 class Clock:
@@ -15,14 +18,20 @@ class Clock:
         return self.now
 
 
-class RegionView:
-    """Stand-in for RegionView3D: the eye is view_location + rotation @ (0, 0, distance).
-    ``rotation(yaw, pitch)`` is the walk operator's own view rotation."""
+clock = Clock()
 
-    def __init__(self, eye, yaw, rotation, perspective="PERSP"):
+
+class RegionView:
+    """Stand-in for RegionView3D looking level along ``yaw``: the eye is view_location +
+    rotation @ (0, 0, distance)."""
+
+    def __init__(self, eye, yaw, perspective="PERSP"):
+        forward = Vector((math.cos(yaw), math.sin(yaw), 0.0))
+        right = Vector((math.sin(yaw), -math.cos(yaw), 0.0))
         self.view_perspective = perspective
         self.view_distance = 5.0
-        self.view_rotation = rotation(yaw, 0.0).to_quaternion()
+        self.view_rotation = Matrix((right, Vector((0, 0, 1)), -forward)).transposed() \
+            .to_quaternion()
         self.view_location = Vector(eye) - self.view_rotation @ Vector((0, 0, 5.0))
 
     @property
@@ -33,7 +42,7 @@ class RegionView:
         return self.view_location + self.view_rotation @ Vector((0, 0, self.view_distance))
 
 
-def context_for(bpy, rv3d):
+def context_for(rv3d):
     """A context for a viewport showing ``rv3d``; ``calls`` records header, status and
     cursor changes."""
     calls = SimpleNamespace(header=[], status=[], cursor=[])
@@ -43,7 +52,7 @@ def context_for(bpy, rv3d):
         evaluated_depsgraph_get=bpy.context.evaluated_depsgraph_get,
         preferences=bpy.context.preferences, region_data=rv3d,
         region=SimpleNamespace(x=0, y=0, width=800, height=600),
-        space_data=SimpleNamespace(lens=50.0),
+        space_data=SimpleNamespace(lens=50.0, region_3d=rv3d),
         window_manager=SimpleNamespace(event_timer_add=lambda *a, **k: "timer",
                                        event_timer_remove=noop, modal_handler_add=noop),
         window=SimpleNamespace(cursor_modal_set=calls.cursor.append, cursor_warp=noop,
@@ -53,12 +62,24 @@ def context_for(bpy, rv3d):
                              type="VIEW_3D"), calls=calls)
 
 
+def driven(operator, **properties):
+    """An operator's own methods and the given property values on a plain object (bpy will
+    not make a bare instance); what it reports is kept in ``reports``."""
+    methods = {name: value for name, value in vars(operator).items()
+               if callable(value) and not name.startswith("__")}
+    methods["report"] = lambda self, kinds, text: self.reports.append((kinds, text))
+    op = type(f"Driven{operator.__name__}", (), methods)()
+    op.reports = []
+    op.__dict__.update(properties)
+    return op
+
+
 def event(kind, value="PRESS", x=400, y=300):
     return SimpleNamespace(type=kind, value=value, mouse_x=x, mouse_y=y)
 
 
-def hold(op, ctx, clock, key, seconds):
-    """Hold ``key`` for ``seconds`` of 60 Hz timer ticks."""
+def hold(op, ctx, key, seconds):
+    """Hold ``key`` for ``seconds`` of 60 Hz timer ticks of ``clock``."""
     assert op.modal(ctx, event(key)) == {"RUNNING_MODAL"}
     for _ in range(int(seconds * 60)):
         clock.now += 1 / 60

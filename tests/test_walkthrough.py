@@ -119,6 +119,18 @@ def test_scene_units_other_than_metres():
     assert walk.poses[-1].x == pytest.approx(700, abs=0.5) and walk.poses[-1].z == 160
 
 
+def test_the_path_starts_on_the_floor_it_is_drawn_on_under_or_over():
+    """A floor on a plinth 0.3 up (its underside walkable too, as a box's is) and a slab
+    3 m up: a path at z = 0, at the floor and at eye height all start on the plinth."""
+    b = SceneBuilder().box(-2, -2, 12, 2, 0.0, 0.3, bottom=True)
+    b.new_object().box(-2, -2, 12, 2, 3.0, 3.2, bottom=True)
+    cells = navcell.build(b.mesh(), navcell.Avatar.preset("adult"))
+    for z in (0.0, 0.3, 1.9):
+        walk = walk_path(cells, [(0.0, 0.0, z), (5.0, 0.0, z)], fps=FPS, speed=SPEED)
+        assert walk.feet[0][2] == pytest.approx(0.3) and walk.feet[-1][0] == \
+            pytest.approx(5.0, abs=0.01), z
+
+
 def test_bad_paths(house):
     with pytest.raises(ValueError, match="at least two points"):
         walk_path(house, [(1, 1, 0), (1, 1, 0)])

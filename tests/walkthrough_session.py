@@ -8,7 +8,6 @@ argv: ZIP WORKDIR. Prints 'WALKTHROUGH OK' at the end; any failed check raises.
 import math
 import sys
 from pathlib import Path
-from types import SimpleNamespace
 
 import bpy  # noqa: I001  (bpy before mathutils)
 from mathutils import Vector
@@ -84,21 +83,6 @@ def forward_at(obj, frame):
     return obj.matrix_world.to_3x3() @ Vector((0, 0, -1)), obj.matrix_world.translation.copy()
 
 
-class Driven:
-    """An operator's own methods and properties on a plain object (bpy will not make a bare
-    instance), its reports kept."""
-
-    def __init__(self, operator, **props):
-        self.reports = []
-        for name, value in vars(operator).items():
-            if callable(value) and not name.startswith("__"):
-                setattr(type(self), name, value)
-        self.__dict__.update(props)
-
-    def report(self, kinds, text):
-        self.reports.append((kinds, text))
-
-
 # ----- 1. the demo building, no bake yet: through the doors and up the stair --------------
 mesh_object("demo", demo_building())
 path = curve("Path", THROUGH_THE_HOUSE)
@@ -160,7 +144,7 @@ assert abs(last[0][-1][1] - 4.0) < 0.01 and abs(last[1][-1][1] - 2.5) < 0.01
 # into a wall (the inner wall at x = 8, its door at y 5..6): slides, reported with frames
 assert "FINISHED" in bpy.ops.navcell.bake()
 into_wall = curve("IntoWall", [(5.0, 1.0, 0.0), (11.0, 4.0, 0.0)])
-op = Driven(walkthrough.NAVCELL_OT_walkthrough, path="IntoWall", camera="Cam", speed=1.4,
+op = stand_ins.driven(walkthrough.NAVCELL_OT_walkthrough, path="IntoWall", camera="Cam", speed=1.4,
             look_ahead=0.0)
 assert op.execute(bpy.context) == {"FINISHED"}
 warning = [text for kinds, text in op.reports if "WARNING" in kinds]
@@ -170,12 +154,13 @@ assert max(x for _, x in keys(cam, "location")[0]) <= 8 - 0.25 + 0.01
 bpy.ops.navcell.clear()
 
 # ----- 2. imported houses: the demo building through OBJ, in at its south door; the Recast
-# house (a real mesh, its floor on a plinth 0.3 up) across its room to the east doorway
+# house (a real mesh, its floor on a plinth 0.3 up, the path drawn at z = 0) across its
+# room to the east doorway
 for obj in scene.objects:
     obj.select_set(obj.name == "demo")
 bpy.ops.wm.obj_export(filepath=str(work / "demo.obj"), export_selected_objects=True)
 for source, points, floor in ((work / "demo.obj", THROUGH_THE_HOUSE[:3], 0.0),
-                              (HOUSE, [(0.0, -4.0, 0.3), (5.0, -0.2, 0.3)], 0.301)):
+                              (HOUSE, [(0.0, -4.0, 0.0), (5.0, -0.2, 0.0)], 0.301)):
     bpy.ops.wm.read_homefile(use_empty=True)
     scene = bpy.context.scene
     bpy.ops.wm.obj_import(filepath=str(source))
@@ -229,19 +214,18 @@ for obj in list(bpy.data.objects):
 mesh_object("demo", demo_building())
 bpy.ops.navcell.bake()
 walk = sys.modules[MODULE + ".operators.walk"]
-clock = stand_ins.Clock()
-walk.time = clock
-rv3d = stand_ins.RegionView((2.6, -1.5, 1.6), yaw=math.pi / 2, rotation=walk._rotation)
-ctx = stand_ins.context_for(bpy, rv3d)
-op = Driven(walk.NAVCELL_OT_walk)
+walk.time = stand_ins.clock
+rv3d = stand_ins.RegionView((2.6, -1.5, 1.6), yaw=math.pi / 2)
+ctx = stand_ins.context_for(rv3d)
+op = stand_ins.driven(walk.NAVCELL_OT_walk)
 assert op.invoke(ctx, stand_ins.event("NONE", "NOTHING")) == {"RUNNING_MODAL"}
 op.modal(ctx, stand_ins.event("R"))
 assert "REC" in ctx.calls.header[-1]
-stand_ins.hold(op, ctx, clock, "W", 2.0)                 # through the south door
+stand_ins.hold(op, ctx, "W", 2.0)                 # through the south door
 op.modal(ctx, stand_ins.event("V"))
 assert ("INFO" in op.reports[-1][0]) and "Viewpoint 1" in op.reports[-1][1], op.reports
 op.modal(ctx, stand_ins.event("R"))                       # paused: not recorded
-stand_ins.hold(op, ctx, clock, "D", 1.0)
+stand_ins.hold(op, ctx, "D", 1.0)
 assert op.modal(ctx, stand_ins.event("RET")) == {"FINISHED"}
 recorded = scene.camera
 assert recorded is not None, "Record made no camera"
@@ -257,30 +241,30 @@ assert abs(saved[0].location.z - 1.6) < 1e-3 and abs(saved[0].location.y - ys[-1
 
 # cancelled, a recording is dropped
 frames_before = len(keys(recorded, "location")[0])
-op = Driven(walk.NAVCELL_OT_walk)
+op = stand_ins.driven(walk.NAVCELL_OT_walk)
 op.invoke(ctx, stand_ins.event("NONE", "NOTHING"))
 op.modal(ctx, stand_ins.event("R"))
-stand_ins.hold(op, ctx, clock, "W", 0.5)
+stand_ins.hold(op, ctx, "W", 0.5)
 assert op.modal(ctx, stand_ins.event("ESC")) == {"CANCELLED"}
 assert len(keys(recorded, "location")[0]) == frames_before
 
 # ----- 5. the viewpoint list: jump back at eye height; save the view as one -----------------
-far = stand_ins.RegionView((15.0, 9.0, 6.0), yaw=0.0, rotation=walk._rotation)
-ctx = stand_ins.context_for(bpy, far)
-go = Driven(walkthrough.NAVCELL_OT_go_to_viewpoint, name="Viewpoint 1")
+far = stand_ins.RegionView((15.0, 9.0, 6.0), yaw=0.0)
+ctx = stand_ins.context_for(far)
+go = stand_ins.driven(walkthrough.NAVCELL_OT_go_to_viewpoint, name="Viewpoint 1")
 assert go.execute(ctx) == {"FINISHED"}
 assert (far.eye() - saved[0].location).length < 1e-4, (far.eye(), saved[0].location)
 look = far.view_rotation @ Vector((0, 0, -1))
 assert look.y > 0.99, look
-high = stand_ins.RegionView((2.6, 3.0, 2.9), yaw=0.0, rotation=walk._rotation)  # eye 2.9 up
-save = Driven(walkthrough.NAVCELL_OT_save_viewpoint)
-ctx = stand_ins.context_for(bpy, high)
-ctx.space_data = SimpleNamespace(lens=35.0)
+high = stand_ins.RegionView((2.6, 3.0, 2.9), yaw=0.0)  # eye 2.9 up
+save = stand_ins.driven(walkthrough.NAVCELL_OT_save_viewpoint)
+ctx = stand_ins.context_for(high)
+ctx.space_data.lens = 35.0
 assert save.execute(ctx) == {"FINISHED"}
 second = bpy.data.objects["Viewpoint 2"]
 assert abs(second.location.z - 1.6) < 1e-3 and second.data.lens == 35.0
 assert [o.name for o in camera_keys.viewpoints(scene)] == ["Viewpoint 1", "Viewpoint 2"]
-assert Driven(walkthrough.NAVCELL_OT_go_to_viewpoint, name="Gone").execute(ctx) == \
+assert stand_ins.driven(walkthrough.NAVCELL_OT_go_to_viewpoint, name="Gone").execute(ctx) == \
     {"CANCELLED"}
 
 print("WALKTHROUGH OK")
