@@ -4,14 +4,20 @@ viewpoints saved while walking."""
 import bpy
 
 from ..operators.camera_keys import viewpoints
+from .panel import NAVCELL_PT_main
 
 
-class NAVCELL_PT_ifc(bpy.types.Panel):
+class InTheTab:
+    """Where the sub-panels go: under the NavCell tab's main panel."""
+
+    bl_space_type = NAVCELL_PT_main.bl_space_type
+    bl_region_type = NAVCELL_PT_main.bl_region_type
+    bl_category = NAVCELL_PT_main.bl_category
+    bl_parent_id = NAVCELL_PT_main.__name__
+
+
+class NAVCELL_PT_ifc(InTheTab, bpy.types.Panel):
     bl_label = "IFC"
-    bl_space_type = "VIEW_3D"
-    bl_region_type = "UI"
-    bl_category = "NavCell"
-    bl_parent_id = "NAVCELL_PT_main"
     bl_options = {"DEFAULT_CLOSED"}
 
     def draw(self, context):
@@ -20,12 +26,8 @@ class NAVCELL_PT_ifc(bpy.types.Panel):
         layout.operator("navcell.bake_ifc", text="Bake IFC File...", icon="FILE_3D")
 
 
-class NAVCELL_PT_walkthrough(bpy.types.Panel):
+class NAVCELL_PT_walkthrough(InTheTab, bpy.types.Panel):
     bl_label = "Walkthrough"
-    bl_space_type = "VIEW_3D"
-    bl_region_type = "UI"
-    bl_category = "NavCell"
-    bl_parent_id = "NAVCELL_PT_main"
 
     def draw(self, context):
         layout = self.layout
