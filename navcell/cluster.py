@@ -2,8 +2,9 @@
 
 One task per input. An input travels to its worker as bytes (a .gltf with the buffers and
 images it names beside it), and the baked file comes back as bytes that this machine writes
-under -o: the workers need the project's environment, not the files. A task that fails
-says why in its result, so the other inputs go on; the exit code is 1 when any failed.
+under -o: the scheduler and the workers need the project's environment, not the files. A
+task that fails says why in its result, so the other inputs go on; the exit code is 1 when
+any failed.
 
 Inputs read by Blender run bpy inside the worker process: bpy is one Blender per process
 that crashes when a second thread uses it, so each worker process runs such tasks one at
@@ -19,6 +20,7 @@ import time
 import uuid
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
+from urllib.parse import unquote
 
 from .files import write_atomically
 from .optional import require
@@ -26,6 +28,8 @@ from .optional import require
 _blender = []          # this (worker) process's one thread for bpy, made on first use
 _blender_made = threading.Lock()
 CONNECT_TIMEOUT = "10s"
+ENVIRONMENT = (" (the scheduler and the workers must import navcell: start them in the "
+               "project's environment, README 'Batch bakes on a Dask cluster')")
 
 
 def bake_on_cluster(tasks, scheduler, jobs=None, report=None):
@@ -58,7 +62,7 @@ def bake_on_cluster(tasks, scheduler, jobs=None, report=None):
 
 
 def _run(client, distributed, tasks, scheduler, report):
-    workers = len(client.scheduler_info().get("workers", {}))
+    workers = len(client.nthreads())
     report(f"baking {len(tasks)} input(s) on {scheduler} ({workers} worker(s) now)")
     futures = {}
     run = uuid.uuid4().hex[:8]
@@ -76,11 +80,10 @@ def _run(client, distributed, tasks, scheduler, report):
         try:
             result = future.result()
         except Exception as exc:  # the worker died or the task could not run at all
-            result = {"error": f"{type(exc).__name__}: {exc}"}
-            if isinstance(exc, ModuleNotFoundError) and "navcell" in str(exc):
-                result["error"] += (" (the worker cannot import navcell: start it in the "
-                                    "project's environment, see README 'Batch bakes on a "
-                                    "Dask cluster')")
+            text = " ".join(str(exc).split())   # Dask's messages run over several lines
+            result = {"error": f"{type(exc).__name__}: {text}"}
+            if "navcell" in text or "deserializ" in text:
+                result["error"] += ENVIRONMENT
         if "error" not in result:
             try:
                 write_atomically(target, result.pop("data"))
@@ -99,7 +102,7 @@ def _run(client, distributed, tasks, scheduler, report):
 
 def input_files(source):
     """{file name: bytes} of an input and the files beside it that it needs (a .gltf's
-    buffers and images named by relative URI)."""
+    buffers and images named by relative URI, in its folder or below)."""
     path = Path(source)
     files = {path.name: path.read_bytes()}
     if path.suffix.lower() == ".gltf":
@@ -109,10 +112,19 @@ def input_files(source):
             return files   # the importer on the worker says what is wrong with it
         for entry in gltf.get("buffers", []) + gltf.get("images", []):
             uri = entry.get("uri", "") if isinstance(entry, dict) else ""
-            beside = path.parent / uri
-            if uri and not uri.startswith("data:") and "://" not in uri and beside.is_file():
-                files[uri] = beside.read_bytes()
+            if not uri or uri.startswith("data:") or "://" in uri:
+                continue
+            relative = unquote(uri)
+            if _inside(path.parent, relative) and (path.parent / relative).is_file():
+                files[relative] = (path.parent / relative).read_bytes()
     return files
+
+
+def _inside(folder, relative):
+    """True when ``relative`` names a file in ``folder`` or below (a file named
+    '../../x' must neither be read from nor written to anywhere else)."""
+    target = (Path(folder) / relative).resolve()
+    return not Path(relative).is_absolute() and target.is_relative_to(Path(folder).resolve())
 
 
 def bake_task(name, files, avatar, collection, names, doors):
@@ -125,6 +137,9 @@ def bake_task(name, files, avatar, collection, names, doors):
     with tempfile.TemporaryDirectory(prefix="navcell-bake-") as folder:
         try:
             for relative, data in files.items():
+                if not _inside(folder, relative):
+                    raise ValueError(f"{name}: refusing to write {relative!r} outside the "
+                                     "input's folder")
                 target = Path(folder, relative)
                 target.parent.mkdir(parents=True, exist_ok=True)
                 target.write_bytes(data)

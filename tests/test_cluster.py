@@ -14,7 +14,7 @@ from ifc_models import room_with_door
 from test_cli import climbs_and_stops, y_up_stair_obj
 
 import navcell
-from navcell.cluster import input_files, summary
+from navcell.cluster import bake_task, input_files, summary
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -147,6 +147,21 @@ def test_a_gltf_travels_with_its_buffer(inputs):
     assert set(files) == {"steps.gltf", "steps.bin"}
     assert files["steps.bin"] == (inputs / "steps.bin").read_bytes()
     assert set(input_files(inputs / "stair.obj")) == {"stair.obj"}
+
+
+def test_a_gltf_cannot_carry_files_from_outside_its_folder(tmp_path):
+    (tmp_path / "secret.txt").write_text("private")
+    (tmp_path / "models" / "parts").mkdir(parents=True)
+    (tmp_path / "models" / "parts" / "mesh bin.bin").write_bytes(b"\x00\x01")
+    gltf = tmp_path / "models" / "evil.gltf"
+    gltf.write_text(json.dumps({"buffers": [{"uri": "../secret.txt"},
+                                            {"uri": str(tmp_path / "secret.txt")},
+                                            {"uri": "parts/mesh%20bin.bin"}]}))
+    assert set(input_files(gltf)) == {"evil.gltf", "parts/mesh bin.bin"}
+    # and a worker writes nothing outside its folder, whatever it is sent
+    result = bake_task("x.obj", {"x.obj": b"", "../escaped.txt": b"oops"}, {}, None, None,
+                       "pass")
+    assert "refusing to write '../escaped.txt'" in result["error"]
 
 
 def test_summary_table():
