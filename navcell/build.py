@@ -9,6 +9,7 @@ import time
 
 import numpy as np
 
+from . import exact
 from .cells import CellStructure
 from .geometry import (
     GRID,
@@ -16,16 +17,18 @@ from .geometry import (
     Grid,
     along,
     canonical_lines,
+    merged_lines,
+    projected,
     ranks,
-    scene_pieces,
     unique_rows,
 )
+from .pieces import scene_pieces
 from .scene import Avatar
 
 MAX_CELL_LINES = 8      # §4.3 footnote: bound on a cell's non-collinear boundary lines
 CANDIDATES = 12         # §4.2: splitters tried per cell
 SCORE_SAMPLE = 96       # pieces of a cell the candidates are scored on
-ON_LINE = 1e-6          # grid units: a polygon vertex this close to a split line is on it
+ON_LINE = 1e-6          # grid units: a segment end this close to a line is on it
 
 
 def build(scene, avatar=None, incremental=False, progress=None):
@@ -161,8 +164,10 @@ class Partition:
         node_line = self.splits.line.data.copy()
         node_line[chosen_nodes] = chosen
         splits = self.splits
-        return _classify(self.lines.abc[node_line[node]], self.seg_p, self.seg_q, seg, u0, u1,
-                         node, splits.positive.data, splits.negative.data, inserted)
+        line = node_line[node]
+        return _classify(self.lines.abc[line], self.seg_line[seg] == line, self.seg_p,
+                         self.seg_q, seg, u0, u1, node, splits.positive.data,
+                         splits.negative.data, inserted)
 
     # ----- editing -----------------------------------------------------------------------
     def add_object(self, object_id, vertices, polygons):
@@ -227,20 +232,23 @@ class Partition:
 class FaceEdges:
     """Projected face edges: per row, the piece it bounds and its snapped segment."""
 
-    def __init__(self, piece, p, q):
+    def __init__(self, piece, p, q, grid):
         self.piece = piece
         self.p = p
         self.q = q
-        self.abc = abc = canonical_lines(p, q)
         # line ids: rows of unique_lines at first, a LineTable's ids once one is used
-        self.unique_lines, self.line = unique_rows(abc)
+        self.unique_lines, self.line = merged_lines(*unique_rows(canonical_lines(p, q)), p, q,
+                                                    grid)
+        self.abc = abc = self.unique_lines[self.line]
         tp = along(abc.astype(np.float64), p)
         tq = along(abc.astype(np.float64), q)
         swap = tq < tp
         self.t0 = np.where(swap, tq, tp)
         self.t1 = np.where(swap, tp, tq)
-        self.start = np.where(swap[:, None], q, p)
-        self.end = np.where(swap[:, None], p, q)
+        # the ends on the line itself: where a merged line's edge lies in the structure
+        start, end = projected(abc, p), projected(abc, q)
+        self.start = np.where(swap[:, None], end, start)
+        self.end = np.where(swap[:, None], start, end)
 
     def __len__(self):
         return len(self.piece)
@@ -284,40 +292,39 @@ def grouped_running_max(values, group_id):
     return np.maximum.accumulate(shifted) - group_id * span * 2.0
 
 
-def face_edges(pieces):
-    """Snapped face edges of flat pieces, and one segment for each vertical piece."""
-    starts = pieces.starts
-    counts = np.diff(starts)
-    owner = np.repeat(np.arange(len(pieces)), counts)
-    nxt = np.arange(len(owner)) + 1
-    nxt[starts[1:] - 1] = starts[:-1]
-    flat = ~pieces.vertical[owner]
-    p = pieces.snapped[flat]
-    q = pieces.snapped[nxt[flat]]
-    piece = owner[flat]
-    vp, vq, vpiece = _vertical_segments(pieces)
-    p = np.concatenate([p, vp])
-    q = np.concatenate([q, vq])
+def face_edges(pieces, ids=None):
+    """The snapped outline segments of walkable pieces, and one segment for each vertical
+    piece, of the pieces ``ids`` (default all); steep pieces have none (pieces.py)."""
+    ids = np.arange(len(pieces)) if ids is None else np.asarray(ids, dtype=np.int64)
+    piece, a, b = pieces.outline(ids[pieces.walkable[ids]])
+    snapped = pieces.vertex_snapped
+    vp, vq, vpiece = _vertical_segments(pieces, ids[pieces.vertical[ids]])
+    p = np.concatenate([snapped[a], vp])
+    q = np.concatenate([snapped[b], vq])
     piece = np.concatenate([piece, vpiece])
     keep = (p != q).any(axis=1)
-    return FaceEdges(piece[keep], p[keep].astype(np.int64), q[keep].astype(np.int64))
+    return FaceEdges(piece[keep], p[keep].astype(np.int64), q[keep].astype(np.int64),
+                     pieces.grid)
 
 
-def _vertical_segments(pieces):
+def _vertical_segments(pieces, ids):
     """The snapped extreme points of each vertical piece along its horizontal direction."""
-    ids = np.flatnonzero(pieces.vertical)
-    counts = (pieces.starts[ids + 1] - pieces.starts[ids]).astype(np.int64)
-    owner = np.repeat(np.arange(len(ids)), counts)
-    rows = np.repeat(pieces.starts[ids], counts) + ranks(counts)
-    xy = pieces.xy[rows]
-    first = pieces.xy[pieces.starts[ids]]
+    piece, a, b = pieces.outline(ids)
+    corner = np.column_stack([a, b]).ravel()
+    owner = np.repeat(np.searchsorted(ids, piece), 2)
+    order = np.argsort(owner, kind="stable")
+    corner, owner = corner[order], owner[order]
+    counts = np.bincount(owner, minlength=len(ids))
+    xy = pieces.vertex_xy[corner]
+    first = xy[np.cumsum(counts) - counts]
     rel = xy - first[owner]
-    far = rows[_first_of_each(-(rel ** 2).sum(axis=1), owner, counts)]
-    direction = pieces.xy[far] - first
+    far = _first_of_each(-(rel ** 2).sum(axis=1), owner, counts)
+    direction = xy[far] - first
     s = (rel * direction[owner]).sum(axis=1)
-    lo = rows[_first_of_each(s, owner, counts)]
-    hi = rows[_first_of_each(-s, owner, counts)]
-    return pieces.snapped[lo], pieces.snapped[hi], ids
+    lo = corner[_first_of_each(s, owner, counts)]
+    hi = corner[_first_of_each(-s, owner, counts)]
+    snapped = pieces.vertex_snapped
+    return snapped[lo], snapped[hi], ids
 
 
 def _first_of_each(values, owner, counts):
@@ -546,18 +553,24 @@ def choose_splitters(abc, seg_line, seg_p, seg_q, piece_seg, u0, u1, node, rng):
     return nodes, cand[np.arange(len(nodes)), best]
 
 
-def _classify(coef, seg_p, seg_q, piece_seg, u0, u1, node, positive, negative, inserted=None):
+def _classify(coef, on_line, seg_p, seg_q, piece_seg, u0, u1, node, positive, negative,
+              inserted=None):
     """Send each piece to the child cell it falls in, cutting the ones that straddle.
 
-    ``coef`` is the line chosen for each piece's cell. Pieces on that line are inserted
-    and leave the queue (counted per node in ``inserted``, if given). A cell the line only
-    touched (a sliver) was not split: its other pieces stay where they are.
+    ``coef`` is the line chosen for each piece's cell, ``on_line`` whether the piece lies
+    on it. Pieces on that line are inserted and leave the queue (counted per node in
+    ``inserted``, if given). A cell the line only touched (a sliver) was not split: its
+    other pieces stay where they are.
     """
     coef = coef.astype(np.float64)
     p, q = seg_p[piece_seg], seg_q[piece_seg]
+    # ends of merged lines' edges are projected onto them, so a hair off the exact value
+    near = ON_LINE * np.hypot(coef[:, 0], coef[:, 1])
     d0 = coef[:, 0] * p[:, 0] + coef[:, 1] * p[:, 1] + coef[:, 2]
     d1 = coef[:, 0] * q[:, 0] + coef[:, 1] * q[:, 1] + coef[:, 2]
-    keep = (d0 != 0) | (d1 != 0)
+    d0 = np.where(np.abs(d0) <= near, 0.0, d0)
+    d1 = np.where(np.abs(d1) <= near, 0.0, d1)
+    keep = ~on_line
     if inserted is not None:
         np.add.at(inserted, node[~keep], 1)
     piece_seg, u0, u1, node, d0, d1 = (a[keep] for a in (piece_seg, u0, u1, node, d0, d1))
@@ -587,19 +600,20 @@ def cut_polygons(counts, x, y, edge_line, lines, table):
 
     Returns (cut, positive counts, negative counts, positive (x, y, lines), negative
     (x, y, lines)) for the polygons the line really crosses (``cut`` selects them), or
-    None when it crosses none. A vertex within ON_LINE of the line is on it; crossing
-    points are exact intersections of the two integer lines.
+    None when it crosses none. Which side of the line each vertex lies on is decided
+    exactly (a vertex is the crossing of its two edges' lines: navcell.exact), so the
+    cells tile the plane exactly and stitch into half-edges without tolerances; crossing
+    points are the two integer lines' intersections, rounded.
     """
     k = len(counts)
     owner = np.repeat(np.arange(k), counts)
     starts = np.cumsum(counts) - counts
     nxt = np.arange(len(x)) + 1
     nxt[starts + counts - 1] = starts
-    coef = table.abc[lines].astype(np.float64)
-    a, b, c = coef[owner, 0], coef[owner, 1], coef[owner, 2]
-    d = a * x + b * y + c
-    eps = ON_LINE * np.hypot(a, b)
-    side = np.where(d > eps, 1, np.where(d < -eps, -1, 0))
+    prev = np.empty_like(nxt)
+    prev[nxt] = np.arange(len(x))
+    abc = table.abc
+    side = exact.side(abc[lines[owner]], abc[edge_line[prev]], abc[edge_line]).astype(np.int64)
     cut = (np.maximum.reduceat(side, starts) > 0) & (np.minimum.reduceat(side, starts) < 0)
     if not cut.any():
         return None
@@ -608,12 +622,6 @@ def cut_polygons(counts, x, y, edge_line, lines, table):
     crossing = mine & (side * sn < 0)
     rows = np.flatnonzero(crossing)
     cx, cy = intersections(table.abc[lines[owner[rows]]], table.abc[edge_line[rows]])
-    parallel = ~np.isfinite(cx)
-    if parallel.any():
-        # cannot happen for an edge the line crosses; interpolate rather than fail
-        r, n = rows[parallel], nxt[rows[parallel]]
-        t = d[r] / (d[r] - d[n])
-        cx[parallel], cy[parallel] = x[r] + t * (x[n] - x[r]), y[r] + t * (y[n] - y[r])
     split_line = lines[owner]
     # every vertex is followed by its edge's crossing point, if any: interleave the two
     n = len(x)

@@ -12,6 +12,7 @@ import numpy as np
 
 from .geometry import ROOT_MARGIN
 from .halfedge import Topology, face_edge_refs
+from .pieces import WALKABLE
 
 UNRESOLVED = -3    # a record's neighbour not looked up yet (incremental builds)
 
@@ -50,12 +51,14 @@ def sided_record(cell, line_index, lines, run, crossings, xs, ys, edges):
 
 
 class FlatPiece:
-    """A piece that projects to a polygon: a plane z = z0 + gx (x - x0) + gy (y - y0)."""
+    """A piece that projects to a region: heights z = z0 + gx (x - x0) + gy (y - y0) on
+    its plane (x, y in grid units), clamped to [zmin, zmax]; its outline as segments
+    (ax, ay, bx, by), and its box (x0, y0, x1, y1), in grid units."""
 
     vertical = False
 
-    __slots__ = ("index", "face", "walkable", "nz", "x0", "y0", "z0", "gx", "gy", "zmin", "zmax",
-                 "xs", "ys")
+    __slots__ = ("index", "face", "walkable", "steep", "nz", "x0", "y0", "z0", "gx", "gy",
+                 "zmin", "zmax", "segments", "box")
 
     def height(self, x, y):
         z = self.z0 + self.gx * (x - self.x0) + self.gy * (y - self.y0)
@@ -63,13 +66,16 @@ class FlatPiece:
 
 
 class VerticalPiece:
-    """A piece that projects to a segment; ``ring`` is its outline as (s, z) pairs, with s
-    in grid units along (ux, uy) from (x0, y0)."""
+    """A piece that projects to a segment from (x0, y0) along the unit (ux, uy) over
+    s in [smin, smax] (grid units); its outline as segments (sa, za, sb, zb) in that
+    vertical plane."""
 
     vertical = True
+    walkable = False
+    steep = False
 
-    __slots__ = ("index", "face", "x0", "y0", "ux", "uy", "ring", "zmin", "zmax",
-                 "smin", "smax")
+    __slots__ = ("index", "face", "x0", "y0", "ux", "uy", "segments", "zmin", "zmax",
+                 "smin", "smax", "box")
 
 
 class CellsBase:
@@ -124,7 +130,7 @@ class CellsBase:
     def piece(self, i):
         obj = self._piece_objects.get(i)
         if obj is None:
-            obj = self._piece_objects[i] = _piece_object(self.pieces, i, self.grid.scale)
+            obj = self._piece_objects[i] = _piece_object(self.pieces, i, self.grid)
         return obj
 
     def surfaces_at(self, x, y):
@@ -142,7 +148,8 @@ class CellsBase:
     def _stats(self, cells, cell_edges, cell_vertices, inserted):
         pieces = self.pieces
         face_walkable = np.zeros(self.scene.face_count, dtype=bool)
-        face_walkable[pieces.face[pieces.walkable]] = True
+        member_walkable = np.repeat(pieces.kind == WALKABLE, np.diff(pieces.face_start))
+        face_walkable[pieces.face[member_walkable]] = True
         return {
             "faces": self.scene.face_count,
             "walkable_faces": int(face_walkable.sum()),
@@ -319,43 +326,53 @@ def bsp_arrays(splits):
     return line.astype(np.int32), splits.positive.data.astype(np.int32)
 
 
-def _piece_object(pieces, i, scale):
+def _piece_object(pieces, i, grid):
     """A plain-Python record of piece i, for the walker."""
-    xy, z, snapped = pieces.ring(i)
+    ends = pieces.edges_of(i)
+    face = int(pieces.face[pieces.face_start[i]])
     if pieces.vertical[i]:
-        return _vertical(i, int(pieces.face[i]), xy, z)
-    return _flat(i, int(pieces.face[i]), bool(pieces.walkable[i]), xy, z, snapped, scale)
+        return _vertical(i, face, pieces.vertex_xy[ends], pieces.vertex_z[ends])
+    return _flat(i, face, bool(pieces.walkable[i]), pieces.plane[i],
+                 pieces.vertex_snapped[ends], grid)
 
 
-def _flat(i, face, walkable, xy, z, snapped, scale):
+def _flat(i, face, walkable, plane, snapped, grid):
+    """``snapped``: (E, 2, 2) outline segment ends in whole grid units."""
     p = FlatPiece()
-    p.index, p.face, p.walkable = i, face, walkable
-    ring = np.column_stack([xy, z])
-    nxt = np.roll(ring, -1, axis=0)
-    n = np.array([((ring[:, 1] - nxt[:, 1]) * (ring[:, 2] + nxt[:, 2])).sum(),
-                  ((ring[:, 2] - nxt[:, 2]) * (ring[:, 0] + nxt[:, 0])).sum(),
-                  ((ring[:, 0] - nxt[:, 0]) * (ring[:, 1] + nxt[:, 1])).sum()])
-    centre = ring.mean(axis=0)
-    p.x0, p.y0, p.z0 = (float(v) for v in centre)
-    p.gx, p.gy = float(-n[0] / n[2]), float(-n[1] / n[2])
-    # the unit normal's z in world units: what max_slope is compared with
-    p.nz = 1.0 / math.sqrt(1.0 + (p.gx * scale) ** 2 + (p.gy * scale) ** 2)
+    p.index, p.face, p.walkable, p.steep = i, face, walkable, not walkable
+    (nx, ny, nz), d = plane[:3], plane[3]
+    corners = snapped.reshape(-1, 2)
+    lo, hi = corners.min(axis=0), corners.max(axis=0)
+    p.x0, p.y0 = float((lo[0] + hi[0]) / 2), float((lo[1] + hi[1]) / 2)
+    scale = grid.scale
+    p.gx, p.gy = float(-nx / nz / scale), float(-ny / nz / scale)
+    p.nz = float(abs(nz))
+    # the plane n . p = d (world units) at the box centre
+    wx, wy = grid.to_world(p.x0, p.y0)
+    p.z0 = float((d - nx * wx - ny * wy) / nz)
+    z = p.z0 + p.gx * (corners[:, 0] - p.x0) + p.gy * (corners[:, 1] - p.y0)
     p.zmin, p.zmax = float(z.min()), float(z.max())
-    p.xs, p.ys = tuple(snapped[:, 0].tolist()), tuple(snapped[:, 1].tolist())
+    p.segments = tuple(tuple(row) for row in snapped.reshape(-1, 4).tolist())
+    p.box = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
     return p
 
 
 def _vertical(i, face, xy, z):
+    """``xy`` (E, 2, 2) and ``z`` (E, 2): outline segment ends, unsnapped."""
     p = VerticalPiece()
     p.index, p.face = i, face
-    far = int(np.argmax(((xy - xy[0]) ** 2).sum(axis=1)))
-    d = xy[far] - xy[0]
+    corners = xy.reshape(-1, 2)
+    far = int(np.argmax(((corners - corners[0]) ** 2).sum(axis=1)))
+    d = corners[far] - corners[0]
     length = math.hypot(*d)
     ux, uy = (d / length) if length > 0 else (1.0, 0.0)
-    s = (xy - xy[0]) @ np.array([ux, uy])
-    p.x0, p.y0 = float(xy[0, 0]), float(xy[0, 1])
+    s = ((corners - corners[0]) @ np.array([ux, uy])).reshape(-1, 2)
+    p.x0, p.y0 = float(corners[0, 0]), float(corners[0, 1])
     p.ux, p.uy = float(ux), float(uy)
-    p.ring = tuple(zip(s.tolist(), z.tolist()))
+    p.segments = tuple((sa, za, sb, zb) for (sa, sb), (za, zb) in zip(s.tolist(), z.tolist()))
     p.zmin, p.zmax = float(z.min()), float(z.max())
     p.smin, p.smax = float(s.min()), float(s.max())
+    ends = [(p.x0 + ux * v, p.y0 + uy * v) for v in (p.smin, p.smax)]
+    p.box = (min(e[0] for e in ends), min(e[1] for e in ends), max(e[0] for e in ends),
+             max(e[1] for e in ends))
     return p

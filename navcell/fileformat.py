@@ -15,7 +15,8 @@ import numpy as np
 
 from .cells import CellStructure
 from .files import write_atomically
-from .geometry import Grid, Pieces
+from .geometry import Grid
+from .pieces import Pieces
 from .halfedge import Topology
 from .scene import Avatar, SceneMesh
 

@@ -1,4 +1,4 @@
-"""Snapping grid, canonical lines, and the scene's faces turned into planar pieces.
+"""Snapping grid and canonical lines.
 
 Every x, y the structure stores is in *grid units*: world x, y shifted to the scene's
 bounding-box corner and scaled so the box spans ``GRID`` units. Face vertices are snapped
@@ -15,7 +15,6 @@ import numpy as np
 GRID = 2 ** 24           # at most this many grid units across the scene (at least half)
 ROOT_MARGIN = 2 ** 26    # empty border around the scene inside the root cell: 4 scenes wide
 ORIGIN_OFFSET = 0.381966   # grid units between the origin and a whole multiple of a unit
-VERTICAL_NZ = 1e-9       # |n_z| below this (unit normal) is a vertical face
 
 
 class Grid:
@@ -97,131 +96,71 @@ def along(lines, xy):
     return xy[..., 1] * lines[..., 0] - xy[..., 0] * lines[..., 1]
 
 
-class Pieces:
-    """Planar pieces of the scene's faces, in grid units for x, y.
+LINE_ANGLE = 1e-3         # radians: lines further apart in direction are never merged
+LINE_UNITS = 32           # grid units: lines closer than this (and LINE_MAX) may be merged
+LINE_MAX = 5e-4           # scene units: never merge lines further apart than this
 
-    A planar face is one piece; a non-planar one is fanned into triangles, each a piece
-    that keeps the face's index. Pieces are *vertical* (they project to a segment) or
-    *flat* (they project to a polygon, whose plane gives a height everywhere over it).
+
+def merged_lines(lines, line, p, q, grid):
+    """Near-collinear lines taken as one: (the lines kept, each edge's line among them).
+
+    ``lines`` are distinct canonical lines, ``line`` each edge's row in them, ``p``, ``q``
+    its snapped ends. Edges of one wall or floor outline that snapping (or the exporter)
+    put a grid unit or two apart would make distinct, almost coincident lines, and every
+    cell they both cross would keep a sliver between them. A line joins another when
+    every end of its edges lies within ``tolerance`` of it; the line with the longest edges
+    is the one kept. ``tolerance`` is LINE_UNITS grid units, at most LINE_MAX scene units
+    (RULES.md's position tolerance is 0.01).
     """
-
-    def __init__(self, face, walkable, vertical, starts, vertex, vertices, grid):
-        self.face = face              # (P,) scene face index of each piece
-        self.walkable = walkable      # (P,) bool
-        self.vertical = vertical      # (P,) bool
-        self.starts = starts          # (P + 1,) CSR offsets into vertex
-        self.vertex = vertex          # (N,) scene vertex index of each ring corner
-        gx, gy = grid.to_grid(vertices[vertex, 0], vertices[vertex, 1])
-        self.xy = np.column_stack([gx, gy])   # (N, 2) grid units, unsnapped
-        self.z = vertices[vertex, 2]          # (N,) world heights
-        self.snapped = np.rint(self.xy)       # (N, 2) whole grid units
-
-    def __len__(self):
-        return len(self.face)
-
-    def joined(self, other, vertices, grid):
-        """These pieces, then ``other``'s (both of one scene's ``vertices``)."""
-        return Pieces(np.concatenate([self.face, other.face]),
-                      np.concatenate([self.walkable, other.walkable]),
-                      np.concatenate([self.vertical, other.vertical]),
-                      np.concatenate([self.starts, other.starts[1:] + self.starts[-1]]),
-                      np.concatenate([self.vertex, other.vertex]), vertices, grid)
-
-    def ring(self, i):
-        s, e = self.starts[i], self.starts[i + 1]
-        return self.xy[s:e], self.z[s:e], self.snapped[s:e]
-
-
-def scene_pieces(scene, grid, min_walkable_nz):
-    """Split the scene's polygons into planar pieces and classify each one."""
-    verts = scene.vertices
-    gxy = np.column_stack(grid.to_grid(verts[:, 0], verts[:, 1]))
-    snapped = np.rint(gxy)
-    gverts = np.column_stack([gxy, verts[:, 2]])
-    rings, faces = _planar_rings(scene.corner_start, scene.corners, gverts)
-    groups = []
-    for idx, face in zip(rings, faces):
-        normal = _newell(gverts[idx], grid.scale)
-        length = np.linalg.norm(normal, axis=1)
-        keep = length > 1e-12 * (1.0 + np.abs(gverts[idx][:, :, 2]).max(axis=1))
-        idx, face, normal, length = idx[keep], face[keep], normal[keep], length[keep]
-        nz = np.abs(normal[:, 2]) / length
-        area2 = _snapped_area2(snapped[idx])
-        vertical = (nz < VERTICAL_NZ) | (area2 == 0)
-        walkable = ~vertical & (nz >= min_walkable_nz)
-        groups.append((idx, face, walkable, vertical))
-    return _gather(groups, verts, grid)
+    if len(lines) < 2:
+        return lines, line
+    tolerance = min(LINE_UNITS, LINE_MAX * grid.scale)
+    coef = lines.astype(np.float64)
+    norm = np.hypot(coef[:, 0], coef[:, 1])
+    length = np.hypot(*(q - p).T.astype(np.float64))
+    total = np.bincount(line, weights=length, minlength=len(lines))
+    mid = np.zeros((len(lines), 2))
+    mid[line] = (p + q) / 2.0                           # any edge's middle will do
+    angle = np.arctan2(coef[:, 0], -coef[:, 1]) % np.pi  # direction (-b, a)
+    order = np.argsort(angle)
+    run = np.concatenate([[0], np.cumsum(np.diff(angle[order]) > LINE_ANGLE)])
+    if angle[order[-1]] - angle[order[0]] > np.pi - LINE_ANGLE:
+        run[run == run[-1]] = 0                          # directions near 0 and near pi
+    run_of = np.empty(len(lines), dtype=np.int64)
+    run_of[order] = run
+    # within a run of directions, offsets along the normal of the run's first line
+    first_of_run = np.zeros(run.max() + 1, dtype=np.int64)
+    first_of_run[run[::-1]] = order[::-1]
+    ref = first_of_run[run_of]
+    normal = coef[ref, :2] / norm[ref, None]
+    offset = (normal * mid).sum(axis=1)
+    order = np.lexsort((offset, run_of))
+    gap = np.diff(offset[order]) > 2 * tolerance
+    new_run = np.diff(run_of[order]) != 0
+    group = np.empty(len(lines), dtype=np.int64)
+    group[order] = np.concatenate([[0], np.cumsum(gap | new_run)])
+    # the longest line of each group is kept; the others join it if all their ends fit
+    best = np.lexsort((-total, group))
+    firsts = np.concatenate([[True], group[best][1:] != group[best][:-1]])
+    keeper = np.empty(group.max() + 1, dtype=np.int64)
+    keeper[group[best][firsts]] = best[firsts]
+    target = keeper[group]
+    edge_target = target[line]
+    k = coef[edge_target]
+    knorm = norm[edge_target]
+    off = np.maximum(np.abs(k[:, 0] * p[:, 0] + k[:, 1] * p[:, 1] + k[:, 2]),
+                     np.abs(k[:, 0] * q[:, 0] + k[:, 1] * q[:, 1] + k[:, 2])) / knorm
+    fits = np.ones(len(lines), dtype=bool)
+    np.logical_and.at(fits, line, off <= tolerance)
+    target = np.where(fits, target, np.arange(len(lines)))
+    kept, new_id = np.unique(target, return_inverse=True)
+    return lines[kept], new_id[line]
 
 
-def _planar_rings(corner_start, flat, gverts):
-    """Group polygons (CSR) by vertex count; fan non-planar ones into triangles."""
-    lengths = np.diff(corner_start)
-    starts = corner_start[:-1]
-    tris, tri_faces = [], []
-    rings, faces = [], []
-    for size in np.unique(lengths).tolist():
-        ids = np.flatnonzero(lengths == size)
-        idx = flat[starts[ids][:, None] + np.arange(size)]
-        if size > 3:
-            flat_ring = _is_planar(gverts[idx])
-            bent = ~flat_ring
-            if bent.any():
-                for k in range(1, size - 1):
-                    tris.append(idx[bent][:, [0, k, k + 1]])
-                    tri_faces.append(ids[bent])
-            idx, ids = idx[flat_ring], ids[flat_ring]
-        rings.append(idx)
-        faces.append(ids)
-    if tris:
-        rings.append(np.concatenate(tris))
-        faces.append(np.concatenate(tri_faces))
-    return rings, faces
-
-
-def _newell(ring, scale):
-    """Newell normals of (F, n, 3) rings with x, y in grid units, returned in world units."""
-    world = ring.copy()
-    world[:, :, :2] /= scale
-    nxt = np.roll(world, -1, axis=1)
-    x, y, z = world[:, :, 0], world[:, :, 1], world[:, :, 2]
-    x2, y2, z2 = nxt[:, :, 0], nxt[:, :, 1], nxt[:, :, 2]
-    return np.stack([((y - y2) * (z + z2)).sum(1),
-                     ((z - z2) * (x + x2)).sum(1),
-                     ((x - x2) * (y + y2)).sum(1)], axis=1)
-
-
-def _is_planar(ring):
-    """True where every vertex lies within a small tolerance of the ring's best plane."""
-    world_normal = _newell(ring, 1.0)
-    length = np.linalg.norm(world_normal, axis=1)
-    unit = world_normal / np.where(length > 0, length, 1.0)[:, None]
-    centre = ring.mean(axis=1, keepdims=True)
-    offsets = ring - centre
-    size = np.abs(offsets).max(axis=(1, 2))
-    dist = np.abs((offsets * unit[:, None, :]).sum(axis=2)).max(axis=1)
-    return (length == 0) | (dist <= 1e-6 * (size + 1.0))
-
-
-def _snapped_area2(rings):
-    """Twice the signed area of snapped rings, exact in int64."""
-    r = rings.astype(np.int64)
-    nxt = np.roll(r, -1, axis=1)
-    return (r[:, :, 0] * nxt[:, :, 1] - nxt[:, :, 0] * r[:, :, 1]).sum(axis=1)
-
-
-def _gather(groups, vertices, grid):
-    """One Pieces table of the groups, in the order of the scene's faces."""
-    if not groups:
-        groups = [(np.zeros((0, 3), np.int64), np.zeros(0, np.int64), np.zeros(0, bool),
-                   np.zeros(0, bool))]
-    face = np.concatenate([g[1] for g in groups])
-    order = np.argsort(face, kind="stable")
-    counts = np.concatenate([np.full(len(g[0]), g[0].shape[1]) for g in groups])
-    flat = np.concatenate([g[0].ravel() for g in groups])
-    old_starts = np.cumsum(counts) - counts
-    counts = counts[order]
-    rows = np.repeat(old_starts[order], counts) + ranks(counts)
-    starts = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
-    walkable = np.concatenate([g[2] for g in groups])[order]
-    vertical = np.concatenate([g[3] for g in groups])[order]
-    return Pieces(face[order], walkable, vertical, starts, flat[rows], vertices, grid)
+def projected(lines, xy):
+    """Points moved onto their lines (rows a, b, c), as floats; a point on its line stays
+    exactly where it is."""
+    coef = lines.astype(np.float64)
+    d = (coef[:, 0] * xy[:, 0] + coef[:, 1] * xy[:, 1] + coef[:, 2]) / \
+        (coef[:, 0] ** 2 + coef[:, 1] ** 2)
+    return xy - d[:, None] * coef[:, :2]

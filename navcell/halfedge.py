@@ -6,11 +6,13 @@ other way along the same cell edge, ``next``/``prev`` around its ``cell`` (CCW),
 pieces whose projected edges overlap it (CSR: ``ref_start``, ``refs``).
 """
 
+from functools import cmp_to_key
+
 import numpy as np
 
+from . import exact
 from .geometry import ranks, unique_rows
-
-MERGE = 1e-4   # grid units: cell vertices closer than this along a line are one vertex
+from .pieces import _components
 
 
 class Topology:
@@ -61,29 +63,32 @@ class Topology:
 
         Returns the topology and each edge's (t0, t1) along its line, for the references.
 
-        Cell edges on one line are cut at every vertex either side has there, so each
-        half-edge has exactly one twin (or none, on the root cell's outer boundary).
+        Each polygon vertex is the crossing of its two edges' lines. Along every line the
+        crossings on it are ordered, and those at one point merged, exactly
+        (navcell.exact); cell edges on a line are cut at every crossing either side has
+        there, so each half-edge has exactly one twin (or none, on the root cell's outer
+        boundary).
         """
         cell = np.repeat(np.arange(len(counts)), counts)
         ring_start = np.concatenate([[0], np.cumsum(counts)])
         nxt = np.arange(len(xs)) + 1
         nxt[ring_start[1:] - 1] = ring_start[:-1]
-        coef = abc[line].astype(np.float64)
-        norm = np.hypot(coef[:, 0], coef[:, 1])
-        t_start = (ys * coef[:, 0] - xs * coef[:, 1]) / norm
-        t_end = (ys[nxt] * coef[:, 0] - xs[nxt] * coef[:, 1]) / norm
-        # breakpoints along each line, merged within MERGE
+        prev = np.empty_like(nxt)
+        prev[nxt] = np.arange(len(xs))
+        # the crossings each edge starts and ends at: (its line, the neighbouring line)
         bp_line = np.concatenate([line, line])
-        bp_t = np.concatenate([t_start, t_end])
-        bp_xy = np.concatenate([np.column_stack([xs, ys]), np.column_stack([xs[nxt], ys[nxt]])])
-        order = np.lexsort((bp_t, bp_line))
-        sl, st = bp_line[order], bp_t[order]
-        fresh = np.concatenate([[True], (sl[1:] != sl[:-1]) | (np.diff(st) > MERGE)])
+        bp_other = np.concatenate([line[prev], line[nxt]])
+        bp_xy = np.concatenate([np.column_stack([xs, ys]),
+                                np.column_stack([xs[nxt], ys[nxt]])])
+        order, fresh = _order_crossings(abc, bp_line, bp_other)
         cluster_sorted = np.cumsum(fresh) - 1
         cluster = np.empty_like(cluster_sorted)
         cluster[order] = cluster_sorted
         first = order[fresh]
-        k_line, k_t, k_xy = bp_line[first], bp_t[first], bp_xy[first]
+        k_line, k_xy = bp_line[first], bp_xy[first]
+        coef = abc[k_line].astype(np.float64)
+        k_t = exact.positions(abc[k_line], abc[bp_other[first]])[0] / np.hypot(coef[:, 0],
+                                                                            coef[:, 1])
         ka, kb = cluster[:len(line)], cluster[len(line):]
         forward = kb > ka
         span = np.abs(kb - ka)
@@ -102,9 +107,8 @@ class Topology:
         twin = slots[interval, 1 - positive_side]
         cell_counts = np.bincount(he_cell, minlength=len(counts))
         used, edge = np.unique(interval, return_inverse=True)
-        # one vertex for the cluster points of several lines that meet at one place
-        vertices_key, vertex_of_cluster = unique_rows(np.round(k_xy * 1000.0).astype(np.int64))
-        vertex_xy = np.zeros((len(vertices_key), 2))
+        vertex_of_cluster = _vertices(bp_line, bp_other, cluster, len(k_line))
+        vertex_xy = np.zeros((vertex_of_cluster.max() + 1 if len(k_line) else 0, 2))
         vertex_xy[vertex_of_cluster] = k_xy
         return cls(
             origin=vertex_of_cluster[origin_cluster].astype(np.int32),
@@ -112,6 +116,57 @@ class Topology:
             vertex_xy=vertex_xy,
             cell_start=np.concatenate([[0], np.cumsum(cell_counts)]).astype(np.int32),
             edge_line=k_line[used].astype(np.int32)), (k_t[used], k_t[used + 1])
+
+
+def _order_crossings(abc, on, other):
+    """The crossings of lines ``on`` with lines ``other`` sorted by line, then along it;
+    and, in that order, True where a crossing is at another point than the one before."""
+    t, error = exact.positions(abc[on], abc[other])
+    order = np.lexsort((other, t, on))
+    s_on, s_other, s_t, s_err = on[order], other[order], t[order], error[order]
+    same_line = s_on[1:] == s_on[:-1]
+    close = same_line & (np.abs(s_t[1:] - s_t[:-1]) <= s_err[1:] + s_err[:-1])
+    same_point = same_line & (s_other[1:] == s_other[:-1])
+    unsure = close & ~same_point
+    if unsure.any():
+        order, same_point = _settle_unsure(abc, on, other, order, unsure, same_point)
+    fresh = np.concatenate([[True], ~same_point])
+    return order, fresh
+
+
+def _settle_unsure(abc, on, other, order, unsure, same_point):
+    """Runs of crossings their floating-point positions cannot order: sorted, and merged
+    where they are one point, exactly."""
+    order, same_point = order.copy(), same_point.copy()
+    links = np.flatnonzero(unsure)
+    # maximal runs of sorted crossings chained by unsure neighbours (all on one line)
+    for run in np.split(links, np.flatnonzero(np.diff(links) > 1) + 1):
+        lo, hi = int(run[0]), int(run[-1]) + 1
+        line = abc[on[order[lo]]]
+
+        def cmp(i, j, line=line):
+            return exact.compare(line, abc[other[i]], abc[other[j]])
+
+        order[lo:hi + 1] = sorted(order[lo:hi + 1].tolist(), key=cmp_to_key(cmp))
+        for k in range(lo, hi):
+            same_point[k] = cmp(order[k], order[k + 1]) == 0
+    return order, same_point
+
+
+def _vertices(on, other, cluster, clusters):
+    """A vertex id per cluster: crossings of the same two lines are one point, and so are
+    the crossings one cluster merges."""
+    pair = np.column_stack([np.minimum(on, other), np.maximum(on, other)])
+    _, pair_id = unique_rows(pair)
+    n = pair_id.max() + 1 if len(pair_id) else 0
+    # join every pair with the first pair of its cluster
+    first = np.full(clusters, -1, dtype=np.int64)
+    first[cluster[::-1]] = pair_id[::-1]
+    label = _components(n, pair_id, first[cluster])
+    vertex_of_pair = np.unique(label, return_inverse=True)[1]
+    vertex = np.empty(clusters, dtype=np.int64)
+    vertex[cluster] = vertex_of_pair[pair_id]
+    return vertex
 
 
 def face_edge_refs(topology, edge_spans, edges, pieces):

@@ -35,13 +35,15 @@ from .build import (
     union_segments,
 )
 from .cells import UNRESOLVED, CellsBase, sided_record
-from .geometry import Grid, Pieces, along, ranks, scene_pieces
-from .halfedge import MERGE, Topology, packed
+from .geometry import Grid, along, ranks
+from .pieces import Pieces, scene_pieces
+from .halfedge import Topology, packed
 
 BIG_LEAF = 256        # build_ahead splits a leaf with more waiting pieces one line at a time
 MEDIAN_SAMPLE = 1001  # faces sampled for where to halve a big leaf
 KD_FACES = 48         # a leaf holding more raw faces than this is halved before it is opened
 NUDGE = 1e-3          # grid units: half the piece of an edge searched for the cell across
+MERGE = 1e-4          # grid units: face-edge ends closer than this to a cell corner do not cut its edge
 
 
 class LazyPartition(Partition):

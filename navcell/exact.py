@@ -1,0 +1,82 @@
+"""Exact predicates on the structure's integer lines, filtered the usual way: evaluate in
+floating point with an error bound, and redo in Python's integers only where the bound
+cannot decide (CGAL's filtered kernels work so).
+
+Every cell vertex is the crossing of two integer lines a x + b y + c = 0 (|a|, |b| < 2^26,
+|c| < 2^54), so which side of a third line it lies on, and the order of crossings along a
+line, are exact questions. Cutting cells and stitching them into half-edges ask only these,
+so the structure's topology never depends on a tolerance.
+"""
+
+import numpy as np
+
+EPS = 2.0 ** -53
+SLACK = 8.0            # error bound factor, generous for the few operations below
+
+
+def _floats(lines):
+    return lines.astype(np.float64)
+
+
+def crossing(l1, l2):
+    """(X, Y, D, error of X, error of Y) with the crossing of l1 and l2 at (X / D, Y / D):
+    D is exact, X and Y carry the given absolute error bounds."""
+    a1, b1, c1 = _floats(l1).T
+    a2, b2, c2 = _floats(l2).T
+    d = a1 * b2 - a2 * b1                      # exact: products < 2^52
+    px, qx = b1 * c2, b2 * c1
+    py, qy = a2 * c1, a1 * c2
+    x, y = px - qx, py - qy
+    return x, y, d, (np.abs(px) + np.abs(qx)) * 2 * EPS, (np.abs(py) + np.abs(qy)) * 2 * EPS
+
+
+def side(m, l1, l2):
+    """Sign (-1, 0, 1) of line m (rows a, b, c) at the crossing of lines l1 and l2."""
+    x, y, d, ex, ey = crossing(l1, l2)
+    am, bm, cm = _floats(m).T
+    terms = np.abs(am * x) + np.abs(bm * y) + np.abs(cm * d)
+    value = am * x + bm * y + cm * d
+    bound = np.abs(am) * ex + np.abs(bm) * ey + terms * SLACK * EPS
+    result = np.sign(value) * np.sign(d)
+    unsure = np.flatnonzero(np.abs(value) <= bound)
+    for i in unsure.tolist():
+        result[i] = _side_exact(m[i], l1[i], l2[i])
+    return result.astype(np.int8)
+
+
+def _ints(row):
+    return [int(v) for v in row]
+
+
+def _crossing_exact(l1, l2):
+    a1, b1, c1 = _ints(l1)
+    a2, b2, c2 = _ints(l2)
+    return b1 * c2 - b2 * c1, a2 * c1 - a1 * c2, a1 * b2 - a2 * b1
+
+
+def _side_exact(m, l1, l2):
+    x, y, d = _crossing_exact(l1, l2)
+    am, bm, cm = _ints(m)
+    value = am * x + bm * y + cm * d
+    return (value > 0) - (value < 0) if d > 0 else (value < 0) - (value > 0)
+
+
+def positions(line, other):
+    """(t, error bound) of the crossing of ``line`` with ``other`` along ``line``, in the
+    direction (-b, a), in units of |(a, b)| (that is, unnormalized)."""
+    x, y, d, ex, ey = crossing(line, other)
+    a, b, _ = _floats(line).T
+    n = a * y - b * x
+    en = np.abs(a) * ey + np.abs(b) * ex + (np.abs(a * y) + np.abs(b * x)) * SLACK * EPS
+    t = n / d
+    return t, (en / np.abs(d)) * (1 + SLACK * EPS) + np.abs(t) * SLACK * EPS
+
+
+def compare(line, m1, m2):
+    """Exact sign of position(line, m1) - position(line, m2) along ``line``."""
+    a, b, _ = _ints(line)
+    x1, y1, d1 = _crossing_exact(line, m1)
+    x2, y2, d2 = _crossing_exact(line, m2)
+    n1, n2 = a * y1 - b * x1, a * y2 - b * x2
+    value = (n1 * d2 - n2 * d1) * (1 if d1 * d2 > 0 else -1)
+    return (value > 0) - (value < 0)

@@ -1,0 +1,559 @@
+"""Pieces: the scene's faces as the cell structure sees them.
+
+Two merges, so that a triangulated floor, wall or terrain adds no lines inside it:
+
+1. Faces that share an edge and lie in one plane become one *facet*: a planar region
+   (holes and non-convex outlines included) whose outline is all that is left of their
+   edges. Two faces join when they share an edge (vertices welded by snapped position),
+   lie on opposite sides of it, and every vertex of each lies within ``MERGE_TOLERANCE``
+   of the other's plane; a facet takes the plane of its largest face and keeps every
+   vertex of every face within ``MERGE_TOLERANCE`` of it (a gently curved surface whose
+   faces drift further is split again). So heights change by at most MERGE_TOLERANCE,
+   inside RULES.md's 0.001. A non-planar polygon is fanned into triangles first.
+2. Walkable facets that share an outline edge, lying on either side of it seen from
+   above, become one walkable *piece*: a patch of surface (a floor at slightly different
+   slopes, a warped board, a ramp, a terrain). Its height at a point is the height of its
+   facet there, so nothing is approximated. A patch that would overlap itself seen from
+   above (a helical ramp) is split back into its facets.
+
+Every facet is of one kind, and so is every piece:
+
+- *walkable* (``|n_z| >= cos(max_slope)``): the piece's outline goes into the BSP, and
+  crossing it toggles the piece in the candidate set (§3.3);
+- *vertical* (``n_z == 0``, or no area once snapped): it projects to a segment, which goes
+  into the BSP; the walker tests it where it crosses the segment;
+- *steep* (everything else: walls a few degrees off vertical, roofs, the sides of sloped
+  things): it never carries the body, so it does not go into the BSP, where its thin
+  projection would cut slivers into every cell around it; the walker finds steep
+  pieces near it in an index instead and tests them exactly as it tests the candidates.
+"""
+
+import numpy as np
+
+from .geometry import ranks, unique_rows
+
+MERGE_TOLERANCE = 5e-4   # scene units: how far off its facet's plane a merged vertex may be
+VERTICAL_NZ = 1e-9       # |n_z| below this (unit normal) is a vertical face
+MERGE_ROUNDS = 8         # times a facet that drifted off its plane is split again
+WALKABLE, STEEP, VERTICAL = 0, 1, 2
+
+
+class Pieces:
+    """The facets and pieces of one scene, as flat arrays.
+
+    Facets are numbered piece by piece: piece i is facets ``piece_start[i]`` to
+    ``piece_start[i + 1]``. Per facet: its scene faces (CSR ``face_start``, ``face``; the
+    largest first), its outline as segments between scene vertices (CSR ``edge_start``,
+    ``edge`` of shape (E, 2)), its plane (``plane``: unit normal and offset, n . p = d, in
+    world units) and its kind (``kind``: WALKABLE, STEEP or VERTICAL).
+    """
+
+    def __init__(self, piece_start, face_start, face, edge_start, edge, plane, kind, vertices,
+                 grid):
+        self.piece_start = piece_start
+        self.face_start = face_start
+        self.face = face
+        self.edge_start = edge_start
+        self.edge = edge
+        self.plane = plane
+        self.kind = kind
+        self.grid = grid
+        gx, gy = grid.to_grid(vertices[:, 0], vertices[:, 1])
+        self.vertex_xy = np.column_stack([gx, gy])     # every scene vertex, grid units
+        self.vertex_snapped = np.rint(self.vertex_xy)
+        self.vertex_z = vertices[:, 2]
+        self._welded = None
+
+    def __len__(self):
+        return len(self.piece_start) - 1
+
+    @property
+    def facet_count(self):
+        return len(self.kind)
+
+    @property
+    def piece_kind(self):
+        return self.kind[self.piece_start[:-1]]
+
+    @property
+    def walkable(self):
+        return self.piece_kind == WALKABLE
+
+    @property
+    def vertical(self):
+        return self.piece_kind == VERTICAL
+
+    @property
+    def steep(self):
+        return self.piece_kind == STEEP
+
+    def facet_piece(self):
+        """The piece of every facet."""
+        return np.repeat(np.arange(len(self)), np.diff(self.piece_start))
+
+    def facets_of(self, i):
+        return range(int(self.piece_start[i]), int(self.piece_start[i + 1]))
+
+    def faces_of(self, i):
+        """The scene faces of piece i, its largest facet's largest face first."""
+        lo, hi = self.face_start[self.piece_start[i]], self.face_start[self.piece_start[i + 1]]
+        return self.face[lo:hi]
+
+    @property
+    def first_face(self):
+        """The face each piece is named by."""
+        return self.face[self.face_start[self.piece_start[:-1]]]
+
+    def facet_edges(self, f):
+        """(a, b) scene vertex indices of facet f's outline segments."""
+        return self.edge[self.edge_start[f]:self.edge_start[f + 1]]
+
+    def edge_facet(self):
+        """The facet of every outline segment."""
+        return np.repeat(np.arange(self.facet_count), np.diff(self.edge_start))
+
+    def outline(self, ids=None):
+        """(piece, a, b) of the outline segments of pieces ``ids`` (default all): a
+        walkable piece's facets share the edges between them, which cancel."""
+        ids = np.arange(len(self)) if ids is None else np.asarray(ids, dtype=np.int64)
+        facets = _csr_rows(self.piece_start, ids)
+        rows = _csr_rows(self.edge_start, facets)
+        piece = np.repeat(ids, np.diff(self.piece_start)[ids])
+        piece = np.repeat(piece, np.diff(self.edge_start)[facets])
+        a, b = self.edge[rows, 0], self.edge[rows, 1]
+        welded = self.welded()
+        lo, hi = np.minimum(welded[a], welded[b]), np.maximum(welded[a], welded[b])
+        keys, inverse = unique_rows(np.column_stack([piece, lo, hi]))
+        odd = np.bincount(inverse, minlength=len(keys)) % 2 == 1
+        first = np.zeros(len(keys), dtype=np.int64)
+        first[inverse[::-1]] = np.arange(len(rows))[::-1]
+        keep = first[odd]
+        return piece[keep], a[keep], b[keep]
+
+    def welded(self):
+        """One id per snapped position of the scene's vertices (see ``weld``)."""
+        if self._welded is None:
+            self._welded = _weld_grid(self.vertex_snapped, self.vertex_z, self.grid)
+        return self._welded
+
+    def bounds(self):
+        """(lo, hi): each piece's x, y bounding box in grid units (unsnapped)."""
+        a, b = self.vertex_xy[self.edge[:, 0]], self.vertex_xy[self.edge[:, 1]]
+        lo = np.minimum.reduceat(np.minimum(a, b), self.edge_start[:-1], axis=0)
+        hi = np.maximum.reduceat(np.maximum(a, b), self.edge_start[:-1], axis=0)
+        starts = self.piece_start[:-1]
+        return np.minimum.reduceat(lo, starts, axis=0), np.maximum.reduceat(hi, starts, axis=0)
+
+
+def _offsets(counts):
+    return np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+
+
+def _csr_rows(starts, ids):
+    counts = starts[ids + 1] - starts[ids]
+    return np.repeat(starts[ids], counts) + ranks(counts)
+
+
+# ----- from a scene to pieces -------------------------------------------------------------
+def scene_pieces(scene, grid, min_walkable_nz):
+    """The scene's faces merged into facets and pieces, and classified (see the module)."""
+    vertices = scene.vertices
+    units = _Units(scene, grid)
+    label = _merge_coplanar(units, vertices)
+    facets = _Facets(units, label, vertices, grid, min_walkable_nz)
+    piece = _patches(facets, units)
+    return facets.table(piece, vertices, grid)
+
+
+class _Units:
+    """The polygons as planar units (fan triangles of non-planar ones), with their planes
+    (oriented up, or +y, +x for vertical ones), welded corners and edges."""
+
+    def __init__(self, scene, grid):
+        vertices = scene.vertices
+        self.start, self.vertex, self.face = _planar_units(scene.corner_start, scene.corners,
+                                                           vertices)
+        normal, self.twice_area = _newell(vertices, self.start, self.vertex)
+        # faces with no area at all (every vertex on one line, or within rounding of it)
+        scale_z = 1.0 + np.abs(vertices[:, 2]).max() if len(vertices) else 1.0
+        keep = self.twice_area > 1e-12 * scale_z
+        if not keep.all():
+            rows = _csr_rows(self.start, np.flatnonzero(keep))
+            self.start = _offsets(np.diff(self.start)[keep])
+            self.vertex, self.face = self.vertex[rows], self.face[keep]
+            normal, self.twice_area = normal[keep], self.twice_area[keep]
+        unit = normal / np.where(self.twice_area > 0, self.twice_area, 1.0)[:, None]
+        self.flip = (unit[:, 2] < 0) | ((unit[:, 2] == 0) & (
+            (unit[:, 1] < 0) | ((unit[:, 1] == 0) & (unit[:, 0] < 0))))
+        unit[self.flip] *= -1
+        self.normal = unit
+        counts = np.diff(self.start)
+        self.owner = np.repeat(np.arange(len(counts)), counts)     # unit of each corner
+        centre = np.zeros((len(counts), 3))
+        if len(self.vertex):
+            np.add.at(centre, self.owner, vertices[self.vertex])
+        centre /= np.maximum(counts, 1)[:, None]
+        self.offset = (unit * centre).sum(axis=1)
+        self.welded = weld(vertices, grid)[self.vertex]
+        gx, gy = grid.to_grid(vertices[:, 0], vertices[:, 1])
+        self.snapped_xy = np.column_stack([np.rint(gx), np.rint(gy)]).astype(np.int64)
+        self.snapped_area = _snapped_area(self.snapped_xy, self.start, self.vertex,
+                                          self.owner)
+        # every edge: its unit, welded ends (low, high) and the side the unit lies on
+        nxt = np.arange(len(self.vertex)) + 1
+        nxt[self.start[1:] - 1] = self.start[:-1]
+        a, b = self.welded, self.welded[nxt]
+        side = np.where(a < b, 1, -1) * np.where(self.flip[self.owner], -1, 1)
+        real = a != b
+        self.edge_unit = self.owner[real]
+        self.edge_lo, self.edge_hi = np.minimum(a, b)[real], np.maximum(a, b)[real]
+        # +1: the unit lies left of low -> high seen against its (oriented) normal
+        self.edge_side = side[real]
+        self.edge_ends = np.column_stack([self.vertex, self.vertex[nxt]])[real]
+
+    def __len__(self):
+        return len(self.face)
+
+
+def _planar_units(corner_start, corners, vertices):
+    """The polygons as planar units (CSR start, vertices, face): a planar polygon is one
+    unit, a non-planar one is fanned into triangles."""
+    lengths = np.diff(corner_start)
+    starts = corner_start[:-1]
+    rings, faces = [], []
+    for size in np.unique(lengths).tolist():
+        ids = np.flatnonzero(lengths == size)
+        idx = corners[starts[ids][:, None] + np.arange(size)]
+        if size > 3:
+            bent = ~_is_planar(vertices[idx])
+            for k in range(1, size - 1):
+                rings.append(idx[bent][:, [0, k, k + 1]])
+                faces.append(ids[bent])
+            idx, ids = idx[~bent], ids[~bent]
+        rings.append(idx)
+        faces.append(ids)
+    counts = np.concatenate([np.full(len(r), r.shape[1]) for r in rings]) if rings else \
+        np.zeros(0, np.int64)
+    flat = np.concatenate([r.ravel() for r in rings]) if rings else np.zeros(0, np.int64)
+    face = np.concatenate(faces) if faces else np.zeros(0, np.int64)
+    # in the order of the scene's faces, so pieces are numbered the same on every build
+    order = np.argsort(face, kind="stable")
+    rows = _csr_rows(_offsets(counts), order)
+    return _offsets(counts[order]), flat[rows], face[order]
+
+
+def _is_planar(ring):
+    """True where every vertex lies within MERGE_TOLERANCE of the ring's Newell plane."""
+    nxt = np.roll(ring, -1, axis=1)
+    x, y, z = ring[:, :, 0], ring[:, :, 1], ring[:, :, 2]
+    x2, y2, z2 = nxt[:, :, 0], nxt[:, :, 1], nxt[:, :, 2]
+    normal = np.stack([((y - y2) * (z + z2)).sum(1), ((z - z2) * (x + x2)).sum(1),
+                       ((x - x2) * (y + y2)).sum(1)], axis=1)
+    length = np.linalg.norm(normal, axis=1)
+    unit = normal / np.where(length > 0, length, 1.0)[:, None]
+    offsets = ring - ring.mean(axis=1, keepdims=True)
+    dist = np.abs((offsets * unit[:, None, :]).sum(axis=2)).max(axis=1)
+    return (length == 0) | (dist <= MERGE_TOLERANCE)
+
+
+def _newell(vertices, starts, ring_vertex):
+    """Newell normals (world units) of CSR rings, and their lengths (twice the area)."""
+    counts = np.diff(starts)
+    if len(counts) == 0:
+        return np.zeros((0, 3)), np.zeros(0)
+    nxt = np.arange(len(ring_vertex)) + 1
+    nxt[starts[1:] - 1] = starts[:-1]
+    p, q = vertices[ring_vertex], vertices[ring_vertex[nxt]]
+    terms = np.stack([(p[:, 1] - q[:, 1]) * (p[:, 2] + q[:, 2]),
+                      (p[:, 2] - q[:, 2]) * (p[:, 0] + q[:, 0]),
+                      (p[:, 0] - q[:, 0]) * (p[:, 1] + q[:, 1])], axis=1)
+    normal = np.add.reduceat(terms, starts[:-1], axis=0)
+    return normal, np.linalg.norm(normal, axis=1)
+
+
+def weld(vertices, grid):
+    """One id per position: vertices at the same snapped x, y and height."""
+    gx, gy = grid.to_grid(vertices[:, 0], vertices[:, 1])
+    return _weld_grid(np.column_stack([np.rint(gx), np.rint(gy)]), vertices[:, 2], grid)
+
+
+def _weld_grid(snapped, z, grid):
+    if len(z) == 0:
+        return np.zeros(0, np.int64)
+    key = np.column_stack([snapped, np.rint(z * grid.scale)])
+    return unique_rows(key.astype(np.int64))[1]
+
+
+def _snapped_area(snapped_xy, starts, ring_vertex, owner):
+    """Twice the signed area of each unit seen from above, snapped, exact in int64."""
+    snapped = snapped_xy[ring_vertex]
+    nxt = np.arange(len(ring_vertex)) + 1
+    nxt[starts[1:] - 1] = starts[:-1]
+    cross = snapped[:, 0] * snapped[nxt, 1] - snapped[nxt, 0] * snapped[:, 1]
+    area = np.zeros(len(starts) - 1, dtype=np.int64)
+    np.add.at(area, owner, cross)
+    return area
+
+
+def _shared_edges(lo, hi, side, owner, allowed):
+    """Pairs (a, b) of owners sharing an edge (lo, hi) that exactly two ``allowed`` rows
+    carry, on opposite sides of it."""
+    rows = np.flatnonzero(allowed)
+    order = rows[np.lexsort((hi[rows], lo[rows]))]
+    lo_s, hi_s = lo[order], hi[order]
+    same = (lo_s[1:] == lo_s[:-1]) & (hi_s[1:] == hi_s[:-1])
+    first = np.flatnonzero(same & np.concatenate([[True], ~same[:-1]]) &
+                           np.concatenate([~same[1:], [True]]))
+    a, b = owner[order[first]], owner[order[first + 1]]
+    opposite = (side[order[first]] == -side[order[first + 1]]) & (a != b)
+    return a[opposite], b[opposite]
+
+
+def _merge_coplanar(units, vertices):
+    """A facet label per unit: units of one plane joined across shared edges."""
+    n = len(units)
+    a, b = _shared_edges(units.edge_lo, units.edge_hi, units.edge_side, units.edge_unit,
+                         np.ones(len(units.edge_unit), bool))
+    close = (_off_plane(units, a, b, vertices) <= MERGE_TOLERANCE) & \
+        (_off_plane(units, b, a, vertices) <= MERGE_TOLERANCE) & \
+        ((units.normal[a] * units.normal[b]).sum(axis=1) > 0)
+    a, b = a[close], b[close]
+    final = np.full(n, -1, dtype=np.int64)
+    for _ in range(MERGE_ROUNDS):
+        label = _components(n, a, b)
+        reference = _largest(label, units.twice_area)
+        drift = np.zeros(n)
+        if len(units.vertex):
+            ref = reference[label[units.owner]]
+            far = np.abs((vertices[units.vertex] * units.normal[ref]).sum(axis=1) -
+                         units.offset[ref])
+            np.maximum.at(drift, units.owner, far)
+        comp_drift = np.zeros(n)
+        np.maximum.at(comp_drift, label, drift)
+        bad = comp_drift[label] > MERGE_TOLERANCE
+        settled = ~bad & (final < 0)
+        final[settled] = label[settled]
+        if not bad.any():
+            break
+        # split a facet that drifted: the faces near its plane, and the others
+        near = drift <= MERGE_TOLERANCE
+        keep = bad[a] & bad[b] & (near[a] == near[b]) & (label[a] == label[b])
+        a, b = a[keep], b[keep]
+    rest = final < 0
+    final[rest] = np.arange(n)[rest]          # still drifting: every face on its own
+    return final
+
+
+def _off_plane(units, a, b, vertices):
+    """Per pair, the largest distance of unit b's corners from unit a's plane."""
+    counts = units.start[b + 1] - units.start[b]
+    rows = np.repeat(units.start[b], counts) + ranks(counts)
+    pair = np.repeat(np.arange(len(b)), counts)
+    dist = np.abs((vertices[units.vertex[rows]] * units.normal[a[pair]]).sum(axis=1) -
+                  units.offset[a[pair]])
+    out = np.zeros(len(b))
+    np.maximum.at(out, pair, dist)
+    return out
+
+
+def _components(n, a, b):
+    """Connected components of n nodes joined by the pairs (a, b): the smallest node of
+    each, by label propagation with pointer jumping."""
+    label = np.arange(n)
+    while True:
+        la, lb = label[a], label[b]
+        low = np.minimum(la, lb)
+        new = label.copy()
+        np.minimum.at(new, la, low)
+        np.minimum.at(new, lb, low)
+        while True:
+            jumped = new[new]
+            if np.array_equal(jumped, new):
+                break
+            new = jumped
+        if np.array_equal(new, label):
+            return label
+        label = new
+
+
+def _largest(label, weight):
+    """Per component (indexed by its label), its node of largest weight (first on ties)."""
+    order = np.lexsort((np.arange(len(label)), -weight, label))
+    first = np.concatenate([[True], label[order][1:] != label[order][:-1]])
+    best = np.full(len(label), -1, dtype=np.int64)
+    best[label[order][first]] = order[first]
+    return best
+
+
+class _Facets:
+    """Units merged by label into facets: numbered by their first face, with member
+    faces, outline edges (odd in the welded edge count), plane and kind."""
+
+    def __init__(self, units, label, vertices, grid, min_walkable_nz):
+        n = len(units)
+        first_face = np.full(n, np.iinfo(np.int64).max)
+        np.minimum.at(first_face, label, units.face)
+        roots = np.flatnonzero(label == np.arange(n))
+        roots = roots[np.argsort(first_face[roots], kind="stable")]
+        number = np.full(n, -1, dtype=np.int64)
+        number[roots] = np.arange(len(roots))
+        self.of_unit = number[label]
+        self.count = len(roots)
+        self.first_face = first_face[roots]
+        reference = _largest(label, units.twice_area)[roots]
+        self.reference = reference
+        self.plane = np.column_stack([units.normal[reference], units.offset[reference]])
+        self.twice_area = np.bincount(self.of_unit, weights=units.twice_area,
+                                      minlength=self.count)
+        # member faces: the reference face first, then the others in scene order
+        is_ref = np.zeros(n, bool)
+        is_ref[reference] = True
+        order = np.lexsort((units.face, ~is_ref, self.of_unit))
+        members = np.column_stack([self.of_unit[order], units.face[order]])
+        fresh = np.concatenate([[True], (members[1:] != members[:-1]).any(axis=1)])
+        self.members = members[fresh]
+        # outline: the welded edges each facet has an odd number of times
+        keys, inverse = unique_rows(np.column_stack([self.of_unit[units.edge_unit],
+                                                     units.edge_lo, units.edge_hi]))
+        count = np.bincount(inverse, minlength=len(keys))
+        first = np.zeros(len(keys), dtype=np.int64)
+        first[inverse[::-1]] = np.arange(len(inverse))[::-1]
+        odd = np.flatnonzero(count % 2 == 1)
+        rows = first[odd]
+        self.edge_facet = keys[odd, 0]
+        self.edge_lo, self.edge_hi = keys[odd, 1], keys[odd, 2]
+        # the side a facet lies on is only known where one of its units has the edge
+        self.edge_side = np.where(count[odd] == 1, units.edge_side[rows], 0)
+        self.edge_ends = units.edge_ends[rows]
+        nz = np.abs(self.plane[:, 2])
+        has_area = np.zeros(self.count, bool)
+        has_area[self.of_unit[units.snapped_area != 0]] = True
+        vertical = (nz < VERTICAL_NZ) | ~has_area
+        walkable = ~vertical & (nz >= min_walkable_nz)
+        self.kind = np.where(vertical, VERTICAL, np.where(walkable, WALKABLE, STEEP)).astype(
+            np.int8)
+
+    def table(self, piece, vertices, grid):
+        """The Pieces table with facets grouped by ``piece`` (numbered by first face)."""
+        order = np.lexsort((np.arange(self.count), piece))
+        new_id = np.empty(self.count, dtype=np.int64)
+        new_id[order] = np.arange(self.count)
+        piece_start = _offsets(np.bincount(piece, minlength=piece.max() + 1 if
+                                           self.count else 0))
+        members = self.members
+        members = members[np.lexsort((np.arange(len(members)), new_id[members[:, 0]]))]
+        face_start = _offsets(np.bincount(new_id[members[:, 0]], minlength=self.count))
+        edge_order = np.lexsort((np.arange(len(self.edge_facet)), new_id[self.edge_facet]))
+        edge_start = _offsets(np.bincount(new_id[self.edge_facet], minlength=self.count))
+        return Pieces(piece_start, face_start, members[:, 1], edge_start,
+                      self.edge_ends[edge_order], self.plane[order], self.kind[order],
+                      vertices, grid)
+
+
+def _patches(facets, units):
+    """A piece number per facet: walkable facets joined across shared outline edges with
+    a facet on each side, seen from above (pieces numbered by first face). A patch that
+    would overlap itself seen from above stays split into its facets."""
+    n = facets.count
+    walkable = facets.kind == WALKABLE
+    a, b = _shared_edges(facets.edge_lo, facets.edge_hi, facets.edge_side, facets.edge_facet,
+                         walkable[facets.edge_facet] & (facets.edge_side != 0))
+    label = _components(n, a, b)
+    folded = _overlapping(label, facets, units)
+    if folded.any():
+        bad = folded[label]
+        label = np.where(bad, np.arange(n), label)
+    first = np.full(n, np.iinfo(np.int64).max)
+    np.minimum.at(first, label, facets.first_face)
+    roots = np.flatnonzero(label == np.arange(n))
+    roots = roots[np.argsort(first[roots], kind="stable")]
+    number = np.full(n, -1, dtype=np.int64)
+    number[roots] = np.arange(len(roots))
+    return number[label]
+
+
+def _overlapping(label, facets, units):
+    """Per label, whether two of its units overlap seen from above (not merely touch).
+
+    Only units of patches of several facets are compared, and only pairs whose boxes
+    share a bucket and who share no corner: neighbours on a surface cannot overlap."""
+    folded = np.zeros(len(label), bool)
+    group = label[facets.of_unit]
+    shared = np.bincount(label, minlength=len(label))[group] > 1
+    tri_unit, tri = _fan_triangles(units, np.flatnonzero(shared))
+    if len(tri) < 2:
+        return folded
+    xy = units.snapped_xy[tri]                                # (T, 3, 2) int64
+    lo, hi = xy.min(axis=1), xy.max(axis=1)
+    size = max(float(np.median((hi - lo).max(axis=1))), 1.0) * 2.0
+    cell_lo, cell_hi = np.floor(lo / size).astype(np.int64), np.floor(hi / size).astype(
+        np.int64)
+    span = (cell_hi - cell_lo + 1).prod(axis=1)
+    big = span > 64                                           # few; compare them coarsely
+    cell_lo[big], cell_hi[big] = cell_lo[big] // 64, cell_hi[big] // 64
+    span = (cell_hi - cell_lo + 1).prod(axis=1)
+    owner = np.repeat(np.arange(len(tri)), span)
+    k = ranks(span)
+    width = (cell_hi - cell_lo + 1)[owner, 0]
+    cx = cell_lo[owner, 0] + k % width
+    cy = cell_lo[owner, 1] + k // width
+    key = np.column_stack([group[tri_unit[owner]], big[owner], cx, cy])
+    _, bucket = unique_rows(key)
+    order = np.argsort(bucket, kind="stable")
+    bucket_sorted = bucket[order]
+    starts = np.flatnonzero(np.concatenate([[True], bucket_sorted[1:] != bucket_sorted[:-1]]))
+    counts = np.diff(np.append(starts, len(order)))
+    pairs_per = counts * (counts - 1) // 2
+    if pairs_per.sum() == 0:
+        return folded
+    which = np.repeat(np.arange(len(starts)), pairs_per)
+    i, j = _pair_indices(counts[which], ranks(pairs_per))
+    ta, tb = owner[order[starts[which] + i]], owner[order[starts[which] + j]]
+    ends = units.welded[tri]
+    share = (ends[ta][:, :, None] == ends[tb][:, None, :]).any(axis=(1, 2))
+    ta, tb = ta[~share], tb[~share]
+    pair = np.unique(np.column_stack([np.minimum(ta, tb), np.maximum(ta, tb)]), axis=0)
+    if len(pair) == 0:
+        return folded
+    hit = _triangles_overlap(xy[pair[:, 0]], xy[pair[:, 1]])
+    folded[group[tri_unit[pair[hit, 0]]]] = True
+    return folded
+
+
+def _pair_indices(m, r):
+    """The r-th pair (i, j), i < j, of m members, pairs ordered by i then j."""
+    i = np.clip((m - 0.5 - np.sqrt(np.maximum((m - 0.5) ** 2 - 2.0 * r, 0.0))).astype(
+        np.int64), 0, m - 2)
+    for _ in range(2):       # the float root may be one off either way
+        i = np.where(i * (2 * m - i - 1) // 2 > r, i - 1, i)
+        i = np.where((i + 1) * (2 * m - i - 2) // 2 <= r, i + 1, i)
+    return i, i + 1 + r - i * (2 * m - i - 1) // 2
+
+
+def _fan_triangles(units, ids):
+    """(unit, corner indices (T, 3)) of the fan triangles of the units ``ids``."""
+    counts = np.diff(units.start)[ids] - 2
+    unit = np.repeat(ids, counts)
+    k = ranks(counts)
+    first = units.start[unit]
+    return unit, np.column_stack([units.vertex[first], units.vertex[first + k + 1],
+                                  units.vertex[first + k + 2]])
+
+
+def _triangles_overlap(p, q):
+    """Whether triangles p and q (T, 3, 2 integer) share interior points: no edge of
+    either separates them (touching along an edge or at a corner is no overlap)."""
+    separated = np.zeros(len(p), bool)
+    for a, b in ((p, q), (q, p)):
+        orient = np.sign(_cross(a[:, 0], a[:, 1], a[:, 2]))
+        for k in range(3):
+            s, e = a[:, k], a[:, (k + 1) % 3]
+            side = np.stack([_cross(s, e, b[:, m]) for m in range(3)], axis=1) * orient[:, None]
+            separated |= (side <= 0).all(axis=1)
+    degenerate = (_cross(p[:, 0], p[:, 1], p[:, 2]) == 0) | (_cross(q[:, 0], q[:, 1], q[:, 2])
+                                                             == 0)
+    return ~separated & ~degenerate
+
+
+def _cross(o, a, b):
+    return (a[:, 0] - o[:, 0]) * (b[:, 1] - o[:, 1]) - (a[:, 1] - o[:, 1]) * (b[:, 0] - o[:, 0])
