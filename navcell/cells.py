@@ -12,9 +12,12 @@ import numpy as np
 
 from .geometry import ROOT_MARGIN
 from .halfedge import Topology, face_edge_refs
-from .pieces import WALKABLE
+from .nearby import NearIndex
+from .pieces import STEEP, WALKABLE
+from .shapes import make_facet, make_piece
+from .traverse import faces_over
 
-UNRESOLVED = -3    # a record's neighbour not looked up yet (incremental builds)
+INDEX_BUCKET = 0.25   # scene units: the NearIndex buckets are at least this big
 
 
 class CellRecord:
@@ -50,38 +53,11 @@ def sided_record(cell, line_index, lines, run, crossings, xs, ys, edges):
                       tuple(xs), tuple(ys), tuple(edges))
 
 
-class FlatPiece:
-    """A piece that projects to a region: heights z = z0 + gx (x - x0) + gy (y - y0) on
-    its plane (x, y in grid units), clamped to [zmin, zmax]; its outline as segments
-    (ax, ay, bx, by), and its box (x0, y0, x1, y1), in grid units."""
-
-    vertical = False
-
-    __slots__ = ("index", "face", "walkable", "steep", "nz", "x0", "y0", "z0", "gx", "gy",
-                 "zmin", "zmax", "segments", "box")
-
-    def height(self, x, y):
-        z = self.z0 + self.gx * (x - self.x0) + self.gy * (y - self.y0)
-        return min(max(z, self.zmin), self.zmax)
-
-
-class VerticalPiece:
-    """A piece that projects to a segment from (x0, y0) along the unit (ux, uy) over
-    s in [smin, smax] (grid units); its outline as segments (sa, za, sb, zb) in that
-    vertical plane."""
-
-    vertical = True
-    walkable = False
-    steep = False
-
-    __slots__ = ("index", "face", "x0", "y0", "ux", "uy", "segments", "zmin", "zmax",
-                 "smin", "smax", "box")
-
-
 class CellsBase:
     """What the walker reads from a structure, full or incremental: per-cell records,
-    pieces, and the pieces each edge toggles or carries. ``version`` changes with every
-    edit of the scene (a walker then stands again where it was)."""
+    pieces and facets, the pieces each edge toggles or carries, and an index of the facets
+    near a point. ``version`` changes with every edit of the scene (a walker then stands
+    again where it was)."""
 
     def __init__(self, avatar, grid):
         self.avatar = avatar
@@ -90,6 +66,9 @@ class CellsBase:
         self._records = {}
         self._refs_cache = {}
         self._piece_objects = {}
+        self._facet_objects = {}
+        self._steep = {}
+        self._index = None
 
     def record(self, cell):
         rec = self._records.get(cell)
@@ -107,42 +86,83 @@ class CellsBase:
         return self.record(cell)
 
     def edge_toggles(self, edge):
-        """The flat pieces whose edges cover ``edge``: crossing it toggles them (§3.3)."""
+        """The walkable pieces whose outlines cover ``edge``: crossing it toggles them."""
         return self._edge_refs(edge)[0]
 
-    def edge_verticals_ids(self, edge):
-        return self._edge_refs(edge)[1]
-
     def edge_verticals(self, edge):
-        """The vertical pieces standing on ``edge``: tested where the walker crosses."""
-        return self._edge_refs(edge)[2]
+        """The facets of the vertical pieces standing on ``edge``: tested where the walker
+        crosses."""
+        return self._edge_refs(edge)[1]
 
     def _edge_refs(self, edge):
         refs = self._refs_cache.get(edge)
         if refs is None:
             ids = self._edge_piece_ids(edge)
             vertical = self.pieces.vertical
-            walls = tuple(p for p in ids if vertical[p])
+            walls = [f for p in ids if vertical[p] for f in self.piece(p).facets]
             refs = self._refs_cache[edge] = (frozenset(p for p in ids if not vertical[p]),
-                                              walls, tuple(self.piece(p) for p in walls))
+                                              tuple(sorted(walls, key=_face_order)))
         return refs
 
     def piece(self, i):
         obj = self._piece_objects.get(i)
         if obj is None:
-            obj = self._piece_objects[i] = _piece_object(self.pieces, i, self.grid)
+            obj = self._piece_objects[i] = make_piece(self.pieces, i, self.facet)
         return obj
+
+    def facet(self, f):
+        obj = self._facet_objects.get(f)
+        if obj is None:
+            pieces = self.pieces
+            piece = int(np.searchsorted(pieces.piece_start, f, side="right")) - 1
+            obj = self._facet_objects[f] = make_facet(pieces, f, piece)
+        return obj
+
+    def index(self):
+        """The NearIndex of every facet (made on first use)."""
+        if self._index is None:
+            size = max(2.0 * self.avatar.radius, INDEX_BUCKET) * self.grid.scale
+            self._index = NearIndex(self.pieces, size, self.facet)
+        return self._index
+
+    def steep_over(self, cell):
+        """The steep facets whose outlines meet the cell's box (they are not in the cells:
+        pieces.py), in scene-face order."""
+        found = self._steep.get(cell)
+        if found is None:
+            outline = self.outline(cell)
+            x0, x1 = min(outline.xs), max(outline.xs)
+            y0, y1 = min(outline.ys), max(outline.ys)
+            steep = self.pieces.kind == STEEP
+            found = []
+            for f in self.index().facets_in_box(x0, y0, x1, y1):
+                if steep[f]:
+                    rec = self.facet(f)
+                    bx0, by0, bx1, by1 = rec.box
+                    if bx0 <= x1 and bx1 >= x0 and by0 <= y1 and by1 >= y0:
+                        found.append(rec)
+            found = self._steep[cell] = tuple(sorted(found, key=_face_order))
+        return found
+
+    def face_at(self, facet, gx, gy):
+        """The scene face of ``facet`` over (or nearest) the grid point."""
+        faces = self.pieces.face[self.pieces.face_start[facet]:
+                                 self.pieces.face_start[facet + 1]]
+        if len(faces) == 1:
+            return int(faces[0])
+        return int(faces[_nearest_polygon(self.scene, faces, self.grid, gx, gy)])
 
     def surfaces_at(self, x, y):
         """[(face_index, z), ...] of walkable faces over (x, y), z ascending."""
         gx, gy = self.grid.to_grid(float(x), float(y))
-        _, flat = self.faces_at(gx, gy)
+        _, over = self.faces_at(gx, gy)
         found = {}
-        for p in flat:
-            piece = self.piece(p)
-            if piece.walkable:
-                z = piece.height(gx, gy)
-                found.setdefault((piece.face, round(z, 9)), (piece.face, z))
+        for p in over:
+            facet = self.piece(p).facet_at(gx, gy)
+            if facet.walkable:
+                z = facet.height(gx, gy)
+                face = self.face_at(facet.index, gx, gy)
+                found.setdefault((face, round(z, 9)), (face, z))
         return sorted(found.values(), key=lambda fz: (fz[1], fz[0]))
 
     def _stats(self, cells, cell_edges, cell_vertices, inserted):
@@ -168,6 +188,31 @@ class CellsBase:
         version = self.version + 1
         self.__dict__.update(fresh.__dict__)
         self.version = version
+
+
+def _face_order(facet):
+    """Facets by scene face (then facet): when two stop a move at once, the one reported
+    is the same whatever the cells, full or incremental."""
+    return (facet.face, facet.index)
+
+
+def _nearest_polygon(scene, faces, grid, gx, gy):
+    """Of the scene's polygons ``faces``, the position of the one containing the grid
+    point seen from above, or else the nearest."""
+    from .shapes import distance_to, inside
+
+    x, y = grid.to_world(gx, gy)
+    best, best_gap = 0, math.inf
+    vertices = scene.vertices
+    for k, face in enumerate(faces.tolist()):
+        ring = vertices[scene.polygons[face], :2].tolist()
+        segments = [(*ring[i], *ring[(i + 1) % len(ring)]) for i in range(len(ring))]
+        if inside(segments, x, y):
+            return k
+        gap = distance_to(segments, x, y)
+        if gap < best_gap:
+            best, best_gap = k, gap
+    return best
 
 
 class CellStructure(CellsBase):
@@ -299,8 +344,6 @@ class CellStructure(CellsBase):
 
     def faces_at(self, gx, gy):
         """(cell, flat pieces over it) at a grid point: traversal from outside (§3.3)."""
-        from .walker import faces_over
-
         return faces_over(self, gx, gy)
 
     # ----- API ------------------------------------------------------------------------
@@ -324,55 +367,3 @@ def bsp_arrays(splits):
     leaves = np.flatnonzero(line < 0)
     line[leaves] = -2 - np.arange(len(leaves))
     return line.astype(np.int32), splits.positive.data.astype(np.int32)
-
-
-def _piece_object(pieces, i, grid):
-    """A plain-Python record of piece i, for the walker."""
-    ends = pieces.edges_of(i)
-    face = int(pieces.face[pieces.face_start[i]])
-    if pieces.vertical[i]:
-        return _vertical(i, face, pieces.vertex_xy[ends], pieces.vertex_z[ends])
-    return _flat(i, face, bool(pieces.walkable[i]), pieces.plane[i],
-                 pieces.vertex_snapped[ends], grid)
-
-
-def _flat(i, face, walkable, plane, snapped, grid):
-    """``snapped``: (E, 2, 2) outline segment ends in whole grid units."""
-    p = FlatPiece()
-    p.index, p.face, p.walkable, p.steep = i, face, walkable, not walkable
-    (nx, ny, nz), d = plane[:3], plane[3]
-    corners = snapped.reshape(-1, 2)
-    lo, hi = corners.min(axis=0), corners.max(axis=0)
-    p.x0, p.y0 = float((lo[0] + hi[0]) / 2), float((lo[1] + hi[1]) / 2)
-    scale = grid.scale
-    p.gx, p.gy = float(-nx / nz / scale), float(-ny / nz / scale)
-    p.nz = float(abs(nz))
-    # the plane n . p = d (world units) at the box centre
-    wx, wy = grid.to_world(p.x0, p.y0)
-    p.z0 = float((d - nx * wx - ny * wy) / nz)
-    z = p.z0 + p.gx * (corners[:, 0] - p.x0) + p.gy * (corners[:, 1] - p.y0)
-    p.zmin, p.zmax = float(z.min()), float(z.max())
-    p.segments = tuple(tuple(row) for row in snapped.reshape(-1, 4).tolist())
-    p.box = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
-    return p
-
-
-def _vertical(i, face, xy, z):
-    """``xy`` (E, 2, 2) and ``z`` (E, 2): outline segment ends, unsnapped."""
-    p = VerticalPiece()
-    p.index, p.face = i, face
-    corners = xy.reshape(-1, 2)
-    far = int(np.argmax(((corners - corners[0]) ** 2).sum(axis=1)))
-    d = corners[far] - corners[0]
-    length = math.hypot(*d)
-    ux, uy = (d / length) if length > 0 else (1.0, 0.0)
-    s = ((corners - corners[0]) @ np.array([ux, uy])).reshape(-1, 2)
-    p.x0, p.y0 = float(corners[0, 0]), float(corners[0, 1])
-    p.ux, p.uy = float(ux), float(uy)
-    p.segments = tuple((sa, za, sb, zb) for (sa, sb), (za, zb) in zip(s.tolist(), z.tolist()))
-    p.zmin, p.zmax = float(z.min()), float(z.max())
-    p.smin, p.smax = float(s.min()), float(s.max())
-    ends = [(p.x0 + ux * v, p.y0 + uy * v) for v in (p.smin, p.smax)]
-    p.box = (min(e[0] for e in ends), min(e[1] for e in ends), max(e[0] for e in ends),
-             max(e[1] for e in ends))
-    return p

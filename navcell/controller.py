@@ -133,17 +133,11 @@ class WalkController:
         return self.pose()
 
     def _walk(self, x, y, tx, ty):
-        walker = self.walker
-        step = walker.move(tx, ty)
-        away = walker.held_away
-        if step.event == "blocked" and away is not None and \
-                (tx - x) * away[0] + (ty - y) * away[1] > 0:
-            # inside its radius of a ledge it just dropped from: let the body walk away
-            step = walker.escape(tx, ty)
-        return step.event
+        return self.walker.move(tx, ty).event
 
     def _target_eye(self):
-        return self.walker.position[2] + self.avatar.eye_height
+        # rule 7: the eye is lower while the body crouches
+        return self.walker.position[2] + self.walker.eye
 
     def _ease_eye(self, dt):
         target = self._target_eye()

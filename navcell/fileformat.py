@@ -16,24 +16,37 @@ import numpy as np
 from .cells import CellStructure
 from .files import write_atomically
 from .geometry import Grid
-from .pieces import Pieces
 from .halfedge import Topology
+from .pieces import STEEP, VERTICAL, VERTICAL_NZ, WALKABLE, Pieces
 from .scene import Avatar, SceneMesh
 
 FORMAT = "navcell"
-VERSION = 1
+VERSION = 2
 
-# name: (dtype, trailing shape) of every array a file holds
-ARRAYS = {
+# name: (dtype, trailing shape) of every array a file holds; the pieces differ by version
+PIECES = {
+    2: {
+        "piece_start": ("int64", ()),
+        "facet_face_start": ("int64", ()),
+        "facet_face": ("int32", ()),
+        "facet_edge_start": ("int64", ()),
+        "facet_edge": ("int32", (2,)),
+        "facet_plane": ("float64", (4,)),
+        "facet_kind": ("int8", ()),
+    },
+    1: {
+        "piece_face": ("int32", ()),
+        "piece_walkable": ("bool", ()),
+        "piece_vertical": ("bool", ()),
+        "piece_start": ("int64", ()),
+        "piece_vertex": ("int32", ()),
+    },
+}
+COMMON = {
     "vertices": ("float64", (3,)),
     "polygon_start": ("int64", ()),
     "polygon_vertex": ("int32", ()),
     "object_ids": ("int64", ()),
-    "piece_face": ("int32", ()),
-    "piece_walkable": ("bool", ()),
-    "piece_vertical": ("bool", ()),
-    "piece_start": ("int64", ()),
-    "piece_vertex": ("int32", ()),
     "halfedge_origin": ("int32", ()),
     "halfedge_twin": ("int32", ()),
     "halfedge_edge": ("int32", ()),
@@ -47,6 +60,11 @@ ARRAYS = {
     "tree_line": ("int32", ()),
     "tree_children": ("int32", ()),
 }
+
+
+def schema(version=VERSION):
+    """{array name: (dtype, trailing shape)} of a file of ``version``."""
+    return {**COMMON, **PIECES[version]}
 
 
 class FormatError(ValueError):
@@ -115,9 +133,9 @@ def _to_record(cells):
         "polygon_vertex": np.fromiter((v for p in scene.polygons for v in p), np.int64,
                                       int(lengths.sum())),
         "object_ids": scene.object_ids,
-        "piece_face": pieces.face, "piece_walkable": pieces.walkable,
-        "piece_vertical": pieces.vertical, "piece_start": pieces.starts,
-        "piece_vertex": pieces.vertex,
+        "piece_start": pieces.piece_start, "facet_face_start": pieces.face_start,
+        "facet_face": pieces.face, "facet_edge_start": pieces.edge_start,
+        "facet_edge": pieces.edge, "facet_plane": pieces.plane, "facet_kind": pieces.kind,
         "halfedge_origin": topo.origin, "halfedge_twin": topo.twin,
         "halfedge_edge": topo.edge,
         "cell_start": topo.cell_start, "edge_line": topo.edge_line,
@@ -125,7 +143,7 @@ def _to_record(cells):
         "vertex_xy": topo.vertex_xy, "line_ab": cells.line_ab, "line_c": cells.line_c,
         "tree_line": cells.tree_line, "tree_children": cells.tree_children,
     }
-    arrays = {name: np.asarray(a).astype(ARRAYS[name][0]) for name, a in arrays.items()}
+    arrays = {name: np.asarray(a).astype(schema()[name][0]) for name, a in arrays.items()}
     grid = cells.grid
     meta = {
         "format": FORMAT, "version": VERSION,
@@ -142,18 +160,22 @@ def _read_npz(path, raw):
     try:
         with np.load(io.BytesIO(raw), allow_pickle=False) as archive:
             names = set(archive.files)
-            missing = ({"meta"} | set(ARRAYS)) - names
+            if "meta" not in names:
+                raise FormatError(f"{path}: field 'meta' is missing")
+            meta_bytes = archive["meta"]
+            if meta_bytes.dtype != np.uint8 or meta_bytes.ndim != 1:
+                raise FormatError(f"{path}: field 'meta' must be bytes of JSON")
+            meta = _parse_meta(path, meta_bytes.tobytes())
+            wanted = schema(meta["version"])
+            missing = set(wanted) - names
             if missing:
                 raise FormatError(f"{path}: field {sorted(missing)[0]!r} is missing")
-            meta_bytes = archive["meta"]
-            arrays = {name: archive[name] for name in ARRAYS}
+            arrays = {name: archive[name] for name in wanted}
     except FormatError:
         raise
     except (zipfile.BadZipFile, ValueError, OSError, EOFError, KeyError) as exc:
         raise FormatError(f"{path}: not a readable .navcell.npz file ({exc})") from None
-    if meta_bytes.dtype != np.uint8 or meta_bytes.ndim != 1:
-        raise FormatError(f"{path}: field 'meta' must be bytes of JSON")
-    return _parse_meta(path, meta_bytes.tobytes()), arrays
+    return meta, arrays
 
 
 def _read_json(path, raw):
@@ -162,7 +184,7 @@ def _read_json(path, raw):
     if not isinstance(stored, dict):
         raise FormatError(f"{path}: field 'arrays' must be an object")
     arrays = {}
-    for name, (dtype, _) in ARRAYS.items():
+    for name, (dtype, _) in schema(record["version"]).items():
         entry = stored.get(name)
         if not isinstance(entry, dict) or not {"dtype", "shape", "data"} <= set(entry):
             raise FormatError(f"{path}: field 'arrays.{name}' is missing or malformed")
@@ -212,7 +234,7 @@ def _from_record(path, meta, arrays):
     def fail(field, what):
         raise FormatError(f"{path}: field {field!r} {what}")
 
-    for name, (dtype, tail) in ARRAYS.items():
+    for name, (dtype, tail) in schema(meta["version"]).items():
         a = arrays[name]
         if a.dtype != np.dtype(dtype) and not (np.issubdtype(a.dtype, np.integer)
                                                and dtype.startswith("int")):
@@ -247,15 +269,9 @@ def _from_record(path, meta, arrays):
         scene = SceneMesh(a["vertices"], polygons, a["object_ids"])
     except ValueError as exc:
         fail("vertices/polygons", f"are not a valid scene: {exc}")
-    pieces_n = len(a["piece_face"])
-    for name in ("piece_walkable", "piece_vertical"):
-        if len(a[name]) != pieces_n:
-            fail(name, f"has {len(a[name])} entries for {pieces_n} pieces")
-    _in_range(fail, "piece_face", a["piece_face"], 0, len(polygons))
-    _offsets(fail, "piece_start", a["piece_start"], len(a["piece_vertex"]), pieces_n)
-    _in_range(fail, "piece_vertex", a["piece_vertex"], 0, nv)
-    if (np.diff(a["piece_start"]) < 3).any():
-        fail("piece_start", "gives a piece fewer than three corners")
+    read_pieces = _pieces_v2 if meta["version"] == 2 else _pieces_v1
+    pieces = read_pieces(fail, a, len(polygons), scene.vertices, grid)
+    pieces_n = len(pieces)
     halfedges = len(a["halfedge_origin"])
     for name in ("halfedge_twin", "halfedge_edge"):
         if len(a[name]) != halfedges:
@@ -298,9 +314,6 @@ def _from_record(path, meta, arrays):
     build_seconds = meta.get("build_seconds", 0.0)
     if not isinstance(face_edges, int) or not isinstance(build_seconds, (int, float)):
         fail("face_edges/build_seconds", "must be numbers")
-    pieces = Pieces(a["piece_face"].astype(np.int64), a["piece_walkable"],
-                    a["piece_vertical"], a["piece_start"].astype(np.int64),
-                    a["piece_vertex"].astype(np.int64), scene.vertices, grid)
     topology = Topology(origin=a["halfedge_origin"], twin=twin, edge=a["halfedge_edge"],
                         cell_start=a["cell_start"],
                         edge_line=a["edge_line"], vertex_xy=a["vertex_xy"])
@@ -308,6 +321,77 @@ def _from_record(path, meta, arrays):
     return CellStructure(scene, avatar, grid, pieces, lines, (tree_line, a["tree_children"]),
                          topology, (a["edge_ref_start"], a["edge_refs"]),
                          face_edge_count=face_edges, build_seconds=float(build_seconds))
+
+
+def _pieces_v2(fail, a, faces_n, vertices, grid):
+    """The Pieces of a version 2 file: facets grouped into pieces (docs/FORMAT.md)."""
+    facets_n = len(a["facet_kind"])
+    pieces_n = len(a["piece_start"]) - 1
+    _offsets(fail, "piece_start", a["piece_start"], facets_n)
+    if (np.diff(a["piece_start"]) < 1).any():
+        fail("piece_start", "gives a piece no facet")
+    _offsets(fail, "facet_face_start", a["facet_face_start"], len(a["facet_face"]), facets_n)
+    if (np.diff(a["facet_face_start"]) < 1).any():
+        fail("facet_face_start", "gives a facet no face")
+    _in_range(fail, "facet_face", a["facet_face"], 0, faces_n)
+    _offsets(fail, "facet_edge_start", a["facet_edge_start"], len(a["facet_edge"]), facets_n)
+    if (np.diff(a["facet_edge_start"]) < 1).any():
+        fail("facet_edge_start", "gives a facet no outline")
+    _in_range(fail, "facet_edge", a["facet_edge"].ravel(), 0, len(vertices))
+    kind, plane = a["facet_kind"], a["facet_plane"]
+    if len(plane) != facets_n:
+        fail("facet_plane", f"has {len(plane)} rows for {facets_n} facets")
+    _in_range(fail, "facet_kind", kind, 0, 3)
+    if not np.isfinite(plane).all() or \
+            (np.abs(np.linalg.norm(plane[:, :3], axis=1) - 1) > 1e-6).any():
+        fail("facet_plane", "must hold unit normals and finite offsets")
+    if (np.abs(plane[kind != VERTICAL, 2]) < VERTICAL_NZ).any():
+        fail("facet_plane", "gives a facet that is not vertical a vertical normal")
+    piece_of = np.repeat(np.arange(pieces_n), np.diff(a["piece_start"]))
+    first = kind[a["piece_start"][:-1]]
+    if (kind != first[piece_of]).any() or \
+            ((np.diff(a["piece_start"]) > 1) & (first != WALKABLE)).any():
+        fail("facet_kind", "mixes kinds in a piece, or joins facets that are not walkable")
+    return Pieces(a["piece_start"].astype(np.int64), a["facet_face_start"].astype(np.int64),
+                  a["facet_face"].astype(np.int64), a["facet_edge_start"].astype(np.int64),
+                  a["facet_edge"].astype(np.int64), plane, kind, vertices, grid)
+
+
+def _pieces_v1(fail, a, faces_n, vertices, grid):
+    """The Pieces of a version 1 file: every piece a ring of its own, one facet."""
+    pieces_n = len(a["piece_face"])
+    for name in ("piece_walkable", "piece_vertical"):
+        if len(a[name]) != pieces_n:
+            fail(name, f"has {len(a[name])} entries for {pieces_n} pieces")
+    _in_range(fail, "piece_face", a["piece_face"], 0, faces_n)
+    _offsets(fail, "piece_start", a["piece_start"], len(a["piece_vertex"]), pieces_n)
+    _in_range(fail, "piece_vertex", a["piece_vertex"], 0, len(vertices))
+    starts = a["piece_start"].astype(np.int64)
+    if (np.diff(starts) < 3).any():
+        fail("piece_start", "gives a piece fewer than three corners")
+    ring = a["piece_vertex"].astype(np.int64)
+    nxt = np.arange(len(ring)) + 1
+    nxt[starts[1:] - 1] = starts[:-1]
+    p, q = vertices[ring], vertices[ring[nxt]]
+    terms = np.stack([(p[:, 1] - q[:, 1]) * (p[:, 2] + q[:, 2]),
+                      (p[:, 2] - q[:, 2]) * (p[:, 0] + q[:, 0]),
+                      (p[:, 0] - q[:, 0]) * (p[:, 1] + q[:, 1])], axis=1)
+    normal = np.add.reduceat(terms, starts[:-1], axis=0) if pieces_n else np.zeros((0, 3))
+    length = np.linalg.norm(normal, axis=1)
+    if (length == 0).any():
+        fail("piece_vertex", "gives a piece no area")
+    normal /= length[:, None]
+    normal[normal[:, 2] < 0] *= -1
+    counts = np.diff(starts)
+    centre = np.add.reduceat(p, starts[:-1], axis=0) / counts[:, None] if pieces_n else \
+        np.zeros((0, 3))
+    kind = np.where(a["piece_vertical"], VERTICAL, np.where(a["piece_walkable"], WALKABLE,
+                                                            STEEP)).astype(np.int8)
+    normal[kind == VERTICAL, 2] = 0.0
+    plane = np.column_stack([normal, (normal * centre).sum(axis=1)])
+    ones = np.arange(pieces_n + 1, dtype=np.int64)
+    return Pieces(ones, ones, a["piece_face"].astype(np.int64), starts,
+                  np.column_stack([ring, ring[nxt]]), plane, kind, vertices, grid)
 
 
 def _offsets(fail, name, offsets, total, count=None):

@@ -1,17 +1,14 @@
 """The incremental build (§4.1, Figure 4): cells are split only where the walker goes.
 
-Face-edge pieces wait in the BSP leaf they fall in. A leaf is split when the walker (or a
-neighbour search around it) enters it, with a line that cuts the point it was entered at
-away from as many waiting pieces as possible, until the point sits in a leaf with nothing
-left to insert: a *finished* cell, never split again. A finished cell's record lists its
-neighbours along each edge; finding them finishes the leaves on the other side of that
-edge, so every record the walker reads is complete, and stays valid while the rest of the
-tree is refined. The walker reads these records exactly as it reads a full build's.
-
-Nothing is done for the whole scene up front but a bounding box per face: faces become
-pieces and face edges only when a leaf holding them is opened, and a leaf holding many
-faces is first halved by an axis-parallel line (a regular partition, §4.2), so opening
-the leaf under the walker touches only the faces around it.
+The scene's pieces and face edges are made at once (they are what a full build starts
+from, so every move is the full build's move); only the BSP is lazy. Face-edge pieces wait
+in the leaf they fall in. A leaf is split when the walker (or a neighbour search around it)
+enters it, with a line that cuts the point it was entered at away from as many waiting
+pieces as possible, until the point sits in a leaf with nothing left to insert: a
+*finished* cell, never split again. A finished cell's record lists its neighbours along
+each edge; finding them finishes the leaves on the other side of that edge, so every
+record the walker reads is complete, and stays valid while the rest of the tree is
+refined. The walker reads these records exactly as it reads a full build's.
 """
 
 import math
@@ -24,182 +21,43 @@ from .build import (
     CANDIDATES,
     ON_LINE,
     SCORE_SAMPLE,
-    Growing,
-    LineTable,
     Partition,
     bound_cell_lines,
     build,
-    face_edges,
     grouped_running_max,
     intersections,
-    union_segments,
 )
-from .cells import UNRESOLVED, CellsBase, sided_record
-from .geometry import Grid, along, ranks
-from .pieces import Pieces, scene_pieces
-from .halfedge import Topology, packed
+from .cells import CellsBase, sided_record
+from .geometry import along
+from .halfedge import packed
+from .shapes import inside
+from .traverse import UNRESOLVED
 
 BIG_LEAF = 256        # build_ahead splits a leaf with more waiting pieces one line at a time
-MEDIAN_SAMPLE = 1001  # faces sampled for where to halve a big leaf
-KD_FACES = 48         # a leaf holding more raw faces than this is halved before it is opened
 NUDGE = 1e-3          # grid units: half the piece of an edge searched for the cell across
-MERGE = 1e-4          # grid units: face-edge ends closer than this to a cell corner do not cut its edge
+MERGE = 1e-4          # grid units: face-edge ends closer than this to a corner do not cut
 
 
 class LazyPartition(Partition):
-    """A ``Partition`` whose leaves hold *raw* faces (by bounding box) until opened."""
+    """A ``Partition`` refined only where asked, with the face edges found by line."""
 
     def __init__(self, scene, avatar):
-        self.avatar, self.scene = avatar, scene
-        self.grid = grid = Grid.fitting(scene)
-        self.lines = LineTable(np.zeros((0, 3), dtype=np.int64))
-        self._start_tree()
-        self.set_segments(np.zeros(0, np.int64), np.zeros((0, 2)), np.zeros((0, 2)))
-        faces = scene.face_count
-        origin = (grid.origin_x, grid.origin_y)
-        # per axis, contiguous: halving a leaf reads one axis of many faces
-        lo = (scene.face_lo - origin) * grid.scale
-        hi = (scene.face_hi - origin) * grid.scale
-        self.face_lo = (np.ascontiguousarray(lo[:, 0]), np.ascontiguousarray(lo[:, 1]))
-        self.face_hi = (np.ascontiguousarray(hi[:, 0]), np.ascontiguousarray(hi[:, 1]))
-        self.raw = {0: np.arange(faces)} if faces else {}
-        self.face_done = np.zeros(faces, dtype=bool)
-        self.face_rows = np.zeros((faces, 2), dtype=np.int64)   # its face edges' rows
-        self.pieces = Pieces(*(np.zeros(0, t) for t in (np.int64, bool, bool)),
-                             np.zeros(1, np.int64), np.zeros(0, np.int64), scene.vertices,
-                             grid)
-        self.edges = SimpleNamespace(
-            piece=Growing(np.int64), line=Growing(np.int64), t0=Growing(np.float64),
-            t1=Growing(np.float64), start=Growing(np.float64, row_shape=(2,)),
-            end=Growing(np.float64, row_shape=(2,)), abc=Growing(np.int64, row_shape=(3,)))
-        self._by_line = {}        # line -> [(t0, t1, piece, vertical) of its face edges]
-
-    def waiting_nodes(self):
-        return list(self.pending) + list(self.raw)
-
-    # ----- opening a leaf of raw faces ---------------------------------------------------
-    def open(self, node):
-        """Halve a leaf of many raw faces, or turn its faces into waiting pieces."""
-        faces = self.raw.pop(node)
-        if len(faces) <= KD_FACES or not self._halve(node, faces):
-            self._make_pieces(faces[~self.face_done[faces]])
-            self._queue_clipped(node, faces)
-
-    def _halve(self, node, faces):
-        """Split by an axis line at the median face; False if that separates too little."""
-        _, x, y, _ = self.splits.polygons(np.array([node]))
-        axis = 0 if np.ptp(x) >= np.ptp(y) else 1
-        ends = (x.min(), x.max()) if axis == 0 else (y.min(), y.max())
-        lo, hi = self.face_lo[axis][faces], self.face_hi[axis][faces]
-        # the median of a sample of faces is as good a place to halve as the exact one
-        sample = faces if len(faces) <= MEDIAN_SAMPLE else \
-            faces[self._rng.integers(0, len(faces), MEDIAN_SAMPLE)]
-        centres = (self.face_lo[axis][sample] + self.face_hi[axis][sample]) / 2
-        cut = round(float(np.median(centres)))
-        if not ends[0] < cut < ends[1]:
-            cut = round(float(sum(ends) / 2))
-        # a face goes where its box reaches, one touching the line to both sides: every
-        # face with an edge on a cell's border is then opened with the cell
-        positive, negative = hi >= cut, lo <= cut
-        if max(positive.sum(), negative.sum()) > 0.9 * len(faces):
-            return False
-        line = self.lines.id_of(1, 0, -cut) if axis == 0 else self.lines.id_of(0, 1, -cut)
-        if not len(self.splits.cut(np.array([node]), np.array([line]), self.lines, bound=True)):
-            return False
-        child = int(self.splits.positive.data[node])
-        for kid, inside in ((child, positive), (child + 1, negative)):
-            if inside.any():
-                self.raw[kid] = faces[inside]
-        return True
-
-    def _make_pieces(self, faces):
-        """Pieces and face edges of faces seen for the first time."""
-        if not len(faces):
-            return
-        scene, grid = self.scene, self.grid
-        counts = scene.corner_start[faces + 1] - scene.corner_start[faces]
-        corners = scene.corners[np.repeat(scene.corner_start[faces], counts) + ranks(counts)]
-        used, local = np.unique(corners, return_inverse=True)
-        part = SimpleNamespace(vertices=scene.vertices[used],
-                               corner_start=np.concatenate([[0], np.cumsum(counts)]),
-                               corners=local)
-        pieces = scene_pieces(part, grid, self.avatar.min_walkable_nz)
-        pieces.face, pieces.vertex = faces[pieces.face], used[pieces.vertex]
-        first_piece = len(self.pieces)
-        self.pieces = self.pieces.joined(pieces, scene.vertices, grid)
-        edges = face_edges(pieces)
-        ids = np.array([self.lines.id_of(*row) for row in edges.unique_lines.tolist()],
-                       dtype=np.int64)
-        line = ids[edges.line] if len(ids) else edges.line
-        face = pieces.face[edges.piece]
-        order = np.argsort(face, kind="stable")
-        first_row = self.edges.piece.size
-        store = self.edges
-        for name, values in (("piece", edges.piece + first_piece), ("line", line),
-                             ("t0", edges.t0), ("t1", edges.t1), ("start", edges.start),
-                             ("end", edges.end), ("abc", edges.abc)):
-            getattr(store, name).extend(values[order])
-        per_face = np.bincount(np.searchsorted(faces, face), minlength=len(faces))
-        ends = first_row + np.cumsum(per_face)
-        self.face_rows[faces] = np.column_stack([ends - per_face, ends])
-        self.face_done[faces] = True
-        self._index_by_line(line[order], edges.abc[order], edges.t0[order], edges.t1[order],
-                            edges.piece[order] + first_piece)
-
-    def _index_by_line(self, line, abc, t0, t1, piece):
-        norm = np.hypot(*abc[:, :2].T.astype(np.float64))
-        vertical = self.pieces.vertical[piece]
-        order = np.argsort(line, kind="stable")
-        bounds = np.flatnonzero(np.diff(line[order])) + 1
+        super().__init__(scene, avatar)
+        edges = self.edges
+        norm = np.hypot(*edges.abc[:, :2].T.astype(np.float64))
+        order = np.argsort(edges.line, kind="stable")
+        bounds = np.flatnonzero(np.diff(edges.line[order])) + 1
+        vertical = self.pieces.vertical[edges.piece]
+        self._by_line = {}
         for rows in np.split(order, bounds):
             if len(rows):
-                key = int(line[rows[0]])
-                chunk = (t0[rows] / norm[rows], t1[rows] / norm[rows], piece[rows],
-                         vertical[rows])
-                self._by_line.setdefault(key, []).append(chunk)
+                self._by_line[int(edges.line[rows[0]])] = (
+                    edges.t0[rows] / norm[rows], edges.t1[rows] / norm[rows],
+                    edges.piece[rows], vertical[rows])
 
     def edges_on(self, line):
-        """(t0, t1, piece, vertical) of the face edges seen so far on ``line``."""
-        chunks = self._by_line.get(line)
-        if not chunks:
-            return None
-        if len(chunks) > 1:
-            chunks[:] = [tuple(np.concatenate(parts) for parts in zip(*chunks))]
-        return chunks[0]
-
-    def _queue_clipped(self, node, faces):
-        """The node's part of its faces' edges, as pieces waiting in it. Parts on the
-        node's border are inserted already (its border is made of cell edges)."""
-        counts = self.face_rows[faces, 1] - self.face_rows[faces, 0]
-        rows = np.repeat(self.face_rows[faces, 0], counts) + ranks(counts)
-        store = self.edges
-        line, p, q = union_segments(*(getattr(store, name).data[rows]
-                                      for name in ("line", "t0", "t1", "start", "end")))
-        u0, u1 = self._clip(node, p, q)
-        keep = u1 - u0 > 1e-12
-        first = len(self.seg_line)
-        self.set_segments(np.concatenate([self.seg_line, line[keep]]),
-                          np.concatenate([self.seg_p, p[keep]]),
-                          np.concatenate([self.seg_q, q[keep]]))
-        if keep.any():
-            self.pending[node] = (np.arange(first, len(self.seg_line)), u0[keep], u1[keep])
-
-    def _clip(self, node, p, q):
-        """The parameter range (u0, u1) of each segment p-q inside the node's polygon."""
-        _, x, y, edge_line = self.splits.polygons(np.array([node]))
-        cx, cy = x.mean(), y.mean()
-        u0, u1 = np.zeros(len(p)), np.ones(len(p))
-        for a, b, c in self.lines.abc[np.unique(edge_line)].astype(np.float64).tolist():
-            inward = 1.0 if a * cx + b * cy + c > 0 else -1.0
-            d0 = inward * (a * p[:, 0] + b * p[:, 1] + c)
-            d1 = inward * (a * q[:, 0] + b * q[:, 1] + c)
-            eps = ON_LINE * math.hypot(a, b)
-            out = (d0 <= eps) & (d1 <= eps)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                t = d0 / (d0 - d1)
-            u0 = np.where(out, 1.0, np.where((d0 < 0) & (d1 > 0), np.maximum(u0, t), u0))
-            u1 = np.where(out, 0.0, np.where((d0 > 0) & (d1 < 0), np.minimum(u1, t), u1))
-        return u0, u1
+        """(t0, t1, piece, vertical) of the face edges on ``line``, or None."""
+        return self._by_line.get(line)
 
 
 class IncrementalCells(CellsBase):
@@ -211,7 +69,6 @@ class IncrementalCells(CellsBase):
         super().__init__(avatar, partition.grid)
         self.build_seconds = time.perf_counter() - started
         self._flat_boxes = None
-        self._totals = None
         self._focus = (0.0, 0.0)
         self._neighbours = {}
 
@@ -221,12 +78,11 @@ class IncrementalCells(CellsBase):
 
     @property
     def pieces(self):
-        """The pieces made so far (piece ids are in the order faces were opened)."""
         return self._partition.pieces
 
     @property
     def face_edge_count(self):
-        return self._scene_totals()[0]
+        return len(self._partition.edges)
 
     # ----- point location, splitting on the way ----------------------------------------------
     def locate(self, gx, gy):
@@ -248,19 +104,14 @@ class IncrementalCells(CellsBase):
         return float(a), float(b), float(c)
 
     def _open(self, node, gx, gy):
-        """Work on a leaf that is not finished, toward a point; False if it is finished."""
-        partition = self._partition
-        if node in partition.raw:
-            partition.open(node)
-            self._bound_finished(node)
-        elif node in partition.pending:
-            self._split_toward(node, gx, gy)
-        else:
+        """Split a leaf that is not finished once, toward a point; False if finished."""
+        if node not in self._partition.pending:
             return False
+        self._split_toward(node, gx, gy)
         return True
 
     def _waiting(self, node):
-        return node in self._partition.pending or node in self._partition.raw
+        return node in self._partition.pending
 
     def _split_toward(self, node, gx, gy):
         """Split a waiting leaf once, by the candidate line (§4.2, incremental) that leaves
@@ -292,7 +143,7 @@ class IncrementalCells(CellsBase):
 
     def _line_toward(self, seg, u0, u1, gx, gy):
         partition = self._partition
-        rng = self._partition._rng
+        rng = partition._rng
         candidates = partition.seg_line[seg[rng.choice(len(seg), min(CANDIDATES, len(seg)),
                                                        replace=False)]]
         sample = rng.choice(len(seg), min(SCORE_SAMPLE, len(seg)), replace=False)
@@ -324,13 +175,13 @@ class IncrementalCells(CellsBase):
                 line_index[ln] = len(lines)
                 lines.append((a, b, c))
                 crossings.append([])
-            along = (xs[j] - xs[k]) * -b + (ys[j] - ys[k]) * a
-            run[ln] = run.get(ln, 0.0) + along
+            direction = (xs[j] - xs[k]) * -b + (ys[j] - ys[k]) * a
+            run[ln] = run.get(ln, 0.0) + direction
             norm = math.hypot(a, b)
             t_start, t_end = sorted(((ys[k] * a - xs[k] * b) / norm,
                                      (ys[j] * a - xs[j] * b) / norm))
             other = -1 if ln in self._partition.root_lines else UNRESOLVED
-            side = 1 if along > 0 else -1
+            side = 1 if direction > 0 else -1
             cuts = self._face_edge_ends(ln, t_start, t_end)
             for t0, t1 in zip(cuts, cuts[1:]):
                 crossings[line_index[ln]].append((t0, t1, (ln, t0, t1, side), other))
@@ -436,8 +287,8 @@ class IncrementalCells(CellsBase):
 
     def _edge_piece_ids(self, edge):
         """The pieces a cell edge refers to, found among the face edges on its line, with
-        the rules of ``halfedge.face_edge_refs``: flat pieces covering its middle an odd
-        number of times, vertical pieces overlapping it at all."""
+        the rules of ``halfedge.face_edge_refs``: walkable pieces covering its middle an
+        odd number of times, vertical pieces overlapping it at all."""
         line, t0, t1, _ = edge
         on_line = self._partition.edges_on(line)
         if on_line is None:
@@ -448,36 +299,34 @@ class IncrementalCells(CellsBase):
         walls = np.unique(piece[vertical & (hi > t0) & (lo < t1)])
         return ids[count % 2 == 1].tolist() + walls.tolist()
 
-    # ----- the faces over a point ------------------------------------------------------------
+    # ----- the pieces over a point ------------------------------------------------------------
     def faces_at(self, gx, gy):
-        """(cell, flat pieces over it): the cell is finished, so the pieces over its inner
-        point are the pieces over all of it (point in polygon, with whole-unit rings)."""
+        """(cell, walkable pieces over it): the cell is finished, so the pieces over its
+        inner point are the pieces over all of it (point in polygon on their facets)."""
         cell = self.locate(gx, gy)
         _, x, y, _ = self._partition.splits.polygons(np.array([cell]))
         px, py = float(x.mean()), float(y.mean())
         lo, hi, candidates = self._boxes()
-        inside = candidates[(lo[:, 0] <= px) & (hi[:, 0] >= px) & (lo[:, 1] <= py) &
-                            (hi[:, 1] >= py)]
-        pieces = self.pieces
-        faces = []
-        for i in inside.tolist():
-            ring = pieces.snapped[pieces.starts[i]:pieces.starts[i + 1]].tolist()
-            if _inside(ring, px, py):
-                faces.append(i)
-        return cell, frozenset(faces)
+        hits = candidates[(lo[:, 0] <= px) & (hi[:, 0] >= px) & (lo[:, 1] <= py) &
+                          (hi[:, 1] >= py)]
+        found = [i for i in hits.tolist() if any(inside(f.segments, px, py)
+                                                 for f in self.piece(i).facets)]
+        return cell, frozenset(found)
 
     def _boxes(self):
-        """Bounding boxes of the flat pieces made so far (lo, hi, piece ids)."""
-        if self._flat_boxes is None or self._flat_boxes[3] != len(self.pieces):
+        """Bounding boxes of the walkable pieces (lo, hi, piece ids), snapped."""
+        if self._flat_boxes is None:
             pieces = self.pieces
-            flat = np.flatnonzero(~pieces.vertical)
-            if len(flat):
-                lo = np.minimum.reduceat(pieces.snapped, pieces.starts[:-1])[flat]
-                hi = np.maximum.reduceat(pieces.snapped, pieces.starts[:-1])[flat]
-            else:
-                lo = hi = np.zeros((0, 2))
-            self._flat_boxes = (lo, hi, flat, len(pieces))
-        return self._flat_boxes[:3]
+            ids = np.flatnonzero(pieces.walkable)
+            piece, a, b = pieces.outline(ids)
+            snapped = pieces.vertex_snapped
+            lo = np.full((len(pieces), 2), np.inf)
+            hi = np.full((len(pieces), 2), -np.inf)
+            for ends in (a, b):
+                np.minimum.at(lo, piece, snapped[ends])
+                np.maximum.at(hi, piece, snapped[ends])
+            self._flat_boxes = (lo[ids], hi[ids], ids)
+        return self._flat_boxes
 
     # ----- building ahead, finishing, editing -----------------------------------------------
     def build_ahead(self, seconds):
@@ -485,24 +334,21 @@ class IncrementalCells(CellsBase):
         ``seconds`` (call it when a frame has time to spare). True once nothing waits."""
         deadline = time.perf_counter() + seconds
         partition = self._partition
-        while (partition.pending or partition.raw) and time.perf_counter() < deadline:
+        while partition.pending and time.perf_counter() < deadline:
             node = self._nearest_waiting()
-            if node in partition.raw:
-                self._open(node, *self._focus)
-                continue
             seg, u0, u1 = partition.pending[node]
             if len(seg) > BIG_LEAF:
                 partition.pending.pop(node)
                 here = np.full(len(seg), node, dtype=np.int64)
-                nodes, chosen = partition.choose_full(seg, u0, u1, here)
+                _, chosen = partition.choose_full(seg, u0, u1, here)
                 self._split(node, seg, u0, u1, chosen)
             else:
                 partition.descend(*partition.take([node]), choose=partition.choose_full)
                 self._bound_finished(node)
-        return not (partition.pending or partition.raw)
+        return not partition.pending
 
     def _nearest_waiting(self):
-        nodes = np.array(self._partition.waiting_nodes(), dtype=np.int64)
+        nodes = np.array(list(self._partition.pending), dtype=np.int64)
         counts, x, y, _ = self._partition.splits.polygons(nodes)
         owner = np.repeat(np.arange(len(nodes)), counts)
         cx = np.bincount(owner, weights=x) / counts
@@ -515,8 +361,8 @@ class IncrementalCells(CellsBase):
         return build(self.scene, self.avatar)
 
     def add_object(self, object_id, vertices, polygons):
-        """Add an object's faces. Nothing is built up front here, so the structure starts
-        again on the edited scene, as lazily as at first."""
+        """Add an object's faces. The structure starts again on the edited scene, as
+        lazily as at first."""
         self._restart(self.scene.with_object(object_id, vertices, polygons))
 
     def remove_object(self, object_id):
@@ -530,31 +376,21 @@ class IncrementalCells(CellsBase):
 
     # ----- reports -----------------------------------------------------------------------
     def stats(self):
+        from .halfedge import Topology
+
         partition = self._partition
         splits = partition.splits
         topology, _ = Topology.from_cells(partition.lines.abc, *splits.polygons(splits.leaves()))
         return self._stats(topology.cell_count, len(topology.edge_line),
                            len(topology.vertex_xy), self._inserted_count())
 
-    def _scene_totals(self):
-        """(face edges, distinct face-edge lines) of the whole scene, counted once."""
-        if self._totals is None:
-            edges = face_edges(scene_pieces(self.scene, self.grid, self.avatar.min_walkable_nz))
-            self._totals = (len(edges), len(edges.unique_lines))
-        return self._totals
-
     def _inserted_count(self):
-        """Face edges seen so far that no waiting piece overlaps, of faces no leaf holds
-        raw."""
+        """Face edges that no waiting piece overlaps."""
         partition = self._partition
-        edges = SimpleNamespace(**{name: g.data for name, g in vars(partition.edges).items()})
-        raw = np.zeros(self.scene.face_count, dtype=bool)
-        for faces in partition.raw.values():
-            raw[faces] = True
-        settled = ~raw[self.pieces.face[edges.piece]]
+        edges = partition.edges
         seg, u0, u1, _ = partition.waiting()
         if not len(seg):
-            return int(settled.sum())
+            return len(edges)
         line = partition.seg_line[seg]
         abc = partition.lines.abc[line].astype(np.float64)
         norm = np.hypot(abc[:, 0], abc[:, 1])
@@ -571,7 +407,7 @@ class IncrementalCells(CellsBase):
         found = last >= 0
         last = np.maximum(last, 0)
         overlapped = found & (line[last] == edges.line) & (reach[last] > et0)
-        return int((settled & ~overlapped).sum())
+        return int((~overlapped).sum())
 
     @property
     def nbytes(self):
@@ -579,25 +415,12 @@ class IncrementalCells(CellsBase):
         stores = (splits.line, splits.positive, splits.negative, splits.bound, splits.start,
                   splits.count, splits.x, splits.y, splits.edge_line)
         partition = self._partition
-        waiting = sum(a.nbytes for v in partition.pending.values() for a in v) + \
-            sum(faces.nbytes for faces in partition.raw.values())
-        seen = sum(g.data.nbytes for g in vars(partition.edges).values())
-        return sum(g.data.nbytes for g in stores) + partition.lines.abc.nbytes + waiting + seen
+        waiting = sum(a.nbytes for v in partition.pending.values() for a in v)
+        return sum(g.data.nbytes for g in stores) + partition.lines.abc.nbytes + waiting
 
     @property
     def lines_inserted(self):
         """Distinct face-edge lines some split has used, and how many lines there are."""
         splits = self._partition.splits
         used = splits.line.data[(splits.line.data >= 0) & ~splits.bound.data]
-        return len(np.unique(used)), self._scene_totals()[1]
-
-
-def _inside(ring, px, py):
-    """Crossing-number test of a point against a ring of (x, y) pairs."""
-    inside = False
-    x1, y1 = ring[-1]
-    for x2, y2 in ring:
-        if (y1 > py) != (y2 > py) and px < x1 + (py - y1) * (x2 - x1) / (y2 - y1):
-            inside = not inside
-        x1, y1 = x2, y2
-    return inside
+        return len(np.unique(used)), self._partition.face_line_count

@@ -145,6 +145,13 @@ class Pieces:
         return np.minimum.reduceat(lo, starts, axis=0), np.maximum.reduceat(hi, starts, axis=0)
 
 
+def _fresh(rows):
+    """True for each row of a sorted (N, k) array that differs from the one before."""
+    if len(rows) == 0:
+        return np.zeros(0, dtype=bool)
+    return np.concatenate([[True], (rows[1:] != rows[:-1]).any(axis=1)])
+
+
 def _offsets(counts):
     return np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
 
@@ -378,6 +385,8 @@ def _components(n, a, b):
 
 def _largest(label, weight):
     """Per component (indexed by its label), its node of largest weight (first on ties)."""
+    if len(label) == 0:
+        return np.zeros(0, dtype=np.int64)
     order = np.lexsort((np.arange(len(label)), -weight, label))
     first = np.concatenate([[True], label[order][1:] != label[order][:-1]])
     best = np.full(len(label), -1, dtype=np.int64)
@@ -410,8 +419,7 @@ class _Facets:
         is_ref[reference] = True
         order = np.lexsort((units.face, ~is_ref, self.of_unit))
         members = np.column_stack([self.of_unit[order], units.face[order]])
-        fresh = np.concatenate([[True], (members[1:] != members[:-1]).any(axis=1)])
-        self.members = members[fresh]
+        self.members = members[_fresh(members)]
         # outline: the welded edges each facet has an odd number of times
         keys, inverse = unique_rows(np.column_stack([self.of_unit[units.edge_unit],
                                                      units.edge_lo, units.edge_hi]))
@@ -434,17 +442,27 @@ class _Facets:
             np.int8)
 
     def table(self, piece, vertices, grid):
-        """The Pieces table with facets grouped by ``piece`` (numbered by first face)."""
+        """The Pieces table with facets grouped by ``piece`` (numbered by first face).
+        A facet whose outline cancelled out entirely (its corners welded onto each other)
+        has no area to speak of and is left out."""
+        empty = np.bincount(self.edge_facet, minlength=self.count) == 0
+        if empty.any():
+            piece = piece.copy()
+            piece[empty] = -1
+            kept = np.unique(piece[~empty])
+            piece[~empty] = np.searchsorted(kept, piece[~empty])
         order = np.lexsort((np.arange(self.count), piece))
-        new_id = np.empty(self.count, dtype=np.int64)
-        new_id[order] = np.arange(self.count)
-        piece_start = _offsets(np.bincount(piece, minlength=piece.max() + 1 if
-                                           self.count else 0))
-        members = self.members
+        order = order[piece[order] >= 0]
+        count = len(order)
+        new_id = np.full(self.count, -1, dtype=np.int64)
+        new_id[order] = np.arange(count)
+        kept = piece[order]
+        piece_start = _offsets(np.bincount(kept, minlength=kept.max() + 1 if count else 0))
+        members = self.members[new_id[self.members[:, 0]] >= 0]
         members = members[np.lexsort((np.arange(len(members)), new_id[members[:, 0]]))]
-        face_start = _offsets(np.bincount(new_id[members[:, 0]], minlength=self.count))
+        face_start = _offsets(np.bincount(new_id[members[:, 0]], minlength=count))
         edge_order = np.lexsort((np.arange(len(self.edge_facet)), new_id[self.edge_facet]))
-        edge_start = _offsets(np.bincount(new_id[self.edge_facet], minlength=self.count))
+        edge_start = _offsets(np.bincount(new_id[self.edge_facet], minlength=count))
         return Pieces(piece_start, face_start, members[:, 1], edge_start,
                       self.edge_ends[edge_order], self.plane[order], self.kind[order],
                       vertices, grid)

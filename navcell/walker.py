@@ -1,25 +1,36 @@
-"""The walker: §3.3's traversal with the rules of RULES.md.
+"""The walker: §3.3's traversal with the rules of docs/RULES.md.
 
-Inside one cell every height along a straight move is a linear function of the move's
-parameter t, so the body-band rule (rule 3) and a face rising through the floor are found
-exactly by solving for t. Leaving the cell crosses one cell edge: its vertical pieces are
-tested at the crossing point and its flat pieces toggle the candidate set (exclusive-or).
-The body radius (rule 4) is checked at sample points spaced at most radius / 3 apart and
-refined by bisection; a cached disk that no obstacle reaches lets most frames skip it.
+Two ways of moving, by the avatar's radius:
+
+- radius 0, the paper's point: inside one cell every height along a straight move is a
+  linear function of the move's parameter (per facet of a patch), so the body band
+  (rule 3), crouching (rule 7) and a face rising through the floor are found exactly by
+  solving for t; at a cell edge the vertical facets on it are tested at the crossing and
+  the walkable pieces toggle (exclusive-or);
+- radius > 0, the body: a capsule standing on the disk of its foot (rules 4 and 5). The
+  move is looked at in samples a quarter of the radius apart; at each the facets near the
+  body come from the NearIndex, and rules 3, 4 and 7 are one free-height minimum
+  (navcell.rules). A stop between two samples is pinned where the body's circle first
+  touches what stopped it, or by bisection.
+
+A body already touching something is not held by it (rule 6): what it is inside at the
+start of a move stops it only where the move brings it nearer. A *safe disk* (a region
+round a point where nothing near can matter) lets most frames skip all of this: the cells
+along the way, and a height.
 """
 
 import math
 
-from .cells import UNRESOLVED
+from . import rules
+from .shapes import point_segment
+from .traverse import MAX_CROSSINGS, UNRESOLVED, contains, crossing, exit_of
 
 EPS_H = 1e-9          # height noise: a face must rise more than this to take over the floor
 EQUAL_H = 0.001       # RULES.md: heights within this are equal (no step, no fall)
-REFINE = 2e-7         # world units: how close a radius stop is pinned down (well under
-                      # the tolerance a full and an incremental build agree within)
+REFINE = 1e-5         # world units: how close a stop is pinned down
 BACKOFF = 1e-6        # world units: a stopped body stands this far short of the stop
-SNAP = 1.0            # grid units: how far snapping moves a face edge off the face itself
-SAFE_REACH = 2.0      # radii: the most a cached obstacle-free disk may span
-MAX_CROSSINGS = 100000
+SAMPLE = 0.25         # radii between the samples of a body's move
+SAFE_REACH = 2.0      # radii: the most a safe disk may span
 MAX_SLIDES = 4
 
 
@@ -39,115 +50,117 @@ class Stop:
 
 
 class Step:
-    """The result of ``Walker.place`` or ``Walker.move``; ``stop`` says why a blocked move
-    stopped (a ``Stop``; None when it was not blocked)."""
+    """The result of ``Walker.place`` or ``Walker.move`` (API.md); ``stop`` says why a
+    blocked move stopped (None when it was not blocked). ``face`` and ``blocked_by`` are
+    scene face indices, looked up when first read."""
 
-    __slots__ = ("x", "y", "z", "face", "event", "blocked_by", "cells_crossed", "eye", "stop")
+    __slots__ = ("x", "y", "z", "event", "cells_crossed", "eye", "stop", "_cells", "_floor",
+                 "_blocker", "_gx", "_gy", "_face", "_blocked_by")
 
-    def __init__(self, x, y, z, face, event, blocked_by, cells_crossed, eye, stop=None):
+    def __init__(self, x, y, z, event, cells_crossed, eye, stop, cells, floor, blocker,
+                 gx, gy):
         self.x, self.y, self.z = x, y, z
-        self.face = face
         self.event = event
-        self.blocked_by = blocked_by
         self.cells_crossed = cells_crossed
         self.eye = eye
         self.stop = stop
+        self._cells, self._floor, self._blocker, self._gx, self._gy = cells, floor, blocker, \
+            gx, gy
+        self._face = self._blocked_by = None
+
+    @property
+    def face(self):
+        """The face followed at the end, -1 when outside."""
+        if self._face is None:
+            self._face = -1 if self._floor is None else \
+                self._cells.face_at(self._floor.index, self._gx, self._gy)
+        return self._face
+
+    @property
+    def blocked_by(self):
+        """The face that stopped the move, -1 for the model's edge or a drop, None if the
+        move was not blocked."""
+        if self.event != "blocked":
+            return None
+        if self._blocked_by is None:
+            self._blocked_by = -1 if self._blocker is None else \
+                self._cells.face_at(self._blocker.index, self._gx, self._gy)
+        return self._blocked_by
 
     def __repr__(self):
         return (f"Step(x={self.x:.4f}, y={self.y:.4f}, z={self.z:.4f}, face={self.face}, "
                 f"event={self.event!r}, blocked_by={self.blocked_by}, "
-                f"cells_crossed={self.cells_crossed})")
+                f"cells_crossed={self.cells_crossed}, eye={self.eye:.3f})")
 
 
 class _Stop(Exception):
-    """Internal: the move stops at parameter t, stopped by a piece (or -1) along a normal;
-    ``held`` when the body was already inside its radius of the piece where it started."""
+    """Internal: the move stops at parameter t, by ``facet`` (None: the edge or a drop),
+    with (nx, ny) pointing away from it, for ``why`` (a Stop)."""
 
-    def __init__(self, t, piece, nx, ny, held=False):
-        self.t, self.piece, self.nx, self.ny = t, piece, nx, ny
-        self.held = held
-
-
-# ----- walking a straight line through the cells ---------------------------------------
-def exit_of(rec, px, py, tx, ty):
-    """(t, line index) where the segment p -> t leaves the cell; t > 1 when it stays."""
-    best_t, best = 2.0, -1
-    for i, (a, b, c, positive) in enumerate(rec.lines):
-        dt = a * tx + b * ty + c
-        if (dt > 0) == positive:
-            continue
-        dp = a * px + b * py + c
-        denom = dp - dt
-        t = dp / denom if denom != 0 else 0.0
-        t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
-        if t < best_t:
-            best_t, best = t, i
-    return best_t, best
+    def __init__(self, t, facet, nx, ny, why):
+        self.t, self.facet, self.nx, self.ny, self.why = t, facet, nx, ny, why
 
 
-def crossing(rec, line, qx, qy):
-    """(edge, neighbour cell) of the half-edge on ``line`` nearest to the point q."""
-    a, b = rec.lines[line][0], rec.lines[line][1]
-    s = (qy * a - qx * b) / math.hypot(a, b)
-    best, best_gap = None, math.inf
-    for t0, t1, edge, other in rec.crossings[line]:
-        gap = t0 - s if s < t0 else (s - t1 if s > t1 else 0.0)
-        if gap < best_gap:
-            best, best_gap = (edge, other), gap
-    return best
+class _Run:
+    """What one move has met so far: events, cells crossed, rises."""
+
+    __slots__ = ("flags", "crossed")
+
+    def __init__(self):
+        self.flags = set()
+        self.crossed = 0
 
 
-def faces_over(cells, gx, gy):
-    """(cell, flat pieces over it) at a grid point, by traversal from outside (§3.3)."""
-    ox, oy = cells.outside_point(gy)
-    cell = cells.locate(ox, oy)
-    faces = frozenset()
-    px, py = ox, oy
-    for _ in range(MAX_CROSSINGS):
-        rec = cells.record(cell)
-        t, line = exit_of(rec, px, py, gx, gy)
-        if line < 0:
-            return cell, faces
-        qx, qy = px + t * (gx - px), py + t * (gy - py)
-        edge, other = crossing(rec, line, qx, qy)
-        if other < 0:
-            return -1, frozenset()
-        faces = faces ^ cells.edge_toggles(edge)
-        cell, px, py = other, qx, qy
-    raise RuntimeError(f"traversal to ({gx}, {gy}) did not end")
+class _Sample:
+    """The body's state at a point (body mode): the floor and its height there, the free
+    height over the body, the _Stop if it may not be there, the facets still holding it
+    (rule 6), and whether it got there by teleporting."""
+
+    __slots__ = ("z", "floor", "free", "stop", "held", "teleported")
+
+    def __init__(self, z, floor, free, stop, held, teleported=False):
+        self.z, self.floor, self.free, self.stop, self.held = z, floor, free, stop, held
+        self.teleported = teleported
 
 
 class Walker:
-    """Follows the floor through a ``CellStructure`` by the rules of RULES.md."""
+    """Follows the floor through a cell structure by the rules of RULES.md."""
 
     def __init__(self, cells, avatar=None):
         self.cells = cells
         self.avatar = avatar = avatar or cells.avatar
-        self._use_grid(cells.grid)
+        if avatar.min_walkable_nz < cells.avatar.min_walkable_nz - 1e-12:
+            raise ValueError(
+                f"Walker: the structure was built for slopes up to "
+                f"{cells.avatar.max_slope} degrees; an avatar walking {avatar.max_slope} "
+                f"degrees needs a structure built for it")
         self._step = avatar.step_height
         self._knee = avatar.knee
         self._clear = avatar.clearance
+        self._crouch = avatar.crouch_clearance is not None
+        self._block = avatar.crouch_clearance if self._crouch else avatar.clearance
         self._drop = avatar.max_drop
         self._leave = avatar.leave_model
-        self._min_nz = avatar.min_walkable_nz   # the walker's own avatar decides walkability
+        self._min_nz = avatar.min_walkable_nz
+        self._use_grid(cells.grid)
         self._gx = self._gy = 0.0
         self._z = 0.0
+        self._eye = avatar.eye_height
         self._cell = -1
         self._faces = frozenset()
         self._objects = ()
         self._floor = None
-        self._safe = None        # (cell, floor, x, y, r): a disk no obstacle reaches into
+        self._safe = None        # (cell, floor, x, y, radius): where nothing near matters
         self._calm = {}
-        self._near = {}
         self._placed = False
         self._version = cells.version
-        self.held_away = None    # set by a move that the radius rule held at its start
         self.rises = []          # (from, to) of each step up the last move took
 
     def _use_grid(self, grid):
         self._grid = grid
         self._scale = grid.scale
         self._radius = self.avatar.radius * grid.scale
+        self._foot = min(self.avatar.radius, 0.05) * grid.scale
 
     # ----- public API -------------------------------------------------------------------
     @property
@@ -162,9 +175,19 @@ class Walker:
         return self._floor is None
 
     @property
+    def floor(self):
+        """The facet record the walker stands on (None outside)."""
+        return self._floor
+
+    @property
     def position(self):
         x, y = self._grid.to_world(self._gx, self._gy)
         return (x, y, self._z)
+
+    @property
+    def eye(self):
+        """The eye's height above the feet now (lower when crouched: rule 7)."""
+        return self._eye
 
     def place(self, x, y, z=None):
         """Stand on the highest walkable face at (x, y) within a step of ``z`` (RULES.md)."""
@@ -173,75 +196,42 @@ class Walker:
         cell, faces = self.cells.faces_at(gx, gy)
         self._version = self.cells.version
         self._calm.clear()
-        self._near.clear()
+        self._safe = None
         self._set_cell(cell, faces)
         self._gx, self._gy = gx, gy
-        heights = [(p.height(gx, gy), p) for p in self._objects if p.nz >= self._min_nz]
+        floors = [(f.height(gx, gy), f) for f in self._facets_over(gx, gy)
+                  if self._is_floor(f)]
         event = "moved"
-        if z is None:
-            below = heights
-        else:
-            below = [hp for hp in heights if hp[0] <= float(z) + self._step]
+        below = floors if z is None else [hf for hf in floors if hf[0] <= float(z) +
+                                          self._step]
         if below:
-            self._z, self._floor = max(below, key=lambda hp: hp[0])
-        elif heights:
-            self._z, self._floor = min(heights, key=lambda hp: hp[0])
+            self._z, self._floor = max(below, key=lambda hf: hf[0])
+        elif floors:
+            self._z, self._floor = min(floors, key=lambda hf: hf[0])
             event = "teleported"
         else:
             self._floor = None
             self._z = 0.0 if z is None else float(z)
             event = "outside"
-        self._safe = None
         self._placed = True
+        self._eye = self._eye_here()
         return self._result(event, None, 0)
 
     def snapshot(self):
         """The walker's whole state, for ``restore``: a search can try several moves from
         one place without placing the walker again."""
         return (self._gx, self._gy, self._z, self._cell, self._faces, self._objects,
-                self._floor)
+                self._floor, self._eye)
 
     def restore(self, state):
-        self._gx, self._gy, self._z, self._cell, self._faces, self._objects, self._floor = \
-            state
-        self.held_away = None
-
-    def stand(self, cell, faces, floor, x, y):
-        """Stand on piece ``floor`` at (x, y) in ``cell`` whose flat pieces are ``faces``,
-        without searching (for sweeps over a structure's cells); returns the walker."""
-        self._set_cell(cell, faces)
-        self._gx, self._gy = self._grid.to_grid(float(x), float(y))
-        self._floor = floor
-        self._z = floor.height(self._gx, self._gy)
-        self._placed = True
-        return self
-
-    def fits(self):
-        """True when nothing reaches into the body's band within its radius where it
-        stands (rule 4): the body could stand here at all."""
-        if self._radius <= 0:
-            return True
-        return self._radius_hit(self._gx, self._gy, self._floor_height(self._gx, self._gy)) \
-            is None
-
-    def escape(self, x, y):
-        """Move as a point, ignoring the body's radius.
-
-        For a walk controller whose body already stands inside its radius of an obstacle
-        (after dropping off a ledge, say) and wants to walk away from it: RULES.md leaves
-        such a body unable to move. ``held_away`` after a blocked ``move`` says which way
-        is away. Every other move should use ``move``.
-        """
-        radius, self._radius = self._radius, 0.0
-        try:
-            return self.move(x, y)
-        finally:
-            self._radius = radius
-            self._safe = None
+        (self._gx, self._gy, self._z, self._cell, self._faces, self._objects, self._floor,
+         self._eye) = state
+        self._safe = None
 
     def move(self, x, y, slide=True):
         """Walk straight toward (x, y); see RULES.md for where it stops and why."""
-        if not (math.isfinite(x) and math.isfinite(y)):
+        if not (isinstance(x, float) and isinstance(y, float) and math.isfinite(x) and
+                math.isfinite(y)):
             _check_point("move", x, y)
         if not self._placed:
             raise RuntimeError("Walker.move: place the walker first (Walker.place)")
@@ -252,18 +242,15 @@ class Walker:
             self.place(x0, y0, z0)
         tx, ty = self._grid.to_grid(float(x), float(y))
         if self._floor is None and not self._leave:
-            return self._result("blocked", -1, 0)   # rule 1: over no floor, nowhere to go
+            return self._result("blocked", None, 0, Stop("edge"))   # rule 1: no floor
         if self.rises:
             self.rises = []
         fast = self._fast_move(tx, ty)
         if fast is not None:
             return fast
-        self._flags = set()
-        self._crossed = 0
-        stop = self._advance(tx, ty)
+        run = _Run()
+        stop = self._advance(tx, ty, run)
         first = stop
-        # the way out of a radius the body is already inside: away from the piece
-        self.held_away = (stop.nx, stop.ny) if stop is not None and stop.held else None
         slides = 0
         while stop is not None and slide and slides < MAX_SLIDES:
             rx, ry = tx - self._gx, ty - self._gy
@@ -275,145 +262,249 @@ class Walker:
             if sx * sx + sy * sy < 1e-12 * self._scale * self._scale:
                 break
             tx, ty = self._gx + sx, self._gy + sy
-            stop = self._advance(tx, ty)
+            stop = self._advance(tx, ty, run)
             slides += 1
         if first is not None:
-            return self._result("blocked", first.piece, self._crossed)
-        for event in ("teleported", "fell", "stepped"):
-            if event in self._flags:
-                return self._result(event, None, self._crossed)
-        return self._result("moved", None, self._crossed)
+            return self._result("blocked", first.facet, run.crossed, first.why)
+        for event in ("crouched", "teleported", "fell", "stepped"):
+            if event in run.flags:
+                return self._result(event, None, run.crossed)
+        return self._result("moved", None, run.crossed)
 
-    # ----- results ----------------------------------------------------------------------
-    def _result(self, event, blocker, crossed):
+    # ----- results and state ------------------------------------------------------------
+    def _result(self, event, blocker, crossed, why=None):
         x, y = self._grid.to_world(self._gx, self._gy)
-        floor = self._floor
-        if floor is None:
-            face = -1
-            if event != "blocked":
-                event = "outside"
-        else:
-            face = floor.face
-        stop = None
-        if event == "blocked":
-            blocked_by = -1 if blocker is None or blocker < 0 else self.cells.piece(blocker).face
-            stop = Stop("edge" if blocked_by < 0 else "wall")
-        else:
-            blocked_by = None
-        return Step(x, y, self._z, face, event, blocked_by, crossed, self.avatar.eye_height,
-                    stop)
+        if self._floor is None and event != "blocked":
+            event = "outside"
+        return Step(x, y, self._z, event, crossed, self._eye, why, self.cells, self._floor,
+                    blocker, self._gx, self._gy)
 
-    # ----- state ------------------------------------------------------------------------
     def _set_cell(self, cell, faces):
         self._cell = cell
         self._faces = faces
         piece = self.cells.piece
-        self._objects = tuple(_in_face_order(piece(p) for p in faces))
+        self._objects = tuple(sorted((piece(p) for p in faces), key=lambda p: (p.face,
+                                                                              p.index)))
 
-    def _floor_height(self, gx, gy):
-        return self._floor.height(gx, gy) if self._floor is not None else self._z
+    def _is_floor(self, f):
+        return f.walkable and f.nz >= self._min_nz
 
-    # ----- the fast path: one point-in-cell test --------------------------------------
-    def _fast_move(self, tx, ty):
-        cell = self._cell
-        if cell < 0:
-            return None
-        rec = self.cells.record(cell)
-        for a, b, c, positive in rec.lines:
-            if (a * tx + b * ty + c > 0) != positive:
-                return None
-        floor = self._floor
-        key = (cell, floor, self._z if floor is None else None)
-        calm = self._calm.get(key)
-        if calm is None:
-            calm = self._calm[key] = self._cell_is_calm(rec, floor)
-        if not calm:
-            return None
-        if self._radius > 0 and not self._is_safe(tx, ty):
-            return None
-        self._gx, self._gy = tx, ty
-        if floor is not None:
-            self._z = floor.height(tx, ty)
-        return self._result("moved", None, 0)
+    def _facets_over(self, gx, gy):
+        """The facets over a point of the current cell: its pieces' facets there and the
+        steep facets it lies in."""
+        over = [p.facet_at(gx, gy) for p in self._objects]
+        if self._cell >= 0:
+            over += [f for f in self.cells.steep_over(self._cell) if f.contains(gx, gy)]
+        return over
 
-    def _cell_is_calm(self, rec, floor):
-        """True when nothing over the cell can rise through the floor or enter the band."""
-        xs, ys = rec.xs, rec.ys
-        for p in self._objects:
-            if p is floor:
-                continue
-            d = [p.height(x, y) - (floor.height(x, y) if floor else self._z)
-                 for x, y in zip(xs, ys)]
-            lo, hi = min(d), max(d)
-            if hi > self._knee and lo < self._clear:
-                return False
-            if p.nz >= self._min_nz and lo <= EPS_H < hi:
-                return False
-        return True
+    def _eye_here(self):
+        """Rule 7: the eye lowered by the shortfall of the free height where the body
+        stands (eye_height without crouching)."""
+        if not self._crouch or self._floor is None:
+            return self.avatar.eye_height
+        if self._radius > 0:
+            free = self._body_sample(self._gx, self._gy, self._z, None).free
+        else:
+            free = self._point_free(self._gx, self._gy, self._z)
+        return self._eye_for(free)
 
-    # ----- moving -------------------------------------------------------------------------
-    def _advance(self, tx, ty):
-        """Move straight toward (tx, ty) in grid units; the _Stop that ended it, or None."""
-        px, py = self._gx, self._gy
-        dx, dy = tx - px, ty - py
-        t = 0.0
-        cells = self.cells
-        length = math.hypot(dx, dy)
-        backoff = BACKOFF * self._scale / length if length > 0 else 0.0
-        for _ in range(MAX_CROSSINGS):
-            if self._cell < 0:
-                return _Stop(0.0, -1, dx, dy)
-            rec = cells.record(self._cell)
-            t_exit, line = exit_of(rec, px, py, tx, ty) if t == 0.0 else \
-                exit_of(rec, px + t * dx, py + t * dy, tx, ty)
-            if line >= 0:
-                t_exit = t + (1.0 - t) * t_exit
-            t_end = 1.0 if line < 0 else t_exit
-            try:
-                self._scan(px, py, dx, dy, t, t_end)
-                if line < 0:
-                    self._settle(tx, ty)
-                    return None
-                qx, qy = px + t_exit * dx, py + t_exit * dy
-                edge, other = crossing(rec, line, qx, qy)
-                a, b = rec.lines[line][0], rec.lines[line][1]
-                self._cross(edge, other, qx, qy, t_exit, a, b)
-            except _Stop as stop:
-                # stand a hair short of the stop, so a slide along it starts in free space,
-                # but never back across the edge into the cell before (t: where this one
-                # was entered; the state is this cell's)
-                t_stop = max(stop.t - backoff, t)
-                self._settle(px + t_stop * dx, py + t_stop * dy)
-                return stop
-            self._crossed += 1
-            t = t_exit
-        raise RuntimeError("move crossed too many cells")
+    def _eye_for(self, free):
+        shortfall = self._clear - free
+        if not self._crouch or shortfall <= 0:
+            return self.avatar.eye_height
+        return max(self.avatar.eye_height - shortfall, self.avatar.lowest_eye)
 
     def _settle(self, gx, gy):
         self._gx, self._gy = gx, gy
         if self._floor is not None:
             self._z = self._floor.height(gx, gy)
 
-    # ----- inside one cell ----------------------------------------------------------------
-    def _scan(self, px, py, dx, dy, ta, tb):
-        """Apply rules 1, 3 and 4 continuously for t in [ta, tb] inside the current cell."""
-        for _ in range(4 * len(self._objects) + 4):
-            event = self._first_event(px, py, dx, dy, ta, tb)
-            t_limit = tb if event is None else event[0]
-            if self._radius > 0:
-                self._radius_scan(px, py, dx, dy, ta, t_limit)
-            if event is None:
-                return
-            t, piece, nx, ny = event
-            if piece.nz >= self._min_nz and nx is None:
-                self._floor = piece          # a face rising through the floor takes over
-                ta = t
-                continue
-            raise _Stop(t, piece.index, nx, ny)
+    def _advance(self, tx, ty, run):
+        if self._radius > 0:
+            return self._advance_body(tx, ty, run)
+        return self._advance_point(tx, ty, run)
 
-    def _first_event(self, px, py, dx, dy, ta, tb):
-        """The first (t, piece, nx, ny) in [ta, tb]: band entry, or a walkable face rising
-        above the floor (nx None). None when nothing happens."""
+    # ----- the fast path ----------------------------------------------------------------
+    def _fast_move(self, tx, ty):
+        """A move needing no rule at all: inside a calm cell (the point), or a safe disk
+        (the body). None when the full path must decide."""
+        if self._cell < 0 or self._floor is None:
+            return None
+        if self._radius > 0:
+            return self._fast_body(tx, ty)
+        rec = self.cells.record(self._cell)
+        if not contains(rec, tx, ty):
+            return None
+        floor = self._floor
+        key = (self._cell, floor.piece)
+        calm = self._calm.get(key)
+        if calm is None:
+            calm = self._calm[key] = self._cell_is_calm(rec, floor)
+        if not calm:
+            return None
+        self._floor = self.cells.piece(floor.piece).facet_at(tx, ty)
+        self._settle(tx, ty)
+        return self._result("moved", None, 0)
+
+    def _cell_is_calm(self, rec, floor):
+        """True when, over the whole cell, nothing can rise through the floor or reach into
+        the body's band (or crouch it), and the floor piece is walkable throughout: taken
+        conservatively, from the heights every facet reaches."""
+        box = (min(rec.xs), min(rec.ys), max(rec.xs), max(rec.ys))
+        floor_piece = self.cells.piece(floor.piece)
+        floors = [f for f in floor_piece.facets if _boxes_meet(f.box, box)]
+        if any(not self._is_floor(f) for f in floors):
+            return False
+        lo = min(f.zmin for f in floors)
+        hi = max(f.zmax for f in floors)
+        band_hi = hi + self._clear
+        for p in self._objects:
+            if p is floor_piece:
+                continue
+            for f in p.facets:
+                if _boxes_meet(f.box, box) and f.zmax > lo - EPS_H and f.zmin < band_hi:
+                    return False
+        return not any(f.zmax > lo and f.zmin < band_hi
+                       for f in self.cells.steep_over(self._cell))
+
+    def _fast_body(self, tx, ty):
+        safe = self._safe
+        if safe is None or safe[1] is not self._floor:
+            return None
+        _, floor, cx, cy, reach = safe
+        if (tx - cx) ** 2 + (ty - cy) ** 2 >= reach * reach:
+            return None
+        mark = (self._cell, self._faces, self._objects)
+        crossed = self._walk_to(self._gx, self._gy, tx, ty)
+        if crossed is None:
+            self._cell, self._faces, self._objects = mark
+            return None
+        self._gx, self._gy = tx, ty
+        self._z = min(floor.height(tx, ty) + floor.slope * self._foot, floor.zmax)
+        return self._result("moved", None, crossed)
+
+    # ----- radius 0: the point ------------------------------------------------------------
+    def _advance_point(self, tx, ty, run):
+        """Move the point straight toward (tx, ty) in grid units; the _Stop that ended it,
+        or None."""
+        px, py = self._gx, self._gy
+        dx, dy = tx - px, ty - py
+        t = 0.0
+        cells = self.cells
+        length = math.hypot(dx, dy)
+        backoff = BACKOFF * self._scale / length if length > 0 else 0.0
+        held = self._point_held(px, py)
+        for _ in range(MAX_CROSSINGS):
+            if self._cell < 0:
+                return _Stop(0.0, None, dx, dy, Stop("edge"))
+            rec = cells.record(self._cell)
+            t_exit, line = exit_of(rec, px + t * dx, py + t * dy, tx, ty)
+            if line >= 0:
+                t_exit = t + (1.0 - t) * t_exit
+            t_end = 1.0 if line < 0 else t_exit
+            try:
+                self._scan_point(px, py, dx, dy, t, t_end, held, run)
+                if line < 0:
+                    self._settle(tx, ty)
+                    self._eye = self._eye_here()
+                    return None
+                qx, qy = px + t_exit * dx, py + t_exit * dy
+                edge, other = crossing(rec, line, qx, qy)
+                a, b = rec.lines[line][0], rec.lines[line][1]
+                self._cross_point(edge, other, qx, qy, t_exit, a, b, held, run)
+            except _Stop as stop:
+                # stand a hair short of the stop, so a slide along it starts in free space,
+                # but never back across the edge into the cell before
+                t_stop = max(stop.t - backoff, t)
+                self._settle(px + t_stop * dx, py + t_stop * dy)
+                self._eye = self._eye_here()
+                return stop
+            run.crossed += 1
+            t = t_exit
+        raise RuntimeError("move crossed too many cells")
+
+    def _point_held(self, gx, gy):
+        """Rule 6: the facets already in the point's band where it stands."""
+        if self._floor is None:
+            return set()
+        z = self._z
+        lo, hi = z + self._knee, z + self._block
+        return {f.index for f in self._facets_over(gx, gy)
+                if f is not self._floor and lo < f.height(gx, gy) < hi}
+
+    def _point_free(self, gx, gy, z):
+        """Rule 7 for the point: the least height above the knee of a facet over it."""
+        low = z + self._knee
+        return min((h - z for h in (f.height(gx, gy) for f in self._facets_over(gx, gy))
+                    if h > low), default=math.inf)
+
+    def _scan_point(self, px, py, dx, dy, ta, tb, held, run):
+        """Rules 1, 3 and 7 continuously for t in [ta, tb] inside the current cell."""
+        for t0, t1, over in self._spans(px, py, dx, dy, ta, tb):
+            mx, my = px + (t0 + t1) / 2 * dx, py + (t0 + t1) / 2 * dy
+            if self._floor is not None:
+                floor = self.cells.piece(self._floor.piece).facet_at(mx, my)
+                if floor is not self._floor:
+                    self._floor_changes(floor, over, px + t0 * dx, py + t0 * dy, t0, dx, dy,
+                                        run)
+            for _ in range(4 * len(over) + 4):
+                event = self._first_event(px, py, dx, dy, t0, t1, over, held, run)
+                if event is None:
+                    break
+                t, facet, nx, ny, why = event
+                if why is None:
+                    self._floor = facet          # a face rising through the floor takes over
+                    t0 = t
+                    continue
+                raise _Stop(t, facet, nx, ny, why)
+            ex, ey = px + t1 * dx, py + t1 * dy
+            z = self._floor.height(ex, ey) if self._floor is not None else self._z
+            held.intersection_update(f.index for f in over if z + self._knee <
+                                     f.height(ex, ey) < z + self._block)
+
+    def _floor_changes(self, floor, over, qx, qy, t, dx, dy, run):
+        """The floor piece's facet changes inside a cell (a patch): it carries on if this
+        walker may walk it, else the point lands as at a crossing."""
+        if self._is_floor(floor):
+            self._floor = floor
+            return
+        z0 = self._floor.height(qx, qy)
+        walkable = [(f.height(qx, qy), f) for f in over if self._is_floor(f)]
+        floor, z = self._landing(walkable, z0, t, dx, dy, run)
+        self._floor, self._z = floor, z
+
+    def _spans(self, px, py, dx, dy, ta, tb):
+        """(t0, t1, facets over the point) for the parts of [ta, tb] over which the facets
+        over the point stay the same: split where a patch's facet or a steep facet begins
+        or ends."""
+        cuts = [ta, tb]
+        ax, ay, bx, by = px + ta * dx, py + ta * dy, px + tb * dx, py + tb * dy
+        steep = self.cells.steep_over(self._cell) if self._cell >= 0 else ()
+        for p in self._objects:
+            if len(p.facets) > 1:
+                for f in p.facets_along(ax, ay, bx, by):
+                    cuts += _cuts(f.segments, px, py, dx, dy, ta, tb)
+        for f in steep:
+            if _boxes_meet(f.box, (min(ax, bx), min(ay, by), max(ax, bx), max(ay, by))):
+                cuts += _cuts(f.segments, px, py, dx, dy, ta, tb)
+        if len(cuts) == 2:
+            mx, my = (ax + bx) / 2, (ay + by) / 2
+            return [(ta, tb, self._facets_at(mx, my, steep))]
+        cuts = sorted(set(cuts))
+        spans = []
+        for t0, t1 in zip(cuts, cuts[1:]):
+            if t1 > t0:
+                tm = (t0 + t1) / 2
+                spans.append((t0, t1, self._facets_at(px + tm * dx, py + tm * dy, steep)))
+        return spans or [(ta, tb, self._facets_at(ax, ay, steep))]
+
+    def _facets_at(self, x, y, steep):
+        return [p.facet_at(x, y) for p in self._objects] + \
+            [f for f in steep if f.contains(x, y)]
+
+    def _first_event(self, px, py, dx, dy, ta, tb, over, held, run):
+        """The first (t, facet, nx, ny, why) in [ta, tb]: a band entry (why a Stop), or a
+        walkable facet rising above the floor (why None). Marks a crouch on ``run``."""
         floor = self._floor
         if floor is None:
             f0, fd, fgx, fgy = self._z, 0.0, 0.0, 0.0
@@ -421,217 +512,404 @@ class Walker:
             f0 = floor.z0 + floor.gx * (px - floor.x0) + floor.gy * (py - floor.y0)
             fd = floor.gx * dx + floor.gy * dy
             fgx, fgy = floor.gx, floor.gy
-        knee, clear = self._knee, self._clear
+        knee, block, clear = self._knee, self._block, self._clear
         best = None
-        for p in self._objects:
-            if p is floor:
+        for f in over:
+            if f is floor or f.vertical:
                 continue
-            h0 = p.z0 + p.gx * (px - p.x0) + p.gy * (py - p.y0)
-            hd = p.gx * dx + p.gy * dy
+            h0 = f.z0 + f.gx * (px - f.x0) + f.gy * (py - f.y0)
+            hd = f.gx * dx + f.gy * dy
             limit = tb if best is None else best[0]
-            t = _first_in_band(h0, hd, p.zmin, p.zmax, f0, fd, knee, clear, ta, limit)
-            if t is not None and (best is None or t < best[0]):
-                best = (t, p, p.gx - fgx, p.gy - fgy)
-            if p.nz >= self._min_nz:
-                t = _first_above(h0, hd, p.zmin, p.zmax, f0, fd, ta, limit)
+            if f.index not in held:
+                t = _first_in_band(h0, hd, f.zmin, f.zmax, f0, fd, knee, block, ta, limit)
                 if t is not None and (best is None or t < best[0]):
-                    best = (t, p, None, None)
+                    rise = f.height(px + t * dx, py + t * dy) - (f0 + fd * t)
+                    best = (t, f, f.gx - fgx, f.gy - fgy, self._why(f, rise))
+            if self._crouch and "crouched" not in run.flags and \
+                    _first_in_band(h0, hd, f.zmin, f.zmax, f0, fd, knee, clear, ta,
+                                   limit) is not None:
+                run.flags.add("crouched")
+            if self._is_floor(f):
+                t = _first_above(h0, hd, f.zmin, f.zmax, f0, fd, ta, limit)
+                if t is not None and (best is None or t < best[0]):
+                    best = (t, f, None, None, None)
         return best
 
-    # ----- crossing a cell edge -------------------------------------------------------------
-    def _cross(self, edge, other, qx, qy, t, a, b):
+    def _why(self, f, rise):
+        """The Stop of a face part ``rise`` above the feet: a step too high for a walkable
+        one low down, headroom for one over half the body, else a wall."""
+        if rise >= self._clear / 2:
+            return Stop("headroom", rise)
+        if f.walkable:
+            return Stop("step", rise)
+        return Stop("wall")
+
+    def _cross_point(self, edge, other, qx, qy, t, a, b, held, run):
         cells = self.cells
         if other < 0:
             if other != UNRESOLVED:
-                raise _Stop(t, -1, a, b)      # the root cell's border: the end of the world
+                raise _Stop(t, None, a, b, Stop("edge"))   # the root cell's border
             other = cells.resolve(edge, qx, qy)
         faces = self._faces ^ cells.edge_toggles(edge)
         verticals = cells.edge_verticals(edge)
         piece = cells.piece
-        flat = _in_face_order(piece(i) for i in faces)
-        walkable = [(p.height(qx, qy), p) for p in flat if p.nz >= self._min_nz]
-        z0 = self._floor_height(qx, qy)
-        floor, z = self._landing(walkable, z0, t, a, b)
+        over = [piece(p).facet_at(qx, qy) for p in sorted(faces)] + \
+            [f for f in cells.steep_over(other) if f.contains(qx, qy)]
+        over.sort(key=lambda f: (f.face, f.index))
+        walkable = [(f.height(qx, qy), f) for f in over if self._is_floor(f)]
+        z0 = self._floor.height(qx, qy) if self._floor is not None else self._z
+        floor, z = self._landing(walkable, z0, t, a, b, run)
         base = max(z0, z)
         while True:
-            self._band_at_crossing(flat, verticals, qx, qy, base, floor, t, a, b)
+            self._band_at_crossing(over, verticals, qx, qy, base, floor, t, a, b, held, run)
             if floor is None:
                 break
             # just past the edge the floor is again the highest within a step: cascade
-            higher = [hp for hp in walkable if z + EPS_H < hp[0] <= z + self._step]
+            higher = [hf for hf in walkable if z + EPS_H < hf[0] <= z + self._step]
             if not higher:
                 break
-            z, floor = max(higher, key=lambda hp: hp[0])
+            z, floor = max(higher, key=lambda hf: hf[0])
             base = z
         self._set_cell(other, faces)
         self._floor = floor
         self._z = z
-        if self._landed_event is not None:
-            self._flags.add(self._landed_event)
+        self._note_change(z0, z, run)
+
+    def _note_change(self, z0, z, run):
         if z - z0 > EQUAL_H:
-            self._flags.add("stepped")
+            run.flags.add("stepped")
             self.rises.append((z0, z))
         elif z0 - z > EQUAL_H:
-            self._flags.add("fell")
+            run.flags.add("fell")
 
-    def _landing(self, walkable, z0, t, a, b):
-        """Rule 1 (and 2, 4, 5 of §3.3) at a crossing: the new floor and its height."""
-        self._landed_event = None
-        reach = [hp for hp in walkable if hp[0] <= z0 + self._step]
+    def _landing(self, walkable, z0, t, nx, ny, run):
+        """Rule 1 (and 2, and §3.3's heuristics 4, 5) where the floor changes: the new
+        floor and its height."""
+        reach = [hf for hf in walkable if hf[0] <= z0 + self._step]
         if reach:
-            z, floor = max(reach, key=lambda hp: hp[0])
+            z, floor = max(reach, key=lambda hf: hf[0])
             if self._drop is not None and z0 - z > self._drop:
-                raise _Stop(t, -1, a, b)
+                raise _Stop(t, None, nx, ny, Stop("drop"))
             return floor, z
         if not self._leave:
-            raise _Stop(t, -1, a, b)
+            raise _Stop(t, None, nx, ny, Stop("edge"))
         if walkable:
-            z, floor = min(walkable, key=lambda hp: hp[0])
-            self._landed_event = "teleported"
+            z, floor = min(walkable, key=lambda hf: hf[0])
+            run.flags.add("teleported")
             return floor, z
         return None, z0
 
-    def _band_at_crossing(self, flat, verticals, qx, qy, base, floor, t, a, b):
-        lo, hi = base + self._knee, base + self._clear
-        for p in flat:
-            if p is not floor and lo < p.height(qx, qy) < hi:
-                raise _Stop(t, p.index, a, b)
-        for p in verticals:
-            s = (qx - p.x0) * p.ux + (qy - p.y0) * p.uy
-            if _ring_meets_box(p.ring, s, s, lo, hi):
-                raise _Stop(t, p.index, a, b)
+    def _band_at_crossing(self, over, verticals, qx, qy, base, floor, t, a, b, held, run):
+        lo, hi = base + self._knee, base + self._block
+        for f in over:
+            if f is floor or f.index in held:
+                continue
+            h = f.height(qx, qy)
+            if lo < h < hi:
+                raise _Stop(t, f, a, b, self._why(f, h - base))
+            if self._crouch and lo < h < base + self._clear:
+                run.flags.add("crouched")
+        for f in verticals:
+            s = f.along(qx, qy)
+            if rules.vertical_extent_meets(f, s, lo, hi):
+                raise _Stop(t, f, a, b, Stop("wall"))
 
-    # ----- rule 4: the body's radius --------------------------------------------------------
-    def _radius_scan(self, px, py, dx, dy, ta, tb):
-        """Sample [ta, tb] for rule 4; raise _Stop at the first point that breaks it."""
+    # ----- radius > 0: the body -------------------------------------------------------------
+    def _advance_body(self, tx, ty, run):
+        """Move the body straight toward (tx, ty) in grid units; the _Stop that ended it,
+        or None."""
+        px, py = self._gx, self._gy
+        dx, dy = tx - px, ty - py
         length = math.hypot(dx, dy)
-        spacing = self._radius / 3.0
-        count = max(1, int(math.ceil((tb - ta) * length / spacing))) if length > 0 else 1
-        ok = None
-        for i in range(count + 1):
-            t = ta + (tb - ta) * i / count
+        if length == 0:
+            return None
+        count = max(1, math.ceil(length / (SAMPLE * self._radius)))
+        held = self._body_sample(px, py, self._z, None).held if self._floor is not None else {}
+        z, floor, t_prev = self._z, self._floor, 0.0
+        mark = (self._cell, self._faces, self._objects)
+        for i in range(1, count + 1):
+            t = i / count
             qx, qy = px + t * dx, py + t * dy
-            if self._is_safe(qx, qy):
-                ok = t
-                continue
-            hit = self._radius_hit(qx, qy, self._floor_height(qx, qy))
-            if hit is None:
-                ok = t
-                continue
-            if ok is None:
-                raise _Stop(t, hit[0], hit[1], hit[2], held=t == 0.0)
-            bad = t
-            while (bad - ok) * length > REFINE * self._scale:
-                mid = (ok + bad) / 2
-                mx, my = px + mid * dx, py + mid * dy
-                mid_hit = self._radius_hit(mx, my, self._floor_height(mx, my))
-                if mid_hit is None:
-                    ok = mid
-                else:
-                    # the way out is the one at the stop, not at the sample that found it
-                    bad, hit = mid, mid_hit
-            raise _Stop(ok, hit[0], hit[1], hit[2])
-
-    def _is_safe(self, qx, qy):
-        safe = self._safe
-        if safe is None or safe[0] != self._cell or safe[1] is not self._floor:
-            return False
-        dx, dy = qx - safe[2], qy - safe[3]
-        return dx * dx + dy * dy < safe[4] * safe[4]
-
-    def _radius_hit(self, qx, qy, b):
-        """(piece, nx, ny) of a piece within the radius that reaches into the band."""
-        r = self._radius
-        step = self._step
-        min_nz = self._min_nz
-        # every piece that can matter here or for the obstacle-free disk below
-        near = self._near_pieces().around(qx, qy, r * (1.0 + SAFE_REACH))
-        top = b
-        for p in near:
-            if not p.vertical and p.nz >= min_nz and p.zmax > b and p.zmin <= b + step:
-                rng = _flat_range_in_disk(p, qx, qy, r)
-                if rng is not None and rng[0] <= b + step:
-                    top = max(top, min(rng[1], b + step))
-        lo, hi = top + self._knee, top + self._clear
-        for p in near:
-            if p.zmax <= lo or p.zmin >= hi:
-                continue
-            if not p.vertical:
-                if _distance_to_ring(p.xs, p.ys, qx, qy) < r:
-                    rng = _flat_range_in_disk(p, qx, qy, r)
-                    if rng is not None and rng[1] > lo and rng[0] < hi:
-                        nx, ny = _away_from_flat(p, qx, qy)
-                        return p.index, nx, ny
-            else:
-                s, sc, gap = _segment_param_distance(p, qx, qy)
-                if gap < r:
-                    # the disk meets the wall's line over s +- half: from the distance to
-                    # the line, not to the segment (they differ past the wall's ends)
-                    across = (qx - p.x0) * -p.uy + (qy - p.y0) * p.ux
-                    half = math.sqrt(max(r * r - across * across, 0.0))
-                    if _ring_meets_box(p.ring, s - half, s + half, lo, hi):
-                        nx, ny = qx - (p.x0 + p.ux * sc), qy - (p.y0 + p.uy * sc)
-                        if gap <= SNAP:     # on the wall, as far as snapping can tell
-                            nx, ny = self._into_cell(qx, qy, -p.uy, p.ux)
-                        return p.index, nx, ny
-        for reach in (SAFE_REACH * r, SAFE_REACH * r / 8):
-            safe = self._clear_reach(qx, qy, b, near, reach)
-            if safe > reach / 4:
-                self._safe = (self._cell, self._floor, qx, qy, safe)
-                break
+            crossed = self._walk_to(px + t_prev * dx, py + t_prev * dy, qx, qy)
+            if crossed is None:
+                self._cell, self._faces, self._objects = mark
+                return self._pin(px, py, dx, dy, t_prev, t, mark, z, floor, held, None, run)
+            run.crossed += crossed
+            sample = self._body_sample(qx, qy, z, held)
+            if sample.stop is not None:
+                return self._pin(px, py, dx, dy, t_prev, t, mark, z, floor, held, sample.stop,
+                                 run)
+            self._body_events(floor, sample, qx, qy, run)
+            z, floor, held = sample.z, sample.floor, sample.held
+            t_prev = t
+            mark = (self._cell, self._faces, self._objects)
+        self._gx, self._gy, self._z, self._floor = tx, ty, z, floor
+        self._eye = self._eye_for(sample.free)
+        self._remember_safe(tx, ty, sample)
         return None
 
-    def _clear_reach(self, qx, qy, b, near, reach):
-        """How far (at most ``reach``) the body may go from q on this floor before any
-        piece could come within its radius inside its band."""
-        r = self._radius
-        floor = self._floor
-        sway = 0.0 if floor is None else math.hypot(floor.gx, floor.gy) * reach
-        # the widest band over the disk: b may change by sway, b_r adds up to a step
-        lo, hi = b - sway + self._knee, b + sway + self._step + self._clear
-        nearest = math.inf
-        for p in near:
-            if p.zmax <= lo or p.zmin >= hi:
-                continue
-            if not p.vertical:
-                rng = _flat_range_in_disk(p, qx, qy, r + reach)
-                if rng is None or rng[1] <= lo or rng[0] >= hi:
-                    continue
-                gap = _distance_to_ring(p.xs, p.ys, qx, qy)
+    def _body_events(self, floor, sample, qx, qy, run):
+        """Events of reaching a sample: crouching; a step or a fall where the following
+        piece changes with a jump (walking a ramp, or across a patch, is neither)."""
+        if self._crouch and sample.free < self._clear:
+            run.flags.add("crouched")
+        if sample.teleported:
+            run.flags.add("teleported")
+        new = sample.floor
+        if new is None or floor is None or new.piece == floor.piece:
+            return
+        was = min(floor.height(qx, qy) + floor.slope * self._foot, floor.zmax)
+        self._note_change(was, sample.z, run)
+
+    def _walk_to(self, ax, ay, bx, by):
+        """Move the walker's cell along the segment a-b, toggling pieces at each edge
+        crossed; the number crossed, or None at the root cell's border."""
+        cells = self.cells
+        count = 0
+        px, py = ax, ay
+        for _ in range(MAX_CROSSINGS):
+            if self._cell < 0:
+                return None
+            rec = cells.record(self._cell)
+            t, line = exit_of(rec, px, py, bx, by)
+            if line < 0:
+                return count
+            qx, qy = px + t * (bx - px), py + t * (by - py)
+            edge, other = crossing(rec, line, qx, qy)
+            if other < 0:
+                if other != UNRESOLVED:
+                    return None
+                other = cells.resolve(edge, qx, qy)
+            self._set_cell(other, self._faces ^ cells.edge_toggles(edge))
+            count += 1
+            px, py = qx, qy
+        raise RuntimeError("move crossed too many cells")
+
+    def _pin(self, px, py, dx, dy, ta, tb, mark, z, floor, held, stop, run):
+        """The body is free at ta and stopped at tb: find the stop between them, stand a
+        hair before it, and return it."""
+        length = math.hypot(dx, dy)
+        state = (self._cell, self._faces, self._objects)
+
+        def at(t):
+            self._cell, self._faces, self._objects = mark
+            qx, qy = px + t * dx, py + t * dy
+            if self._walk_to(px + ta * dx, py + ta * dy, qx, qy) is None:
+                return None
+            return self._body_sample(qx, qy, z, held)
+
+        good, bad = ta, tb
+        # where the circle first touches what stopped the body: exact for walls and edges
+        if stop is not None and stop.facet is not None:
+            touch = rules.first_touch(stop.facet, px, py, dx, dy, ta, tb, self._radius)
+            if touch is not None and ta < touch < tb:
+                before = at(touch - REFINE * self._scale / length)
+                if before is not None and before.stop is None:
+                    good = touch - REFINE * self._scale / length
+                    after = at(touch)
+                    if after is not None and after.stop is not None:
+                        bad, stop = touch, after.stop
+        while (bad - good) * length > REFINE * self._scale:
+            mid = (good + bad) / 2
+            sample = at(mid)
+            if sample is None or sample.stop is not None:
+                bad = mid
+                if sample is not None:
+                    stop = sample.stop
             else:
-                gap = _segment_param_distance(p, qx, qy)[2]
-            if gap < nearest:
-                nearest = gap
-        return min(nearest - r, reach) * 0.999
+                good = mid
+        backoff = BACKOFF * self._scale / length
+        t_stand = max(good - backoff, ta)
+        sample = at(t_stand)
+        if sample is None or sample.stop is not None:
+            t_stand, sample = ta, at(ta)
+        if sample is None:
+            self._cell, self._faces, self._objects = state
+            return _Stop(tb, None, dx, dy, Stop("edge"))
+        self._gx, self._gy = px + t_stand * dx, py + t_stand * dy
+        self._body_events(floor, sample, self._gx, self._gy, run)
+        self._z, self._floor = sample.z, sample.floor
+        self._eye = self._eye_for(sample.free)
+        self._safe = None
+        if stop is None:
+            return _Stop(t_stand, None, dx, dy, Stop("edge"))
+        return stop
 
-    def _into_cell(self, qx, qy, nx, ny):
-        """The direction (nx, ny) or its opposite, whichever points from q into the
-        current cell: 'away' from a wall the body stands on."""
-        rec = self.cells.record(self._cell)
-        cx, cy = sum(rec.xs) / len(rec.xs), sum(rec.ys) / len(rec.ys)
-        return (nx, ny) if (cx - qx) * nx + (cy - qy) * ny >= 0 else (-nx, -ny)
+    def _body_sample(self, qx, qy, z_prev, held):
+        """The rules at one point of a body's move, coming from floor height ``z_prev``:
+        a _Sample with the floor there, the free height, and a _Stop if the body may not be
+        there; ``held`` ({facet: distance}) are the facets it is inside from its start
+        (None: find them, at the start of a move)."""
+        r, foot = self._radius, self._foot
+        kept = held or {}
+        near = self.cells.index().around(qx, qy, r)
+        facet = self.cells.facet
+        over = {f.index: f for f in self._facets_over(qx, qy)}
+        walk = []
+        for f in over.values():
+            if self._is_floor(f):
+                walk.append((f, _near_segments(f, near.get(f.index)), True))
+        parts = {}
+        for fid, registered in near.items():
+            f = over.get(fid) or facet(fid)
+            segments = _near_segments(f, registered)
+            parts[fid] = (f, segments)
+            if fid not in over and self._is_floor(f):
+                walk.append((f, segments, False))
+        limit = z_prev + self._step
+        z, floor = rules.reach_top(walk, qx, qy, foot, limit)
+        teleported = False
+        if z is None:
+            if not self._leave:
+                return _Sample(z_prev, None, math.inf, self._edge_stop(qx, qy, "edge"), kept)
+            z, floor = rules.lowest_above(walk, qx, qy, foot)
+            teleported = floor is not None
+            if floor is None:
+                return _Sample(z_prev, None, math.inf, None, kept)
+        if self._drop is not None and z_prev - z > self._drop:
+            return _Sample(z_prev, None, math.inf, self._edge_stop(qx, qy, "drop"), kept)
+        base = max(z_prev, z)
+        top = rules.reach_top(walk, qx, qy, r, base + self._step)[0]
+        base_r = base if top is None or top < base else top
+        free, stop, still = self._free_height(qx, qy, base, base_r, over, parts, held)
+        return _Sample(z, floor, free, stop, still, teleported)
 
-    def _near_pieces(self):
-        """Every piece whose projection may come within the radius of the current cell."""
-        cell = self._cell
-        near = self._near.get(cell)
-        if near is None:
-            near = self._near[cell] = _near_pieces(self.cells, cell, self._faces, self._radius)
-        return near
+    def _free_height(self, qx, qy, base, base_r, over, parts, held):
+        """(least free height, the _Stop of the first facet in scene order that blocks or
+        None, the facets the body is inside: {facet: distance}, those of ``held`` keeping
+        their distance from the start) at q. ``held`` None: nothing holds the body yet."""
+        r, scale, knee = self._radius, self._scale, self._knee
+        low = base_r + knee
+        high = base_r + self._clear
+        free, blocker, inside_of = math.inf, None, {}
+        candidates = list(parts.values())
+        candidates += [(f, ()) for fid, f in over.items() if fid not in parts]
+        for f, segments in candidates:
+            inside = f.index in over
+            g = math.inf
+            if inside and not f.vertical:
+                h = f.height(qx, qy)
+                if h > base + knee:
+                    g = h - base                       # rule 3, over the axis
+            if f.zmax > low and f.zmin < high:
+                if f.vertical:
+                    g = min(g, rules.vertical_free(f, qx, qy, r, scale, base_r, knee))
+                else:
+                    g = min(g, rules.flat_free(f, qx, qy, r, scale, base_r, knee, segments,
+                                               inside))
+            if g == math.inf:
+                continue
+            free = min(free, g)
+            if g >= self._block:
+                continue
+            d = rules.distance(f, qx, qy, inside)
+            if held is None:
+                inside_of[f.index] = d
+                continue
+            start = held.get(f.index)
+            if start is not None:
+                inside_of[f.index] = start
+                if d >= start - 1e-9 * scale:
+                    continue                            # rule 6: not nearer than at the start
+            if blocker is None or (f.face, f.index) < (blocker[0].face, blocker[0].index):
+                blocker = (f, g)
+        stop = None
+        if blocker is not None:
+            f, g = blocker
+            nx, ny = rules.away(f, qx, qy)
+            stop = _Stop(0.0, f, nx, ny, self._why(f, g) if not f.vertical else Stop("wall"))
+        return free, stop, inside_of
+
+    def _edge_stop(self, qx, qy, rule):
+        floor = self._floor
+        nx, ny = rules.away(floor, qx, qy) if floor is not None else (0.0, 0.0)
+        return _Stop(0.0, None, nx, ny, Stop(rule))
+
+    def _remember_safe(self, qx, qy, sample):
+        """After a free sample at q: the disk around q the body may walk in with nothing
+        changing but its height on the floor facet (the fast path)."""
+        floor = sample.floor
+        self._safe = None
+        if floor is None or sample.free < math.inf or sample.held:
+            return
+        r = self._radius
+        reach = SAFE_REACH * r
+        sway = floor.slope * (r + reach)
+        lo = sample.z - sway - EPS_H
+        hi = sample.z + sway + self._step + self._clear
+        gap = math.inf
+        for f in self._facets_over(qx, qy):
+            if f is not floor and f.zmax > lo and f.zmin < hi:
+                return
+        near = self.cells.index().around(qx, qy, r + reach)
+        facet = self.cells.facet
+        for fid, registered in near.items():
+            f = facet(fid)
+            if f is floor:
+                gap = min(gap, _outline_gap(f, registered, qx, qy) - self._foot + r)
+            elif f.zmax > lo and f.zmin < hi:
+                gap = min(gap, _part_gap(f, registered, qx, qy))
+        radius = min(gap - r, reach) * 0.999
+        if radius > 1e-3 * r:
+            self._safe = (self._cell, floor, qx, qy, radius)
 
 
 # ----- helpers on plain floats --------------------------------------------------------------
 def _check_point(what, *coordinates):
     for value in coordinates:
+        if isinstance(value, bool) or not isinstance(value, (int, float)) and \
+                not hasattr(value, "__float__"):
+            raise TypeError(f"Walker.{what}: coordinates must be numbers, got {value!r}")
         try:
             finite = math.isfinite(value)
-        except TypeError:
-            raise ValueError(f"Walker.{what}: coordinates must be numbers, got {value!r}") \
+        except (TypeError, ValueError):
+            raise TypeError(f"Walker.{what}: coordinates must be numbers, got {value!r}") \
                 from None
         if not finite:
             raise ValueError(f"Walker.{what}: coordinates must be finite, got "
                              f"{tuple(coordinates)}")
 
+
+def _boxes_meet(a, b):
+    return a[0] <= b[2] and a[2] >= b[0] and a[1] <= b[3] and a[3] >= b[1]
+
+
+def _cuts(segments, px, py, dx, dy, ta, tb):
+    """The parameters in (ta, tb) where the line p + t d crosses outline segments."""
+    found = []
+    for sx, sy, ex, ey in segments:
+        fx, fy = ex - sx, ey - sy
+        den = dx * fy - dy * fx
+        if den == 0:
+            continue
+        t = ((sx - px) * fy - (sy - py) * fx) / den
+        u = ((sx - px) * dy - (sy - py) * dx) / den
+        if ta < t < tb and 0 <= u <= 1:
+            found.append(t)
+    return found
+
+
+def _near_segments(f, registered):
+    """The outline segments of f the index found near a point (all of a steep facet's)."""
+    if registered is None or f.vertical:
+        return ()
+    if -1 in registered:
+        return f.segments
+    return [f.segments[k] for k in registered]
+
+
+def _outline_gap(f, registered, qx, qy):
+    segments = _near_segments(f, registered)
+    return min((point_segment(qx, qy, *s)[0] for s in segments), default=math.inf)
+
+
+def _part_gap(f, registered, qx, qy):
+    if f.vertical:
+        return f.distance(qx, qy)
+    segments = _near_segments(f, registered)
+    if -1 in registered and f.contains(qx, qy):
+        return 0.0
+    return min((point_segment(qx, qy, *s)[0] for s in segments), default=math.inf)
 
 
 def _first_in_band(h0, hd, zmin, zmax, f0, fd, knee, clear, ta, tb):
@@ -688,213 +966,3 @@ def _first_above(h0, hd, zmin, zmax, f0, fd, ta, tb):
         return None
     t = ta + (EPS_H - d0) / rel
     return min(max(t, ta), tb)
-
-
-def _ring_meets_box(ring, s0, s1, lo, hi):
-    """Does a closed (s, z) ring reach into the box s in [s0, s1], z in (lo, hi)?"""
-    n = len(ring)
-    for i in range(n):
-        sa, za = ring[i]
-        sb, zb = ring[(i + 1) % n]
-        if sa == sb:
-            if s0 <= sa <= s1 and max(za, zb) > lo and min(za, zb) < hi:
-                return True
-            continue
-        u0 = (s0 - sa) / (sb - sa)
-        u1 = (s1 - sa) / (sb - sa)
-        if u0 > u1:
-            u0, u1 = u1, u0
-        u0, u1 = max(u0, 0.0), min(u1, 1.0)
-        if u0 > u1:
-            continue
-        z0, z1 = za + (zb - za) * u0, za + (zb - za) * u1
-        if max(z0, z1) > lo and min(z0, z1) < hi:
-            return True
-    return _inside_ring(ring, (s0 + s1) / 2, (lo + hi) / 2)
-
-
-def _inside_ring(ring, x, y):
-    inside = False
-    n = len(ring)
-    for i in range(n):
-        xa, ya = ring[i]
-        xb, yb = ring[(i + 1) % n]
-        if (ya > y) != (yb > y) and x < xa + (y - ya) * (xb - xa) / (yb - ya):
-            inside = not inside
-    return inside
-
-
-def _inside_xy(xs, ys, x, y):
-    return _inside_ring(tuple(zip(xs, ys)), x, y)
-
-
-def _flat_range_in_disk(p, qx, qy, r):
-    """[lo, hi] of a flat piece's heights over its projection within the disk, or None."""
-    xs, ys = p.xs, p.ys
-    n = len(xs)
-    heights = []
-    rr = r * r
-    for i in range(n):
-        ax, ay = xs[i], ys[i]
-        bx, by = xs[(i + 1) % n], ys[(i + 1) % n]
-        ex, ey = bx - ax, by - ay
-        fx, fy = ax - qx, ay - qy
-        aa = ex * ex + ey * ey
-        if aa == 0:
-            continue
-        bb = 2 * (fx * ex + fy * ey)
-        cc = fx * fx + fy * fy - rr
-        disc = bb * bb - 4 * aa * cc
-        if disc < 0:
-            continue
-        root = math.sqrt(disc)
-        u0 = max((-bb - root) / (2 * aa), 0.0)
-        u1 = min((-bb + root) / (2 * aa), 1.0)
-        if u0 > u1:
-            continue
-        heights.append(p.height(ax + ex * u0, ay + ey * u0))
-        heights.append(p.height(ax + ex * u1, ay + ey * u1))
-    inside = _inside_xy(xs, ys, qx, qy)
-    if inside:
-        heights.append(p.height(qx, qy))
-        g = math.hypot(p.gx, p.gy)
-        if g > 0:
-            ux, uy = p.gx / g * r, p.gy / g * r
-            for sx, sy in ((qx + ux, qy + uy), (qx - ux, qy - uy)):
-                if _inside_xy(xs, ys, sx, sy):
-                    heights.append(p.height(sx, sy))
-    if not heights:
-        return None
-    return min(heights), max(heights)
-
-
-def _distance_to_ring(xs, ys, qx, qy):
-    if _inside_xy(xs, ys, qx, qy):
-        return 0.0
-    n = len(xs)
-    return min(_point_segment(qx, qy, xs[i], ys[i], xs[(i + 1) % n], ys[(i + 1) % n])
-               for i in range(n))
-
-
-def _point_segment(qx, qy, ax, ay, bx, by):
-    ex, ey = bx - ax, by - ay
-    aa = ex * ex + ey * ey
-    u = 0.0 if aa == 0 else min(max(((qx - ax) * ex + (qy - ay) * ey) / aa, 0.0), 1.0)
-    return math.hypot(qx - ax - u * ex, qy - ay - u * ey)
-
-
-def _away_from_flat(p, qx, qy):
-    """A horizontal direction pointing from a flat piece's nearest boundary toward q."""
-    xs, ys = p.xs, p.ys
-    n = len(xs)
-    best, direction = math.inf, (p.gx, p.gy)
-    for i in range(n):
-        ax, ay, bx, by = xs[i], ys[i], xs[(i + 1) % n], ys[(i + 1) % n]
-        ex, ey = bx - ax, by - ay
-        aa = ex * ex + ey * ey
-        if aa == 0:
-            continue
-        u = min(max(((qx - ax) * ex + (qy - ay) * ey) / aa, 0.0), 1.0)
-        cx, cy = ax + u * ex, ay + u * ey
-        d = math.hypot(qx - cx, qy - cy)
-        if d < best:
-            best = d
-            direction = (qx - cx, qy - cy) if d > 0 else (-ey, ex)
-    return direction
-
-
-def _segment_param_distance(p, qx, qy):
-    """(s of q along a vertical piece, s of the segment's point nearest q, and the
-    horizontal distance between the two)."""
-    s = (qx - p.x0) * p.ux + (qy - p.y0) * p.uy
-    sc = min(max(s, p.smin), p.smax)
-    return s, sc, math.hypot(qx - (p.x0 + p.ux * sc), qy - (p.y0 + p.uy * sc))
-
-
-class NearPieces:
-    """The pieces near a cell, bucketed on a grid of squares ``size`` across, so that a
-    question about one point looks only at the pieces around it. Pieces too big for the
-    buckets (a whole floor) are always looked at."""
-
-    SPAN = 16      # buckets a piece may cover in each axis before it is always looked at
-
-    def __init__(self, pieces, size):
-        self.size = size
-        self.always = []
-        self.buckets = {}
-        for p in pieces:
-            x0, y0, x1, y1 = _piece_box(p)
-            i0, i1 = math.floor(x0 / size), math.floor(x1 / size)
-            j0, j1 = math.floor(y0 / size), math.floor(y1 / size)
-            if i1 - i0 >= self.SPAN or j1 - j0 >= self.SPAN:
-                self.always.append(p)
-                continue
-            for i in range(i0, i1 + 1):
-                for j in range(j0, j1 + 1):
-                    self.buckets.setdefault((i, j), []).append(p)
-
-    def around(self, qx, qy, reach):
-        """The pieces whose boxes may come within ``reach`` of q, by piece index."""
-        size = self.size
-        found = {p.index: p for p in self.always}
-        for i in range(math.floor((qx - reach) / size), math.floor((qx + reach) / size) + 1):
-            for j in range(math.floor((qy - reach) / size),
-                           math.floor((qy + reach) / size) + 1):
-                for p in self.buckets.get((i, j), ()):
-                    found[p.index] = p
-        return _in_face_order(found.values())
-
-
-def _in_face_order(pieces):
-    """Pieces by scene face (then piece): when two stop a move at once, the one reported
-    is the same whatever the cells, full or incremental, and however pieces are numbered."""
-    return sorted(pieces, key=lambda p: (p.face, p.index))
-
-
-def _piece_box(p):
-    if p.vertical:
-        xa, ya = p.x0 + p.ux * p.smin, p.y0 + p.uy * p.smin
-        xb, yb = p.x0 + p.ux * p.smax, p.y0 + p.uy * p.smax
-        return min(xa, xb), min(ya, yb), max(xa, xb), max(ya, yb)
-    return min(p.xs), min(p.ys), max(p.xs), max(p.ys)
-
-
-def _near_pieces(cells, cell, faces, radius):
-    """Breadth-first over cells within ``radius`` of ``cell``: their flat pieces (by
-    exclusive-or along the search) and the vertical pieces on their edges."""
-    home = cells.record(cell)
-
-    def close(outline):
-        return _polygon_gap(home, outline) <= radius
-
-    seen = {cell: faces}
-    found = set(faces)
-    queue = [cell]
-    while queue:
-        c = queue.pop()
-        for edge, other in cells.neighbours(cells.record(c), close):
-            found.update(cells.edge_verticals_ids(edge))
-            if other < 0 or other in seen:
-                continue
-            # the outline is enough to tell: a record is made only for cells searched
-            if _polygon_gap(home, cells.outline(other)) > radius:
-                continue
-            seen[other] = seen[c] ^ cells.edge_toggles(edge)
-            found.update(seen[other])
-            queue.append(other)
-    piece = cells.piece
-    return NearPieces([piece(i) for i in sorted(found)], max(2.0 * radius, 1.0))
-
-
-def _polygon_gap(a, b):
-    """Distance between two convex cells (records or outlines: .xs, .ys) that do not
-    overlap (0 when they touch)."""
-    best = math.inf
-    for p, q in ((a, b), (b, a)):
-        n = len(q.xs)
-        for x, y in zip(p.xs, p.ys):
-            for i in range(n):
-                d = _point_segment(x, y, q.xs[i], q.ys[i], q.xs[(i + 1) % n], q.ys[(i + 1) % n])
-                if d < best:
-                    best = d
-    return best

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import navcell
-from navcell.fileformat import ARRAYS
+from navcell.fileformat import schema
 from navcell.scenes import demo_building
 
 
@@ -52,9 +52,9 @@ def test_json_is_readable(cells, tmp_path):
     path = tmp_path / "demo.navcell.json"
     navcell.save(cells, path)
     record = json.loads(path.read_text())
-    assert record["format"] == "navcell" and record["version"] == 1
+    assert record["format"] == "navcell" and record["version"] == 2
     assert record["avatar"]["eye_height"] == 1.6
-    assert set(record["arrays"]) == set(ARRAYS)
+    assert set(record["arrays"]) == set(schema())
 
 
 def test_bad_names_and_missing_files(cells, tmp_path):
@@ -106,7 +106,7 @@ def _meta(arrays, **changes):
 
 
 CORRUPTIONS = {
-    "future version": (lambda a: _meta(a, version=2), "'version' is 2, newer"),
+    "future version": (lambda a: _meta(a, version=3), "'version' is 3, newer"),
     "not navcell": (lambda a: _meta(a, format="other"), "'format'"),
     "bad avatar": (lambda a: _meta(a, avatar={"eye_height": 3.0}), "'avatar'"),
     "bad grid": (lambda a: _meta(a, grid={"origin_x": 0, "origin_y": 0, "scale": -1}),

@@ -9,7 +9,7 @@ from walking import frames, walker_on
 import navcell
 from navcell.build import MAX_CELL_LINES
 from navcell.scenes import SceneBuilder
-from navcell.walker import faces_over
+from navcell.traverse import faces_over
 
 
 def ground(size=10):
@@ -115,16 +115,15 @@ def test_candidate_sets_match_point_in_polygon(tmp_path):
         cx, cy = sum(rec.xs) / len(rec.xs), sum(rec.ys) / len(rec.ys)
         found_cell, faces = faces_over(cells, cx, cy)
         assert found_cell == cell
-        expected = {p for p in range(len(cells.pieces)) if not cells.pieces.vertical[p]
-                    and _inside(cells.piece(p), cx, cy)}
+        # the walkable pieces over the point, by point in polygon on their own facets
+        expected = {p for p in range(len(cells.pieces)) if cells.pieces.walkable[p]
+                    and any(_inside(f.segments, cx, cy) for f in cells.piece(p).facets)}
         assert set(faces) == expected
 
 
-def _inside(piece, x, y):
-    xs, ys = piece.xs, piece.ys
+def _inside(segments, x, y):
     inside = False
-    for i in range(len(xs)):
-        xa, ya, xb, yb = xs[i - 1], ys[i - 1], xs[i], ys[i]
+    for xa, ya, xb, yb in segments:
         if (ya > y) != (yb > y) and x < xa + (y - ya) * (xb - xa) / (yb - ya):
             inside = not inside
     return inside
@@ -281,6 +280,6 @@ def test_walker_input_is_checked():
     walker.place(0, 0)
     with pytest.raises(ValueError, match="finite"):
         walker.move(float("inf"), 0)
-    with pytest.raises(ValueError, match="numbers"):
+    with pytest.raises(TypeError, match="numbers"):
         walker.place("a", 0)
     assert walker.position == (0.0, 0.0, 0.0)

@@ -117,7 +117,8 @@ def test_gentle_ramp_climbs_steep_ramp_blocks():
     gentle = ground().ramp(0, -1, 4, 1, 0, 4 * math.tan(math.radians(10)))
     w = walker_on(gentle, (-1, 0))
     frames(w, (3.9, 0))
-    assert w.position[2] == pytest.approx(3.9 * math.tan(math.radians(10)), abs=1e-6)
+    # rule 5: the feet stand on the highest point the foot's disk (radius 0.05) reaches
+    assert w.position[2] == pytest.approx(3.95 * math.tan(math.radians(10)), abs=1e-6)
     steep = ground().ramp(0, -1, 1, 1, 0, math.tan(math.radians(60)))
     w = walker_on(steep, (-1, 0), radius=0)
     steps = frames(w, (0.9, 0))
@@ -157,11 +158,16 @@ def test_sloped_ceiling_stops_where_headroom_ends():
     assert w.position[0] == pytest.approx(2.4, abs=1e-4)
 
 
-def test_sloped_ceiling_with_radius_stops_a_radius_earlier():
+def test_sloped_ceiling_with_radius_stops_where_the_rounded_head_touches():
     b = ground().face((0, -5, 3.0), (0, 5, 3.0), (4, 5, 1.0), (4, -5, 1.0))
     w = walker_on(b, (-1, 0))
     frames(w, (4, 0), slide=False)
-    assert w.position[0] == pytest.approx(2.4 - 0.25, abs=2e-3)
+    # rule 4: the head is a sphere of the radius, centred at clearance - radius = 1.55;
+    # it touches the ceiling z = 3 - x / 2 where (x / 2 + 1.55 - 3) / sqrt(5 / 4) = -0.25
+    touch = 2 * (1.45 - 0.25 * math.sqrt(1.25))
+    assert w.position[0] == pytest.approx(touch, abs=1e-3)
+    # a flat-topped cylinder would have stopped a radius before the ceiling's 1.8 m line
+    assert w.position[0] > 2.4 - 0.25 + 0.1
 
 
 def test_balustrade_keeps_the_walker_on_the_landing():

@@ -1,0 +1,132 @@
+"""An index of the facets near a point, for the body's radius and foot (RULES.md 4, 5).
+
+The cell structure says which pieces lie over a point; the body also needs what lies
+within its radius. Every facet's outline (a vertical facet's segment) is bucketed on a grid
+of squares, and every steep facet's whole box (steep facets are not in the cells), so a
+question about a disk looks at the few facets around it, whatever the scene's size.
+"""
+
+import math
+
+import numpy as np
+
+from .pieces import STEEP, VERTICAL
+
+
+class NearIndex:
+    """Buckets ``size`` grid units across, each listing (facet, outline segment) pairs:
+    the segment's position in the facet's ``segments``, or -1 for a vertical facet's
+    footprint and for a steep facet whose box covers the bucket."""
+
+    def __init__(self, pieces, size, facet):
+        self.size = float(size)
+        self._facet = facet           # facet id -> record
+        self.buckets = _bucket(pieces, self.size)
+
+    def around(self, qx, qy, reach):
+        """{facet index: set of its parts (as registered)} of the facets with a part that
+        may lie within ``reach`` of q."""
+        size = self.size
+        pad = reach + size / 2          # registration samples lie up to size/2 apart
+        found = {}
+        buckets = self.buckets
+        for i in range(math.floor((qx - pad) / size), math.floor((qx + pad) / size) + 1):
+            for j in range(math.floor((qy - pad) / size), math.floor((qy + pad) / size) + 1):
+                for f, seg in buckets.get((i, j), ()):
+                    entry = found.get(f)
+                    if entry is None:
+                        entry = found[f] = set()
+                    entry.add(seg)
+        return found
+
+    def facets_around(self, qx, qy, reach):
+        """The facet records near q, in scene-face order (see ``around``)."""
+        facet = self._facet
+        return sorted((facet(f) for f in self.around(qx, qy, reach)),
+                      key=lambda r: (r.face, r.index))
+
+    def facets_in_box(self, x0, y0, x1, y1):
+        """Indices of the facets registered in the buckets a box meets."""
+        size = self.size
+        i0, i1 = math.floor(x0 / size), math.floor(x1 / size)
+        j0, j1 = math.floor(y0 / size), math.floor(y1 / size)
+        found = set()
+        if (i1 - i0 + 1) * (j1 - j0 + 1) > len(self.buckets):
+            # a box bigger than the scene (the empty margin's cells): look at every bucket
+            for (i, j), entries in self.buckets.items():
+                if i0 <= i <= i1 and j0 <= j <= j1:
+                    found.update(f for f, _ in entries)
+            return found
+        for i in range(i0, i1 + 1):
+            for j in range(j0, j1 + 1):
+                found.update(f for f, _ in self.buckets.get((i, j), ()))
+        return found
+
+
+def _bucket(pieces, size):
+    """{(i, j): [(facet, segment row or -1), ...]} of every facet's parts."""
+    facet = pieces.edge_facet()
+    a, b = pieces.vertex_xy[pieces.edge[:, 0]], pieces.vertex_xy[pieces.edge[:, 1]]
+    vertical = pieces.kind[facet] == VERTICAL
+    rows = np.arange(len(facet)) - pieces.edge_start[facet]     # within the facet
+    # a vertical facet lies along one segment: its footprint, once
+    if vertical.any():
+        vf = np.unique(facet[vertical])
+        lo_end, hi_end = _vertical_extremes(pieces, vf)
+        keep = ~vertical
+        facet, a, b, rows = facet[keep], a[keep], b[keep], rows[keep]
+        facet = np.concatenate([facet, vf])
+        a = np.concatenate([a, lo_end])
+        b = np.concatenate([b, hi_end])
+        rows = np.concatenate([rows, np.full(len(vf), -1)])
+    length = np.hypot(*(b - a).T)
+    samples = np.ceil(length / (size / 2)).astype(np.int64) + 1
+    owner = np.repeat(np.arange(len(facet)), samples)
+    k = np.arange(len(owner)) - np.repeat(np.cumsum(samples) - samples, samples)
+    t = (k / np.maximum(samples[owner] - 1, 1))[:, None]
+    xy = a[owner] + t * (b - a)[owner]
+    cells = np.floor(xy / size).astype(np.int64)
+    entries = [np.column_stack([cells, owner])]
+    # steep facets: every bucket of the box too (the walker tests whether q is inside)
+    steep = np.flatnonzero(pieces.kind == STEEP)
+    if len(steep):
+        lo, hi = _facet_boxes(pieces, steep)
+        c0, c1 = np.floor(lo / size).astype(np.int64), np.floor(hi / size).astype(np.int64)
+        span = (c1 - c0 + 1)
+        count = span.prod(axis=1)
+        which = np.repeat(np.arange(len(steep)), count)
+        r = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
+        cx = c0[which, 0] + r % span[which, 0]
+        cy = c0[which, 1] + r // span[which, 0]
+        entries.append(np.column_stack([cx, cy, len(facet) + which]))
+        facet = np.concatenate([facet, steep])
+        rows = np.concatenate([rows, np.full(len(steep), -1)])
+    table = np.unique(np.concatenate(entries), axis=0)
+    buckets = {}
+    for (i, j, e) in table.tolist():
+        buckets.setdefault((i, j), []).append((int(facet[e]), int(rows[e])))
+    return buckets
+
+
+def _vertical_extremes(pieces, facets):
+    """The two outline corners of each vertical facet furthest apart along it."""
+    lo, hi = [], []
+    for f in facets.tolist():
+        ends = pieces.facet_edges(f).ravel()
+        xy = pieces.vertex_xy[ends]
+        far = int(np.argmax(((xy - xy[0]) ** 2).sum(axis=1)))
+        direction = xy[far] - xy[0]
+        s = (xy - xy[0]) @ direction
+        lo.append(xy[int(np.argmin(s))])
+        hi.append(xy[int(np.argmax(s))])
+    return np.array(lo).reshape(-1, 2), np.array(hi).reshape(-1, 2)
+
+
+def _facet_boxes(pieces, facets):
+    starts = pieces.edge_start
+    lo, hi = [], []
+    for f in facets.tolist():
+        xy = pieces.vertex_xy[pieces.edge[starts[f]:starts[f + 1]].ravel()]
+        lo.append(xy.min(axis=0))
+        hi.append(xy.max(axis=0))
+    return np.array(lo), np.array(hi)

@@ -1,0 +1,309 @@
+"""The walking rules of docs/RULES.md as small pure functions on facet records.
+
+Units: x, y (and radii, unless named ``_w``) in grid units; heights in world units;
+``scale`` grid units per world unit. ``segments`` are the parts of a facet's outline that
+may come within the disk in question (all of them will do); ``inside`` says whether the
+disk's centre lies over the facet.
+
+The body (rules 3, 4 and 7) is summed up by its *free height*: for a face part at
+horizontal distance d <= r from the axis and height h above the knee, the clearance the
+body could have at most there, h - b_r + r - sqrt(r^2 - d^2) (rule 4's rounded head), and
+over the axis itself h - b (rule 3). A part blocks exactly when that is under the
+clearance in use (crouch_clearance with rule 7); the body crouches where it is under the
+clearance. One minimum over the parts near the body answers all three rules.
+"""
+
+import math
+
+from .shapes import crossings, point_segment
+
+INF = math.inf
+
+
+# ----- heights of a planar facet over a disk (rules 1, 4, 5) --------------------------------
+def flat_range(f, qx, qy, rad, segments, inside):
+    """(lowest, highest) height of facet ``f`` over the disk of radius ``rad`` around q,
+    or None when the disk does not meet it."""
+    heights = []
+    rr = rad * rad
+    for ax, ay, bx, by in segments:
+        clip = _clip_to_disk(ax, ay, bx, by, qx, qy, rr)
+        if clip is not None:
+            u0, u1 = clip
+            ex, ey = bx - ax, by - ay
+            heights.append(f.height(ax + ex * u0, ay + ey * u0))
+            heights.append(f.height(ax + ex * u1, ay + ey * u1))
+    if inside:
+        heights.append(f.height(qx, qy))
+    if f.slope > 0 and (inside or heights):
+        ux, uy = f.gx / f.slope * rad, f.gy / f.slope * rad
+        for px, py in ((qx + ux, qy + uy), (qx - ux, qy - uy)):
+            if _inside_from(segments, inside, qx, qy, px, py):
+                heights.append(f.height(px, py))
+    if not heights:
+        return None
+    return min(heights), max(heights)
+
+
+def _inside_from(segments, inside, qx, qy, px, py):
+    """Whether p lies over the facet, from q's answer and the outline between them."""
+    return inside != (crossings(segments, qx, qy, px, py) % 2 == 1)
+
+
+def _clip_to_disk(ax, ay, bx, by, qx, qy, rr):
+    """(u0, u1) of the part of segment a-b (a + u (b - a), u in [0, 1]) inside the disk of
+    squared radius rr around q, or None."""
+    ex, ey = bx - ax, by - ay
+    fx, fy = ax - qx, ay - qy
+    aa = ex * ex + ey * ey
+    if aa == 0:
+        return (0.0, 0.0) if fx * fx + fy * fy <= rr else None
+    bb = fx * ex + fy * ey
+    cc = fx * fx + fy * fy - rr
+    disc = bb * bb - aa * cc
+    if disc < 0:
+        return None
+    root = math.sqrt(disc)
+    u0 = max((-bb - root) / aa, 0.0)
+    u1 = min((-bb + root) / aa, 1.0)
+    return (u0, u1) if u0 <= u1 else None
+
+
+def reach_top(facets, qx, qy, rad, limit):
+    """Rule 5's floor and rule 4's b_r: the highest height <= ``limit`` that any of
+    ``facets`` ((facet, segments, inside) of walkable facets) reaches within the disk, and
+    the facet reaching it; (None, None) when none reaches that low."""
+    best, best_facet = None, None
+    for f, segments, inside in facets:
+        rng = flat_range(f, qx, qy, rad, segments, inside)
+        if rng is None or rng[0] > limit:
+            continue
+        top = rng[1] if rng[1] < limit else limit
+        if best is None or top > best:
+            best, best_facet = top, f
+    return best, best_facet
+
+
+def lowest_above(facets, qx, qy, rad):
+    """(lowest height, facet) any of the walkable ``facets`` reaches within the disk:
+    where a body with leave_model teleports (heuristic 4 of §3.3)."""
+    best, best_facet = None, None
+    for f, segments, inside in facets:
+        rng = flat_range(f, qx, qy, rad, segments, inside)
+        if rng is not None and (best is None or rng[0] < best):
+            best, best_facet = rng[0], f
+    return best, best_facet
+
+
+# ----- the free height over the body (rules 3, 4, 7) ----------------------------------------
+def flat_free(f, qx, qy, r, scale, base, knee, segments, inside):
+    """The least free height a planar facet leaves the body of radius ``r`` standing at
+    q on ``base`` (rule 4: parts within r, above base + knee), or INF."""
+    low = base + knee
+    r_w = r / scale
+    rr = r * r
+    best = INF
+    slope = f.slope
+    if slope > 0:
+        gx, gy = f.gx / slope, f.gy / slope            # unit, uphill
+        s_w = slope * scale                            # world rise per world unit
+        # where the plane touches the head's sphere, and the lowest point of the rim
+        touch = r * s_w / math.sqrt(1.0 + s_w * s_w)
+        # where the plane crosses the knee, along the steepest way
+        knee_at = (low - f.height(qx, qy)) / slope
+        points = [(-touch, None), (-r, None)]
+        if abs(knee_at) <= r:
+            points.append((knee_at, low))
+        for t, z in points:
+            px, py = qx + gx * t, qy + gy * t
+            if _inside_from(segments, inside, qx, qy, px, py):
+                h = f.height(px, py) if z is None else z
+                if h >= low:
+                    best = min(best, _free(h, base, r_w, abs(t) / scale))
+    elif inside and f.z0 >= low:
+        return f.height(qx, qy) - base       # level, over the axis: the nearest point is q
+    for ax, ay, bx, by in segments:
+        clip = _clip_to_disk(ax, ay, bx, by, qx, qy, rr)
+        if clip is not None:
+            best = min(best, _segment_free(f, ax, ay, bx, by, clip, qx, qy, scale, base,
+                                           low, r_w))
+    return best
+
+
+def _free(h, base, r_w, d_w):
+    """The free height a part at height h, horizontal distance d_w (world), leaves."""
+    return h - base + r_w - math.sqrt(max(r_w * r_w - d_w * d_w, 0.0))
+
+
+def _segment_free(f, ax, ay, bx, by, clip, qx, qy, scale, base, low, r_w):
+    """The least free height along the part u in ``clip`` of an outline segment of f:
+    h(u) - sqrt(r^2 - d(u)^2) is convex along a line, its minimum found in closed form."""
+    u0, u1 = clip
+    ex, ey = bx - ax, by - ay
+    h0, h1 = f.height(ax + ex * u0, ay + ey * u0), f.height(ax + ex * u1, ay + ey * u1)
+    # keep the part above the knee
+    if h0 < low and h1 < low:
+        return INF
+    if h0 < low or h1 < low:
+        cut = u0 + (u1 - u0) * (low - h0) / (h1 - h0)
+        u0, u1 = (cut, u1) if h0 < low else (u0, cut)
+    length = math.hypot(ex, ey)
+    if length == 0:
+        return _free(h0, base, r_w, math.hypot(ax - qx, ay - qy) / scale)
+    centre = ((qx - ax) * ex + (qy - ay) * ey) / (length * length)
+    across = abs((qx - ax) * ey - (qy - ay) * ex) / length
+    half = math.sqrt(max((r_w * scale) ** 2 - across * across, 0.0))
+    gamma = (f.gx * ex + f.gy * ey) / length          # world rise per grid unit along it
+    g = gamma * scale
+    best = centre - g * half / math.sqrt(1.0 + g * g) / length
+    u = min(max(best, u0), u1)
+    px, py = ax + ex * u, ay + ey * u
+    return _free(f.height(px, py), base, r_w, math.hypot(px - qx, py - qy) / scale)
+
+
+def vertical_free(f, qx, qy, r, scale, base, knee):
+    """The least free height a vertical facet leaves the body (rule 4), or INF."""
+    e = abs(f.across(qx, qy))
+    if e >= r:
+        return INF
+    half = math.sqrt(r * r - e * e)
+    sq = f.along(qx, qy)
+    lo_s, hi_s = sq - half, sq + half
+    low = base + knee
+    r_w = r / scale
+    best = INF
+
+    def free_at(s, z):
+        return _free(z, base, r_w, math.hypot(e, s - sq) / scale)
+
+    for sa, za, sb, zb in f.segments:
+        if sa == sb:
+            if lo_s <= sa <= hi_s and max(za, zb) > low:
+                best = min(best, free_at(sa, max(min(za, zb), low)))
+            continue
+        if sa > sb:
+            sa, za, sb, zb = sb, zb, sa, za
+        s0, s1 = max(sa, lo_s), min(sb, hi_s)
+        if s0 > s1:
+            continue
+        gradient = (zb - za) / (sb - sa)
+        z0, z1 = za + gradient * (s0 - sa), za + gradient * (s1 - sa)
+        if z0 < low and z1 < low:
+            continue
+        if z0 < low or z1 < low:
+            cut = s0 + (s1 - s0) * (low - z0) / (z1 - z0)
+            s0, s1 = (cut, s1) if z0 < low else (s0, cut)
+        # z(s) - sqrt(half^2 - (s - sq)^2) is convex: its minimum in closed form
+        g = gradient * scale
+        s = min(max(sq - g * half / math.sqrt(1.0 + g * g), s0), s1)
+        best = min(best, free_at(s, max(za + gradient * (s - sa), low)))
+    # the knee's level inside the facet, beside the axis
+    if _inside_sz(f.segments, sq, low + 1e-9):
+        best = min(best, free_at(sq, low))
+    return best
+
+
+def _inside_sz(segments, s, z):
+    result = False
+    for sa, za, sb, zb in segments:
+        if (za > z) != (zb > z):
+            if za > zb:
+                sa, za, sb, zb = sb, zb, sa, za
+            if s < sa + (z - za) * (sb - sa) / (zb - za):
+                result = not result
+    return result
+
+
+def vertical_extent_meets(f, s, lo, hi):
+    """Rule 3 for a vertical facet at a point on its line: does its vertical extent at
+    ``s`` reach into the open band (lo, hi)?"""
+    return _inside_sz(f.segments, s, (lo + hi) / 2) or any(
+        _edge_meets(sa, za, sb, zb, s, lo, hi) for sa, za, sb, zb in f.segments)
+
+
+def _edge_meets(sa, za, sb, zb, s, lo, hi):
+    if sa == sb:
+        return sa == s and max(za, zb) > lo and min(za, zb) < hi
+    if not min(sa, sb) <= s <= max(sa, sb):
+        return False
+    z = za + (zb - za) * (s - sa) / (sb - sa)
+    return lo < z < hi
+
+
+# ----- rule 6: distances to what holds the body ---------------------------------------------
+def distance(f, qx, qy, inside):
+    """Horizontal distance from q to facet f (0 over it)."""
+    if f.vertical:
+        return f.distance(qx, qy)
+    if inside:
+        return 0.0
+    return min((point_segment(qx, qy, *s)[0] for s in f.segments), default=INF)
+
+
+def away(f, qx, qy):
+    """A horizontal direction from facet f toward q: the way out from what blocks."""
+    if f.vertical:
+        s = min(max(f.along(qx, qy), f.smin), f.smax)
+        nx, ny = qx - (f.x0 + f.ux * s), qy - (f.y0 + f.uy * s)
+        if nx * nx + ny * ny > 1e-18:
+            return nx, ny
+        return -f.uy, f.ux
+    best, direction = INF, (f.gx, f.gy)
+    for ax, ay, bx, by in f.segments:
+        d, cx, cy = point_segment(qx, qy, ax, ay, bx, by)
+        if d < best:
+            best = d
+            direction = (qx - cx, qy - cy) if d > 0 else (ay - by, bx - ax)
+    return direction
+
+
+# ----- where a moving body first touches a facet ------------------------------------------
+def first_touch(f, px, py, dx, dy, ta, tb, r):
+    """The first t in [ta, tb] at which the circle of radius r around p + t d touches
+    facet f seen from above (its outline, or a vertical facet's segment), or None."""
+    if f.vertical:
+        a = (f.x0 + f.ux * f.smin, f.y0 + f.uy * f.smin)
+        b = (f.x0 + f.ux * f.smax, f.y0 + f.uy * f.smax)
+        segments = [(*a, *b)]
+    else:
+        lo_x, hi_x = min(px + ta * dx, px + tb * dx) - r, max(px + ta * dx, px + tb * dx) + r
+        lo_y, hi_y = min(py + ta * dy, py + tb * dy) - r, max(py + ta * dy, py + tb * dy) + r
+        segments = [s for s in f.segments if max(s[0], s[2]) >= lo_x and
+                    min(s[0], s[2]) <= hi_x and max(s[1], s[3]) >= lo_y and
+                    min(s[1], s[3]) <= hi_y]
+    best = None
+    for segment in segments:
+        t = _segment_touch(segment, px, py, dx, dy, ta, tb, r)
+        if t is not None and (best is None or t < best):
+            best = t
+    return best
+
+
+def _segment_touch(segment, px, py, dx, dy, ta, tb, r):
+    ax, ay, bx, by = segment
+    if point_segment(px + ta * dx, py + ta * dy, ax, ay, bx, by)[0] <= r:
+        return ta
+    found = []
+    ex, ey = bx - ax, by - ay
+    length = math.hypot(ex, ey)
+    if length > 0:
+        nx, ny = -ey / length, ex / length
+        speed = nx * dx + ny * dy
+        if speed != 0:
+            offset = nx * (px - ax) + ny * (py - ay)
+            for side in (r, -r):
+                t = (side - offset) / speed
+                u = ((px + t * dx - ax) * ex + (py + t * dy - ay) * ey) / (length * length)
+                if 0 <= u <= 1:
+                    found.append(t)
+    for cx, cy in ((ax, ay), (bx, by)):
+        # |p + t d - c| = r
+        fx, fy = px - cx, py - cy
+        aa = dx * dx + dy * dy
+        bb = fx * dx + fy * dy
+        cc = fx * fx + fy * fy - r * r
+        disc = bb * bb - aa * cc
+        if aa > 0 and disc >= 0:
+            found.append((-bb - math.sqrt(disc)) / aa)
+    found = [t for t in found if ta <= t <= tb]
+    return min(found) if found else None
