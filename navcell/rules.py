@@ -24,6 +24,10 @@ INF = math.inf
 def flat_range(f, qx, qy, rad, segments, inside):
     """(lowest, highest) height of facet ``f`` over the disk of radius ``rad`` around q,
     or None when the disk does not meet it."""
+    if not inside:
+        x0, y0, x1, y1 = f.box
+        if qx < x0 - rad or qx > x1 + rad or qy < y0 - rad or qy > y1 + rad:
+            return None
     heights = []
     rr = rad * rad
     for ax, ay, bx, by in segments:
@@ -69,12 +73,28 @@ def _clip_to_disk(ax, ay, bx, by, qx, qy, rr):
     return (u0, u1) if u0 <= u1 else None
 
 
+def height_bounds(f, qx, qy, rad):
+    """(lowest, highest) heights a planar facet may have within the disk: its plane's
+    over the whole disk, inside the heights it reaches."""
+    h = f.z0 + f.gx * (qx - f.x0) + f.gy * (qy - f.y0)
+    spread = f.slope * rad
+    return max(h - spread, f.zmin), min(h + spread, f.zmax)
+
+
 def reach_top(facets, qx, qy, rad, limit):
     """Rule 5's floor and rule 4's b_r: the highest height <= ``limit`` that any of
     ``facets`` ((facet, segments, inside) of walkable facets) reaches within the disk, and
     the facet reaching it; (None, None) when none reaches that low."""
+    bounded = []
+    for part in facets:
+        lo, hi = height_bounds(part[0], qx, qy, rad)
+        if lo <= limit:
+            bounded.append((min(hi, limit), part))
+    bounded.sort(key=lambda b: -b[0])
     best, best_facet = None, None
-    for f, segments, inside in facets:
+    for bound, (f, segments, inside) in bounded:
+        if best is not None and bound <= best:
+            break                            # nothing further can reach higher
         rng = flat_range(f, qx, qy, rad, segments, inside)
         if rng is None or rng[0] > limit:
             continue
@@ -258,31 +278,29 @@ def away(f, qx, qy):
 
 
 # ----- where a moving body first touches a facet ------------------------------------------
-def first_touch(f, px, py, dx, dy, ta, tb, r):
-    """The first t in [ta, tb] at which the circle of radius r around p + t d touches
-    facet f seen from above (its outline, or a vertical facet's segment), or None."""
+def touch_times(f, px, py, dx, dy, ta, tb, r):
+    """The times t in [ta, tb] at which the circle of radius r around p + t d touches
+    facet f's outline seen from above (a vertical facet: its segment), going in or out."""
     if f.vertical:
-        a = (f.x0 + f.ux * f.smin, f.y0 + f.uy * f.smin)
-        b = (f.x0 + f.ux * f.smax, f.y0 + f.uy * f.smax)
-        segments = [(*a, *b)]
+        segments = [(f.x0 + f.ux * f.smin, f.y0 + f.uy * f.smin,
+                     f.x0 + f.ux * f.smax, f.y0 + f.uy * f.smax)]
     else:
-        lo_x, hi_x = min(px + ta * dx, px + tb * dx) - r, max(px + ta * dx, px + tb * dx) + r
-        lo_y, hi_y = min(py + ta * dy, py + tb * dy) - r, max(py + ta * dy, py + tb * dy) + r
+        ax, bx = px + ta * dx, px + tb * dx
+        ay, by = py + ta * dy, py + tb * dy
+        lo_x, hi_x = min(ax, bx) - r, max(ax, bx) + r
+        lo_y, hi_y = min(ay, by) - r, max(ay, by) + r
         segments = [s for s in f.segments if max(s[0], s[2]) >= lo_x and
                     min(s[0], s[2]) <= hi_x and max(s[1], s[3]) >= lo_y and
                     min(s[1], s[3]) <= hi_y]
-    best = None
+    times = []
     for segment in segments:
-        t = _segment_touch(segment, px, py, dx, dy, ta, tb, r)
-        if t is not None and (best is None or t < best):
-            best = t
-    return best
+        times += _segment_touch_times(segment, px, py, dx, dy, r)
+    return [t for t in times if ta <= t <= tb]
 
 
-def _segment_touch(segment, px, py, dx, dy, ta, tb, r):
+def _segment_touch_times(segment, px, py, dx, dy, r):
+    """Times at which the circle of radius r around p + t d touches segment a-b."""
     ax, ay, bx, by = segment
-    if point_segment(px + ta * dx, py + ta * dy, ax, ay, bx, by)[0] <= r:
-        return ta
     found = []
     ex, ey = bx - ax, by - ay
     length = math.hypot(ex, ey)
@@ -296,14 +314,14 @@ def _segment_touch(segment, px, py, dx, dy, ta, tb, r):
                 u = ((px + t * dx - ax) * ex + (py + t * dy - ay) * ey) / (length * length)
                 if 0 <= u <= 1:
                     found.append(t)
+    aa = dx * dx + dy * dy
     for cx, cy in ((ax, ay), (bx, by)):
         # |p + t d - c| = r
         fx, fy = px - cx, py - cy
-        aa = dx * dx + dy * dy
         bb = fx * dx + fy * dy
         cc = fx * fx + fy * fy - r * r
         disc = bb * bb - aa * cc
         if aa > 0 and disc >= 0:
-            found.append((-bb - math.sqrt(disc)) / aa)
-    found = [t for t in found if ta <= t <= tb]
-    return min(found) if found else None
+            root = math.sqrt(disc)
+            found += [(-bb - root) / aa, (-bb + root) / aa]
+    return found

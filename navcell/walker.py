@@ -31,6 +31,9 @@ REFINE = 1e-5         # world units: how close a stop is pinned down
 BACKOFF = 1e-6        # world units: a stopped body stands this far short of the stop
 SAMPLE = 0.25         # radii between the samples of a body's move
 SAFE_REACH = 2.0      # radii: the most a safe disk may span
+NEAR_CACHE = 4096     # squares of near facets a walker keeps
+NEAR_REACH = (0.125, 0.5, SAFE_REACH)   # radii beyond the radius each near list covers
+NEAR_SQUARE = (0.5, 1.0, 2.0)           # radii: the squares near lists are kept for
 MAX_SLIDES = 4
 
 
@@ -152,6 +155,7 @@ class Walker:
         self._floor = None
         self._safe = None        # (cell, floor, x, y, radius): where nothing near matters
         self._calm = {}
+        self._near_cache = {}
         self._placed = False
         self._version = cells.version
         self.rises = []          # (from, to) of each step up the last move took
@@ -194,6 +198,8 @@ class Walker:
         _check_point("place", x, y, *(() if z is None else (z,)))
         gx, gy = self._grid.to_grid(float(x), float(y))
         cell, faces = self.cells.faces_at(gx, gy)
+        if self._version != self.cells.version:
+            self._near_cache.clear()
         self._version = self.cells.version
         self._calm.clear()
         self._safe = None
@@ -698,17 +704,25 @@ class Walker:
                 return None
             return self._body_sample(qx, qy, z, held)
 
-        good, bad = ta, tb
-        # where the circle first touches what stopped the body: exact for walls and edges
-        if stop is not None and stop.facet is not None:
-            touch = rules.first_touch(stop.facet, px, py, dx, dy, ta, tb, self._radius)
-            if touch is not None and ta < touch < tb:
-                before = at(touch - REFINE * self._scale / length)
-                if before is not None and before.stop is None:
-                    good = touch - REFINE * self._scale / length
-                    after = at(touch)
-                    if after is not None and after.stop is not None:
-                        bad, stop = touch, after.stop
+        good, bad, good_sample = ta, tb, None
+        # where the geometry of what stopped the body changes: its circle touches the
+        # facet that blocks, or the foot's circle the outline of the floor it leaves; the
+        # first such time at which the body is stopped is the stop, exactly
+        step = REFINE * self._scale / length
+        for touch in self._stop_times(stop, floor, px, py, dx, dy, ta, tb):
+            if touch - step <= good or touch >= bad:
+                continue
+            after = at(touch)
+            if after is not None and after.stop is None:
+                good, good_sample = touch, after
+                continue
+            bad = touch
+            if after is not None:
+                stop = after.stop
+            before = at(touch - step)
+            if before is not None and before.stop is None:
+                good, good_sample = touch - step, before
+            break
         while (bad - good) * length > REFINE * self._scale:
             mid = (good + bad) / 2
             sample = at(mid)
@@ -717,23 +731,71 @@ class Walker:
                 if sample is not None:
                     stop = sample.stop
             else:
-                good = mid
-        backoff = BACKOFF * self._scale / length
-        t_stand = max(good - backoff, ta)
-        sample = at(t_stand)
-        if sample is None or sample.stop is not None:
-            t_stand, sample = ta, at(ta)
-        if sample is None:
+                good, good_sample = mid, sample
+        if good_sample is None:
+            good_sample = at(good)
+        if good_sample is None:
             self._cell, self._faces, self._objects = state
             return _Stop(tb, None, dx, dy, Stop("edge"))
-        self._gx, self._gy = px + t_stand * dx, py + t_stand * dy
-        self._body_events(floor, sample, self._gx, self._gy, run)
-        self._z, self._floor = sample.z, sample.floor
-        self._eye = self._eye_for(sample.free)
+        self._cell, self._faces, self._objects = mark
+        self._walk_to(px + ta * dx, py + ta * dy, px + good * dx, py + good * dy)
+        self._gx, self._gy = px + good * dx, py + good * dy
+        self._body_events(floor, good_sample, self._gx, self._gy, run)
+        self._z, self._floor = good_sample.z, good_sample.floor
+        self._eye = self._eye_for(good_sample.free)
         self._safe = None
         if stop is None:
-            return _Stop(t_stand, None, dx, dy, Stop("edge"))
+            return _Stop(good, None, dx, dy, Stop("edge"))
         return stop
+
+    def _near(self, qx, qy, level=0):
+        """[(facet, its outline segments near, registered by its box)] of the facets that
+        may come within the radius and NEAR_REACH[level] radii more of q, from the index,
+        kept per square of the walk so that neighbouring samples share it."""
+        r = self._radius
+        size = r * NEAR_SQUARE[level]
+        key = (level, math.floor(qx / size), math.floor(qy / size))
+        found = self._near_cache.get(key)
+        if found is None:
+            if len(self._near_cache) > NEAR_CACHE:
+                self._near_cache.clear()
+            cx, cy = (key[1] + 0.5) * size, (key[2] + 0.5) * size
+            reach = r * (1.0 + NEAR_REACH[level]) + size * 0.7072
+            facet = self.cells.facet
+            found = []
+            for fid, parts in self.cells.index().around(cx, cy, reach).items():
+                f = facet(fid)
+                found.append((f, _near_segments(f, parts), -1 in parts and not f.vertical))
+            found.sort(key=lambda e: (e[0].face, e[0].index))
+            found = self._near_cache[key] = tuple(found)
+        return found
+
+    def _body_parts(self, qx, qy):
+        """[(facet, segments near, q over it)] of the facets within the radius of q and
+        those over q (the cell's pieces there)."""
+        r = self._radius
+        over = [p.facet_at(qx, qy) for p in self._objects]
+        over_ids = {f.index for f in over}
+        parts, seen = [], set()
+        for f, segments, by_box in self._near(qx, qy):
+            x0, y0, x1, y1 = f.box
+            if qx < x0 - r or qx > x1 + r or qy < y0 - r or qy > y1 + r:
+                continue
+            inside = f.index in over_ids or (by_box and f.contains(qx, qy))
+            parts.append((f, segments, inside))
+            seen.add(f.index)
+        parts += [(f, (), True) for f in over if f.index not in seen]
+        return parts
+
+    def _stop_times(self, stop, floor, px, py, dx, dy, ta, tb):
+        """Times in (ta, tb), ascending, where the body's circle touches the facet that
+        stopped it, or its foot's circle the outline of the floor it leaves."""
+        times = []
+        if stop is not None and stop.facet is not None:
+            times += rules.touch_times(stop.facet, px, py, dx, dy, ta, tb, self._radius)
+        if floor is not None and (stop is None or stop.facet is None):
+            times += rules.touch_times(floor, px, py, dx, dy, ta, tb, self._foot)
+        return sorted(t for t in times if ta < t < tb)
 
     def _body_sample(self, qx, qy, z_prev, held):
         """The rules at one point of a body's move, coming from floor height ``z_prev``:
@@ -742,22 +804,9 @@ class Walker:
         (None: find them, at the start of a move)."""
         r, foot = self._radius, self._foot
         kept = held or {}
-        near = self.cells.index().around(qx, qy, r)
-        facet = self.cells.facet
-        over = {f.index: f for f in self._facets_over(qx, qy)}
-        walk = []
-        for f in over.values():
-            if self._is_floor(f):
-                walk.append((f, _near_segments(f, near.get(f.index)), True))
-        parts = {}
-        for fid, registered in near.items():
-            f = over.get(fid) or facet(fid)
-            segments = _near_segments(f, registered)
-            parts[fid] = (f, segments)
-            if fid not in over and self._is_floor(f):
-                walk.append((f, segments, False))
-        limit = z_prev + self._step
-        z, floor = rules.reach_top(walk, qx, qy, foot, limit)
+        parts = self._body_parts(qx, qy)
+        walk = [part for part in parts if self._is_floor(part[0])]
+        z, floor = rules.reach_top(walk, qx, qy, foot, z_prev + self._step)
         teleported = False
         if z is None:
             if not self._leave:
@@ -771,10 +820,10 @@ class Walker:
         base = max(z_prev, z)
         top = rules.reach_top(walk, qx, qy, r, base + self._step)[0]
         base_r = base if top is None or top < base else top
-        free, stop, still = self._free_height(qx, qy, base, base_r, over, parts, held)
+        free, stop, still = self._free_height(qx, qy, base, base_r, parts, held)
         return _Sample(z, floor, free, stop, still, teleported)
 
-    def _free_height(self, qx, qy, base, base_r, over, parts, held):
+    def _free_height(self, qx, qy, base, base_r, parts, held):
         """(least free height, the _Stop of the first facet in scene order that blocks or
         None, the facets the body is inside: {facet: distance}, those of ``held`` keeping
         their distance from the start) at q. ``held`` None: nothing holds the body yet."""
@@ -782,16 +831,18 @@ class Walker:
         low = base_r + knee
         high = base_r + self._clear
         free, blocker, inside_of = math.inf, None, {}
-        candidates = list(parts.values())
-        candidates += [(f, ()) for fid, f in over.items() if fid not in parts]
-        for f, segments in candidates:
-            inside = f.index in over
+        for f, segments, inside in parts:
             g = math.inf
-            if inside and not f.vertical:
-                h = f.height(qx, qy)
-                if h > base + knee:
-                    g = h - base                       # rule 3, over the axis
-            if f.zmax > low and f.zmin < high:
+            if f.vertical:
+                reaches = f.zmax > low and f.zmin < high
+            else:
+                if inside:
+                    h = f.height(qx, qy)
+                    if h > base + knee:
+                        g = h - base                       # rule 3, over the axis
+                lowest, highest = rules.height_bounds(f, qx, qy, r)
+                reaches = highest > low and lowest < high
+            if reaches:
                 if f.vertical:
                     g = min(g, rules.vertical_free(f, qx, qy, r, scale, base_r, knee))
                 else:
@@ -811,8 +862,10 @@ class Walker:
                 inside_of[f.index] = start
                 if d >= start - 1e-9 * scale:
                     continue                            # rule 6: not nearer than at the start
-            if blocker is None or (f.face, f.index) < (blocker[0].face, blocker[0].index):
-                blocker = (f, g)
+            # parts come in scene-face order: the first that blocks is the one reported,
+            # and a blocked body needs no free height
+            blocker = (f, g)
+            break
         stop = None
         if blocker is not None:
             f, g = blocker
@@ -827,31 +880,53 @@ class Walker:
 
     def _remember_safe(self, qx, qy, sample):
         """After a free sample at q: the disk around q the body may walk in with nothing
-        changing but its height on the floor facet (the fast path)."""
-        floor = sample.floor
+        changing but its height on the floor facet (the fast path). Small disks are looked
+        for first, among few facets; a bigger one only where the small one was free."""
         self._safe = None
-        if floor is None or sample.free < math.inf or sample.held:
+        if sample.floor is None or sample.held:
             return
-        r = self._radius
-        reach = SAFE_REACH * r
-        sway = floor.slope * (r + reach)
-        lo = sample.z - sway - EPS_H
-        hi = sample.z + sway + self._step + self._clear
-        gap = math.inf
-        for f in self._facets_over(qx, qy):
-            if f is not floor and f.zmax > lo and f.zmin < hi:
+        for level in range(len(NEAR_REACH)):
+            reach = NEAR_REACH[level] * self._radius
+            room = self._room(qx, qy, sample, reach, self._near(qx, qy, level))
+            if room < reach:
+                if room >= reach / 4:
+                    self._safe = (self._cell, sample.floor, qx, qy, room * 0.999)
                 return
-        near = self.cells.index().around(qx, qy, r + reach)
-        facet = self.cells.facet
-        for fid, registered in near.items():
-            f = facet(fid)
+            self._safe = (self._cell, sample.floor, qx, qy, room * 0.999)
+
+    def _room(self, qx, qy, sample, reach, near):
+        """How far (up to ``reach``) the body may go from q before a facet could come
+        under its foot or into its band. Over that disk the floor stays within slope *
+        reach of its height at q: a facet matters if it may reach into the band there
+        (whatever rule 4's b_r), or, being walkable, may rise above the floor."""
+        floor, z = sample.floor, sample.z
+        r, foot, slope = self._radius, self._foot, sample.floor.slope
+        band_lo = z - slope * reach + self._knee - EPS_H
+        band_hi = z + slope * (r + reach) + self._step + self._clear
+        floor_lo = z - slope * reach - EPS_H
+        for p in self._objects:
+            f = p.facet_at(qx, qy)
+            if f is not floor and f.zmax > floor_lo and f.zmin < band_hi:
+                return 0.0
+        room = reach
+        for f, segments, by_box in near:
+            x0, y0, x1, y1 = f.box
+            if max(x0 - qx, qx - x1, y0 - qy, qy - y1) - r >= room:
+                continue                       # too far to matter, whatever it is
             if f is floor:
-                gap = min(gap, _outline_gap(f, registered, qx, qy) - self._foot + r)
-            elif f.zmax > lo and f.zmin < hi:
-                gap = min(gap, _part_gap(f, registered, qx, qy))
-        radius = min(gap - r, reach) * 0.999
-        if radius > 1e-3 * r:
-            self._safe = (self._cell, floor, qx, qy, radius)
+                room = min(room, _outline_gap(segments, qx, qy) - foot)
+                continue
+            if f.vertical:
+                low, high = f.zmin, f.zmax
+            else:
+                low, high = rules.height_bounds(f, qx, qy, r + reach)
+            if high > band_lo and low < band_hi:
+                room = min(room, _part_gap(f, segments, by_box, qx, qy) - r)
+            elif self._is_floor(f) and high > floor_lo:
+                room = min(room, _part_gap(f, segments, by_box, qx, qy) - foot)
+            if room <= 0:
+                return 0.0
+        return room
 
 
 # ----- helpers on plain floats --------------------------------------------------------------
@@ -898,18 +973,16 @@ def _near_segments(f, registered):
     return [f.segments[k] for k in registered]
 
 
-def _outline_gap(f, registered, qx, qy):
-    segments = _near_segments(f, registered)
+def _outline_gap(segments, qx, qy):
     return min((point_segment(qx, qy, *s)[0] for s in segments), default=math.inf)
 
 
-def _part_gap(f, registered, qx, qy):
+def _part_gap(f, segments, by_box, qx, qy):
     if f.vertical:
         return f.distance(qx, qy)
-    segments = _near_segments(f, registered)
-    if -1 in registered and f.contains(qx, qy):
+    if by_box and f.contains(qx, qy):
         return 0.0
-    return min((point_segment(qx, qy, *s)[0] for s in segments), default=math.inf)
+    return _outline_gap(segments, qx, qy)
 
 
 def _first_in_band(h0, hd, zmin, zmax, f0, fd, knee, clear, ta, tb):
