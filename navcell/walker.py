@@ -697,41 +697,28 @@ class Walker:
         length = math.hypot(dx, dy)
         state = (self._cell, self._faces, self._objects)
 
-        def at(t):
+        def at(t, only=None):
             self._cell, self._faces, self._objects = mark
             qx, qy = px + t * dx, py + t * dy
             if self._walk_to(px + ta * dx, py + ta * dy, qx, qy) is None:
                 return None
-            return self._body_sample(qx, qy, z, held)
+            return self._body_sample(qx, qy, z, held, only)
 
+        # what stopped the body is looked for alone (the floor's rules are always looked
+        # at); the stop found is checked against everything
+        blockers = () if stop is None or stop.facet is None else (stop.facet,)
         good, bad, good_sample = ta, tb, None
-        # where the geometry of what stopped the body changes: its circle touches the
-        # facet that blocks, or the foot's circle the outline of the floor it leaves; the
-        # first such time at which the body is stopped is the stop, exactly
-        step = REFINE * self._scale / length
-        for touch in self._stop_times(stop, floor, px, py, dx, dy, ta, tb):
-            if touch - step <= good or touch >= bad:
-                continue
-            after = at(touch)
-            if after is not None and after.stop is None:
-                good, good_sample = touch, after
-                continue
-            bad = touch
-            if after is not None:
-                stop = after.stop
-            before = at(touch - step)
-            if before is not None and before.stop is None:
-                good, good_sample = touch - step, before
-            break
-        while (bad - good) * length > REFINE * self._scale:
-            mid = (good + bad) / 2
-            sample = at(mid)
-            if sample is None or sample.stop is not None:
-                bad = mid
-                if sample is not None:
-                    stop = sample.stop
-            else:
-                good, good_sample = mid, sample
+        for looking in (blockers, None):
+            good, bad, stop, good_sample = self._narrow(at, looking, stop, floor, px, py, dx,
+                                                        dy, good, bad, length)
+            if looking is None:
+                break
+            check = at(good)
+            if check is not None and check.stop is None:
+                good_sample = check
+                break
+            # something else stops the body before: look again, at everything
+            bad, good, good_sample = good, ta, None
         if good_sample is None:
             good_sample = at(good)
         if good_sample is None:
@@ -787,6 +774,39 @@ class Walker:
         parts += [(f, (), True) for f in over if f.index not in seen]
         return parts
 
+    def _narrow(self, at, only, stop, floor, px, py, dx, dy, good, bad, length):
+        """Between ``good`` (free) and ``bad`` (stopped), the last free time within REFINE
+        of the first stopped one: at the times the geometry of what stopped the body
+        changes, then by bisection. Returns (good, bad, stop, sample at good or None)."""
+        step = REFINE * self._scale / length
+        good_sample = None
+        # where the body's circle touches the facet that blocks, or the foot's circle the
+        # outline of the floor it leaves: the first such time it is stopped is the stop
+        for touch in self._stop_times(stop, floor, px, py, dx, dy, good, bad):
+            if touch - step <= good or touch >= bad:
+                continue
+            after = at(touch, only)
+            if after is not None and after.stop is None:
+                good, good_sample = touch, after
+                continue
+            bad = touch
+            if after is not None:
+                stop = after.stop
+            before = at(touch - step, only)
+            if before is not None and before.stop is None:
+                good, good_sample = touch - step, before
+            break
+        while (bad - good) * length > REFINE * self._scale:
+            mid = (good + bad) / 2
+            sample = at(mid, only)
+            if sample is None or sample.stop is not None:
+                bad = mid
+                if sample is not None:
+                    stop = sample.stop
+            else:
+                good, good_sample = mid, sample
+        return good, bad, stop, good_sample
+
     def _stop_times(self, stop, floor, px, py, dx, dy, ta, tb):
         """Times in (ta, tb), ascending, where the body's circle touches the facet that
         stopped it, or its foot's circle the outline of the floor it leaves."""
@@ -797,11 +817,12 @@ class Walker:
             times += rules.touch_times(floor, px, py, dx, dy, ta, tb, self._foot)
         return sorted(t for t in times if ta < t < tb)
 
-    def _body_sample(self, qx, qy, z_prev, held):
+    def _body_sample(self, qx, qy, z_prev, held, only=None):
         """The rules at one point of a body's move, coming from floor height ``z_prev``:
         a _Sample with the floor there, the free height, and a _Stop if the body may not be
         there; ``held`` ({facet: distance}) are the facets it is inside from its start
-        (None: find them, at the start of a move)."""
+        (None: find them, at the start of a move). ``only``: look for a stop by these
+        facets alone (pinning a stop down), besides the floor's."""
         r, foot = self._radius, self._foot
         kept = held or {}
         parts = self._body_parts(qx, qy)
@@ -820,6 +841,8 @@ class Walker:
         base = max(z_prev, z)
         top = rules.reach_top(walk, qx, qy, r, base + self._step)[0]
         base_r = base if top is None or top < base else top
+        if only is not None:
+            parts = [part for part in parts if part[0] in only]
         free, stop, still = self._free_height(qx, qy, base, base_r, parts, held)
         return _Sample(z, floor, free, stop, still, teleported)
 
