@@ -24,8 +24,9 @@ def judge(mesh, avatar, starts, rng, length=(0.2, 4.0), tol_xy=0.01):
         tx, ty = x + dist * math.cos(angle), y + dist * math.sin(angle)
         got = walker.move(tx, ty, slide=False)
         want = ref.move((x, y, z, face), (tx, ty))
-        if (math.hypot(got.x - want[0], got.y - want[1]) > tol_xy
-                or abs(got.z - want[2]) > 1e-3 or got.event != want[4]):
+        if (math.hypot(got.x - want.x, got.y - want.y) > tol_xy
+                or abs(got.z - want.z) > 1e-3 or got.event != want.event
+                or abs(got.eye - want.eye) > 1e-3):
             wrong.append((x, y, tx, ty, got, want))
     return wrong
 

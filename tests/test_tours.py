@@ -26,8 +26,8 @@ def obstacle_course():
 
 
 # legs that visit each obstacle: some end early, stopped, and the next leg goes on from
-# there (a body that falls off a ledge higher than a step is left inside its own radius
-# of the ledge and cannot move, by rule 4, so the tour never jumps off one)
+# there (a body that falls off a ledge higher than a step lands inside its own radius of
+# the ledge, which stops it by rule 4; the tour never jumps off one)
 WAYPOINTS = [(0, 0.6), (6.5, 0.6), (7.5, 0.6), (1, 0.6), (1, 2.5), (8.5, 2.5), (9.6, 0.5),
              (8.5, 2.2), (10, 2.2), (10.5, 0.6), (11.5, 0.6), (10.5, 2.2), (15, 2.2),
              (16.5, 2.2), (15.5, 0), (22.5, 0), (19, 0), (19, 2.2), (24, 2.2), (24, 0.9),
@@ -58,9 +58,10 @@ def test_tour_frame_by_frame(avatar):
             want = ref.move(state, target)
             frames += 1
             where = f"frame {frames} from {state} to {target}: {got} vs {want}"
-            assert math.hypot(got.x - want[0], got.y - want[1]) <= tol, where
-            assert got.z == pytest.approx(want[2], abs=1e-3), where
-            assert got.event == want[4], where
+            assert math.hypot(got.x - want.x, got.y - want.y) <= tol, where
+            assert got.z == pytest.approx(want.z, abs=1e-3), where
+            assert got.event == want.event, where
+            assert got.eye == pytest.approx(want.eye, abs=1e-3), where
             state = (got.x, got.y, got.z, got.face)
             if got.event == "blocked":
                 blocked += 1
