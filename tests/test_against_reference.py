@@ -50,6 +50,16 @@ def test_random_courses_with_radius(seed):
     assert not wrong
 
 
+@pytest.mark.parametrize("seed", range(3))
+def test_random_courses_crouching(seed):
+    # beams from 0.6 to 1.9 m: the adult crouches under some, is stopped by others
+    rng = np.random.default_rng(200 + seed)
+    mesh = random_course(rng)
+    starts = rng.uniform(0.2, 11.8, (12, 2))
+    wrong = judge(mesh, navcell.Avatar.preset("adult"), starts, rng, tol_xy=0.03)
+    assert not wrong
+
+
 @pytest.mark.parametrize("name", ["nav_test.obj", "dungeon.obj", "undulating.obj"])
 def test_recast_levels(name):
     mesh = read_obj(RECAST / name)
