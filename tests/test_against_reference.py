@@ -24,8 +24,9 @@ def judge(mesh, avatar, starts, rng, length=(0.2, 4.0), tol_xy=0.01):
         tx, ty = x + dist * math.cos(angle), y + dist * math.sin(angle)
         got = walker.move(tx, ty, slide=False)
         want = ref.move((x, y, z, face), (tx, ty))
-        if (math.hypot(got.x - want[0], got.y - want[1]) > tol_xy
-                or abs(got.z - want[2]) > 1e-3 or got.event != want[4]):
+        if (math.hypot(got.x - want.x, got.y - want.y) > tol_xy
+                or abs(got.z - want.z) > 1e-3 or got.event != want.event
+                or abs(got.eye - want.eye) > 1e-3):
             wrong.append((x, y, tx, ty, got, want))
     return wrong
 
@@ -46,6 +47,16 @@ def test_random_courses_with_radius(seed):
     starts = rng.uniform(0.2, 11.8, (8, 2))
     # the reference samples the body's disk, so it finds contacts up to ~2 cm late
     wrong = judge(mesh, navcell.Avatar(), starts, rng, tol_xy=0.03)
+    assert not wrong
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_random_courses_crouching(seed):
+    # beams from 0.6 to 1.9 m: the adult crouches under some, is stopped by others
+    rng = np.random.default_rng(200 + seed)
+    mesh = random_course(rng)
+    starts = rng.uniform(0.2, 11.8, (12, 2))
+    wrong = judge(mesh, navcell.Avatar.preset("adult"), starts, rng, tol_xy=0.03)
     assert not wrong
 
 
