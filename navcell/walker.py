@@ -164,7 +164,9 @@ class Walker:
         self._grid = grid
         self._scale = grid.scale
         self._radius = self.avatar.radius * grid.scale
-        self._foot = min(self.avatar.radius, 0.05) * grid.scale
+        # the foot's disk is closed, and snapping moves an outline by up to half a unit:
+        # it reaches what comes within a unit of its rim
+        self._foot = min(self.avatar.radius, 0.05) * grid.scale + 1.0
 
     # ----- public API -------------------------------------------------------------------
     @property
@@ -641,7 +643,7 @@ class Walker:
                 self._cell, self._faces, self._objects = mark
                 return self._pin(px, py, dx, dy, t_prev, t, mark, z, floor, held, None, run)
             run.crossed += crossed
-            sample = self._body_sample(qx, qy, z, held)
+            sample = self._arrive(qx, qy, z, floor, held)
             if sample.stop is not None:
                 return self._pin(px, py, dx, dy, t_prev, t, mark, z, floor, held, sample.stop,
                                  run)
@@ -654,6 +656,21 @@ class Walker:
         self._remember_safe(tx, ty, sample)
         return None
 
+    def _arrive(self, qx, qy, z, floor, held, only=None):
+        """The body's sample at q, coming from floor ``floor`` at height ``z``. Where the
+        floor changed on the way (a step, a fall), the rules at q see the new floor as the
+        floor "just before q" (RULES.md): a body that dropped off a ledge stands on the
+        floor below, and what is beside it there counts."""
+        sample = self._body_sample(qx, qy, z, held, only)
+        new = sample.floor
+        if sample.stop is None and new is not None and floor is not None and \
+                new.piece != floor.piece and abs(sample.z - z) > EQUAL_H:
+            again = self._body_sample(qx, qy, sample.z, held, only)
+            if again.stop is not None or again.floor is not None:
+                again.teleported = sample.teleported
+                return again
+        return sample
+
     def _body_events(self, floor, sample, qx, qy, run):
         """Events of reaching a sample: crouching; a step or a fall where the following
         piece changes with a jump (walking a ramp, or across a patch, is neither)."""
@@ -664,7 +681,10 @@ class Walker:
         new = sample.floor
         if new is None or floor is None or new.piece == floor.piece:
             return
-        was = min(floor.height(qx, qy) + floor.slope * self._foot, floor.zmax)
+        # the old floor's height here: under the foot if still over it, else at its edge
+        was = floor.height(qx, qy)
+        if floor.contains(qx, qy):
+            was = min(was + floor.slope * self._foot, floor.zmax)
         self._note_change(was, sample.z, run)
 
     def _walk_to(self, ax, ay, bx, by):
@@ -697,12 +717,14 @@ class Walker:
         length = math.hypot(dx, dy)
         state = (self._cell, self._faces, self._objects)
 
-        def at(t, only=None):
+        def at(t, only=None, single=False):
             self._cell, self._faces, self._objects = mark
             qx, qy = px + t * dx, py + t * dy
             if self._walk_to(px + ta * dx, py + ta * dy, qx, qy) is None:
                 return None
-            return self._body_sample(qx, qy, z, held, only)
+            if single:
+                return self._body_sample(qx, qy, z, held, only)
+            return self._arrive(qx, qy, z, floor, held, only)
 
         # what stopped the body is looked for alone (the floor's rules are always looked
         # at); the stop found is checked against everything
@@ -724,6 +746,9 @@ class Walker:
         if good_sample is None:
             self._cell, self._faces, self._objects = state
             return _Stop(tb, None, dx, dy, Stop("edge"))
+        landing = self._landing_before(at, bad, good_sample)
+        if landing is not None:
+            good, good_sample = bad, landing       # it drops (or steps), then is stopped
         self._cell, self._faces, self._objects = mark
         self._walk_to(px + ta * dx, py + ta * dy, px + good * dx, py + good * dy)
         self._gx, self._gy = px + good * dx, py + good * dy
@@ -773,6 +798,16 @@ class Walker:
             seen.add(f.index)
         parts += [(f, (), True) for f in over if f.index not in seen]
         return parts
+
+    def _landing_before(self, at, bad, good_sample):
+        """Where the floor changes between the last free point and the first stopped one,
+        the body gets onto the new floor before it is stopped (it is stopped only on it,
+        once that is the floor just before it): the sample there, or None."""
+        sample = at(bad, single=True)
+        if sample is None or sample.stop is not None or sample.floor is None or \
+                good_sample.floor is None or sample.floor.piece == good_sample.floor.piece:
+            return None
+        return sample
 
     def _narrow(self, at, only, stop, floor, px, py, dx, dy, good, bad, length):
         """Between ``good`` (free) and ``bad`` (stopped), the last free time within REFINE

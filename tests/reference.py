@@ -64,6 +64,20 @@ NEARER = 1e-9     # how much nearer a held face must come to stop the move (rule
 EVENTS = ("crouched", "teleported", "fell", "stepped")
 
 
+PLANAR = 5e-4     # world units a polygon's vertices may stray from its plane
+
+
+def _planar(pts):
+    q = np.roll(pts, -1, axis=0)
+    n = np.array([((pts[:, 1] - q[:, 1]) * (pts[:, 2] + q[:, 2])).sum(),
+                  ((pts[:, 2] - q[:, 2]) * (pts[:, 0] + q[:, 0])).sum(),
+                  ((pts[:, 0] - q[:, 0]) * (pts[:, 1] + q[:, 1])).sum()])
+    length = np.linalg.norm(n)
+    if length == 0:
+        return True
+    return np.abs((pts - pts.mean(axis=0)) @ (n / length)).max() <= PLANAR
+
+
 class Move(NamedTuple):
     x: float
     y: float
@@ -76,11 +90,22 @@ class Move(NamedTuple):
 
 class Faces:
     """Every face of a scene as padded arrays; a face's pads repeat its first vertex, so
-    the padded edges have no length."""
+    the padded edges have no length. A polygon that is not planar (a vertex more than
+    PLANAR off its Newell plane) is the fan of triangles from its first vertex, as
+    Blender draws it; ``of`` gives the scene face of each row."""
 
     def __init__(self, vertices, polygons, max_slope):
         v = np.asarray(vertices, dtype=float).reshape(-1, 3)
-        polys = [[int(i) for i in p] for p in polygons]
+        polys, self.of = [], []
+        for i, p in enumerate(polygons):
+            p = [int(k) for k in p]
+            if len(p) > 3 and not _planar(v[p]):
+                polys += [[p[0], p[k], p[k + 1]] for k in range(1, len(p) - 1)]
+                self.of += [i] * (len(p) - 2)
+            else:
+                polys.append(p)
+                self.of.append(i)
+        self.of = np.array(self.of, dtype=int)
         self.count = np.array([len(p) for p in polys], dtype=int)
         width = int(self.count.max(initial=3))
         index = np.array([p + [p[0]] * (width - len(p)) for p in polys],
@@ -423,7 +448,7 @@ class Reference:
         d = self.nearest(qx[0] * ones, qy[0] * ones, fi, b * ones, br * ones, self.top,
                          centre)
         hits = fi[np.isfinite(d)]
-        return int(hits.min()) if len(hits) else None
+        return int(self.f.of[hits.min()]) if len(hits) else None
 
     def move(self, start, target, leave_model=None):
         """The Move (x, y, z, face, event, blocked_by, eye) of a straight move from
@@ -629,6 +654,9 @@ class _Walk:
     def _result(self, s, blocked_by):
         x, y = float(self.qx[s]), float(self.qy[s])
         z, face = float(self.z[s]), int(self.face[s])
+        face = int(self.ref.f.of[face]) if face >= 0 else face
+        if blocked_by is not None and blocked_by >= 0:
+            blocked_by = int(self.ref.f.of[blocked_by])
         eye = self._eye(s)
         if blocked_by is not None:
             return Move(x, y, z, face, "blocked", blocked_by, eye)
