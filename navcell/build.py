@@ -9,6 +9,7 @@ import time
 
 import numpy as np
 
+from .arguments import build_arguments
 from .cells import CellStructure
 from .geometry import (
     GRID,
@@ -36,6 +37,7 @@ def build(scene, avatar=None, incremental=False, progress=None):
     given, is called now and then with the fraction done (0 to 1); an exception it raises
     (``navcell.Cancelled``, say) ends the build.
     """
+    build_arguments(scene, avatar, incremental, progress)
     avatar = avatar or Avatar()
     if incremental:
         from .incremental import IncrementalCells

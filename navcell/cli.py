@@ -1,29 +1,39 @@
 """python -m navcell: bake scenes into cell structures, inspect, walk, map and check them.
 
-Exit codes: 0 done, 2 bad input or usage (one line on stderr), 1 anything else.
+Exit codes: 0 done, 2 bad input or usage (one line on stderr), 1 anything else. Progress
+goes to stderr on a terminal, or with --progress; stdout has the results only.
 """
 
 import argparse
 import json
 import math
+import os
 import sys
+import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
 from multiprocessing import get_context
 from pathlib import Path
 
+import numpy as np
+
+from .blender import SUFFIXES as INPUT_SUFFIXES
 from .build import build
-from .check import SPACING, check, report_maps
+from .check import MAX_STATES, SPACING, _walkable_area, check, report_maps
 from .fileformat import load, save
-from .files import write_atomically
-from .picture import render_storeys, write_png
+from .files import check_target, write_atomically
+from .picture import map_size, render_storeys, write_png
 from .scene import PRESETS, Avatar
 from .scenes import DEMO_TOUR, demo_building
+from .sources import nonfinite_coordinate
 from .walker import Walker
 
 FRAME_HZ = 60
 WALK_SPEED = 1.4
 OUTPUT_SUFFIXES = (".navcell.npz", ".navcell.json")
+FILE_SUFFIXES = (".npz", ".json", ".png")    # an -o ending so names a file, not a folder
+MAX_MAP_PIXELS = 1 << 25     # 32 M pixels: 100 MB of image, a few times that to draw it
 
 
 class UsageError(Exception):
@@ -39,16 +49,20 @@ def main(argv=None):
     try:
         args = _parser().parse_args(argv)
         return args.run(args)
-    except (UsageError, ValueError, FileNotFoundError, IsADirectoryError,
+    except (UsageError, ValueError, FileNotFoundError, FileExistsError, IsADirectoryError,
             NotADirectoryError, PermissionError) as exc:
-        print(f"navcell: error: {exc}", file=sys.stderr)
+        print(f"navcell: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("navcell: interrupted", file=sys.stderr)
         return 1
     except Exception as exc:  # the promise is one line, never a traceback
-        print(f"navcell: failed: {type(exc).__name__}: {exc}", file=sys.stderr)
+        print(f"navcell: failed: {type(exc).__name__}: {_one_line(exc)}", file=sys.stderr)
         return 1
+
+
+def _one_line(exc):
+    return "; ".join(line.strip() for line in str(exc).splitlines() if line.strip())
 
 
 def _parser():
@@ -67,6 +81,7 @@ def _parser():
     bake.add_argument("--collection", help="only the visible meshes of this collection")
     bake.add_argument("--objects", help="only these objects (comma-separated names)")
     bake.add_argument("--jobs", type=int, default=1, help="processes for many inputs")
+    _progress_flag(bake)
     _avatar_flags(bake)
     bake.set_defaults(run=run_bake)
 
@@ -106,6 +121,7 @@ def _parser():
     check.add_argument("--spacing", type=float, default=SPACING,
                        help=f"grid spacing of the search ({SPACING})")
     check.add_argument("-o", "--output", default=".", help="folder for the JSON and PNGs")
+    _progress_flag(check)
     check.set_defaults(run=run_check)
 
     demo = sub.add_parser("demo", help="the main job: bake, export and tour a demo building",
@@ -117,6 +133,11 @@ def _parser():
                       help="avatar preset (default: adult)")
     demo.set_defaults(run=run_demo)
     return parser
+
+
+def _progress_flag(parser):
+    parser.add_argument("--progress", action="store_true",
+                        help="report progress on stderr (the default on a terminal)")
 
 
 def _avatar_flags(parser):
@@ -147,15 +168,22 @@ def _point(text):
 # ----- bake ---------------------------------------------------------------------------------
 def run_bake(args):
     avatar = _avatar(args)
+    if args.jobs < 1:
+        raise UsageError("--jobs must be at least 1")
     inputs = [Path(p) for p in args.inputs]
     for path in inputs:
         if not path.is_file():
-            raise FileNotFoundError(f"{path}: no such file")
+            raise FileNotFoundError(f"{path}: no such file" if not path.exists() else
+                                    f"{path}: not a file")
     outputs = _outputs(inputs, Path(args.output))
-    if args.jobs < 1:
-        raise UsageError("--jobs must be at least 1")
+    for path in inputs:
+        if path.suffix.lower() not in INPUT_SUFFIXES:
+            raise UsageError(f"{path}: cannot read {path.suffix or 'files without an ending'}"
+                             f"; supported: {', '.join(INPUT_SUFFIXES)}")
+    outputs[0].parent.mkdir(parents=True, exist_ok=True)
     names = args.objects.split(",") if args.objects else None
-    tasks = [(str(i), str(o), avatar.to_dict(), args.collection, names)
+    progress = _progress_style(args, parallel=args.jobs > 1 and len(inputs) > 1)
+    tasks = [(str(i), str(o), avatar.to_dict(), args.collection, names, progress)
              for i, o in zip(inputs, outputs)]
     if args.jobs == 1 or len(tasks) == 1:
         for task in tasks:
@@ -168,13 +196,14 @@ def run_bake(args):
 
 
 def _outputs(inputs, output):
-    named = output.name.lower().endswith(OUTPUT_SUFFIXES)
-    if named:
+    if output.name.lower().endswith(FILE_SUFFIXES):     # a file, never a folder
+        if not output.name.lower().endswith(OUTPUT_SUFFIXES):
+            raise UsageError(f"-o {output}: a navcell file name ends in .navcell.npz or "
+                             ".navcell.json")
         if len(inputs) > 1:
             raise UsageError(f"-o {output} names one file, but there are {len(inputs)} "
                              "inputs: give a folder")
-        if not output.parent.is_dir():
-            raise FileNotFoundError(f"{output.parent}: no such folder for -o")
+        _check_output_file(output)
         return [output]
     if output.exists() and not output.is_dir():
         raise UsageError(f"-o {output} must end in .navcell.npz or .navcell.json, "
@@ -183,30 +212,118 @@ def _outputs(inputs, output):
     if len(set(targets)) < len(targets):
         twice = next(t for t in targets if targets.count(t) > 1)
         raise UsageError(f"two inputs would both write {twice}: rename one")
-    output.mkdir(parents=True, exist_ok=True)
+    for target in targets:
+        check_target(target)
     return targets
 
 
-def bake_one(source, target, avatar, collection=None, names=None):
-    """Bake one file (in this process); returns the line to report."""
+def _check_output_file(output):
+    """Before any work: the folder of ``output`` exists, and ``output`` is not something
+    a write would refuse to replace."""
+    if not output.parent.is_dir():
+        raise FileNotFoundError(f"{output.parent}: no such folder for -o")
+    check_target(output)
+
+
+def bake_one(source, target, avatar, collection=None, names=None, progress=None):
+    """Bake one file (in this process); returns the line to report. ``progress``: None,
+    or the style of ``_Progress`` to report with."""
+    started = time.perf_counter()
+    problem = nonfinite_coordinate(source)
+    if problem:
+        raise ValueError(f"{source}: {problem}: not a finite number (Blender's importer "
+                         "would silently make it 0)")
+    scene, count = _imported(source, collection, names)
+    if scene.face_count == 0:
+        raise ValueError(f"{source}: its {count} mesh objects have no faces to bake")
+    report = _Progress(f"baking {source}", progress) if progress else None
+    if report:
+        report.note(f"{scene.face_count} faces from {count} objects")
+    cells = build(scene, Avatar(**avatar), progress=report)
+    if report:
+        report.done()
+    if len(cells.pieces) == 0:
+        raise ValueError(f"{source}: none of its {scene.face_count} faces has an area on the "
+                         "snapping grid: nothing to walk on or be stopped by")
+    save(cells, target)
+    stats = cells.stats()
+    ignored = scene.face_count - len(np.unique(cells.pieces.face))
+    note = f", {ignored} without area on the grid ignored" if ignored else ""
+    return (f"{source} -> {target}: {stats['faces']} faces{note}, {stats['cells']} cells, "
+            f"{time.perf_counter() - started:.1f} s")
+
+
+def _imported(source, collection, names):
+    """(SceneMesh, object count) of a file opened or imported by Blender, its importer's
+    chatter and tracebacks kept off the terminal; an importer's failure is a ValueError."""
     import bpy
 
     from .blender import mesh_objects, open_scene, scene_mesh
 
-    started = time.perf_counter()
-    open_scene(source)
-    view_layer = bpy.context.view_layer
-    objects = mesh_objects(view_layer, collection=collection, names=names)
-    if not objects:
-        raise ValueError(f"{source}: no visible mesh objects to bake")
-    scene = scene_mesh(bpy.context.evaluated_depsgraph_get(), objects)
-    print(f"baking {source}: {scene.face_count} faces from {len(objects)} objects",
-          file=sys.stderr, flush=True)
-    cells = build(scene, Avatar(**avatar))
-    save(cells, target)
-    stats = cells.stats()
-    return (f"{source} -> {target}: {stats['faces']} faces, {stats['cells']} cells, "
-            f"{time.perf_counter() - started:.1f} s")
+    with _quiet():
+        try:
+            open_scene(source)
+        except RuntimeError as exc:     # what bpy.ops raise for an importer's error
+            message = _one_line(exc).removeprefix("Error: ")
+            raise ValueError(f"{source}: Blender could not read it: {message}") from None
+        objects = mesh_objects(bpy.context.view_layer, collection=collection, names=names)
+        if not objects:
+            raise ValueError(f"{source}: no visible mesh objects to bake")
+        scene = scene_mesh(bpy.context.evaluated_depsgraph_get(), objects)
+    return scene, len(objects)
+
+
+@contextmanager
+def _quiet():
+    """Send what C code and Python print to the process's stdout and stderr into a
+    temporary file while the block runs (Blender's importers print progress, warnings
+    and, on a corrupt file, a traceback before they fail)."""
+    for stream in (sys.stdout, sys.stderr):
+        stream.flush()
+    saved = [os.dup(1), os.dup(2)]
+    with tempfile.TemporaryFile() as sink:
+        os.dup2(sink.fileno(), 1)
+        os.dup2(sink.fileno(), 2)
+        try:
+            yield
+        finally:
+            for stream in (sys.stdout, sys.stderr):
+                stream.flush()
+            os.dup2(saved[0], 1)
+            os.dup2(saved[1], 2)
+            for fd in saved:
+                os.close(fd)
+
+
+class _Progress:
+    """A progress callback for build and check, reporting on stderr: 'terminal' rewrites
+    one line in place, 'lines' prints a line every tenth of the way."""
+
+    def __init__(self, label, style):
+        self.label, self.style, self.shown = label, style, -1
+
+    def note(self, text):
+        print(f"{self.label}: {text}", file=sys.stderr, flush=True)
+
+    def __call__(self, fraction):
+        percent = int(100 * min(max(fraction, 0.0), 1.0))
+        step = 1 if self.style == "terminal" else 10
+        if percent // step > self.shown // step:
+            self.shown = percent
+            end = "\r" if self.style == "terminal" else "\n"
+            print(f"{self.label}: {percent:3d}%", end=end, file=sys.stderr, flush=True)
+
+    def done(self):
+        if self.style == "terminal" and self.shown >= 0:
+            print(file=sys.stderr, flush=True)
+
+
+def _progress_style(args, parallel=False):
+    """None (no progress), 'terminal' or 'lines' (several processes, or not a terminal)."""
+    terminal = sys.stderr.isatty()
+    if not (args.progress or terminal):
+        return None
+    return "terminal" if terminal and not parallel else "lines"
 
 
 # ----- info, walk, map ----------------------------------------------------------------------
@@ -237,12 +354,18 @@ def _step_text(step):
 
 
 def run_map(args):
-    cells = load(args.file)
     target = Path(args.output)
-    if not target.parent.is_dir():
-        raise FileNotFoundError(f"{target.parent}: no such folder for -o")
+    if target.suffix.lower() != ".png":
+        raise UsageError(f"-o {target}: the map is a PNG: name it .png")
     if args.width < 16:
         raise UsageError("--width must be at least 16 pixels")
+    _check_output_file(target)
+    cells = load(args.file)
+    width, height = map_size(cells, args.width)
+    if width * height > MAX_MAP_PIXELS:
+        most = int(args.width * math.sqrt(MAX_MAP_PIXELS / (width * height)))
+        raise UsageError(f"--width {args.width} would draw {width} x {height} pixels, more "
+                         f"than {MAX_MAP_PIXELS} (the most); use --width {most} or less")
     image, bands = render_storeys(cells, width=args.width)
     write_png(target, image)
     print(f"{target}: {len(bands)} storey panel(s), {image.shape[1]} x {image.shape[0]} px")
@@ -253,16 +376,40 @@ def run_map(args):
 def run_check(args):
     if len(args.start) != 3:
         raise UsageError("--from takes X,Y,Z (a point on or just above the floor)")
+    for flag in ("headroom", "riser", "spacing"):
+        value = getattr(args, flag)
+        if not (math.isfinite(value) and value > 0):
+            raise UsageError(f"--{flag} must be a positive number, got {value}")
     out = Path(args.output)
+    if out.name.lower().endswith(FILE_SUFFIXES):
+        raise UsageError(f"-o {out}: check writes a JSON report and maps: give a folder")
     if out.exists() and not out.is_dir():
         raise UsageError(f"-o {out} exists and is not a folder")
     cells = load(args.file)
+    _check_search_size(cells, args.spacing)
+    stem = Path(args.file).name.split(".")[0]
     out.mkdir(parents=True, exist_ok=True)
+    check_target(out / f"{stem}.check.json")
     avatar = Avatar.preset(args.preset) if args.preset else cells.avatar
-    report = check(cells, args.start, avatar, headroom=args.headroom, riser=args.riser,
-                   spacing=args.spacing)
-    write_check(report, cells, out, Path(args.file).name.split(".")[0])
+    style = _progress_style(args)
+    report = _Progress(f"checking {args.file}", style) if style else None
+    found = check(cells, args.start, avatar, headroom=args.headroom, riser=args.riser,
+                  spacing=args.spacing, progress=report)
+    if report:
+        report.done()
+    write_check(found, cells, out, stem)
     return 0
+
+
+def _check_search_size(cells, spacing):
+    """Refuse, before searching, a spacing that would sample more floor than a search
+    may (the walkable faces' area bounds what it could reach)."""
+    samples = _walkable_area(cells) / spacing ** 2
+    if samples > MAX_STATES:
+        least = math.sqrt(_walkable_area(cells) / MAX_STATES)
+        raise UsageError(f"--spacing {spacing} would search up to {samples:.3g} floor "
+                         f"samples, more than {MAX_STATES}; use --spacing {least:.3g} or "
+                         "more")
 
 
 def write_check(report, cells, out, stem):

@@ -1,19 +1,25 @@
 """``navcell.save`` / ``navcell.load``: the cell structure as a file (docs/FORMAT.md).
 
-Two encodings of one schema: ``.navcell.npz`` (compact: numpy's zip of arrays, read with
-``allow_pickle=False``) and ``.navcell.json`` (readable: every array as a JSON list).
-Loading checks every field, so a truncated, corrupt, inconsistent or future-version file
-raises ``FormatError`` naming the file and the field, and never runs code.
+Two encodings of one schema: ``.navcell.npz`` (compact: numpy's zip of arrays) and
+``.navcell.json`` (readable: every array as a JSON list). Loading trusts nothing: sizes
+are checked against each other before an array is read, no archive member is decompressed
+past what they allow, and the structure is checked (``filecheck``) before it is built, so
+a truncated, corrupt, inconsistent, hostile or future-version file raises ``FormatError``
+naming the file and the field, and never runs code.
 """
 
 import io
 import json
 import math
-import zipfile
+import os
+import stat
 
 import numpy as np
 
+from . import npz
+from .arguments import MAX_COORDINATE, WrongType
 from .cells import CellStructure
+from .filecheck import FIELDS, Invalid, Record, counts_of, fields_of, nbytes, validate
 from .files import write_atomically
 from .geometry import Grid, Pieces
 from .halfedge import Topology
@@ -21,31 +27,12 @@ from .scene import Avatar, SceneMesh
 
 FORMAT = "navcell"
 VERSION = 1
-
-# name: (dtype, trailing shape) of every array a file holds
-ARRAYS = {
-    "vertices": ("float64", (3,)),
-    "polygon_start": ("int64", ()),
-    "polygon_vertex": ("int32", ()),
-    "object_ids": ("int64", ()),
-    "piece_face": ("int32", ()),
-    "piece_walkable": ("bool", ()),
-    "piece_vertical": ("bool", ()),
-    "piece_start": ("int64", ()),
-    "piece_vertex": ("int32", ()),
-    "halfedge_origin": ("int32", ()),
-    "halfedge_twin": ("int32", ()),
-    "halfedge_edge": ("int32", ()),
-    "cell_start": ("int32", ()),
-    "edge_line": ("int32", ()),
-    "edge_ref_start": ("int32", ()),
-    "edge_refs": ("int32", ()),
-    "vertex_xy": ("float64", (2,)),
-    "line_ab": ("int32", (2,)),
-    "line_c": ("int64", ()),
-    "tree_line": ("int32", ()),
-    "tree_children": ("int32", ()),
-}
+SUFFIXES = {".navcell.npz": "npz", ".navcell.json": "json"}
+MAX_META = 1 << 26       # bytes of the meta JSON in an .npz
+# the arrays of an .npz may take at most this many times the file's size: numpy's deflate
+# gives 2-4 on real structures, a zip bomb about 1000
+MAX_EXPANSION = 100
+EXPANSION_SLACK = 1 << 20
 
 
 class FormatError(ValueError):
@@ -54,29 +41,39 @@ class FormatError(ValueError):
 
 def save(cells, path):
     """Write ``cells`` to ``path`` (.navcell.json or .navcell.npz), atomically."""
-    path = str(path)
+    path = _path("save", path)
     write_atomically(path, dumps(cells, _kind(path)))
 
 
 def load(path):
     """Read a structure written by ``save``; same walker behaviour as before saving."""
-    path = str(path)
+    path = _path("load", path)
     kind = _kind(path)
     try:
-        with open(path, "rb") as f:
-            raw = f.read()
+        mode = os.stat(path).st_mode
     except FileNotFoundError:
         raise
     except OSError as exc:
         raise FormatError(f"{path}: cannot read: {exc}") from None
-    return loads(raw, kind, name=path)
+    if not stat.S_ISREG(mode):    # a folder, or a pipe or device that might never end
+        raise FormatError(f"{path}: is not a regular file")
+    try:
+        with open(path, "rb") as f:
+            return _load(f, kind, path)
+    except OSError as exc:
+        raise FormatError(f"{path}: cannot read: {exc}") from None
 
 
 def dumps(cells, kind="npz"):
     """The bytes of a file of ``kind`` 'npz' or 'json' holding ``cells`` (an incremental
     structure is completed first: files hold whole structures)."""
+    if kind not in ("npz", "json"):
+        raise ValueError(f"dumps: kind must be 'npz' or 'json', got {kind!r}")
     if hasattr(cells, "completed"):
         cells = cells.completed()
+    if not isinstance(cells, CellStructure):
+        raise WrongType(f"save: cells must be a navcell.CellStructure, got "
+                        f"{type(cells).__name__}")
     meta, arrays = _to_record(cells)
     if kind == "npz":
         buffer = io.BytesIO()
@@ -91,32 +88,53 @@ def dumps(cells, kind="npz"):
 
 def loads(raw, kind="npz", name="<bytes>"):
     """A structure from the bytes of a file of ``kind``; errors name ``name``."""
-    meta, arrays = (_read_npz if kind == "npz" else _read_json)(name, raw)
-    return _from_record(name, meta, arrays)
+    if kind not in ("npz", "json"):
+        raise ValueError(f"loads: kind must be 'npz' or 'json', got {kind!r}")
+    return _load(io.BytesIO(raw), kind, name)
+
+
+def _path(what, path):
+    try:
+        return os.fsdecode(os.fspath(path))
+    except TypeError:
+        raise WrongType(f"{what}: path must be a file name, got {path!r:.60}") from None
 
 
 def _kind(path):
     lower = path.lower()
-    if lower.endswith(".navcell.npz"):
-        return "npz"
-    if lower.endswith(".navcell.json"):
-        return "json"
+    for suffix, kind in SUFFIXES.items():
+        if lower.endswith(suffix):
+            return kind
     raise ValueError(f"{path}: a navcell file name ends in .navcell.json or .navcell.npz")
+
+
+def _load(stream, kind, name):
+    try:
+        meta, version, arrays, counts = (_read_npz if kind == "npz" else _read_json)(stream)
+        return _structure(meta, version, arrays, counts)
+    except Invalid as exc:
+        raise FormatError(f"{name}: {exc}") from None
+    except npz.ArchiveError as exc:
+        where = "not a readable .navcell.npz file: " if exc.member is None else \
+            f"field {exc.member!r} "
+        raise FormatError(f"{name}: {where}{exc.what}") from None
 
 
 # ----- writing ------------------------------------------------------------------------------
 def _to_record(cells):
     scene, pieces, topo = cells.scene, cells.pieces, cells.topology
-    lengths = np.array([len(p) for p in scene.polygons], dtype=np.int64)
+    # only the vertices faces use: a reader can then bound their number by the corners
+    used = np.zeros(len(scene.vertices), dtype=bool)
+    used[scene.corners] = True
+    new_index = np.cumsum(used) - 1
     arrays = {
-        "vertices": scene.vertices,
-        "polygon_start": np.concatenate([[0], np.cumsum(lengths)]),
-        "polygon_vertex": np.fromiter((v for p in scene.polygons for v in p), np.int64,
-                                      int(lengths.sum())),
+        "vertices": scene.vertices[used],
+        "polygon_start": scene.corner_start,
+        "polygon_vertex": new_index[scene.corners],
         "object_ids": scene.object_ids,
         "piece_face": pieces.face, "piece_walkable": pieces.walkable,
         "piece_vertical": pieces.vertical, "piece_start": pieces.starts,
-        "piece_vertex": pieces.vertex,
+        "piece_vertex": new_index[pieces.vertex],
         "halfedge_origin": topo.origin, "halfedge_twin": topo.twin,
         "halfedge_edge": topo.edge,
         "cell_start": topo.cell_start, "edge_line": topo.edge_line,
@@ -124,7 +142,7 @@ def _to_record(cells):
         "vertex_xy": topo.vertex_xy, "line_ab": cells.line_ab, "line_c": cells.line_c,
         "tree_line": cells.tree_line, "tree_children": cells.tree_children,
     }
-    arrays = {name: np.asarray(a).astype(ARRAYS[name][0]) for name, a in arrays.items()}
+    arrays = {name: np.asarray(a).astype(FIELDS[name].dtype) for name, a in arrays.items()}
     grid = cells.grid
     meta = {
         "format": FORMAT, "version": VERSION,
@@ -137,187 +155,161 @@ def _to_record(cells):
 
 
 # ----- reading ------------------------------------------------------------------------------
-def _read_npz(path, raw):
-    try:
-        with np.load(io.BytesIO(raw), allow_pickle=False) as archive:
-            names = set(archive.files)
-            missing = ({"meta"} | set(ARRAYS)) - names
-            if missing:
-                raise FormatError(f"{path}: field {sorted(missing)[0]!r} is missing")
-            meta_bytes = archive["meta"]
-            arrays = {name: archive[name] for name in ARRAYS}
-    except FormatError:
-        raise
-    except (zipfile.BadZipFile, ValueError, OSError, EOFError, KeyError) as exc:
-        raise FormatError(f"{path}: not a readable .navcell.npz file ({exc})") from None
-    if meta_bytes.dtype != np.uint8 or meta_bytes.ndim != 1:
-        raise FormatError(f"{path}: field 'meta' must be bytes of JSON")
-    return _parse_meta(path, meta_bytes.tobytes()), arrays
+def _read_npz(stream):
+    """(meta, version, arrays, counts) of an .npz: the meta and every header first, the
+    arrays only once their sizes fit each other and the file."""
+    size = stream.seek(0, io.SEEK_END)
+    stream.seek(0)
+    archive = npz.open_archive(stream)
+    with archive:
+        found = npz.members(archive)
+        if "meta" not in found:
+            raise Invalid("meta", "is missing: not a .navcell.npz file")
+        head = found["meta"]
+        if head.dtype != np.uint8 or len(head.shape) != 1 or head.nbytes > MAX_META:
+            raise Invalid("meta", f"must be up to {MAX_META} bytes of JSON (uint8)")
+        meta, version = _parse_meta(npz.read(archive, head).tobytes())
+        counts = counts_of({name: (m.dtype, m.shape) for name, m in found.items()}, version)
+        need = nbytes(version, counts)
+        if need > MAX_EXPANSION * size + EXPANSION_SLACK:
+            raise Invalid("meta", f"comes with arrays of {need} bytes, more than "
+                          f"{MAX_EXPANSION} times the file's {size}: not a real structure "
+                          "(a zip bomb?)")
+        arrays = {name: _as_field(name, npz.read(archive, found[name]))
+                  for name in fields_of(version)}
+    return meta, version, arrays, counts
 
 
-def _read_json(path, raw):
-    record = _parse_meta(path, raw)
+def _read_json(stream):
+    record, version = _parse_meta(stream.read())
     stored = record.get("arrays")
     if not isinstance(stored, dict):
-        raise FormatError(f"{path}: field 'arrays' must be an object")
-    arrays = {}
-    for name, (dtype, _) in ARRAYS.items():
+        raise Invalid("arrays", "must be an object")
+    entries = {}
+    for name, field in fields_of(version).items():
         entry = stored.get(name)
         if not isinstance(entry, dict) or not {"dtype", "shape", "data"} <= set(entry):
-            raise FormatError(f"{path}: field 'arrays.{name}' is missing or malformed")
+            raise Invalid(f"arrays.{name}", "is missing or malformed")
+        if entry["dtype"] != field.dtype:
+            raise Invalid(f"arrays.{name}.dtype", f"is {entry['dtype']!r:.40}, expected "
+                          f"{field.dtype!r}")
         shape = entry["shape"]
-        if not isinstance(shape, list) or not all(isinstance(n, int) and n >= 0
-                                                  for n in shape):
-            raise FormatError(f"{path}: field 'arrays.{name}.shape' must be a list of sizes")
+        if not isinstance(shape, list) or not all(type(n) is int and n >= 0 for n in shape):
+            raise Invalid(f"arrays.{name}.shape", "must be a list of sizes")
         data = entry["data"]
         if not isinstance(data, list) or len(data) != math.prod(shape):
-            raise FormatError(f"{path}: field 'arrays.{name}.data' does not fit its shape "
-                              f"{shape}")
-        if entry["dtype"] != dtype:
-            raise FormatError(f"{path}: field 'arrays.{name}.dtype' is {entry['dtype']!r}, "
-                              f"expected {dtype!r}")
-        kinds = (bool,) if dtype == "bool" else ((int, float) if dtype.startswith("float")
-                                                 else (int,))
-        if not all(isinstance(v, kinds) and (dtype == "bool" or not isinstance(v, bool))
-                   for v in data):
-            raise FormatError(f"{path}: field 'arrays.{name}.data' holds values that are not "
-                              f"{dtype}")
-        try:
-            arrays[name] = np.array(data, dtype=dtype).reshape(shape)
-        except (OverflowError, ValueError) as exc:
-            raise FormatError(f"{path}: field 'arrays.{name}': {exc}") from None
-    return record, arrays
+            raise Invalid(f"arrays.{name}.data", f"does not fit its shape {shape}")
+        entries[name] = (np.dtype(field.dtype), shape, data)
+    counts = counts_of({name: (dtype, shape) for name, (dtype, shape, _) in entries.items()},
+                       version)
+    arrays = {name: _json_array(name, *entry) for name, entry in entries.items()}
+    return record, version, arrays, counts
 
 
-def _parse_meta(path, raw):
+def _json_array(name, dtype, shape, data):
+    if dtype.kind == "b":
+        ok = all(type(v) is bool for v in data)
+    elif dtype.kind == "f":
+        ok = all(type(v) is float or type(v) is int for v in data)
+    else:
+        ok = all(type(v) is int for v in data)
+    if not ok:
+        raise Invalid(f"arrays.{name}.data", f"holds values that are not {dtype}")
+    try:
+        return np.array(data, dtype=dtype).reshape(shape)
+    except (OverflowError, ValueError):
+        raise Invalid(f"arrays.{name}.data", f"holds values beyond {dtype}") from None
+
+
+def _as_field(name, array):
+    """An array of the field's own dtype (native byte order, integers range-checked)."""
+    want = np.dtype(FIELDS[name].dtype)
+    if array.dtype == want:
+        return array
+    if want.kind in "iu" and len(array):
+        info = np.iinfo(want)
+        if array.min() < info.min or array.max() > info.max:
+            raise Invalid(name, f"holds values beyond {want}")
+    return array.astype(want)
+
+
+def _parse_meta(raw):
+    """(meta, version) of the JSON text of a file's meta (or of a whole .json file)."""
     try:
         meta = json.loads(raw.decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise FormatError(f"{path}: not valid JSON ({exc})") from None
+    except (UnicodeDecodeError, ValueError, RecursionError) as exc:
+        # ValueError: bad JSON, or an integer of thousands of digits; RecursionError:
+        # nesting deeper than the parser goes
+        raise Invalid("meta", f"is not valid JSON ({str(exc)[:80]})") from None
     if not isinstance(meta, dict) or meta.get("format") != FORMAT:
-        raise FormatError(f"{path}: field 'format' must be {FORMAT!r}: not a navcell file")
+        raise Invalid("format", f"must be {FORMAT!r}: not a navcell file")
     version = meta.get("version")
-    if not isinstance(version, int) or isinstance(version, bool):
-        raise FormatError(f"{path}: field 'version' must be an integer")
+    if type(version) is not int:
+        raise Invalid("version", "must be an integer")
     if version > VERSION:
-        raise FormatError(f"{path}: field 'version' is {version}, newer than this reader "
-                          f"(version {VERSION}); update NavCell Walk")
+        raise Invalid("version", f"is {version}, newer than this reader (version "
+                      f"{VERSION}); update NavCell Walk")
     if version < 1:
-        raise FormatError(f"{path}: field 'version' is {version}, not a known version")
-    return meta
+        raise Invalid("version", f"is {version}, not a known version")
+    return meta, version
 
 
-def _from_record(path, meta, arrays):
-    def fail(field, what):
-        raise FormatError(f"{path}: field {field!r} {what}")
+def _grid(meta):
+    grid = meta.get("grid")
+    if not isinstance(grid, dict) or not {"origin_x", "origin_y", "scale"} <= set(grid):
+        raise Invalid("grid", "must hold origin_x, origin_y and scale")
+    origin_x, origin_y, scale = (_number(f"grid.{k}", grid[k])
+                                 for k in ("origin_x", "origin_y", "scale"))
+    if not (abs(origin_x) <= MAX_COORDINATE and abs(origin_y) <= MAX_COORDINATE):
+        raise Invalid("grid", f"has an origin beyond +-{MAX_COORDINATE:g}")
+    if not scale > 0 or math.frexp(scale)[0] != 0.5:
+        raise Invalid("grid.scale", f"must be a positive power of two, got {scale!r}")
+    return Grid(origin_x, origin_y, scale)
 
-    for name, (dtype, tail) in ARRAYS.items():
-        a = arrays[name]
-        if a.dtype != np.dtype(dtype) and not (np.issubdtype(a.dtype, np.integer)
-                                               and dtype.startswith("int")):
-            fail(name, f"has dtype {a.dtype}, expected {dtype}")
-        if a.ndim != 1 + len(tail) or a.shape[1:] != tail:
-            fail(name, f"has shape {a.shape}, expected (n, {', '.join(map(str, tail))})"
-                 if tail else f"has shape {a.shape}, expected a flat array")
+
+def _number(field, value):
+    if type(value) not in (int, float):
+        raise Invalid(field, f"must be a number, got {value!r:.40}")
     try:
-        avatar = Avatar(**meta.get("avatar", {}))
-    except (TypeError, ValueError) as exc:
-        fail("avatar", f"is not a valid avatar: {exc}")
-    grid_meta = meta.get("grid")
-    if not isinstance(grid_meta, dict):
-        fail("grid", "must be an object")
+        value = float(value)
+    except OverflowError:
+        raise Invalid(field, "is too large a number") from None
+    if not math.isfinite(value):
+        raise Invalid(field, f"must be finite, got {value!r}")
+    return value
+
+
+def _avatar(meta):
+    settings = meta.get("avatar")
+    if not isinstance(settings, dict):
+        raise Invalid("avatar", "must be an object")
     try:
-        grid = Grid(grid_meta["origin_x"], grid_meta["origin_y"], grid_meta["scale"])
-    except (KeyError, TypeError, ValueError):
-        fail("grid", "must hold origin_x, origin_y and scale")
-    if not all(math.isfinite(v) for v in (grid.origin_x, grid.origin_y, grid.scale)) \
-            or grid.scale <= 0:
-        fail("grid", "must be finite with a positive scale")
-    a = arrays
-    nv = len(a["vertices"])
-    _offsets(fail, "polygon_start", a["polygon_start"], len(a["polygon_vertex"]))
-    _in_range(fail, "polygon_vertex", a["polygon_vertex"], 0, nv)
-    starts = a["polygon_start"]
-    polygons = [a["polygon_vertex"][starts[i]:starts[i + 1]].tolist()
-                for i in range(len(starts) - 1)]
-    if len(a["object_ids"]) != len(polygons):
-        fail("object_ids", f"has {len(a['object_ids'])} entries for {len(polygons)} polygons")
-    try:
-        scene = SceneMesh(a["vertices"], polygons, a["object_ids"])
-    except ValueError as exc:
-        fail("vertices/polygons", f"are not a valid scene: {exc}")
-    pieces_n = len(a["piece_face"])
-    for name in ("piece_walkable", "piece_vertical"):
-        if len(a[name]) != pieces_n:
-            fail(name, f"has {len(a[name])} entries for {pieces_n} pieces")
-    _in_range(fail, "piece_face", a["piece_face"], 0, len(polygons))
-    _offsets(fail, "piece_start", a["piece_start"], len(a["piece_vertex"]), pieces_n)
-    _in_range(fail, "piece_vertex", a["piece_vertex"], 0, nv)
-    if (np.diff(a["piece_start"]) < 3).any():
-        fail("piece_start", "gives a piece fewer than three corners")
-    halfedges = len(a["halfedge_origin"])
-    for name in ("halfedge_twin", "halfedge_edge"):
-        if len(a[name]) != halfedges:
-            fail(name, f"has {len(a[name])} entries for {halfedges} half-edges")
-    _offsets(fail, "cell_start", a["cell_start"], halfedges)
-    cells_n = len(a["cell_start"]) - 1
-    if (np.diff(a["cell_start"]) < 3).any():
-        fail("cell_start", "gives a cell fewer than three half-edges")
-    _in_range(fail, "halfedge_origin", a["halfedge_origin"], 0, len(a["vertex_xy"]))
-    _in_range(fail, "halfedge_twin", a["halfedge_twin"], -1, halfedges)
-    twin = a["halfedge_twin"]
-    inner = np.flatnonzero(twin >= 0)
-    if (twin[twin[inner]] != inner).any():
-        fail("halfedge_twin", "is not an involution (twin of twin must be the half-edge)")
-    edges_n = len(a["edge_line"])
-    _in_range(fail, "halfedge_edge", a["halfedge_edge"], 0, edges_n)
-    if (a["halfedge_edge"][inner] != a["halfedge_edge"][twin[inner]]).any():
-        fail("halfedge_edge", "differs between a half-edge and its twin")
-    lines_n = len(a["line_ab"])
-    if len(a["line_c"]) != lines_n:
-        fail("line_c", f"has {len(a['line_c'])} entries for {lines_n} lines")
-    if (a["line_ab"] == 0).all(axis=1).any():
-        fail("line_ab", "holds a line with a = b = 0")
-    _in_range(fail, "edge_line", a["edge_line"], 0, lines_n)
-    _offsets(fail, "edge_ref_start", a["edge_ref_start"], len(a["edge_refs"]), edges_n)
-    _in_range(fail, "edge_refs", a["edge_refs"], 0, pieces_n)
-    if not np.isfinite(a["vertex_xy"]).all():
-        fail("vertex_xy", "holds a non-finite coordinate")
-    nodes = len(a["tree_line"])
-    if len(a["tree_children"]) != nodes or nodes == 0:
-        fail("tree_children", f"must have one entry per tree node ({nodes})")
-    tree_line = a["tree_line"]
-    inner_nodes = tree_line >= 0
-    _in_range(fail, "tree_line", tree_line[inner_nodes], 0, lines_n)
-    leaves = -2 - tree_line[~inner_nodes]
-    if len(leaves) != cells_n or not np.array_equal(np.sort(leaves), np.arange(cells_n)):
-        fail("tree_line", "does not name every cell exactly once as a leaf")
-    _in_range(fail, "tree_children", a["tree_children"][inner_nodes], 1, nodes - 1)
+        return Avatar(**settings)
+    except (TypeError, ValueError, OverflowError) as exc:
+        raise Invalid("avatar", f"is not a valid avatar: {exc}") from None
+
+
+def _structure(meta, version, arrays, counts):
+    """The CellStructure of a file's checked meta and arrays."""
+    grid, avatar = _grid(meta), _avatar(meta)
     face_edges = meta.get("face_edges", 0)
-    build_seconds = meta.get("build_seconds", 0.0)
-    if not isinstance(face_edges, int) or not isinstance(build_seconds, (int, float)):
-        fail("face_edges/build_seconds", "must be numbers")
+    if type(face_edges) is not int or not 0 <= face_edges < 2 ** 53:
+        raise Invalid("face_edges", "must be a count")
+    build_seconds = _number("build_seconds", meta.get("build_seconds", 0.0))
+    validate(Record(arrays, counts, grid, version))
+    a = arrays
+    starts = a["polygon_start"]
+    flat = a["polygon_vertex"].astype(np.int64).tolist()
+    polygons = [flat[s:e] for s, e in zip(starts[:-1].tolist(), starts[1:].tolist())]
+    scene = SceneMesh._checked_parts(a["vertices"], polygons, a["object_ids"])
     pieces = Pieces(a["piece_face"].astype(np.int64), a["piece_walkable"],
                     a["piece_vertical"], a["piece_start"].astype(np.int64),
                     a["piece_vertex"].astype(np.int64), scene.vertices, grid)
-    topology = Topology(origin=a["halfedge_origin"], twin=twin, edge=a["halfedge_edge"],
-                        cell_start=a["cell_start"],
+    topology = Topology(origin=a["halfedge_origin"], twin=a["halfedge_twin"],
+                        edge=a["halfedge_edge"], cell_start=a["cell_start"],
                         edge_line=a["edge_line"], vertex_xy=a["vertex_xy"])
     lines = np.column_stack([a["line_ab"].astype(np.int64), a["line_c"]])
-    return CellStructure(scene, avatar, grid, pieces, lines, (tree_line, a["tree_children"]),
-                         topology, (a["edge_ref_start"], a["edge_refs"]),
-                         face_edge_count=face_edges, build_seconds=float(build_seconds))
-
-
-def _offsets(fail, name, offsets, total, count=None):
-    """CSR offsets: start at 0, never decrease, end at ``total`` (and hold count + 1)."""
-    if count is not None and len(offsets) != count + 1:
-        fail(name, f"has {len(offsets)} offsets for {count} rows (expected {count + 1})")
-    if len(offsets) == 0 or offsets[0] != 0 or offsets[-1] != total or \
-            (np.diff(offsets) < 0).any():
-        fail(name, f"must rise from 0 to {total}")
-
-
-def _in_range(fail, name, values, lo, hi):
-    if len(values) and (values.min() < lo or values.max() >= hi):
-        fail(name, f"holds an index outside {lo}..{hi - 1}")
+    return CellStructure(scene, avatar, grid, pieces, lines,
+                         (a["tree_line"], a["tree_children"]), topology,
+                         (a["edge_ref_start"], a["edge_refs"]), face_edge_count=face_edges,
+                         build_seconds=build_seconds)

@@ -15,6 +15,7 @@ BACKGROUND = (250, 250, 248)
 EDGE = (150, 150, 160)
 FACE_EDGE = (40, 40, 60)
 PATH = (220, 40, 30)
+GAP = 12               # pixels between storey panels
 
 
 def render_storeys(cells, path=None, width=900):
@@ -33,7 +34,7 @@ def render_storeys(cells, path=None, width=900):
                           dtype=np.int32)
         legs = None if path is None else [(x, y) if lo <= z < hi else None for x, y, z in path]
         panels.append(render_map(cells, legs, width=width, counts=counts))
-    gap = np.full((panels[0].shape[0], 12, 3), 255, dtype=np.uint8)
+    gap = np.full((panels[0].shape[0], GAP, 3), 255, dtype=np.uint8)
     joined = [panels[0]]
     for panel in panels[1:]:
         joined += [gap, panel]
@@ -73,18 +74,11 @@ def render_map(cells, path=None, width=900, region=None, counts=None):
     the number of faces over it), with an optional walked ``path`` of (x, y) points
     (None entries break the line)."""
     grid = cells.grid
-    verts = cells.scene.vertices
     if region is None:
-        if len(verts):
-            (x0, y0), (x1, y1) = verts[:, :2].min(axis=0), verts[:, :2].max(axis=0)
-        else:
-            x0 = y0 = 0.0
-            x1 = y1 = 1.0
-        pad = 0.03 * max(x1 - x0, y1 - y0, 1e-9)
-        region = (x0 - pad, y0 - pad, x1 + pad, y1 + pad)
+        region = scene_region(cells)
     x0, y0, x1, y1 = region
     scale = width / (x1 - x0)
-    height = max(1, int(round((y1 - y0) * scale)))
+    height = _panel_height(region, width)
     image = np.empty((height, width, 3), dtype=np.uint8)
     image[:] = BACKGROUND
     if counts is None:
@@ -109,6 +103,29 @@ def render_map(cells, path=None, width=900, region=None, counts=None):
             _line(image, (a[0] - x0) * scale, (y1 - a[1]) * scale, (b[0] - x0) * scale,
                   (y1 - b[1]) * scale, PATH, thick=True)
     return image
+
+
+def scene_region(cells):
+    """(x0, y0, x1, y1): the scene's bounding box with a small margin, world units."""
+    verts = cells.scene.vertices
+    if len(verts):
+        (x0, y0), (x1, y1) = verts[:, :2].min(axis=0), verts[:, :2].max(axis=0)
+    else:
+        x0 = y0 = 0.0
+        x1 = y1 = 1.0
+    pad = 0.03 * max(x1 - x0, y1 - y0, 1e-9)
+    return (x0 - pad, y0 - pad, x1 + pad, y1 + pad)
+
+
+def _panel_height(region, width):
+    x0, y0, x1, y1 = region
+    return max(1, int(round((y1 - y0) * width / (x1 - x0))))
+
+
+def map_size(cells, width=900):
+    """(width, height) in pixels of what ``render_storeys`` draws: known before drawing."""
+    panels = len(storeys(cells))
+    return panels * width + GAP * (panels - 1), _panel_height(scene_region(cells), width)
 
 
 def _shades(counts):

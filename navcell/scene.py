@@ -2,10 +2,13 @@
 
 import itertools
 import math
+import numbers
 import operator
 from dataclasses import dataclass, fields, replace
 
 import numpy as np
+
+from .arguments import MAX_COORDINATE, WrongType, integer
 
 MIN_RADIUS = 0.001   # RULES.md: a radius is 0 or at least this (smaller models nothing)
 
@@ -17,29 +20,18 @@ class SceneMesh:
     """
 
     def __init__(self, vertices, polygons, object_ids=None):
+        verts = _checked_vertices(vertices)
         try:
-            verts = np.asarray(vertices, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ValueError("vertices must be a (V, 3) array of numbers") from None
-        if verts.ndim != 2 or verts.shape[1] != 3:
-            raise ValueError(f"vertices must be a (V, 3) array, got shape {verts.shape}")
-        bad = ~np.isfinite(verts).all(axis=1)
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
-            raise ValueError(f"vertex {i} has a non-finite coordinate: {verts[i].tolist()}")
-        polys = [_checked_polygon(i, p, len(verts)) for i, p in enumerate(polygons)]
-        if object_ids is None:
-            ids = np.zeros(len(polys), dtype=np.int64)
-        else:
-            ids = np.asarray(object_ids)
-            if ids.shape != (len(polys),) or not np.issubdtype(ids.dtype, np.integer):
-                raise ValueError(
-                    f"object_ids must be {len(polys)} integers (one per polygon), "
-                    f"got shape {ids.shape} of {ids.dtype}")
+            items = list(polygons)
+        except TypeError:
+            raise WrongType(f"polygons must be a sequence of vertex-index sequences, got "
+                            f"{polygons!r:.80}") from None
+        polys = [_checked_polygon(i, p, len(verts)) for i, p in enumerate(items)]
         self.vertices = verts
         self.polygons = polys
-        self.object_ids = ids.astype(np.int64)
+        self.object_ids = _checked_object_ids(object_ids, len(polys))
         self._set_corners()
+        _check_grid_resolution(self)
 
     def _set_corners(self):
         """The polygons as arrays too (CSR: ``corner_start``, ``corners``) and their boxes,
@@ -73,7 +65,8 @@ class SceneMesh:
         part = SceneMesh(vertices, polygons)
         offset = len(self.vertices)
         shifted = [[v + offset for v in poly] for poly in part.polygons]
-        ids = np.full(len(shifted), operator.index(object_id), dtype=np.int64)
+        ids = np.full(len(shifted), integer("with_object", "object_id", object_id),
+                      dtype=np.int64)
         return SceneMesh._checked_parts(np.vstack([self.vertices, part.vertices]),
                                         self.polygons + shifted,
                                         np.concatenate([self.object_ids, ids]))
@@ -81,7 +74,7 @@ class SceneMesh:
     def without_object(self, object_id):
         """This scene without the faces of ``object_id``; later faces move up, unused
         vertices go."""
-        keep = self.object_ids != operator.index(object_id)
+        keep = self.object_ids != integer("without_object", "object_id", object_id)
         if keep.all():
             known = ", ".join(map(str, np.unique(self.object_ids).tolist()))
             raise ValueError(f"no faces belong to object {object_id} (objects: {known})")
@@ -95,13 +88,48 @@ class SceneMesh:
                                         self.object_ids[keep])
 
 
-def _checked_polygon(index, polygon, vertex_count):
+def _checked_vertices(vertices):
     try:
-        poly = [operator.index(v) for v in polygon]
-    except TypeError:
-        raise ValueError(
-            f"polygon {index} is not a sequence of integer vertex indices: {polygon!r}") \
-            from None
+        raw = np.asarray(vertices)
+    except (TypeError, ValueError):
+        raise ValueError("vertices must be a (V, 3) array of numbers") from None
+    if raw.size == 0:
+        raw = raw.reshape(0, 3)
+    if raw.dtype.kind == "O" and all(isinstance(v, numbers.Real) and not isinstance(v, bool)
+                                     for v in raw.flat):
+        raw = raw.astype(np.float64)
+    if raw.dtype.kind not in "iuf":
+        what = {"b": "True/False", "c": "complex numbers"}.get(raw.dtype.kind, raw.dtype)
+        raise WrongType(f"vertices must be a (V, 3) array of numbers, got {what}")
+    if raw.ndim != 2 or raw.shape[1] != 3:
+        raise ValueError(f"vertices must be a (V, 3) array, got shape {raw.shape}")
+    verts = raw.astype(np.float64)
+    bad = ~np.isfinite(verts).all(axis=1)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(f"vertex {i} has a non-finite coordinate: {verts[i].tolist()}")
+    far = (np.abs(verts) > MAX_COORDINATE).any(axis=1)
+    if far.any():
+        i = int(np.flatnonzero(far)[0])
+        raise ValueError(f"vertex {i} {verts[i].tolist()} has a coordinate beyond "
+                         f"+-{MAX_COORDINATE:g}, more than the snapping grid's float64 "
+                         "arithmetic can represent")
+    return verts
+
+
+def _checked_polygon(index, polygon, vertex_count):
+    if isinstance(polygon, np.ndarray) and polygon.dtype.kind in "iu":
+        poly = polygon.tolist()
+    else:
+        try:
+            values = list(polygon)
+            if any(isinstance(v, (bool, np.bool_)) for v in values):
+                raise TypeError
+            poly = [operator.index(v) for v in values]
+        except TypeError:
+            raise WrongType(
+                f"polygon {index} is not a sequence of integer vertex indices: "
+                f"{polygon!r:.80}") from None
     if len(poly) < 3:
         raise ValueError(f"polygon {index} has fewer than three vertices: {poly}")
     for v in poly:
@@ -111,6 +139,41 @@ def _checked_polygon(index, polygon, vertex_count):
     if len(set(poly)) != len(poly):
         raise ValueError(f"polygon {index} repeats a vertex index: {poly}")
     return poly
+
+
+def _checked_object_ids(object_ids, count):
+    if object_ids is None:
+        return np.zeros(count, dtype=np.int64)
+    ids = np.asarray(object_ids)
+    if ids.shape != (count,):
+        raise ValueError(f"object_ids must be {count} integers (one per polygon), "
+                         f"got shape {ids.shape}")
+    if ids.dtype.kind == "O":      # Python integers too big for int64 land here
+        return np.array([integer("SceneMesh", f"object_ids[{i}]", v)
+                         for i, v in enumerate(ids.tolist())], dtype=np.int64)
+    if count and ids.dtype.kind not in "iu":
+        raise WrongType(f"object_ids must be integers, got {ids.dtype}")
+    if ids.dtype.kind == "u" and count and ids.max() > np.iinfo(np.int64).max:
+        i = int(np.argmax(ids))
+        raise ValueError(f"object_ids[{i}] = {ids[i]} does not fit int64")
+    return ids.astype(np.int64)
+
+
+def _check_grid_resolution(scene):
+    """The snapping grid puts 2^24 units across the faces' extent; float64 must still tell
+    those units apart where the faces are, or snapping and the walker's small back-offs
+    lose their meaning."""
+    if scene.face_count == 0:
+        return
+    lo, hi = scene.face_lo.min(axis=0), scene.face_hi.max(axis=0)
+    extent = float((hi - lo).max())
+    far = float(np.abs(np.concatenate([lo, hi])).max())
+    if extent > 0 and far > extent * 2.0 ** (52 - 24):
+        raise ValueError(
+            f"the faces span {extent:g} units at {far:g} from the origin: float64 numbers "
+            f"there are {far * 2.0 ** -52:g} apart, coarser than the snapping grid's unit "
+            f"({extent * 2.0 ** -24:g}, 1/2^24 of the span); move the scene nearer the "
+            "origin")
 
 
 @dataclass(frozen=True)

@@ -10,6 +10,7 @@ refined by bisection; a cached disk that no obstacle reaches lets most frames sk
 
 import math
 
+from .arguments import walker_move, walker_place
 from .cells import UNRESOLVED
 
 EPS_H = 1e-9          # height noise: a face must rise more than this to take over the floor
@@ -168,7 +169,7 @@ class Walker:
 
     def place(self, x, y, z=None):
         """Stand on the highest walkable face at (x, y) within a step of ``z`` (RULES.md)."""
-        _check_point("place", x, y, *(() if z is None else (z,)))
+        walker_place(self._grid, x, y, z)
         gx, gy = self._grid.to_grid(float(x), float(y))
         cell, faces = self.cells.faces_at(gx, gy)
         self._version = self.cells.version
@@ -241,8 +242,7 @@ class Walker:
 
     def move(self, x, y, slide=True):
         """Walk straight toward (x, y); see RULES.md for where it stops and why."""
-        if not (math.isfinite(x) and math.isfinite(y)):
-            _check_point("move", x, y)
+        walker_move(self._grid, x, y, slide)
         if not self._placed:
             raise RuntimeError("Walker.move: place the walker first (Walker.place)")
         if self._version != self.cells.version:
@@ -621,19 +621,6 @@ class Walker:
 
 
 # ----- helpers on plain floats --------------------------------------------------------------
-def _check_point(what, *coordinates):
-    for value in coordinates:
-        try:
-            finite = math.isfinite(value)
-        except TypeError:
-            raise ValueError(f"Walker.{what}: coordinates must be numbers, got {value!r}") \
-                from None
-        if not finite:
-            raise ValueError(f"Walker.{what}: coordinates must be finite, got "
-                             f"{tuple(coordinates)}")
-
-
-
 def _first_in_band(h0, hd, zmin, zmax, f0, fd, knee, clear, ta, tb):
     """First t in [ta, tb] where clamp(h0 + hd t) - (f0 + fd t) lies in (knee, clear)."""
     # the clamp makes h piecewise linear: split where it meets zmin and zmax

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import navcell
-from navcell.fileformat import ARRAYS
+from navcell.filecheck import FIELDS
 from navcell.scenes import demo_building
 
 
@@ -54,7 +54,7 @@ def test_json_is_readable(cells, tmp_path):
     record = json.loads(path.read_text())
     assert record["format"] == "navcell" and record["version"] == 1
     assert record["avatar"]["eye_height"] == 1.6
-    assert set(record["arrays"]) == set(ARRAYS)
+    assert set(record["arrays"]) == set(FIELDS)
 
 
 def test_bad_names_and_missing_files(cells, tmp_path):
@@ -110,20 +110,20 @@ CORRUPTIONS = {
     "not navcell": (lambda a: _meta(a, format="other"), "'format'"),
     "bad avatar": (lambda a: _meta(a, avatar={"eye_height": 3.0}), "'avatar'"),
     "bad grid": (lambda a: _meta(a, grid={"origin_x": 0, "origin_y": 0, "scale": -1}),
-                 "'grid'"),
+                 "'grid.scale'"),
     "missing field": (lambda a: a.pop("halfedge_twin"), "'halfedge_twin' is missing"),
     "wrong dtype": (lambda a: a.update(vertex_xy=a["vertex_xy"].astype(np.float32)),
                     "'vertex_xy' has dtype"),
     "wrong shape": (lambda a: a.update(line_ab=a["line_ab"][:, :1]), "'line_ab' has shape"),
     "twin out of range": (lambda a: a["halfedge_twin"].__setitem__(0, 10 ** 6),
-                          "'halfedge_twin' holds an index"),
+                          "'halfedge_twin' holds 1000000, an index outside"),
     "twin not mutual": (lambda a: a["halfedge_twin"].__setitem__(
         int(np.flatnonzero(a["halfedge_twin"] >= 0)[0]),
         int(np.flatnonzero(a["halfedge_twin"] >= 0)[5])), "'halfedge_twin'"),
     "ref out of range": (lambda a: a["edge_refs"].__setitem__(0, -3), "'edge_refs'"),
     "offsets backwards": (lambda a: a["cell_start"].__setitem__(3, 0), "'cell_start'"),
     "vertex nan": (lambda a: a["vertices"].__setitem__((0, 0), np.nan),
-                   "'vertices/polygons'"),
+                   "'vertices' holds a value that is not a finite"),
     "polygon index": (lambda a: a["polygon_vertex"].__setitem__(0, 10 ** 6),
                       "'polygon_vertex'"),
     "leaf twice": (lambda a: a["tree_line"].__setitem__(
