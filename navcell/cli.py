@@ -314,7 +314,8 @@ class _Progress:
             print(f"{self.label}: {percent:3d}%", end=end, file=sys.stderr, flush=True)
 
     def done(self):
-        if self.style == "terminal" and self.shown >= 0:
+        self(1.0)
+        if self.style == "terminal":
             print(file=sys.stderr, flush=True)
 
 

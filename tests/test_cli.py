@@ -5,6 +5,7 @@ import math
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -206,3 +207,122 @@ def test_demo_is_the_main_job(tmp_path):
     assert report["reachable_area"] > 400 and report["low_headroom"]
     assert (tmp_path / "demo.check-storey2.png").exists()
     assert math.isclose(navcell.load(tmp_path / "demo.navcell.npz").avatar.radius, 0.25)
+
+
+# ----- hardening: bad inputs, outputs that must not be replaced, limits, progress ------------
+def one_line_error(done, message):
+    lines = done.stderr.strip().splitlines()
+    assert done.returncode == 2, done.stderr
+    assert len(lines) == 1 and message in lines[0] and "Traceback" not in done.stderr, \
+        done.stderr
+    return lines[0]
+
+
+@pytest.mark.parametrize("suffix", FORMATS)
+def test_corrupt_inputs_exit_2_with_one_line(tmp_path, suffix):
+    bad = tmp_path / f"bad{suffix}"
+    bad.write_bytes(np.random.default_rng(len(suffix)).integers(0, 256, 3000, np.uint8)
+                    .tobytes())
+    out = tmp_path / "bad.navcell.npz"
+    done = run_cli("bake", bad, "-o", out)
+    one_line_error(done, str(bad))
+    assert done.stdout == "" and not out.exists()
+
+
+NONFINITE = {
+    "nan.obj": "v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n",
+    "inf.obj": "v 0 0 0\nv 1 0 1e999\nv 0 1 0\nf 1 2 3\n",
+    "nan.stl": "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 nan\nvertex 1 0 0\n"
+               "vertex 0 1 0\nendloop\nendfacet\nendsolid x\n",
+    "inf.ply": "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+               "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+               "end_header\n0 0 0\n1 0 inf\n0 1 0\n3 0 1 2\n",
+}
+
+
+@pytest.mark.parametrize("name", NONFINITE)
+def test_nonfinite_coordinates_are_refused_not_zeroed(tmp_path, name):
+    source = tmp_path / name
+    source.write_text(NONFINITE[name])
+    done = run_cli("bake", source, "-o", tmp_path / "x.navcell.npz")
+    one_line_error(done, "not a finite number")
+
+
+@pytest.mark.parametrize("text, message", [
+    ("v 0 0 0\nv 1 0 0\nv 0 1 0\n", "no faces to bake"),
+    ("v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n", "has an area on the snapping grid"),
+])
+def test_empty_imports_are_errors(tmp_path, text, message):
+    source = tmp_path / "empty.obj"
+    source.write_text(text)
+    done = run_cli("bake", source, "-o", tmp_path / "x.navcell.npz")
+    one_line_error(done, message)
+
+
+def test_outputs_never_replace_links_pipes_or_folders(demo_file, tmp_path, stair_obj):
+    (tmp_path / "kept.png").write_bytes(b"keep")
+    (tmp_path / "link.png").symlink_to(tmp_path / "kept.png")
+    os.mkfifo(tmp_path / "pipe.png")
+    (tmp_path / "folder.png").mkdir()
+    for name, kind in (("link.png", "a symbolic link"), ("pipe.png", "a named pipe"),
+                       ("folder.png", "a folder")):
+        done = run_cli("map", demo_file, "-o", tmp_path / name)
+        one_line_error(done, f"is {kind}, not a regular file: not replaced")
+    assert (tmp_path / "link.png").is_symlink() and (tmp_path / "kept.png").read_bytes() == \
+        b"keep"
+    (tmp_path / "link.navcell.npz").symlink_to(tmp_path / "kept.png")
+    started = time.perf_counter()
+    one_line_error(run_cli("bake", stair_obj, "-o", tmp_path / "link.navcell.npz"),
+                   "a symbolic link")
+    assert time.perf_counter() - started < 60     # refused before importing and baking
+    report = tmp_path / "report"
+    report.mkdir()
+    (report / "demo.check.json").symlink_to(tmp_path / "kept.png")
+    one_line_error(run_cli("check", demo_file, "--from", "1,1,0", "-o", report),
+                   "a symbolic link")
+    assert (tmp_path / "kept.png").read_bytes() == b"keep"
+
+
+def test_a_device_is_never_replaced(demo_file, tmp_path):
+    if not os.path.exists("/dev/null"):
+        pytest.skip("no /dev/null here")
+    (tmp_path / "null.png").symlink_to("/dev/null")
+    one_line_error(run_cli("map", demo_file, "-o", tmp_path / "null.png"), "symbolic link")
+    assert main(["map", str(demo_file), "-o", "/dev/null"]) == 2
+
+
+def test_an_npz_or_json_output_is_a_file_never_a_folder(stair_obj, tmp_path):
+    one_line_error(run_cli("bake", stair_obj, "-o", tmp_path / "out" / "x.npz"),
+                   "ends in .navcell.npz or .navcell.json")
+    one_line_error(run_cli("bake", stair_obj, "-o", tmp_path / "out" / "x.json"),
+                   "ends in .navcell.npz or .navcell.json")
+    one_line_error(run_cli("bake", stair_obj, "-o", tmp_path / "out" / "x.navcell.npz"),
+                   "no such folder")
+    assert not (tmp_path / "out").exists()
+    (tmp_path / "x.navcell.json").mkdir()
+    one_line_error(run_cli("bake", stair_obj, "-o", tmp_path / "x.navcell.json"), "a folder")
+    one_line_error(run_cli("check", tmp_path / "none.navcell.npz", "--from", "1,1,0", "-o",
+                           tmp_path / "report.json"), "give a folder")
+
+
+def test_limits_are_checked_before_the_work(demo_file):
+    started = time.perf_counter()
+    line = one_line_error(run_cli("map", demo_file, "-o", "big.png", "--width", "100000"),
+                          "--width 100000 would draw")
+    assert "use --width" in line
+    line = one_line_error(run_cli("check", demo_file, "--from", "9.5,0.8,0", "--spacing",
+                                  "1e-4"), "--spacing 0.0001 would search up to")
+    assert time.perf_counter() - started < 60 and "use --spacing" in line
+    assert not (ROOT / "big.png").exists()
+    one_line_error(run_cli("check", demo_file, "--from", "9.5,0.8,0", "--spacing", "nan"),
+                   "--spacing must be a positive number")
+
+
+def test_progress_only_on_a_terminal_or_when_asked(stair_obj, tmp_path):
+    out = tmp_path / "stair.navcell.npz"
+    done = run_cli("bake", stair_obj, "-o", out)
+    assert done.returncode == 0 and done.stderr == "", done.stderr
+    assert done.stdout.count("\n") == 1 and "faces" in done.stdout
+    done = run_cli("bake", stair_obj, "-o", out, "--progress")
+    assert done.returncode == 0 and "baking" in done.stderr and "100%" in done.stderr
+    assert done.stdout.count("\n") == 1

@@ -284,3 +284,86 @@ def test_walker_input_is_checked():
     with pytest.raises(ValueError, match="numbers"):
         walker.place("a", 0)
     assert walker.position == (0.0, 0.0, 0.0)
+
+
+TRIANGLE = [(0, 0, 0), (1, 0, 0), (0, 1, 0)]
+
+
+@pytest.fixture(scope="module")
+def placed():
+    walker = navcell.Walker(navcell.build(ground().mesh()))
+    walker.place(0, 0)
+    return walker
+
+
+@pytest.mark.parametrize("call, kind, match", [
+    (lambda w: w.move("2", 1), TypeError, "Walker.move: x must be a number"),
+    (lambda w: w.move(1, None), TypeError, "Walker.move: y must be a number"),
+    (lambda w: w.move(True, 0), TypeError, "x must be a number"),
+    (lambda w: w.move(1 + 2j, 0), TypeError, "x must be a number"),
+    (lambda w: w.move(1.7e308, 0), ValueError, "beyond what this structure's grid can "
+                                               "represent"),
+    (lambda w: w.move(-1e300, 1e300), ValueError, "beyond what this structure's grid"),
+    (lambda w: w.move(float("nan"), 0), ValueError, "finite"),
+    (lambda w: w.move(1, 1, slide="no"), TypeError, "slide must be True or False"),
+    (lambda w: w.place(10 ** 400, 0), ValueError, "x = 1000.* is too large"),
+    (lambda w: w.place(0, 0, 1e300), ValueError, "z must be a finite coordinate"),
+    (lambda w: w.place(0, 0, "up"), TypeError, "z must be a number"),
+])
+def test_bad_walker_arguments_name_the_argument(placed, call, kind, match):
+    before = placed.position
+    with pytest.raises(kind, match=match) as info:
+        call(placed)
+    assert isinstance(info.value, ValueError)   # the API's promise, whatever the kind
+    assert placed.position == before
+
+
+def test_good_walker_arguments_of_other_number_types(placed):
+    step = placed.move(np.float32(1.5), np.int64(1))
+    assert (step.x, step.y) == pytest.approx((1.5, 1))
+    assert placed.move(0, 0, slide=np.bool_(False)).x == 0
+
+
+@pytest.mark.parametrize("call, kind, match", [
+    (lambda: navcell.build(None), TypeError, "build: scene must be a navcell.SceneMesh"),
+    (lambda: navcell.build("scene.obj"), TypeError, "scene must be a navcell.SceneMesh"),
+    (lambda: navcell.build(ground().mesh(), "adult"), TypeError, "avatar must be"),
+    (lambda: navcell.build(ground().mesh(), incremental="yes"), TypeError, "incremental"),
+    (lambda: navcell.build(ground().mesh(), progress=5), TypeError, "progress"),
+    (lambda: navcell.SceneMesh(np.array(TRIANGLE) + 1j, [(0, 1, 2)]), TypeError,
+     "complex"),
+    (lambda: navcell.SceneMesh([[True, False, True]] * 3, [(0, 1, 2)]), TypeError,
+     "True/False"),
+    (lambda: navcell.SceneMesh(None, []), TypeError, "vertices must be"),
+    (lambda: navcell.SceneMesh(TRIANGLE, [[True, False, 2]]), TypeError, "polygon 0"),
+    (lambda: navcell.SceneMesh(TRIANGLE, 5), TypeError, "polygons must be a sequence"),
+    (lambda: navcell.SceneMesh(TRIANGLE, [(0, 1, 2)], np.array([2 ** 64 - 1], np.uint64)),
+     ValueError, r"object_ids\[0\] = 18446744073709551615 does not fit int64"),
+    (lambda: navcell.SceneMesh(TRIANGLE, [(0, 1, 2)], [2 ** 70]), ValueError,
+     r"object_ids\[0\]"),
+    (lambda: navcell.SceneMesh(TRIANGLE, [(0, 1, 2)], [1.5]), TypeError, "object_ids must "
+                                                                         "be integers"),
+    (lambda: navcell.SceneMesh([(-1e308, 0, 0), (1e308, 0, 0), (0, 1, 0)], [(0, 1, 2)]),
+     ValueError, "vertex 0 .* beyond"),
+    (lambda: navcell.SceneMesh([(1e12, 0, 0), (1e12 + 1, 0, 0), (1e12, 1, 0)], [(0, 1, 2)]),
+     ValueError, "coarser than the snapping grid's unit"),
+])
+def test_bad_build_and_scene_arguments_name_the_argument(call, kind, match):
+    with pytest.raises(kind, match=match) as info:
+        call()
+    assert isinstance(info.value, ValueError)
+
+
+def test_uint64_ids_that_fit_are_kept():
+    scene = navcell.SceneMesh(TRIANGLE, [(0, 1, 2)], np.array([7], np.uint64))
+    assert scene.object_ids.tolist() == [7] and scene.object_ids.dtype == np.int64
+
+
+def test_faces_smaller_than_the_grid_are_ignored_and_counted():
+    """A face a fraction of a grid unit across has no area on the grid: it is not a piece
+    (docs/FORMAT.md), and the CLI's bake line counts such faces."""
+    b = ground()
+    b.face((0, 0, 0.1), (1e-7, 0, 0.1), (0, 1e-7, 0.1))     # the grid unit is ~1.2e-6
+    cells = navcell.build(b.mesh())
+    assert cells.scene.face_count == 2
+    assert sorted(set(cells.pieces.face.tolist())) == [0]
