@@ -269,7 +269,10 @@ def _imported(source, collection, names):
         objects = mesh_objects(bpy.context.view_layer, collection=collection, names=names)
         if not objects:
             raise ValueError(f"{source}: no visible mesh objects to bake")
-        scene = scene_mesh(bpy.context.evaluated_depsgraph_get(), objects)
+        try:
+            scene = scene_mesh(bpy.context.evaluated_depsgraph_get(), objects)
+        except ValueError as exc:
+            raise ValueError(f"{source}: {exc}") from None
     return scene, len(objects)
 
 

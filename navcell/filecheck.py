@@ -6,8 +6,8 @@ Everything is table-driven, so that a new version of the format is a few lines:
 - ``FIELDS``: each array's dtype, trailing shape, and the count its rows are; what its
   values index (``index_of``) or offset into (``offsets_of``); ``since`` / ``until``
   name the file versions that have it.
-- ``SIZES``: how counts bound each other, checked on the sizes alone, before any array is
-  read (an archive member is then never read past the size these allow).
+- ``SIZES``: how counts bound each other (``Size``), checked on the sizes alone, before
+  any array is read (an archive member is then never read past the size these allow).
 - ``@check(...)``: a structural check, run in order of definition after the generic ones
   (finite floats, index ranges, CSR offsets), on a ``Record``; it raises ``Invalid``.
 """
@@ -54,6 +54,15 @@ class Field:
         return self.rows.removesuffix("+1")
 
 
+@dataclass(frozen=True)
+class Size:
+    field: str                 # the field blamed when the sizes do not hold
+    holds: object              # counts -> True when such a structure could exist
+    what: str
+    since: int = 1
+    until: int = None
+
+
 FIELDS = {
     "vertices": Field("float64", "vertices", (3,)),
     "polygon_start": Field("int64", "faces+1", offsets_of="corners", min_row=3),
@@ -78,31 +87,33 @@ FIELDS = {
     "tree_children": Field("int32", "nodes"),
 }
 
-# (field, holds when its size is possible, what it means): a structure of these counts
-# could exist. Counts are those of FIELDS' rows.
+# how the counts of FIELDS' rows bound each other: a structure of these counts could exist
 SIZES = [
-    ("vertices", lambda n: n["vertices"] <= n["corners"], "at most one per polygon corner"),
-    ("pieces", lambda n: n["pieces"] <= n["corners"] - 2 * n["faces"],
-     "at most n - 2 for a face of n corners"),
-    ("piece_vertex", lambda n: n["piece_corners"] <= 3 * n["corners"],
-     "at most three per polygon corner"),
-    ("cell_start", lambda n: n["cells"] >= 1, "at least one cell"),
-    ("tree_line", lambda n: n["nodes"] == 2 * n["cells"] - 1,
-     "2 cells - 1 nodes (a binary tree with a leaf per cell)"),
-    ("edge_line", lambda n: n["halfedges"] / 2 <= n["edges"] <= n["halfedges"],
-     "one edge per half-edge or per pair of twins"),
-    ("vertex_xy", lambda n: n["cell_vertices"] <= n["halfedges"],
-     "at most one vertex per half-edge"),
-    ("line_ab", lambda n: n["lines"] <= n["piece_corners"] + n["nodes"] + 4,
-     "at most one per piece edge, tree node and side of the root"),
-    ("edge_refs", lambda n: n["refs"] <= n["edges"] * n["pieces"],
-     "at most every piece on every edge"),
+    Size("vertices", lambda n: n["vertices"] <= n["corners"], "at most one per polygon corner"),
+    Size("pieces", lambda n: n["pieces"] <= n["corners"] - 2 * n["faces"],
+         "at most n - 2 for a face of n corners"),
+    Size("piece_vertex", lambda n: n["piece_corners"] <= 3 * n["corners"],
+         "at most three per polygon corner"),
+    Size("cell_start", lambda n: n["cells"] >= 1, "at least one cell"),
+    Size("tree_line", lambda n: n["nodes"] == 2 * n["cells"] - 1,
+         "2 cells - 1 nodes (a binary tree with a leaf per cell)"),
+    Size("edge_line", lambda n: n["halfedges"] / 2 <= n["edges"] <= n["halfedges"],
+         "one edge per half-edge or per pair of twins"),
+    Size("vertex_xy", lambda n: n["cell_vertices"] <= n["halfedges"],
+         "at most one vertex per half-edge"),
+    Size("line_ab", lambda n: n["lines"] <= n["piece_corners"] + n["nodes"] + 4,
+         "at most one per piece edge, tree node and side of the root"),
+    Size("edge_refs", lambda n: n["refs"] <= n["edges"] * n["pieces"],
+         "at most every piece on every edge"),
 ]
 
 
+def _in(version, since, until):
+    return since <= version and (until is None or version <= until)
+
+
 def fields_of(version):
-    return {name: f for name, f in FIELDS.items()
-            if f.since <= version and (f.until is None or version <= f.until)}
+    return {name: f for name, f in FIELDS.items() if _in(version, f.since, f.until)}
 
 
 def dtype_fits(field, dtype):
@@ -135,9 +146,9 @@ def counts_of(shapes, version):
         if known != size:
             raise Invalid(name, f"gives {size} {field.count}, but field "
                           f"{source[field.count]!r} gives {known}")
-    for name, holds, what in SIZES:
-        if fields_of(version).get(name) and not holds(counts):
-            raise Invalid(name, f"has an impossible size for the others: {what} "
+    for size in SIZES:
+        if _in(version, size.since, size.until) and not size.holds(counts):
+            raise Invalid(size.field, f"has an impossible size for the others: {size.what} "
                           f"({_sizes(counts)})")
     return counts
 
@@ -219,7 +230,7 @@ def validate(record):
         for name, field in fields_of(record.version).items():
             _generic(record, name, field)
         for since, until, function in CHECKS:
-            if since <= record.version and (until is None or record.version <= until):
+            if _in(record.version, since, until):
                 function(record)
 
 

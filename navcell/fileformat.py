@@ -13,6 +13,7 @@ import json
 import math
 import os
 import stat
+from typing import NamedTuple
 
 import numpy as np
 
@@ -31,8 +32,17 @@ SUFFIXES = {".navcell.npz": "npz", ".navcell.json": "json"}
 MAX_META = 1 << 26       # bytes of the meta JSON in an .npz
 # the arrays of an .npz may take at most this many times the file's size: numpy's deflate
 # gives 2-4 on real structures, a zip bomb about 1000
-MAX_EXPANSION = 100
+MAX_EXPANSION = 32
 EXPANSION_SLACK = 1 << 20
+
+
+class Settings(NamedTuple):
+    """What a file's meta says, checked."""
+
+    grid: Grid
+    avatar: Avatar
+    face_edges: int
+    build_seconds: float
 
 
 class FormatError(ValueError):
@@ -90,6 +100,8 @@ def loads(raw, kind="npz", name="<bytes>"):
     """A structure from the bytes of a file of ``kind``; errors name ``name``."""
     if kind not in ("npz", "json"):
         raise ValueError(f"loads: kind must be 'npz' or 'json', got {kind!r}")
+    if not isinstance(raw, (bytes, bytearray, memoryview)):
+        raise WrongType(f"loads: raw must be bytes, got {type(raw).__name__}")
     return _load(io.BytesIO(raw), kind, name)
 
 
@@ -110,8 +122,9 @@ def _kind(path):
 
 def _load(stream, kind, name):
     try:
-        meta, version, arrays, counts = (_read_npz if kind == "npz" else _read_json)(stream)
-        return _structure(meta, version, arrays, counts)
+        settings, version, arrays, counts = (_read_npz if kind == "npz" else _read_json)(
+            stream)
+        return _structure(settings, version, arrays, counts)
     except Invalid as exc:
         raise FormatError(f"{name}: {exc}") from None
     except npz.ArchiveError as exc:
@@ -156,8 +169,8 @@ def _to_record(cells):
 
 # ----- reading ------------------------------------------------------------------------------
 def _read_npz(stream):
-    """(meta, version, arrays, counts) of an .npz: the meta and every header first, the
-    arrays only once their sizes fit each other and the file."""
+    """(settings, version, arrays, counts) of an .npz: the meta and every header first,
+    the arrays only once their sizes fit each other and the file."""
     size = stream.seek(0, io.SEEK_END)
     stream.seek(0)
     archive = npz.open_archive(stream)
@@ -168,7 +181,7 @@ def _read_npz(stream):
         head = found["meta"]
         if head.dtype != np.uint8 or len(head.shape) != 1 or head.nbytes > MAX_META:
             raise Invalid("meta", f"must be up to {MAX_META} bytes of JSON (uint8)")
-        meta, version = _parse_meta(npz.read(archive, head).tobytes())
+        settings, version = _checked_meta(_parsed(npz.read(archive, head).tobytes()))
         counts = counts_of({name: (m.dtype, m.shape) for name, m in found.items()}, version)
         need = nbytes(version, counts)
         if need > MAX_EXPANSION * size + EXPANSION_SLACK:
@@ -177,11 +190,12 @@ def _read_npz(stream):
                           "(a zip bomb?)")
         arrays = {name: _as_field(name, npz.read(archive, found[name]))
                   for name in fields_of(version)}
-    return meta, version, arrays, counts
+    return settings, version, arrays, counts
 
 
 def _read_json(stream):
-    record, version = _parse_meta(stream.read())
+    record = _parsed(stream.read())
+    settings, version = _checked_meta(record)
     stored = record.get("arrays")
     if not isinstance(stored, dict):
         raise Invalid("arrays", "must be an object")
@@ -203,7 +217,7 @@ def _read_json(stream):
     counts = counts_of({name: (dtype, shape) for name, (dtype, shape, _) in entries.items()},
                        version)
     arrays = {name: _json_array(name, *entry) for name, entry in entries.items()}
-    return record, version, arrays, counts
+    return settings, version, arrays, counts
 
 
 def _json_array(name, dtype, shape, data):
@@ -233,14 +247,18 @@ def _as_field(name, array):
     return array.astype(want)
 
 
-def _parse_meta(raw):
-    """(meta, version) of the JSON text of a file's meta (or of a whole .json file)."""
+def _parsed(raw):
+    """The JSON text of a file's meta (or of a whole .json file), parsed."""
     try:
-        meta = json.loads(raw.decode("utf-8"))
+        return json.loads(raw.decode("utf-8"))
     except (UnicodeDecodeError, ValueError, RecursionError) as exc:
         # ValueError: bad JSON, or an integer of thousands of digits; RecursionError:
         # nesting deeper than the parser goes
         raise Invalid("meta", f"is not valid JSON ({str(exc)[:80]})") from None
+
+
+def _checked_meta(meta):
+    """(Settings, version) of a file's meta, every field checked."""
     if not isinstance(meta, dict) or meta.get("format") != FORMAT:
         raise Invalid("format", f"must be {FORMAT!r}: not a navcell file")
     version = meta.get("version")
@@ -251,7 +269,13 @@ def _parse_meta(raw):
                       f"{VERSION}); update NavCell Walk")
     if version < 1:
         raise Invalid("version", f"is {version}, not a known version")
-    return meta, version
+    face_edges = meta.get("face_edges", 0)
+    if type(face_edges) is not int or not 0 <= face_edges < 2 ** 53:
+        raise Invalid("face_edges", "must be a count")
+    build_seconds = _number("build_seconds", meta.get("build_seconds", 0.0))
+    if build_seconds < 0:
+        raise Invalid("build_seconds", f"must not be negative, got {build_seconds}")
+    return Settings(_grid(meta), _avatar(meta), face_edges, build_seconds), version
 
 
 def _grid(meta):
@@ -289,13 +313,9 @@ def _avatar(meta):
         raise Invalid("avatar", f"is not a valid avatar: {exc}") from None
 
 
-def _structure(meta, version, arrays, counts):
+def _structure(settings, version, arrays, counts):
     """The CellStructure of a file's checked meta and arrays."""
-    grid, avatar = _grid(meta), _avatar(meta)
-    face_edges = meta.get("face_edges", 0)
-    if type(face_edges) is not int or not 0 <= face_edges < 2 ** 53:
-        raise Invalid("face_edges", "must be a count")
-    build_seconds = _number("build_seconds", meta.get("build_seconds", 0.0))
+    grid = settings.grid
     validate(Record(arrays, counts, grid, version))
     a = arrays
     starts = a["polygon_start"]
@@ -309,7 +329,8 @@ def _structure(meta, version, arrays, counts):
                         edge=a["halfedge_edge"], cell_start=a["cell_start"],
                         edge_line=a["edge_line"], vertex_xy=a["vertex_xy"])
     lines = np.column_stack([a["line_ab"].astype(np.int64), a["line_c"]])
-    return CellStructure(scene, avatar, grid, pieces, lines,
+    return CellStructure(scene, settings.avatar, grid, pieces, lines,
                          (a["tree_line"], a["tree_children"]), topology,
-                         (a["edge_ref_start"], a["edge_refs"]), face_edge_count=face_edges,
-                         build_seconds=build_seconds)
+                         (a["edge_ref_start"], a["edge_refs"]),
+                         face_edge_count=settings.face_edges,
+                         build_seconds=settings.build_seconds)

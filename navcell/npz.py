@@ -146,4 +146,6 @@ def read(archive, member):
             from None
     array = np.frombuffer(data, member.dtype).reshape(
         member.shape, order="F" if member.fortran else "C")
+    if member.dtype.kind == "b":     # a bool byte other than 0 or 1 would confuse & and ~
+        return array.view(np.uint8) != 0
     return array.astype(member.dtype.newbyteorder("="), copy=False)

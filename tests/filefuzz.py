@@ -9,6 +9,7 @@ import io
 import json
 import pickle
 import struct
+import warnings
 import zipfile
 import zlib
 from pathlib import Path
@@ -233,6 +234,37 @@ def geometry_edit(rng, base):
     return "npz", base.archive(arrays)
 
 
+def semantic_edit(rng, base):
+    """Edits a file can survive: a different grid, heights, avatar, references, piece
+    flags and corners, cell vertices moved within rounding; the walk must still end."""
+    meta, arrays = json.loads(json.dumps(base.meta)), dict(base.arrays)
+    how = int(rng.integers(0, 8))
+    if how == 0:
+        meta["grid"]["scale"] *= 2.0 ** int(rng.integers(-60, 30))
+    elif how == 1:
+        meta["grid"]["origin_x"] += float(rng.normal(0, 10.0 ** rng.integers(0, 12)))
+    elif how == 2:
+        meta["avatar"] = dict(meta["avatar"], radius=pick(rng, [0.0, 0.1, 0.5, 0.85]),
+                              step_height=float(rng.uniform(0, 1.7)),
+                              leave_model=bool(rng.integers(0, 2)))
+    else:
+        name = ["vertices", "edge_refs", "piece_vertical", "piece_vertex", "vertex_xy",
+                "object_ids"][how - 3]
+        a = arrays[name].copy()
+        i = int(rng.integers(0, len(a)))
+        if name == "vertices":
+            a[i, int(rng.integers(0, 3))] += rng.normal(0, 10.0 ** rng.integers(-3, 4))
+        elif name == "vertex_xy":
+            a += rng.uniform(-0.007, 0.007, a.shape)
+        elif name == "piece_vertical":
+            a[i] = not a[i]
+        else:
+            a[i] = int(rng.integers(0, len(arrays["piece_face" if name == "edge_refs" else
+                                                   "vertices"])))
+        arrays[name] = a
+    return "npz", base.archive(arrays, meta)
+
+
 META_EDITS = [
     ("version", [0, 2, "1", True, 1.5, -1, None]),
     ("format", ["navcel", None, 1]),
@@ -369,7 +401,8 @@ def other_file(rng, base):
     if which == 6:                             # every member twice
         members = [(k + ".npy", npy_bytes(v)) for k, v in base.arrays.items()]
         buffer = io.BytesIO()
-        with zipfile.ZipFile(buffer, "w") as z:
+        with zipfile.ZipFile(buffer, "w") as z, warnings.catch_warnings():
+            warnings.simplefilter("ignore")        # zipfile warns of the duplicates
             for name, data in members + members[:3]:
                 z.writestr(name, data)
         return "npz", buffer.getvalue()
@@ -383,7 +416,8 @@ def other_file(rng, base):
 
 MUTATIONS = [flip_bytes, truncate, edit_array, edit_array, edit_array, tree_cycle, tree_swap,
              twin_edit, twin_edit, geometry_edit, geometry_edit, edit_meta, meta_text,
-             json_arrays, json_arrays, lying_header, other_file, other_file]
+             json_arrays, json_arrays, lying_header, other_file, other_file, semantic_edit,
+             semantic_edit, semantic_edit]
 BOMB_EVERY = 50          # one zip bomb (hundreds of MB of zeros to compress) per this many
 
 
