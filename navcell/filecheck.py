@@ -27,6 +27,7 @@ LINE_REACH = 2.0 ** 28    # grid units: the farthest a line may pass from the gr
 ROOT_LO, ROOT_HI = -ROOT_MARGIN, GRID + ROOT_MARGIN   # the root cell: the outer boundary
 CELL_LINES = 64           # distinct boundary lines a cell may have (the builder makes <= 8)
 PAIRS_PER_CHUNK = 1 << 22      # (line, vertex) pairs tested at once
+TREE_WORK = 10 ** 9       # the most the leaves' depths may add up to (a chain of cells)
 
 
 class Invalid(Exception):
@@ -284,9 +285,12 @@ def _pieces_are_flat_or_vertical(r):
     flat = ~r.a["piece_vertical"]
     if not flat.any():
         return
-    normal = _newell(r.a["piece_start"], r.a["vertices"][r.a["piece_vertex"]])[flat]
+    # relative to the grid's origin, as the builder classified them; with half its
+    # threshold, so that rounding never tells a real flat piece apart
+    corners = r.a["vertices"][r.a["piece_vertex"]] - (r.grid.origin_x, r.grid.origin_y, 0)
+    normal = _newell(r.a["piece_start"], corners)[flat]
     length = np.linalg.norm(normal, axis=1)
-    steep = ~(np.abs(normal[:, 2]) >= VERTICAL_NZ * length) | (length == 0)
+    steep = ~(np.abs(normal[:, 2]) >= VERTICAL_NZ / 2 * length) | (length == 0)
     if steep.any():
         piece = int(np.flatnonzero(flat)[np.argmax(steep)])
         raise Invalid("piece_vertical", f"calls piece {piece} flat, but it stands vertical")
@@ -444,14 +448,22 @@ def _tree_is_a_tree(r):
     kids = np.concatenate([first, first + 1])
     if len(np.unique(kids)) != len(kids) or (kids == 0).any():
         raise Invalid("tree_children", "gives a node two parents, or the root one")
-    # every node reaches the root by following parents: doubling the step each round,
-    # log2(nodes) rounds cover the longest path, and a cycle never gets there
-    up = r.parent
+    # every node reaches the root by following parents: doubling the step each round
+    # (and adding up the depths passed), log2(nodes) rounds cover the longest path, and
+    # a cycle never gets there
+    up, depth = r.parent, (np.arange(nodes) > 0).astype(np.int64)
     for _ in range(max(1, nodes.bit_length())):
+        depth = depth + depth[up]
         up = up[up]
     if (up != 0).any():
         raise Invalid("tree_children", f"puts node {np.argmax(up != 0)} in a cycle, not "
                       "under the root")
+    # checking each cell against the splits above it costs the leaves' total depth
+    total = int(depth[line < 0].sum())
+    if total > TREE_WORK:
+        raise Invalid("tree_children", f"makes a tree {depth.max()} deep, its leaves "
+                      f"{total} deep in all: more than {TREE_WORK}, deeper than any "
+                      "structure the builder makes")
 
 
 @check()
