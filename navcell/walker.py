@@ -22,6 +22,7 @@ along the way, and a height.
 import math
 
 from . import rules
+from .arguments import walker_move, walker_place
 from .shapes import point_segment
 from .traverse import MAX_CROSSINGS, UNRESOLVED, contains, crossing, exit_of
 
@@ -197,7 +198,7 @@ class Walker:
 
     def place(self, x, y, z=None):
         """Stand on the highest walkable face at (x, y) within a step of ``z`` (RULES.md)."""
-        _check_point("place", x, y, *(() if z is None else (z,)))
+        walker_place(self._grid, x, y, z)
         gx, gy = self._grid.to_grid(float(x), float(y))
         cell, faces = self.cells.faces_at(gx, gy)
         if self._version != self.cells.version:
@@ -238,9 +239,7 @@ class Walker:
 
     def move(self, x, y, slide=True):
         """Walk straight toward (x, y); see RULES.md for where it stops and why."""
-        if not (isinstance(x, float) and isinstance(y, float) and math.isfinite(x) and
-                math.isfinite(y)):
-            _check_point("move", x, y)
+        walker_move(self._grid, x, y, slide)
         if not self._placed:
             raise RuntimeError("Walker.move: place the walker first (Walker.place)")
         if self._version != self.cells.version:
@@ -988,21 +987,6 @@ class Walker:
 
 
 # ----- helpers on plain floats --------------------------------------------------------------
-def _check_point(what, *coordinates):
-    for value in coordinates:
-        if isinstance(value, bool) or not isinstance(value, (int, float)) and \
-                not hasattr(value, "__float__"):
-            raise TypeError(f"Walker.{what}: coordinates must be numbers, got {value!r}")
-        try:
-            finite = math.isfinite(value)
-        except (TypeError, ValueError):
-            raise TypeError(f"Walker.{what}: coordinates must be numbers, got {value!r}") \
-                from None
-        if not finite:
-            raise ValueError(f"Walker.{what}: coordinates must be finite, got "
-                             f"{tuple(coordinates)}")
-
-
 def _boxes_meet(a, b):
     return a[0] <= b[2] and a[2] >= b[0] and a[1] <= b[3] and a[3] >= b[1]
 
