@@ -1,6 +1,7 @@
 """NavCell: Steed's cell structure for walking through buildings (VRST 1997).
 
-Plain Python on numpy, no Blender. See docs in ``shared/docs/API.md`` and ``RULES.md``.
+Plain Python on numpy, no Blender. The API is ``docs/API.md`` of the repository, the walking
+rules ``docs/RULES.md``.
 """
 
 from .build import build

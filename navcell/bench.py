@@ -18,7 +18,8 @@ from .scene import Avatar
 from .scenes import random_boxes
 from .walker import Walker
 
-RECAST = Path(__file__).resolve().parent.parent.parent / "shared" / "scenes" / "recast"
+# the test meshes of the repository (tests/data/*/SOURCE.md)
+DATA = Path(__file__).resolve().parent.parent / "tests" / "data"
 FRAMES = 3000
 SPEED = 1.4
 HZ = 60
@@ -28,7 +29,7 @@ def scenes(sizes):
     for n in sizes:
         yield f"boxes {n // 1000}k", random_boxes(n)
     for name in ("nav_test", "dungeon", "undulating"):
-        path = RECAST / f"{name}.obj"
+        path = DATA / "recast" / f"{name}.obj"
         if path.exists():
             yield f"recast {name}", read_obj(path)
 

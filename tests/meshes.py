@@ -1,11 +1,14 @@
-"""Test meshes: a minimal OBJ reader for the Recast levels, and random obstacle scenes."""
+"""Test meshes: the Recast levels and real buildings kept in tests/data (each folder's
+SOURCE.md says where they come from and under which licence), and random obstacle scenes."""
 
 from pathlib import Path
 
 from navcell.objfile import read_obj  # noqa: F401  (tests import it from here)
 from navcell.scenes import SceneBuilder
 
-RECAST = Path(__file__).resolve().parent.parent.parent / "shared" / "scenes" / "recast"
+DATA = Path(__file__).resolve().parent / "data"
+RECAST = DATA / "recast"
+REAL = DATA / "real"
 
 
 def random_course(rng, size=12.0):

@@ -7,8 +7,10 @@ import sysconfig
 from pathlib import Path
 
 import pytest
+from gui import gui_blender
 
 ROOT = Path(__file__).resolve().parent.parent
+pytestmark = pytest.mark.bpy
 
 
 def _bpy_dir():
@@ -36,9 +38,7 @@ def extension_zip(tmp_path_factory):
 
 def _gui(tmp_path, extension_zip, script):
     """Run a script in the real GUI Blender (gui-blender, under Xvfb); its result lines."""
-    tool = ROOT.parent / "shared" / "tools" / "gui-blender"
-    if not tool.exists():
-        pytest.skip(f"GUI SMOKE TEST NOT RUN: {tool} is missing")
+    tool = gui_blender()
     built = subprocess.run([str(tool), "build"], capture_output=True, text=True, timeout=1800)
     if built.returncode != 0:
         pytest.skip("GUI SMOKE TEST NOT RUN: the GUI Blender chroot could not be built: "

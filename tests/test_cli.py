@@ -82,6 +82,7 @@ def climbs_and_stops(cells):
     return up.position, across.position
 
 
+@pytest.mark.bpy
 @pytest.mark.parametrize("suffix", FORMATS)
 def test_bake_each_format(inputs, tmp_path, suffix):
     out = tmp_path / "stair.navcell.npz"
@@ -96,6 +97,7 @@ def test_bake_each_format(inputs, tmp_path, suffix):
     assert end[0] == pytest.approx(4 - 0.2, abs=3e-3) and end[2] == pytest.approx(0, abs=1e-5)
 
 
+@pytest.mark.bpy
 def test_bake_y_up_obj_is_what_blender_imports(stair_obj, tmp_path):
     out = tmp_path / "stair.navcell.json"
     done = run_cli("bake", stair_obj, "-o", out, "--radius", "0")
@@ -117,6 +119,7 @@ def test_bake_y_up_obj_is_what_blender_imports(stair_obj, tmp_path):
                                atol=1e-6)
 
 
+@pytest.mark.bpy
 def test_bake_several_inputs_with_jobs(inputs, tmp_path):
     done = run_cli("bake", inputs / "stair.obj", inputs / "stair.ply", "-o", tmp_path / "all")
     assert done.returncode == 2 and "both write" in done.stderr
@@ -131,6 +134,7 @@ def test_bake_several_inputs_with_jobs(inputs, tmp_path):
         navcell.Avatar.preset("child")
 
 
+@pytest.mark.bpy
 def test_bake_options_pick_objects(inputs, tmp_path):
     out = tmp_path / "one.navcell.npz"
     done = run_cli("bake", inputs / "stair.blend", "-o", out, "--objects", "no-such-object")
@@ -142,7 +146,8 @@ def test_bake_options_pick_objects(inputs, tmp_path):
 
 @pytest.mark.parametrize("args, message", [
     (["bake", "missing.obj", "-o", "x.navcell.npz"], "missing.obj: no such file"),
-    (["bake", "README.md", "-o", "x.navcell.npz"], "cannot read .md"),
+    pytest.param(["bake", "README.md", "-o", "x.navcell.npz"], "cannot read .md",
+                 marks=pytest.mark.bpy),
     (["bake", "README.md", "-o", "x.navcell.npz", "--radius", "wide"], "invalid float"),
     (["bake", "README.md", "README.md", "-o", "x.navcell.npz"], "names one file"),
     (["bake", "README.md", "-o", "x.navcell.npz", "--radius", "-1"], "radius"),
