@@ -390,9 +390,10 @@ BACKGROUND = (255, 255, 255)
 
 
 def report_maps(report, cells, pixels=4):
-    """One RGB image per storey (lowest first): floor grey, reached green, then the
-    findings in their colours, ``pixels`` per grid sample."""
-    from .picture import storeys
+    """One map per storey (lowest first): floor grey, reached green, then the findings in
+    their colours, ``pixels`` per grid sample, with the legend, axes, scale bar and north
+    arrow of ``picture.compose_map``."""
+    from .picture import Panel, compose_map, storey_levels, storeys
 
     reach = report.reach
     floor = report.floor
@@ -402,8 +403,14 @@ def report_maps(report, cells, pixels=4):
     j0 = min(s[1] for s in floor) - 1
     width = max(s[0] for s in floor) - i0 + 2
     height = max(s[1] for s in floor) - j0 + 2
+    # sample (i, j) sits at the centre of its pixels
+    corner = (reach.origin[0] + (i0 - 0.5) * reach.spacing,
+              reach.origin[1] + (j0 - 0.5) * reach.spacing)
+    legend = [("floor, not reached" if kind == "floor" else kind.replace("_", " "), colour)
+              for kind, colour in COLOURS.items()]
+    levels = storey_levels(cells)
     images = []
-    for lo, hi in storeys(cells):
+    for k, ((lo, hi), level) in enumerate(zip(storeys(cells, levels), levels), 1):
         image = np.full((height, width, 3), BACKGROUND, dtype=np.uint8)
         for i, j, face, z, _, _ in floor:
             if lo <= z < hi:
@@ -413,5 +420,7 @@ def report_maps(report, cells, pixels=4):
             if lo <= region.level < hi:
                 for i, j in region.points:
                     image[height - 1 - (j - j0), i - i0] = COLOURS[kind]
-        images.append(np.repeat(np.repeat(image, pixels, axis=0), pixels, axis=1))
+        raster = np.repeat(np.repeat(image, pixels, axis=0), pixels, axis=1)
+        panel = Panel(f"Storey {k}", level, raster, corner, reach.spacing / pixels)
+        images.append(compose_map([panel], legend))
     return images

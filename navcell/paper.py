@@ -155,5 +155,6 @@ def main():
     figure_7(built)
     print("\n## Figure 8: linear fits over the five worlds\n")
     figure_8(built)
-    print("\n## Section 5.4: incremental build, one circuit of a spiral staircase\n")
+    print(f"\n## Section 5.4: incremental build, walking up a spiral staircase that winds "
+          f"{SPIRAL_TURNS} times\n")
     section_5_4()
