@@ -235,6 +235,9 @@ def _panel_block(panel):
     raster = np.asarray(panel.raster, dtype=np.uint8)
     h, w = raster.shape[:2]
     (x0, y0), pixel = panel.corner, panel.pixel
+    if not (h and w and pixel > 0):
+        raise ValueError(f"compose_map: panel {panel.title!r} needs a raster with pixels and "
+                         f"a positive pixel size, got {h} x {w} and {pixel}")
     step = _round_length(max(w, h) * pixel / 5)
     xs = _ticks(x0, x0 + w * pixel, step)
     ys = _ticks(y0, y0 + h * pixel, step)
@@ -242,13 +245,16 @@ def _panel_block(panel):
     title = panel.title if panel.height is None else \
         f"{panel.title}, floor at z = {_number(panel.height, 0.01)}"
     top = 8 * TITLE_SCALE + 14
+    fx, fy = left, top        # the frame's top-left pixel; the raster starts one further in
     # the x axis's letter goes right of where the last tick's label can reach
-    x_letter = left + w + 2 + 4 + max([_text_width(_number(v, step)) // 2 for v in xs] + [0])
-    width = max(x_letter + 6, _text_width(title, TITLE_SCALE) + 1)
+    x_letter = fx + w + 6 + max([_text_width(_number(v, step)) // 2 for v in xs] + [0])
+    bar = _round_length(w * pixel / 4)
+    bar_end = fx + 1 + round(bar / pixel) + _text_width(_scale_label(bar))
+    arrow = max(fx + w + 2 - 9, bar_end + 12)
+    width = max(x_letter + 6, arrow + 10, _text_width(title, TITLE_SCALE) + 1)
     block = np.empty((top + h + 2 + 16 + 24, width, 3), dtype=np.uint8)
     block[:] = PAPER
     _text(block, 0, 0, title, INK, TITLE_SCALE)
-    fx, fy = left, top        # the frame's top-left pixel; the raster starts one further in
     block[fy:fy + h + 2, fx:fx + w + 2] = INK
     block[fy + 1:fy + 1 + h, fx + 1:fx + 1 + w] = raster
     for v in xs:
@@ -262,10 +268,14 @@ def _panel_block(panel):
         label = _number(v, step)
         _text(block, fx - 5 - _text_width(label), py - 3, label, INK)
     _text(block, x_letter, fy + h + 7, "x", INK)
-    _text(block, fx - 5 - _text_width("y"), fy - 10, "y", INK)
-    _scale_bar(block, fx + 1, fy + h + 2 + 20, _round_length(w * pixel / 4), pixel)
-    _north_arrow(block, fx + w + 2 - 9, fy + h + 2 + 16)
+    _text(block, fx - 5 - _text_width("y"), fy - 13, "y", INK)
+    _scale_bar(block, fx + 1, fy + h + 2 + 20, bar, pixel)
+    _north_arrow(block, arrow, fy + h + 2 + 16)
     return block
+
+
+def _scale_label(length):
+    return f"{_number(length, length)} scene units"
 
 
 def _scale_bar(image, x, y, length, pixel):
@@ -276,8 +286,7 @@ def _scale_bar(image, x, y, length, pixel):
         if k % 2:
             image[y + 1:y + 5, x + 1 + k * n // 4:x + (k + 1) * n // 4] = PAPER
     _text(image, x - 2, y + 9, "0", INK)
-    label = f"{_number(length, length)} scene units"
-    _text(image, x + n - 2, y + 9, label, INK)
+    _text(image, x + n - 2, y + 9, _scale_label(length), INK)
 
 
 def _north_arrow(image, x, y):
