@@ -1,34 +1,72 @@
 """The architect's checks: what a body can reach from a start, and what stands in its way.
 
-``reachable`` searches the floor by the walking rules themselves: states are points of a
-grid aligned on the start (``spacing`` apart) together with the face the body stands on
-there, and a state leads to its eight neighbours when the walker, moved straight there by
-RULES.md (walls, railings, the body band, the radius, steps, drops), arrives. A query point
-is reachable when a reached state near it can walk straight to it, onto the same face. So
-every answer is a walk by the rules; a passage narrower than ``spacing`` beyond what the
-body needs, at an angle no grid line follows, can be missed.
+``reachable`` judges the walking rules on a grid of floor samples, ``spacing`` apart and
+set off the start by odd fractions of it: a sample is a point of the grid on a walkable
+facet over it, at the facet's height there. All of it is whole-array work, a few times a
+build's time:
 
-``check`` adds what is not reached, where the free height is under a building code's
-headroom, the rises met on the way that exceed a code's riser, and (for a wheelchair-like
-avatar) ramps steeper than 1:12.
+- What may stand in the way is cut in *parts*: each facet's outline (and a vertical
+  facet's segment) in short segments, with the heights they cover, and a point at every
+  grid point over a facet. Distances to parts are exact distances to segments.
+- A sample is *standable* when nothing within the body's radius reaches into its band
+  (RULES.md 3, 4 and 7: the rounded head, the base b_r raised by the highest floor
+  within the radius and a step). Where that fails at the grid point but might not a
+  little way off, the sample moves to the best point of its grid square (a finer grid),
+  so a door a little wider than the body is found however the grid falls.
+- A sample leads to each of its eight neighbours' samples that a body on it would take
+  as its floor there (rule 1: the highest within a step, or the same piece: a ramp;
+  lower ones by a fall, up to max_drop), if that one is standable and nothing comes
+  nearer the body on the way than it may (checked exactly, segment to segment, where an
+  end is less than half the way from being stopped). The reachable floor is every sample
+  led to from the start's (a start held inside its radius may walk away: rule 6).
+
+So the check keeps the radius from walls and railings, lets the body's centre go up to a
+ledge and over it by a fall (RULES.md: it drops when its foot has passed the edge), where
+Recast keeps the radius back from drop-offs too; its reachable area is a little larger
+than Recast's. ``contains`` answers a point by the walker itself, from the nearest
+reached sample.
+
+``check`` adds what is not reached, and apart from it *roofs*: floor open to the sky,
+above the start, that nobody reaches, not even the default avatar on foot. It also finds
+where the free height is under a building code's headroom, the rises met on the way that
+exceed a code's riser, and (for a wheelchair-like avatar) ramps steeper than 1:12.
 """
 
 import math
-from collections import deque
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
+from .geometry import ranks, unique_rows
+from .pieces import VERTICAL, WALKABLE, _components
 from .scene import PRESETS, Avatar
 from .walker import Walker
 
 SPACING = 0.2            # scene units between grid points of the search
-MAX_STATES = 2_000_000   # a search bigger than this asks for a coarser spacing
+MAX_SAMPLES = 20_000_000  # a search bigger than this asks for a coarser spacing
 MIN_REGION = 4           # samples: smaller unreached patches are noise along walls
 WHEELCHAIR_GRADIENT = 1 / 12
 WHEELCHAIR_SLOPE = PRESETS["wheelchair"]["max_slope"]   # avatars this strict get ramp findings
 OFFSET = (0.381966, 0.618034)   # of the spacing: where the grid sits off the start
+HALF_DIAGONAL = math.sqrt(0.5)  # of the spacing: half the longest link between samples
+LEVEL_NZ = 1 - 1e-9      # |n_z| of a level facet
+NUDGES = 5               # per side of a grid square: where a sample may move to stand
+PAIR_BATCH = 2_000_000   # (part, grid point) candidates looked at in one go
+TOUCH = 1e-9             # nearer than its stopping distance plus this, a part stops the body
 NEIGHBOURS = ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1))
+
+
+class Cancelled(Exception):
+    """Raised by a ``progress`` callback to end a build or a check early."""
+
+
+def walkable_area(cells):
+    """The area seen from above of the walkable facets: what a search could reach at most
+    (in square scene units)."""
+    from .picture import _walkable_facets
+
+    return float(_walkable_facets(cells)[1].sum())
 
 
 @dataclass
@@ -47,18 +85,77 @@ class Region:
                 "faces": self.faces, "value": None if math.isnan(self.value) else self.value}
 
 
+class PointTable:
+    """Where the rows of each grid point are, for rows sorted by point: a dense table
+    over their box."""
+
+    def __init__(self, i, j):
+        key = _point_key(i, j)
+        if len(i):
+            self.i0, self.j0 = int(i.min()), int(j.min())
+            self.shape = (int(i.max()) - self.i0 + 1, int(j.max()) - self.j0 + 1)
+        else:
+            self.i0 = self.j0 = 0
+            self.shape = (0, 0)
+        self._first = np.zeros(self.shape, dtype=np.int64)
+        self._count = np.zeros(self.shape, dtype=np.int64)
+        if len(i):
+            fresh = np.flatnonzero(np.concatenate([[True], key[1:] != key[:-1]]))
+            counts = np.diff(np.append(fresh, len(i)))
+            self._first[i[fresh] - self.i0, j[fresh] - self.j0] = fresh
+            self._count[i[fresh] - self.i0, j[fresh] - self.j0] = counts
+
+    def at(self, i, j):
+        """(first, count) of the rows at each grid point (i, j)."""
+        a, b, inside = self.cell(i, j)
+        return self._first[a, b], np.where(inside, self._count[a, b], 0)
+
+    def occupied(self):
+        """Per point of the table: has it rows?"""
+        return self._count > 0
+
+    def cell(self, i, j):
+        """(a, b) of grid points (i, j) in the table (0 outside), and whether inside."""
+        a, b = np.asarray(i) - self.i0, np.asarray(j) - self.j0
+        inside = (a >= 0) & (a < self.shape[0]) & (b >= 0) & (b < self.shape[1])
+        return np.where(inside, a, 0), np.where(inside, b, 0), inside
+
+
+class Samples:
+    """The floor samples of a grid, sorted by point then height: grid point (i, j),
+    facet, its piece, height z, and where it is (x, y): the grid point, or a point of its
+    grid square where only there the body can stand. ``_judge_samples`` sets ``free``
+    (the height to the next facet above), ``base`` (rule 4's b_r), ``margin`` and
+    ``standable``."""
+
+    def __init__(self, i, j, facet, piece, z, grid):
+        order = np.lexsort((z, j, i))
+        self.i, self.j, self.z = i[order], j[order], z[order]
+        self.facet, self.piece = facet[order], piece[order]
+        self.x, self.y = grid.x(self.i), grid.y(self.j)
+        self.key = _point_key(self.i, self.j)
+        self.free = np.full(len(self.z), np.inf)
+        self.standable = np.ones(len(self.z), dtype=bool)
+        self.table = PointTable(self.i, self.j)
+
+    def __len__(self):
+        return len(self.z)
+
+    def at(self, i, j):
+        """(first, count) of the samples at each grid point (i, j)."""
+        return self.table.at(i, j)
+
+
 class Reach:
     """What ``reachable`` found: ``contains``, ``area``, ``faces``, ``regions``."""
 
-    def __init__(self, cells, avatar, start, spacing, states, rises):
+    def __init__(self, cells, avatar, start, spacing, origin, samples, reached, rises):
         self.cells, self.avatar, self.start, self.spacing = cells, avatar, start, spacing
-        # grid points sit off the start by odd fractions of the spacing, so that they do
-        # not fall, row after row, exactly a radius from walls on round coordinates
-        self.origin = (start[0] + OFFSET[0] * spacing, start[1] + OFFSET[1] * spacing)
-        self._states = states          # (i, j, face) -> walker snapshot there
-        self.rises = rises             # [(x, y, z_from, z_to)] of each step taken up
+        self.origin = origin
+        self.floor = samples            # every floor sample (Samples)
+        self.reached_mask = reached     # per sample
+        self.rises = rises              # (sample from, sample to) of each step up taken
         self._walker = Walker(cells, avatar)
-        self._near = None          # (i, j) -> faces reached there, made on first query
 
     def point(self, i, j):
         return self.origin[0] + i * self.spacing, self.origin[1] + j * self.spacing
@@ -71,106 +168,654 @@ class Reach:
     @property
     def area(self):
         """Square scene units of reachable walkable floor (one sample per grid square)."""
-        return len(self._states) * self.spacing ** 2
+        return int(self.reached_mask.sum()) * self.spacing ** 2
 
-    @property
+    @cached_property
     def faces(self):
-        return sorted({face for _, _, face in self._states})
+        """The scene faces of the facets reached."""
+        pieces = self.cells.pieces
+        found = set()
+        for f in np.unique(self.floor.facet[self.reached_mask]).tolist():
+            found.update(pieces.face[pieces.face_start[f]:pieces.face_start[f + 1]].tolist())
+        return sorted(found)
+
+    @cached_property
+    def regions(self):
+        return regions_of(self, np.flatnonzero(self.reached_mask))
+
+    def reached(self, i, j, facet):
+        first, count = self.floor.at(np.array([i]), np.array([j]))
+        rows = range(int(first[0]), int(first[0] + count[0]))
+        return any(self.floor.facet[k] == facet and self.reached_mask[k] for k in rows)
 
     def samples(self):
-        """(i, j, face, z) of every reached state."""
-        return [(i, j, face, snap[2]) for (i, j, face), snap in self._states.items()]
-
-    @property
-    def regions(self):
-        return regions_of(self.cells, self, [(i, j, f, z) for i, j, f, z in self.samples()])
-
-    def reached(self, i, j, face):
-        return (i, j, face) in self._states
+        """(i, j, facet, z) of every reached sample."""
+        s, m = self.floor, self.reached_mask
+        return list(zip(s.i[m].tolist(), s.j[m].tolist(), s.facet[m].tolist(),
+                        s.z[m].tolist()))
 
     def contains(self, x, y, z):
-        """Is (x, y), on the walkable face nearest below z + step_height, reachable?"""
+        """Is (x, y), on the walkable face nearest below z + step_height, reachable? Yes
+        when the walker, from a reached sample near it, walks straight there onto it."""
         walker = self._walker
         placed = walker.place(x, y, z)
         if placed.face < 0 or placed.event == "teleported":
             return False
-        face = placed.face
-        if self._near is None:
-            self._near = {}
-            for i, j, f in self._states:
-                self._near.setdefault((i, j), []).append(f)
+        target = walker.floor
         fi = (x - self.origin[0]) / self.spacing
         fj = (y - self.origin[1]) / self.spacing
-        near = [(math.hypot(i - fi, j - fj), i, j, f)
-                for i in range(math.floor(fi) - 1, math.floor(fi) + 3)
-                for j in range(math.floor(fj) - 1, math.floor(fj) + 3)
-                for f in self._near.get((i, j), ())]
-        for _, i, j, f in sorted(near):
-            walker.restore(self._states[(i, j, f)])
+        ii, jj = np.meshgrid(np.arange(math.floor(fi) - 1, math.floor(fi) + 3),
+                             np.arange(math.floor(fj) - 1, math.floor(fj) + 3), indexing="ij")
+        first, count = self.floor.at(ii.ravel(), jj.ravel())
+        rows = np.repeat(first, count) + ranks(count)
+        rows = rows[self.reached_mask[rows]]
+        s = self.floor
+        near = sorted(rows.tolist(), key=lambda k: (s.facet[k] != target.index,
+                                                   math.hypot(s.i[k] - fi, s.j[k] - fj)))
+        for k in near[:8]:
+            walker.place(float(s.x[k]), float(s.y[k]), float(s.z[k]))
             step = walker.move(x, y, slide=False)
-            if step.event != "blocked" and step.face == face and \
+            if step.event != "blocked" and walker.floor is not None and \
+                    walker.floor.piece == target.piece and \
                     math.hypot(step.x - x, step.y - y) < 1e-6:
                 return True
         return False
 
 
-class Cancelled(Exception):
-    """Raised by a ``progress`` callback to end a build or a check early."""
-
-
 def reachable(cells, start, avatar=None, spacing=SPACING, progress=None):
     """Everything a body can walk to from ``start`` (x, y, z) by RULES.md (see module).
 
-    ``progress``, if given, is called now and then with an estimate of the fraction done;
-    an exception it raises (``Cancelled``) ends the search."""
+    ``progress``, if given, is called now and then with the fraction done; an exception
+    it raises (``Cancelled``) ends the search."""
     avatar = avatar or cells.avatar
-    if not spacing > 0:
-        raise ValueError(f"reachable: spacing must be positive, got {spacing}")
-    start = tuple(float(v) for v in start)
-    walker = Walker(cells, avatar)
-    first = walker.place(*start)
-    states, rises = {}, []
-    reach = Reach(cells, avatar, start, spacing, states, rises)
-    if first.face >= 0:
-        states[(*reach.index(first.x, first.y), first.face)] = walker.snapshot()
-    queue = deque(states)
-    floor_estimate = max(1.0, _walkable_area(cells) / spacing ** 2)
-    while queue:
-        if progress is not None and len(states) % 256 == 0:
-            progress(min(0.99, len(states) / floor_estimate))
-        key = queue.popleft()
-        i, j, face = key
-        snap = states[key]
-        for di, dj in NEIGHBOURS:
-            if (i + di, j + dj, face) in states:
-                continue    # reached on this same floor already: nothing new that way
-            walker.restore(snap)
-            # sliding along what stops it finds door gaps a straight move to a grid point
-            # misses; wherever the body ends, it stood there by the rules
-            step = walker.move(*reach.point(i + di, j + dj), slide=True)
-            if step.face < 0:
-                continue
-            reached = (*reach.index(step.x, step.y), step.face)
-            if reached in states:
-                continue
-            rises += [(step.x, step.y, low, high) for low, high in walker.rises]
-            states[reached] = walker.snapshot()
-            queue.append(reached)
-            if len(states) > MAX_STATES:
-                raise ValueError(f"reachable: more than {MAX_STATES} floor samples; use a "
-                                 f"coarser spacing than {spacing}")
-    return reach
+    if hasattr(cells, "completed"):
+        cells = cells.completed()
+    start = _start_point(start)
+    if not (isinstance(spacing, (int, float)) and math.isfinite(spacing) and spacing > 0):
+        raise ValueError(f"reachable: spacing must be a positive number, got {spacing!r}")
+    report = progress or (lambda fraction: None)
+    origin = (start[0] + OFFSET[0] * spacing, start[1] + OFFSET[1] * spacing)
+    grid = _Grid(origin, spacing)
+    samples = _floor_samples(cells, avatar, grid)
+    report(0.2)
+    parts = _parts(cells, grid)
+    report(0.4)
+    pairs = _judge_samples(samples, parts, avatar, grid)
+    report(0.7)
+    src, dst = _links(samples, parts, pairs, grid, avatar)
+    report(0.8)
+    first = _start_sample(cells, avatar, samples, grid, start)
+    reached = _spread(len(samples), src, dst, first)
+    rise = samples.z[dst] - samples.z[src]
+    taken = reached[src] & (rise > 1e-6) & (samples.piece[dst] != samples.piece[src])
+    report(1.0)
+    return Reach(cells, avatar, start, spacing, origin, samples, reached,
+                 (src[taken], dst[taken]))
 
 
-def _walkable_area(cells):
-    """The projected area of the walkable faces: what a search could reach at most."""
+def _start_point(start):
+    try:
+        values = tuple(float(v) for v in start)
+    except (TypeError, ValueError):
+        raise ValueError(f"reachable: start must be (x, y, z) numbers, got {start!r:.60}") \
+            from None
+    if len(values) != 3 or not all(math.isfinite(v) for v in values):
+        raise ValueError(f"reachable: start must be three finite numbers (x, y, z), got "
+                         f"{start!r:.60}")
+    return values
+
+
+class _Grid:
+    def __init__(self, origin, spacing):
+        self.x0, self.y0 = origin
+        self.s = spacing
+
+    def x(self, i):
+        return self.x0 + i * self.s
+
+    def y(self, j):
+        return self.y0 + j * self.s
+
+
+def _point_key(i, j):
+    return (np.asarray(i, dtype=np.int64) << 32) + (np.asarray(j, dtype=np.int64) + (1 << 31))
+
+
+# ----- sampling the facets on the grid --------------------------------------------------------
+def _rows(pieces, facets):
+    """The outline segment rows of ``facets``, facet by facet."""
+    return np.repeat(pieces.edge_start[facets], np.diff(pieces.edge_start)[facets]) + \
+        ranks(np.diff(pieces.edge_start)[facets])
+
+
+def _outlines(cells, facets, keep=None):
+    """(facet, ax, ay, bx, by) of the world-space outline segments of ``facets`` (those
+    of them ``keep`` says, per row of ``pieces.edge``, if given)."""
     pieces = cells.pieces
-    total = 0.0
-    for i in np.flatnonzero(pieces.walkable).tolist():
-        xy = pieces.xy[pieces.starts[i]:pieces.starts[i + 1]]
-        x, y = xy[:, 0], xy[:, 1]
-        total += abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))) / 2
-    return total / cells.grid.scale ** 2
+    rows = _rows(pieces, facets)
+    owner = np.repeat(facets, np.diff(pieces.edge_start)[facets])
+    if keep is not None:
+        owner, rows = owner[keep[rows]], rows[keep[rows]]
+    v = cells.scene.vertices
+    a, b = v[pieces.edge[rows, 0]], v[pieces.edge[rows, 1]]
+    return owner, a[:, 0], a[:, 1], b[:, 0], b[:, 1]
+
+
+def _raster(cells, facets, grid):
+    """(i, j, facet) of every grid point inside each of ``facets`` seen from above (even-odd
+    on their outlines: holes are holes), by scanlines."""
+    owner, ax, ay, bx, by = _outlines(cells, facets)
+    lo, hi = np.minimum(ay, by), np.maximum(ay, by)
+    # rows j with lo <= y_j < hi cross the segment (a vertex counts once)
+    j0 = np.ceil((lo - grid.y0) / grid.s).astype(np.int64)
+    j1 = np.ceil((hi - grid.y0) / grid.s).astype(np.int64)
+    count = np.maximum(j1 - j0, 0)
+    seg = np.repeat(np.arange(len(owner)), count)
+    j = j0[seg] + ranks(count)
+    y = grid.y(j)
+    t = (y - ay[seg]) / (by[seg] - ay[seg])
+    x = ax[seg] + t * (bx[seg] - ax[seg])
+    facet = owner[seg]
+    order = np.lexsort((x, j, facet))
+    x, j, facet = x[order], j[order], facet[order]
+    # pair the crossings of each (facet, row): inside between the 1st and 2nd, 3rd and 4th
+    group = np.concatenate([[True], (facet[1:] != facet[:-1]) | (j[1:] != j[:-1])]) \
+        if len(x) else np.zeros(0, bool)
+    rank = ranks(np.diff(np.append(np.flatnonzero(group), len(x))))
+    opens = np.flatnonzero(rank % 2 == 0)
+    opens = opens[(opens + 1 < len(x))]
+    opens = opens[(facet[opens + 1] == facet[opens]) & (j[opens + 1] == j[opens])]
+    i0 = np.ceil((x[opens] - grid.x0) / grid.s).astype(np.int64)
+    i1 = np.ceil((x[opens + 1] - grid.x0) / grid.s).astype(np.int64)
+    width = np.maximum(i1 - i0, 0)
+    span = np.repeat(np.arange(len(opens)), width)
+    return i0[span] + ranks(width), j[opens][span], facet[opens][span]
+
+
+def _plane_heights(cells, facets, x, y):
+    plane = cells.pieces.plane[facets]
+    return (plane[:, 3] - plane[:, 0] * x - plane[:, 1] * y) / plane[:, 2]
+
+
+def _floor_samples(cells, avatar, grid):
+    """The Samples of every facet this avatar may walk on."""
+    pieces = cells.pieces
+    walk = np.flatnonzero((pieces.kind == WALKABLE) &
+                          (np.abs(pieces.plane[:, 2]) >= avatar.min_walkable_nz))
+    estimate = walkable_area(cells) / grid.s ** 2
+    if estimate > MAX_SAMPLES:
+        raise ValueError(f"reachable: about {estimate:.3g} floor samples, more than "
+                         f"{MAX_SAMPLES}; use a spacing of "
+                         f"{math.sqrt(walkable_area(cells) / MAX_SAMPLES):.3g} or more")
+    i, j, facet = _raster(cells, walk, grid)
+    z = _plane_heights(cells, facet, grid.x(i), grid.y(j))
+    return Samples(i, j, facet, pieces.facet_piece()[facet], z, grid)
+
+
+class _Parts:
+    """What may stand in a body's way, in short pieces: per part the centre (x, y) and
+    half (hx, hy) of a segment in world space, the heights it covers there [lo, hi], its
+    facet, its plane's n_z and whether it is walkable. The first ``len(i)`` are points,
+    at the grid points (i, j) over flat facets; of those, ``level`` ones only matter to
+    the samples at their grid point (elsewhere the facet's outline is nearer, at the same
+    height), and ``sloped_floor`` ones only as floors (see ``_relevant_parts``)."""
+
+    def __init__(self, x, y, hx, hy, lo, hi, facet, nz, walkable, i, j):
+        self.x, self.y, self.hx, self.hy, self.lo, self.hi = x, y, hx, hy, lo, hi
+        self.facet, self.i, self.j = facet, i, j
+        self.floor_nz = np.where(walkable, np.abs(nz), 0.0)
+        on_grid = np.arange(len(x)) < len(i)
+        self.level = on_grid & (np.abs(nz) >= LEVEL_NZ)
+        self.sloped_floor = on_grid & walkable & (nz > 0) & ~self.level
+
+    def floors(self, avatar):
+        """Which parts this avatar may stand on."""
+        return self.floor_nz >= avatar.min_walkable_nz
+
+    def rise(self, spacing):
+        """How much the height of each part's facet changes within ``spacing`` of it."""
+        nz = np.maximum(self.floor_nz, 1e-9)
+        return spacing * np.sqrt(np.maximum(1 - nz * nz, 0.0)) / nz
+
+    def ends(self, part):
+        """(x0, y0, x1, y1) of the segments of ``part``."""
+        x, y, hx, hy = self.x[part], self.y[part], self.hx[part], self.hy[part]
+        return x - hx, y - hy, x + hx, y + hy
+
+
+def _parts(cells, grid):
+    """Every facet but a vertical one at the grid points over it and its outline in
+    pieces of at most half a spacing; a vertical one in such pieces along its segment,
+    with each height interval it covers there."""
+    pieces = cells.pieces
+    flat = np.flatnonzero(pieces.kind != VERTICAL)
+    i, j, facet = _raster(cells, flat, grid)
+    x, y = grid.x(i), grid.y(j)
+    z = _plane_heights(cells, facet, x, y)
+    # between two facets of a sloped floor the floor goes on: no edge to meet there
+    upward = (pieces.kind == WALKABLE) & (pieces.plane[:, 2] > 0)
+    crease = pieces.inner_edges() & np.repeat(upward, np.diff(pieces.edge_start))
+    owner, ax, ay, bx, by = _outlines(cells, flat, ~crease)
+    # along a level facet's outline the height does not change: cut only to keep the
+    # pairing stencil small
+    most = np.where(np.abs(pieces.plane[owner, 2]) >= LEVEL_NZ, 4 * grid.s, grid.s / 2)
+    t0, t1, seg = _pieces_along(np.hypot(bx - ax, by - ay), most)
+    owner = owner[seg]
+    x0, y0 = ax[seg] + t0 * (bx - ax)[seg], ay[seg] + t0 * (by - ay)[seg]
+    x1, y1 = ax[seg] + t1 * (bx - ax)[seg], ay[seg] + t1 * (by - ay)[seg]
+    z0, z1 = _plane_heights(cells, owner, x0, y0), _plane_heights(cells, owner, x1, y1)
+    vx, vy, vhx, vhy, vlo, vhi, vfacet = _vertical_parts(cells, grid)
+    facet = np.concatenate([facet, owner, vfacet])
+    point = np.zeros(len(i))
+    return _Parts(np.concatenate([x, (x0 + x1) / 2, vx]), np.concatenate([y, (y0 + y1) / 2, vy]),
+                  np.concatenate([point, (x1 - x0) / 2, vhx]),
+                  np.concatenate([point, (y1 - y0) / 2, vhy]),
+                  np.concatenate([z, np.minimum(z0, z1), vlo]),
+                  np.concatenate([z, np.maximum(z0, z1), vhi]),
+                  facet, pieces.plane[facet, 2], pieces.kind[facet] == WALKABLE, i, j)
+
+
+def _pieces_along(length, most):
+    """Segments of ``length`` cut in equal pieces of at most ``most`` (per segment):
+    (t0, t1) of each piece along its segment, and the segment of each."""
+    count = np.maximum(np.ceil(length / most).astype(np.int64), 1)
+    seg = np.repeat(np.arange(len(length)), count)
+    k = ranks(count)
+    return k / count[seg], (k + 1) / count[seg], seg
+
+
+def _vertical_parts(cells, grid):
+    """(x, y, hx, hy, lo, hi, facet) of the vertical facets' segments in pieces of at most
+    half a spacing: the height intervals their outlines cover on the vertical line through
+    each piece's centre (even-odd)."""
+    from .build import _vertical_segments
+
+    pieces = cells.pieces
+    ids = np.flatnonzero(pieces.vertical)
+    facets = pieces.piece_start[ids]               # a vertical piece is one facet
+    lo_end, hi_end, _ = _vertical_segments(pieces, ids)
+    ax0, ay0 = cells.grid.to_world(lo_end[:, 0], lo_end[:, 1])
+    bx0, by0 = cells.grid.to_world(hi_end[:, 0], hi_end[:, 1])
+    length = np.hypot(bx0 - ax0, by0 - ay0)
+    ux, uy = (bx0 - ax0) / np.maximum(length, 1e-12), (by0 - ay0) / np.maximum(length, 1e-12)
+    owner, ax, ay, bx, by = _outlines(cells, facets)
+    index = np.searchsorted(facets, owner)
+    z = cells.scene.vertices[pieces.edge[_rows(pieces, facets)]][..., 2]
+    sa = (ax - ax0[index]) * ux[index] + (ay - ay0[index]) * uy[index]
+    sb = (bx - ax0[index]) * ux[index] + (by - ay0[index]) * uy[index]
+    t0, t1, which = _pieces_along(length, np.full(len(length), grid.s / 2))
+    s_at = (t0 + t1) / 2 * length[which]
+    half = (t1 - t0) / 2 * length[which]
+    # the outline segments of each piece's facet that the vertical line there crosses
+    seg_start = np.searchsorted(index, np.arange(len(ids)))
+    seg_count = np.bincount(index, minlength=len(ids))
+    point = np.repeat(np.arange(len(which)), seg_count[which])
+    seg = np.repeat(seg_start[which], seg_count[which]) + ranks(seg_count[which])
+    s, s0, s1 = s_at[point], sa[seg], sb[seg]
+    cross = (np.minimum(s0, s1) <= s) & (s < np.maximum(s0, s1))
+    point, seg, s = point[cross], seg[cross], s[cross]
+    zc = z[seg, 0] + (s - sa[seg]) / (sb[seg] - sa[seg]) * (z[seg, 1] - z[seg, 0])
+    order = np.lexsort((zc, point))
+    point, zc = point[order], zc[order]
+    # pair the crossings of each point: covered between the 1st and 2nd, 3rd and 4th ...
+    fresh = np.concatenate([[True], point[1:] != point[:-1]]) if len(point) else \
+        np.zeros(0, bool)
+    rank = ranks(np.diff(np.append(np.flatnonzero(fresh), len(point))))
+    opens = np.flatnonzero(rank % 2 == 0)
+    opens = opens[opens + 1 < len(point)]
+    opens = opens[point[opens + 1] == point[opens]]
+    p = point[opens]
+    f = which[p]
+    return (ax0[f] + ux[f] * s_at[p], ay0[f] + uy[f] * s_at[p], ux[f] * half[p],
+            uy[f] * half[p], zc[opens], zc[opens + 1], facets[f])
+
+
+def _point_segment(px, py, x0, y0, x1, y1):
+    """Distances from points to segments."""
+    dx, dy = x1 - x0, y1 - y0
+    dd = dx * dx + dy * dy
+    t = np.clip(((px - x0) * dx + (py - y0) * dy) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
+    return np.hypot(px - x0 - t * dx, py - y0 - t * dy)
+
+
+def _segment_segment(ax, ay, bx, by, cx, cy, dx, dy):
+    """Distances between segments ab and cd: zero where they cross."""
+    ends = np.minimum(np.minimum(_point_segment(ax, ay, cx, cy, dx, dy),
+                                 _point_segment(bx, by, cx, cy, dx, dy)),
+                      np.minimum(_point_segment(cx, cy, ax, ay, bx, by),
+                                 _point_segment(dx, dy, ax, ay, bx, by)))
+    c1 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    c2 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
+    c3 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
+    c4 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
+    return np.where((c1 * c2 < 0) & (c3 * c4 < 0), 0.0, ends)
+
+
+# ----- the rules at the samples ---------------------------------------------------------------
+def _relevant_parts(samples, parts, grid, reach, avatar, wanted):
+    """Which parts might stop a body on some ``wanted`` floor within ``reach`` (between
+    the lowest floor's knee and the highest floor's head there: floors per grid point,
+    spread by the reach and a part's half length), and which might raise its band (a
+    floor above the lowest, within a step of the highest)."""
+    table = samples.table
+    lo = np.full(table.shape, np.inf)
+    hi = np.full(table.shape, -np.inf)
+    a, b, _ = table.cell(samples.i[wanted], samples.j[wanted])
+    np.minimum.at(lo, (a, b), samples.z[wanted])
+    np.maximum.at(hi, (a, b), samples.z[wanted])
+    ci, cj, inside = table.cell(np.rint((parts.x - grid.x0) / grid.s).astype(np.int64),
+                                np.rint((parts.y - grid.y0) / grid.s).astype(np.int64))
+    half = np.hypot(parts.hx, parts.hy)
+    floor_lo, floor_hi = np.empty(len(parts.x)), np.empty(len(parts.x))
+    for point in (half == 0, half > 0):
+        most = float(half[point].max()) if point.any() else 0.0
+        spread_lo, spread_hi = _spread_table(lo, hi, (reach + most) / grid.s)
+        floor_lo[point] = spread_lo[ci[point], cj[point]]
+        floor_hi[point] = spread_hi[ci[point], cj[point]]
+    top = floor_hi + avatar.step_height + avatar.clearance
+    raising = parts.floors(avatar) & (parts.lo > floor_lo + 1e-3) & \
+        (parts.lo - parts.rise(grid.s) <= floor_hi + avatar.step_height)
+    # the inside of a sloped floor rises into the band of a body within the radius only
+    # where it is steeper than 2 * step / radius (steeper than walkable for the presets):
+    # its outline is enough
+    stops = (parts.hi > floor_lo + avatar.knee) & (parts.lo < top) & ~parts.sloped_floor
+    return inside & stops, inside & raising
+
+
+def _spread_table(lo, hi, steps):
+    """The least of ``lo`` and the most of ``hi`` (tables over the grid) within ``steps``
+    grid steps and half a diagonal of each grid point."""
+    spread_lo, spread_hi = lo.copy(), hi.copy()
+    for src, dst in _offsets(lo.shape, steps):
+        np.minimum(spread_lo[dst], lo[src], out=spread_lo[dst])
+        np.maximum(spread_hi[dst], hi[src], out=spread_hi[dst])
+    return spread_lo, spread_hi
+
+
+def _offsets(shape, steps):
+    """(source, destination) slices of a table of ``shape`` for each grid offset within
+    ``steps`` grid steps and half a diagonal, but none."""
+    stencil = math.ceil(steps) + 1
+    for di in range(-stencil, stencil + 1):
+        for dj in range(-stencil, stencil + 1):
+            if math.hypot(di, dj) > steps + HALF_DIAGONAL or (di, dj) == (0, 0):
+                continue
+            yield ((slice(max(0, -di), shape[0] - max(0, di)),
+                    slice(max(0, -dj), shape[1] - max(0, dj))),
+                   (slice(max(0, di), shape[0] - max(0, -di)),
+                    slice(max(0, dj), shape[1] - max(0, -dj))))
+
+
+class _Pairs:
+    """(sample, part, distance) of the parts near each sample, by sample."""
+
+    def __init__(self, sample, part, d, count):
+        order = np.argsort(sample, kind="stable")
+        self.sample, self.part, self.d = sample[order], part[order], d[order]
+        self.start = np.searchsorted(self.sample, np.arange(count + 1))
+
+    def rows_of(self, samples):
+        """The pair rows of each of ``samples``, and which of them each row is for."""
+        count = self.start[samples + 1] - self.start[samples]
+        return (np.repeat(self.start[samples], count) + ranks(count),
+                np.repeat(np.arange(len(samples)), count))
+
+
+def _pairs(samples, parts, grid, reach, chosen, wanted, band):
+    """The _Pairs of the ``chosen`` parts and the ``wanted`` samples within ``reach`` of
+    them, of the parts in the ``band`` (lowest, highest) over each sample's floor. A level
+    facet's grid part pairs only with its own grid point's samples; any other part with
+    the grid points of its box grown by the reach, a bounded batch of parts at a time."""
+    rows = np.flatnonzero(wanted)              # by point, as the samples are
+    table = PointTable(samples.i[rows], samples.j[rows])
+    chosen = chosen[_near_any(table, parts, grid, chosen, reach)]
+    level = chosen[parts.level[chosen]]
+    first, count = table.at(parts.i[level], parts.j[level])
+    found = [_in_band(samples, parts, band, rows[np.repeat(first, count) + ranks(count)],
+                      np.repeat(level, count), np.zeros(int(count.sum())))]
+    chosen = chosen[~parts.level[chosen]]
+    x0, y0, x1, y1 = parts.ends(chosen)
+    i0 = np.floor((np.minimum(x0, x1) - reach - grid.x0) / grid.s).astype(np.int64)
+    i1 = np.ceil((np.maximum(x0, x1) + reach - grid.x0) / grid.s).astype(np.int64)
+    j0 = np.floor((np.minimum(y0, y1) - reach - grid.y0) / grid.s).astype(np.int64)
+    j1 = np.ceil((np.maximum(y0, y1) + reach - grid.y0) / grid.s).astype(np.int64)
+    ni, nj = i1 - i0 + 1, j1 - j0 + 1
+    total = np.cumsum(ni * nj)
+    done = 0
+    while done < len(chosen):
+        end = int(np.searchsorted(total, (total[done - 1] if done else 0) + PAIR_BATCH)) + 1
+        batch = np.arange(done, min(max(end, done + 1), len(chosen)))
+        done = int(batch[-1]) + 1
+        count = ni[batch] * nj[batch]
+        owner = np.repeat(batch, count)
+        k = ranks(count)
+        pi, pj = i0[owner] + k // nj[owner], j0[owner] + k % nj[owner]
+        d = _point_segment(grid.x(pi), grid.y(pj), x0[owner], y0[owner], x1[owner], y1[owner])
+        near = np.flatnonzero(d <= reach)
+        first, count = table.at(pi[near], pj[near])
+        pair = np.repeat(near, count)
+        found.append(_in_band(samples, parts, band, rows[np.repeat(first, count) + ranks(count)],
+                              chosen[owner[pair]], d[pair]))
+    return _Pairs(*(np.concatenate(column) for column in zip(*found)), len(samples))
+
+
+def _near_any(table, parts, grid, chosen, reach):
+    """Which of the ``chosen`` parts have a grid point of ``table`` within ``reach``
+    (and a grid step: the table's points are dilated by it)."""
+    there = table.occupied()
+    near = there.copy()
+    half = float(np.hypot(parts.hx[chosen], parts.hy[chosen]).max()) if len(chosen) else 0.0
+    for src, dst in _offsets(there.shape, (reach + half) / grid.s):
+        near[dst] |= there[src]
+    ci, cj, inside = table.cell(np.rint((parts.x[chosen] - grid.x0) / grid.s).astype(np.int64),
+                                np.rint((parts.y[chosen] - grid.y0) / grid.s).astype(np.int64))
+    return inside & near[ci, cj]
+
+
+def _in_band(samples, parts, band, sample, part, d):
+    """The (sample, part, d) with the part reaching into the ``band`` (lowest,
+    highest) over the sample's floor."""
+    z = samples.z[sample]
+    keep = (parts.hi[part] > z + band[0]) & (parts.lo[part] < z + band[1])
+    return sample[keep], part[keep], d[keep]
+
+
+def _stopping_distance(parts, part, base, avatar):
+    """How near each part may come to the axis of a body whose band starts at ``base``
+    before it stops the body (rule 3, with rule 4's rounded head); -inf where it is not
+    in the band at all."""
+    r = avatar.radius
+    block = avatar.crouch_clearance or avatar.clearance
+    eff = np.maximum(parts.lo[part], base + avatar.knee)
+    # the head's top at distance d is base + block - r + sqrt(r^2 - d^2)
+    over = eff - base + r - block
+    stop = np.where(over <= 0, r, np.sqrt(np.maximum(r * r - over * over, 0.0)))
+    inside = (parts.hi[part] > base + avatar.knee) & (over < r)
+    return np.where(inside, stop, -np.inf)
+
+
+def _judge_samples(samples, parts, avatar, grid):
+    """Set each sample's free height over it, the base of its band (rule 4's b_r),
+    whether the body may stand there, and its ``margin``: how much nearer the nearest
+    part may come before it stops the body. Return the _Pairs within the radius and
+    half a diagonal link."""
+    r = avatar.radius
+    # the point itself: the next facet above it (headroom)
+    first, count = samples.at(parts.i, parts.j)
+    sample = np.repeat(first, count) + ranks(count)
+    part = np.repeat(np.arange(len(parts.i)), count)
+    over = (parts.facet[part] != samples.facet[sample]) & \
+        (parts.lo[part] > samples.z[sample] + 1e-6)
+    above = np.full(len(samples), np.inf)
+    np.minimum.at(above, sample[over], parts.lo[part[over]] - samples.z[sample[over]])
+    samples.free = above
+    # a sample with another walkable one a step above it is no floor: rule 1 takes the
+    # higher one, from wherever the body comes (the underside of a slab under its top)
+    dominated = np.zeros(len(samples), dtype=bool)
+    dominated[:-1] = (samples.key[1:] == samples.key[:-1]) & \
+        (samples.z[1:] - samples.z[:-1] <= avatar.step_height)
+    # nor may the body stand where what is over its axis is in its band
+    hopeless = dominated | ((samples.free > avatar.knee) &
+                            (samples.free < (avatar.crouch_clearance or avatar.clearance)))
+    reach = r + HALF_DIAGONAL * grid.s
+    obstacle, raising = _relevant_parts(samples, parts, grid, reach, avatar, ~hopeless)
+    # a part in the band of a body on the floor here or a step higher
+    pairs = _pairs(samples, parts, grid, reach, np.flatnonzero(obstacle), ~hopeless,
+                   (avatar.knee, avatar.step_height + avatar.clearance))
+    samples.base = samples.z.copy()
+    if r > 0:
+        # the floors that may raise the band, where something may be in it
+        near = np.zeros(len(samples), dtype=bool)
+        near[pairs.sample] = True
+        floors = np.flatnonzero(raising & ~obstacle)
+        rise = float(parts.rise(grid.s)[floors].max()) if len(floors) else 0.0
+        raised = _pairs(samples, parts, grid, r, floors, near,
+                        (1e-6, avatar.step_height + rise))
+        within = pairs.d <= r
+        samples.base = _raised_floors(
+            samples, parts, avatar, grid, np.concatenate([pairs.sample[within], raised.sample]),
+            np.concatenate([pairs.part[within], raised.part]))
+    pairs.stop = _stopping_distance(parts, pairs.part, samples.base[pairs.sample], avatar)
+    samples.margin = np.full(len(samples), np.inf)
+    np.minimum.at(samples.margin, pairs.sample, pairs.d - pairs.stop)
+    samples.standable = (samples.margin > TOUCH) & ~hopeless
+    _nudge(samples, parts, pairs, grid, ~samples.standable & ~hopeless)
+    return pairs
+
+
+def _nudge(samples, parts, pairs, grid, stuck):
+    """Move each sample the body cannot stand on, but might a little way off, to the
+    point of its grid square (of a finer grid) where the parts are farthest from
+    stopping it, if the body can stand there: so a door a little wider than the body is
+    found wherever the grid falls."""
+    hopeful = np.flatnonzero(stuck & (samples.margin > -HALF_DIAGONAL * grid.s))
+    rows, which = pairs.rows_of(hopeful)
+    ends = parts.ends(pairs.part[rows])
+    stop = pairs.stop[rows]
+    x, y = samples.x[hopeful], samples.y[hopeful]
+    best = np.full(len(hopeful), -np.inf)
+    best_x, best_y = x.copy(), y.copy()
+    offsets = ((np.arange(NUDGES) + 0.5) / NUDGES - 0.5) * grid.s
+    for ox in offsets.tolist():
+        for oy in offsets.tolist():
+            d = _point_segment(x[which] + ox, y[which] + oy, *ends)
+            margin = np.full(len(hopeful), np.inf)
+            np.minimum.at(margin, which, d - stop)
+            better = margin > best
+            best[better] = margin[better]
+            best_x[better], best_y[better] = x[better] + ox, y[better] + oy
+    moved = best > TOUCH
+    keep = hopeful[moved]
+    samples.x[keep], samples.y[keep] = best_x[moved], best_y[moved]
+    samples.margin[keep] = best[moved]
+    samples.standable[keep] = True
+
+
+def _raised_floors(samples, parts, avatar, grid, sample, part):
+    """Rule 4's b_r per sample, from its (sample, part) pairs within the radius: the
+    highest floor there at most a step above the sample's. A part stands for its facet
+    around it, whose height changes by its slope: between two parts of a ramp its floor
+    passes the step's height."""
+    b = samples.z[sample]
+    step = avatar.step_height
+    under = parts.floors(avatar)[part] & \
+        (parts.lo[part] - parts.rise(grid.s)[part] <= b + step)
+    raised = samples.z.copy()
+    np.maximum.at(raised, sample[under], np.minimum(parts.lo[part[under]], b[under] + step))
+    return raised
+
+
+def _links(samples, parts, pairs, grid, avatar):
+    """(from, to) samples: a body on ``from`` stepping to the neighbouring point takes
+    ``to`` as its floor (rule 1, and 2's drop), may stand there, and nothing stops it on
+    the way."""
+    src, dst = [], []
+    n = len(samples)
+    rows = np.arange(n)
+    piece = samples.piece
+    limit = samples.z + avatar.step_height
+    for di, dj in NEIGHBOURS:
+        first, count = samples.at(samples.i + di, samples.j + dj)
+        # the highest sample there at most a step above (samples at a point go up in z),
+        # or on the same piece: along a ramp the floor rises continuously, not in steps
+        owner = np.repeat(rows, count)
+        cand = np.repeat(first, count) + ranks(count)
+        ok = (samples.z[cand] <= limit[owner]) | (piece[cand] == piece[owner])
+        best = np.full(n, -1, dtype=np.int64)
+        np.maximum.at(best, owner[ok], cand[ok])
+        has = best >= 0
+        a, b = rows[has], best[has]
+        keep = samples.standable[b]
+        if avatar.max_drop is not None:
+            keep &= samples.z[a] - samples.z[b] <= avatar.max_drop
+        src.append(a[keep])
+        dst.append(b[keep])
+    src, dst = np.concatenate(src), np.concatenate(dst)
+    clear = _clear_on_the_way(samples, parts, pairs, grid, avatar, src, dst)
+    return src[clear], dst[clear]
+
+
+def _clear_on_the_way(samples, parts, pairs, grid, avatar, src, dst):
+    """Which links no part stops the body along (rules 3 and 4 between the samples, not
+    only at them). Only a link with an end less than half its length from being stopped
+    needs looking at, against the parts near its ends; one from a sample where the body
+    is held already (the start) walks away (rule 6)."""
+    length = np.hypot(samples.x[dst] - samples.x[src], samples.y[dst] - samples.y[src])
+    tight = np.flatnonzero(samples.standable[src] & (
+        (samples.margin[src] < length / 2) | (samples.margin[dst] < length / 2)))
+    a, b = src[tight], dst[tight]
+    base = np.maximum(samples.base[a], samples.base[b])
+    rows_a, link_a = pairs.rows_of(a)
+    rows_b, link_b = pairs.rows_of(b)
+    link, part = np.concatenate([link_a, link_b]), pairs.part[np.concatenate([rows_a, rows_b])]
+    stop = _stopping_distance(parts, part, base[link], avatar)
+    use = stop > -np.inf
+    link, part, stop = link[use], part[use], stop[use]
+    d = _segment_segment(samples.x[a[link]], samples.y[a[link]],
+                         samples.x[b[link]], samples.y[b[link]], *parts.ends(part))
+    clear = np.ones(len(src), dtype=bool)
+    clear[tight[np.unique(link[d - stop <= TOUCH])]] = False
+    return clear
+
+
+def _start_sample(cells, avatar, samples, grid, start):
+    """The sample the start stands on: of the floor a walker placed at the start takes,
+    the nearest grid point's."""
+    walker = Walker(cells, avatar)
+    placed = walker.place(*start)
+    if placed.face < 0:
+        return None
+    fi, fj = (start[0] - grid.x0) / grid.s, (start[1] - grid.y0) / grid.s
+    ii, jj = np.meshgrid(np.arange(math.floor(fi) - 1, math.floor(fi) + 3),
+                         np.arange(math.floor(fj) - 1, math.floor(fj) + 3), indexing="ij")
+    first, count = samples.at(ii.ravel(), jj.ravel())
+    rows = np.repeat(first, count) + ranks(count)
+    if not len(rows):
+        return None
+    piece_of = cells.pieces.facet_piece()
+    same = piece_of[samples.facet[rows]] == walker.floor.piece
+    gap = np.hypot(samples.i[rows] - fi, samples.j[rows] - fj) + \
+        np.abs(samples.z[rows] - placed.z) * 10 + np.where(same, 0.0, 1e6)
+    return int(rows[np.argmin(gap)])
+
+
+def _spread(n, src, dst, first):
+    """Which samples the links lead to from ``first`` (breadth first, all at once)."""
+    reached = np.zeros(n, dtype=bool)
+    if first is None:
+        return reached
+    order = np.argsort(src, kind="stable")
+    src, dst = src[order], dst[order]
+    starts = np.searchsorted(src, np.arange(n + 1))
+    reached[first] = True
+    frontier = np.array([first])
+    while len(frontier):
+        count = starts[frontier + 1] - starts[frontier]
+        nxt = dst[np.repeat(starts[frontier], count) + ranks(count)]
+        nxt = np.unique(nxt[~reached[nxt]])
+        reached[nxt] = True
+        frontier = nxt
+    return reached
 
 
 # ----- the report ------------------------------------------------------------------------------
@@ -189,13 +834,21 @@ class Report:
     headroom: float = 2.0
     riser: float = 0.2
     reach: Reach = field(default=None, repr=False)
-    floor: list = field(default_factory=list, repr=False)   # floor_samples
 
     KINDS = ("unreachable", "roofs", "low_headroom", "high_risers", "steep_ramps")
 
     def findings(self):
         """(kind, region) of every finding, in report order."""
         return [(kind, region) for kind in self.KINDS for region in getattr(self, kind)]
+
+    @cached_property
+    def floor(self):
+        """(i, j, face, z, free height, standable) of every floor sample: ``face`` the
+        sample's facet's first face (the one regions list first)."""
+        s = self.reach.floor
+        first = self.reach.cells.pieces.face[self.reach.cells.pieces.face_start[s.facet]]
+        return list(zip(s.i.tolist(), s.j.tolist(), first.tolist(), s.z.tolist(),
+                        s.free.tolist(), s.standable.tolist()))
 
     def to_dict(self):
         return {"start": list(self.start), "avatar": self.avatar.to_dict(),
@@ -207,8 +860,8 @@ class Report:
         """The report as text, a line a finding."""
         out = [f"reachable from {_xyz(self.start)}: {self.reachable_area:.1f} square units"]
         labels = {"unreachable": "not reachable", "roofs": "roof nobody reaches",
-                  "low_headroom": "headroom under "
-                  f"{self.headroom:g}", "high_risers": f"rise over {self.riser:g}",
+                  "low_headroom": f"headroom under {self.headroom:g}",
+                  "high_risers": f"rise over {self.riser:g}",
                   "steep_ramps": "ramp steeper than 1:12"}
         for kind, region in self.findings():
             value = "" if math.isnan(region.value) else f" ({_value(kind, region.value)})"
@@ -231,161 +884,153 @@ def _value(kind, value):
     return f"gradient 1:{1 / value:.1f}"
 
 
-def check(cells, start, avatar=None, headroom=2.0, riser=0.2, spacing=SPACING, progress=None):
+def check(cells, start, avatar=None, headroom=2.0, riser=0.2, spacing=SPACING,
+          progress=None):
     """Reachability from ``start`` and the findings an architect asks for (see module);
     ``progress`` as for ``reachable``."""
     avatar = avatar or cells.avatar
     for name, value in (("headroom", headroom), ("riser", riser)):
-        if not value > 0:
-            raise ValueError(f"check: {name} must be positive, got {value}")
-    cells = cells.completed() if hasattr(cells, "completed") else cells
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            raise ValueError(f"check: {name} must be a positive number, got {value!r}")
     reach = reachable(cells, start, avatar, spacing, progress)
-    floor = floor_samples(cells, reach, avatar)
-    report = Report(tuple(reach.start), avatar, reach.area, headroom=headroom, riser=riser,
-                    reach=reach, floor=floor)
-    standing = [s for s in floor if s[5] and not reach.reached(s[0], s[1], s[2])]
-    report.unreachable = [r for r in regions_of(cells, reach, standing)
+    cells, s = reach.cells, reach.floor
+    report = Report(reach.start, avatar, reach.area, headroom=headroom, riser=riser,
+                    reach=reach)
+    lost = s.standable & ~reach.reached_mask
+    # roofs: open to the sky, above the start, and nobody gets there, not even on foot
+    # (what a wheelchair misses that a walker reaches is a finding, wherever it is)
+    roof = lost & np.isinf(s.free) & (s.z > reach.start[2] + avatar.clearance)
+    if roof.any() and avatar != Avatar():
+        roof &= ~_reached_on_foot(reach, progress)
+    report.unreachable = [r for r in regions_of(reach, np.flatnonzero(lost & ~roof))
                           if r.area >= MIN_REGION * spacing ** 2]
-    # low headroom where the body gets to: reached floor, and floor within its radius and
-    # a grid step of it (under a beam or a stair soffit the body itself cannot go)
-    near = _around(reach, math.ceil(avatar.radius / spacing) + 1)
-    # a head strikes what is lower than the headroom but higher than half the body (lower
-    # down it is furniture, a step, or the underside of a solid: no headroom question)
-    low = [s for s in floor if avatar.clearance / 2 <= s[4] < headroom and
-           near(s[0], s[1], s[3])]
-    report.low_headroom = regions_of(cells, reach, low, value=min)
-    high = [(*reach.index(x, y), -1, z0, z1 - z0) for x, y, z0, z1 in reach.rises
-            if z1 - z0 > riser]
-    report.high_risers = regions_of(cells, reach, high, value=max)
+    if roof.sum() >= MIN_REGION:
+        report.roofs = [_merged(reach, np.flatnonzero(roof))]
+    # low headroom where the body gets to: reached floor and the floor within its radius
+    low = (s.free >= avatar.clearance / 2) & (s.free < headroom)
+    low = _near_reached(reach, np.flatnonzero(low), math.ceil(avatar.radius / spacing) + 1)
+    report.low_headroom = regions_of(reach, low, values=s.free, fold=min)
+    src, dst = reach.rises
+    high = s.z[dst] - s.z[src] > riser
+    rise = np.full(len(s), -np.inf)
+    np.maximum.at(rise, src[high], (s.z[dst] - s.z[src])[high])
+    report.high_risers = regions_of(reach, np.unique(src[high]), values=rise, fold=max)
     if avatar.max_slope <= WHEELCHAIR_SLOPE:
-        report.steep_ramps = _steep_ramps(cells, reach)
+        report.steep_ramps = _steep_ramps(reach)
     return report
 
 
-def floor_samples(cells, reach, avatar):
-    """(i, j, face, z, free height, standable) of every grid point on every face walkable
-    for ``avatar``: the grid of ``reach``, over the whole scene."""
-    samples = []
-    walker = Walker(cells, avatar)
-    for cell, faces, i, j, x, y, heights in _grid_sweep(cells, reach):
-        for k, (z, p) in enumerate(heights):
-            if p.nz < avatar.min_walkable_nz:
-                continue
-            above = [h for h, _ in heights[k + 1:] if h > z + 1e-6]
-            free = min(above) - z if above else math.inf
-            # a point the body cannot stand on at all is no finding of 'not reachable'
-            fits = free >= avatar.clearance and walker.stand(cell, faces, p, x, y).fits()
-            samples.append((i, j, p.face, z, free, fits))
-    return samples
+def _reached_on_foot(reach, progress):
+    """Per sample of ``reach``: does the default avatar reach it, from the same start?"""
+    walking = reachable(reach.cells, reach.start, Avatar(), reach.spacing, progress)
+    mine, theirs = reach.floor, walking.floor
+    _, inverse = unique_rows(np.column_stack([np.concatenate([mine.key, theirs.key]),
+                                              np.concatenate([mine.facet, theirs.facet])]))
+    reached = np.zeros(int(inverse.max()) + 1, dtype=bool)
+    reached[inverse[len(mine):][walking.reached_mask]] = True
+    return reached[inverse[:len(mine)]]
 
 
-def _grid_sweep(cells, reach):
-    """(cell, its flat pieces, i, j, x, y, [(height, piece)] ascending) for every grid
-    point of ``reach``'s grid inside a cell with pieces over it."""
-    spacing, (x0, y0) = reach.spacing, reach.origin
-    grid = cells.grid
-    for cell, faces in enumerate(cells.cell_faces()):
-        if not faces:
-            continue
-        flat = [cells.piece(p) for p in faces]
-        for i, j in _grid_points_in(cells.record(cell), grid, x0, y0, spacing).tolist():
-            x, y = x0 + i * spacing, y0 + j * spacing
-            gx, gy = grid.to_grid(x, y)
-            yield cell, faces, i, j, x, y, sorted(((p.height(gx, gy), p) for p in flat),
-                                                  key=lambda hp: (hp[0], hp[1].index))
+def _near_reached(reach, rows, steps):
+    """Of the samples ``rows``: those within ``steps`` grid points of a reached sample at
+    about their height."""
+    s = reach.floor
+    near = reach.reached_mask[rows]
+    for di in range(-steps, steps + 1):
+        for dj in range(-steps, steps + 1):
+            first, count = s.at(s.i[rows] + di, s.j[rows] + dj)
+            cand = np.repeat(first, count) + ranks(count)
+            owner = np.repeat(np.arange(len(rows)), count)
+            ok = reach.reached_mask[cand] & \
+                (np.abs(s.z[cand] - s.z[rows[owner]]) <= reach.avatar.step_height)
+            near[owner[ok]] = True
+    return rows[near]
 
 
-def _grid_points_in(rec, grid, x0, y0, spacing):
-    """(i, j) of the grid points strictly inside a cell."""
-    xs, ys = grid.to_world(np.array(rec.xs), np.array(rec.ys))
-    i0, i1 = math.ceil((xs.min() - x0) / spacing), math.floor((xs.max() - x0) / spacing)
-    j0, j1 = math.ceil((ys.min() - y0) / spacing), math.floor((ys.max() - y0) / spacing)
-    if i1 < i0 or j1 < j0:
-        return np.zeros((0, 2), dtype=np.int64)
-    ii, jj = np.meshgrid(np.arange(i0, i1 + 1), np.arange(j0, j1 + 1), indexing="ij")
-    ii, jj = ii.ravel(), jj.ravel()
-    px, py = x0 + ii * spacing, y0 + jj * spacing
-    inside = np.ones(len(ii), dtype=bool)
-    n = len(xs)
-    for k in range(n):
-        ax, ay, bx, by = xs[k], ys[k], xs[(k + 1) % n], ys[(k + 1) % n]
-        inside &= (bx - ax) * (py - ay) - (by - ay) * (px - ax) > 0     # CCW: left of each
-    return np.column_stack([ii[inside], jj[inside]])
-
-
-def regions_of(cells, reach, samples, value=None):
-    """Connected patches (grid neighbours, heights within a step) of (i, j, face, z, ...)
-    samples; ``value`` folds each sample's fifth field into the region's."""
-    spacing = reach.spacing
-    step = max(reach.avatar.step_height, 0.05)
-    by_point = {}
-    for s in samples:
-        by_point.setdefault((s[0], s[1]), []).append(s)
-    seen, found = set(), []
-    for s in samples:
-        if id(s) in seen:
-            continue
-        patch, queue = [], [s]
-        seen.add(id(s))
-        while queue:
-            a = queue.pop()
-            patch.append(a)
-            for di, dj in NEIGHBOURS:
-                for b in by_point.get((a[0] + di, a[1] + dj), ()):
-                    if id(b) not in seen and abs(b[3] - a[3]) <= step:
-                        seen.add(id(b))
-                        queue.append(b)
-        found.append(patch)
-    out = []
-    for patch in found:
-        xs = [reach.origin[0] + s[0] * spacing for s in patch]
-        ys = [reach.origin[1] + s[1] * spacing for s in patch]
-        zs = [s[3] for s in patch]
-        out.append(Region(level=min(zs), area=len(patch) * spacing ** 2,
-                          centroid=(sum(xs) / len(xs), sum(ys) / len(ys), sum(zs) / len(zs)),
-                          faces=sorted({s[2] for s in patch if s[2] >= 0}),
-                          value=value(s[4] for s in patch) if value else math.nan,
-                          points=[(s[0], s[1]) for s in patch]))
-    out.sort(key=lambda r: (r.level, -r.area))
-    return out
-
-
-def _around(reach, steps):
-    """A test of floor samples (i, j, z): within ``steps`` grid points (in each axis) of a
-    reached sample, at most a step above or below it."""
-    offsets = [(di, dj) for di in range(-steps, steps + 1) for dj in range(-steps, steps + 1)]
-    heights = {}
-    for i, j, _, z in reach.samples():
-        for di, dj in offsets:
-            heights.setdefault((i + di, j + dj), []).append(z)
-    step = reach.avatar.step_height + 1e-6
-
-    def near(i, j, z):
-        return any(abs(z - h) <= step for h in heights.get((i, j), ()))
-    return near
-
-
-def _steep_ramps(cells, reach):
-    """Faces walkable at the default 45 degrees, steeper than 1:12, that reached floor
-    meets (the whole face is the finding)."""
+def _steep_ramps(reach):
+    """Facets walkable at the default 45 degrees, steeper than 1:12, that reached floor
+    meets (the part of them sampled is the finding)."""
+    cells = reach.cells
+    plane = cells.pieces.plane
+    gradient = np.hypot(plane[:, 0], plane[:, 1]) / np.maximum(np.abs(plane[:, 2]), 1e-12)
     default = Avatar()
-    near = _around(reach, math.ceil(reach.avatar.radius / reach.spacing) + 1)
-    ramps, met = {}, set()
-    for _, _, i, j, _, _, heights in _grid_sweep(cells, reach):
-        for z, piece in heights:
-            gradient = math.hypot(piece.gx, piece.gy) * cells.grid.scale
-            if piece.nz >= default.min_walkable_nz and gradient > WHEELCHAIR_GRADIENT + 1e-9:
-                ramps.setdefault(piece.face, []).append((i, j, piece.face, z, gradient))
-                if near(i, j, z):
-                    met.add(piece.face)
-    return [r for face in sorted(met) for r in regions_of(cells, reach, ramps[face], value=max)]
+    grid = _Grid(reach.origin, reach.spacing)
+    steep = np.flatnonzero((cells.pieces.kind == WALKABLE) &
+                           (np.abs(plane[:, 2]) >= default.min_walkable_nz) &
+                           (gradient > WHEELCHAIR_GRADIENT + 1e-9))
+    if not len(steep):
+        return []
+    i, j, facet = _raster(cells, steep, grid)
+    met = np.unique(facet[_met(reach, reach.reached_mask, i, j, facet)])
+    found = []
+    for f in met.tolist():
+        mine = facet == f
+        z = _plane_heights(cells, np.full(int(mine.sum()), f), grid.x(i[mine]), grid.y(j[mine]))
+        found.append(_region(reach, i[mine], j[mine], z, [int(f)], float(gradient[f])))
+    return found
+
+
+def _met(reach, near, i, j, facet):
+    """Whether each (i, j, facet) point is within a grid step of near-reached floor."""
+    s = reach.floor
+    hit = np.zeros(len(i), dtype=bool)
+    for di, dj in ((0, 0),) + NEIGHBOURS:
+        first, count = s.at(i + di, j + dj)
+        rows = np.repeat(first, count) + ranks(count)
+        owner = np.repeat(np.arange(len(i)), count)
+        hit[owner[near[rows]]] = True
+    return hit
+
+
+def regions_of(reach, rows, values=None, fold=None):
+    """Connected patches (grid neighbours, heights within a step) of the samples ``rows``;
+    ``fold`` (min or max) folds ``values`` of each patch's samples into its value."""
+    rows = np.asarray(rows, dtype=np.int64)
+    if not len(rows):
+        return []
+    s = reach.floor
+    step = max(reach.avatar.step_height, 0.05)
+    member = np.full(len(s), -1, dtype=np.int64)
+    member[rows] = np.arange(len(rows))
+    a, b = [], []
+    for di, dj in NEIGHBOURS:
+        first, count = s.at(s.i[rows] + di, s.j[rows] + dj)
+        cand = np.repeat(first, count) + ranks(count)
+        owner = np.repeat(np.arange(len(rows)), count)
+        ok = (member[cand] >= 0) & (np.abs(s.z[cand] - s.z[rows[owner]]) <= step)
+        a.append(owner[ok])
+        b.append(member[cand[ok]])
+    label = _components(len(rows), np.concatenate(a), np.concatenate(b))
+    found = []
+    for lab in np.unique(label).tolist():
+        mine = rows[label == lab]
+        faces = sorted(set(reach.cells.pieces.face[
+            reach.cells.pieces.face_start[np.unique(s.facet[mine])]].tolist()))
+        value = math.nan if fold is None else float(fold(values[mine]))
+        found.append(_region(reach, s.i[mine], s.j[mine], s.z[mine], faces, value))
+    found.sort(key=lambda r: (r.level, -r.area))
+    return found
+
+
+def _merged(reach, rows):
+    s = reach.floor
+    faces = sorted(set(reach.cells.pieces.face[
+        reach.cells.pieces.face_start[np.unique(s.facet[rows])]].tolist()))
+    return _region(reach, s.i[rows], s.j[rows], s.z[rows], faces, math.nan)
+
+
+def _region(reach, i, j, z, faces, value):
+    xs = reach.origin[0] + i * reach.spacing
+    ys = reach.origin[1] + j * reach.spacing
+    return Region(level=float(z.min()), area=len(z) * reach.spacing ** 2,
+                  centroid=(float(xs.mean()), float(ys.mean()), float(z.mean())),
+                  faces=faces, value=value, points=list(zip(i.tolist(), j.tolist())))
 
 
 # ----- maps ----------------------------------------------------------------------------------
 COLOURS = {"floor": (215, 215, 210), "reached": (120, 190, 120), "unreachable": (215, 60, 50),
-           "roofs": (150, 150, 150),
-           "low_headroom": (240, 160, 30), "high_risers": (40, 90, 220),
-           "steep_ramps": (150, 60, 190)}
+           "roofs": (150, 150, 150), "low_headroom": (240, 160, 30),
+           "high_risers": (40, 90, 220), "steep_ramps": (150, 60, 190)}
 BACKGROUND = (255, 255, 255)
 
 
@@ -396,13 +1041,11 @@ def report_maps(report, cells, pixels=4):
     from .picture import Panel, compose_map, storey_levels, storeys
 
     reach = report.reach
-    floor = report.floor
-    if not floor:
+    s = reach.floor
+    if not len(s):
         return []
-    i0 = min(s[0] for s in floor) - 1
-    j0 = min(s[1] for s in floor) - 1
-    width = max(s[0] for s in floor) - i0 + 2
-    height = max(s[1] for s in floor) - j0 + 2
+    i0, j0 = int(s.i.min()) - 1, int(s.j.min()) - 1
+    width, height = int(s.i.max()) - i0 + 2, int(s.j.max()) - j0 + 2
     # sample (i, j) sits at the centre of its pixels
     corner = (reach.origin[0] + (i0 - 0.5) * reach.spacing,
               reach.origin[1] + (j0 - 0.5) * reach.spacing)
@@ -412,14 +1055,14 @@ def report_maps(report, cells, pixels=4):
     images = []
     for k, ((lo, hi), level) in enumerate(zip(storeys(cells, levels), levels), 1):
         image = np.full((height, width, 3), BACKGROUND, dtype=np.uint8)
-        for i, j, face, z, _, _ in floor:
-            if lo <= z < hi:
-                image[height - 1 - (j - j0), i - i0] = \
-                    COLOURS["reached"] if reach.reached(i, j, face) else COLOURS["floor"]
+        here = (s.z >= lo) & (s.z < hi)
+        rows, cols = height - 1 - (s.j[here] - j0), s.i[here] - i0
+        image[rows, cols] = np.where(reach.reached_mask[here][:, None],
+                                     COLOURS["reached"], COLOURS["floor"])
         for kind, region in report.findings():
-            if lo <= region.level < hi:
-                for i, j in region.points:
-                    image[height - 1 - (j - j0), i - i0] = COLOURS[kind]
+            if lo <= region.level < hi and region.points:
+                i, j = np.array(region.points).T
+                image[height - 1 - (j - j0), i - i0] = COLOURS[kind]
         raster = np.repeat(np.repeat(image, pixels, axis=0), pixels, axis=1)
         panel = Panel(f"Storey {k}", level, raster, corner, reach.spacing / pixels)
         images.append(compose_map([panel], legend))

@@ -20,7 +20,7 @@ import numpy as np
 
 from .blender import SUFFIXES as INPUT_SUFFIXES
 from .build import build
-from .check import MAX_STATES, SPACING, _walkable_area, check, report_maps
+from .check import MAX_SAMPLES, SPACING, check, report_maps, walkable_area
 from .fileformat import load, save
 from .files import check_target, write_atomically
 from .picture import map_size, render_storeys, write_png
@@ -408,11 +408,11 @@ def run_check(args):
 def _check_search_size(cells, spacing):
     """Refuse, before searching, a spacing that would sample more floor than a search
     may (the walkable faces' area bounds what it could reach)."""
-    samples = _walkable_area(cells) / spacing ** 2
-    if samples > MAX_STATES:
-        least = math.sqrt(_walkable_area(cells) / MAX_STATES)
+    samples = walkable_area(cells) / spacing ** 2
+    if samples > MAX_SAMPLES:
+        least = math.sqrt(walkable_area(cells) / MAX_SAMPLES)
         raise UsageError(f"--spacing {spacing} would search up to {samples:.3g} floor "
-                         f"samples, more than {MAX_STATES}; use --spacing {least:.3g} or "
+                         f"samples, more than {MAX_SAMPLES}; use --spacing {least:.3g} or "
                          "more")
 
 

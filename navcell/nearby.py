@@ -21,7 +21,8 @@ class NearIndex:
     def __init__(self, pieces, size, facet):
         self.size = float(size)
         self._facet = facet           # facet id -> record
-        self.buckets = _bucket(pieces, self.size)
+        # bucket (i, j) -> (start, end) of its entries in the two arrays
+        self.buckets, self._facets, self._parts = _bucket(pieces, self.size)
 
     def around(self, qx, qy, reach):
         """{facet index: set of its parts (as registered)} of the facets with a part that
@@ -32,7 +33,10 @@ class NearIndex:
         buckets = self.buckets
         for i in range(math.floor((qx - pad) / size), math.floor((qx + pad) / size) + 1):
             for j in range(math.floor((qy - pad) / size), math.floor((qy + pad) / size) + 1):
-                for f, seg in buckets.get((i, j), ()):
+                span = buckets.get((i, j))
+                if span is None:
+                    continue
+                for f, seg in zip(self._facets[span[0]:span[1]], self._parts[span[0]:span[1]]):
                     entry = found.get(f)
                     if entry is None:
                         entry = found[f] = set()
@@ -53,18 +57,19 @@ class NearIndex:
         found = set()
         if (i1 - i0 + 1) * (j1 - j0 + 1) > len(self.buckets):
             # a box bigger than the scene (the empty margin's cells): look at every bucket
-            for (i, j), entries in self.buckets.items():
-                if i0 <= i <= i1 and j0 <= j <= j1:
-                    found.update(f for f, _ in entries)
-            return found
-        for i in range(i0, i1 + 1):
-            for j in range(j0, j1 + 1):
-                found.update(f for f, _ in self.buckets.get((i, j), ()))
+            spans = [span for (i, j), span in self.buckets.items()
+                     if i0 <= i <= i1 and j0 <= j <= j1]
+        else:
+            spans = [span for span in (self.buckets.get((i, j)) for i in range(i0, i1 + 1)
+                                       for j in range(j0, j1 + 1)) if span is not None]
+        for a, b in spans:
+            found.update(self._facets[a:b])
         return found
 
 
 def _bucket(pieces, size):
-    """{(i, j): [(facet, segment row or -1), ...]} of every facet's parts."""
+    """({(i, j): (start, end)}, facets, parts): the entries of each bucket, facet and
+    part (segment position in the facet, or -1), as lists."""
     facet = pieces.edge_facet()
     a, b = pieces.vertex_xy[pieces.edge[:, 0]], pieces.vertex_xy[pieces.edge[:, 1]]
     vertical = pieces.kind[facet] == VERTICAL
@@ -101,11 +106,19 @@ def _bucket(pieces, size):
         entries.append(np.column_stack([cx, cy, len(facet) + which]))
         facet = np.concatenate([facet, steep])
         rows = np.concatenate([rows, np.full(len(steep), -1)])
-    table = np.unique(np.concatenate(entries), axis=0)
-    buckets = {}
-    for (i, j, e) in table.tolist():
-        buckets.setdefault((i, j), []).append((int(facet[e]), int(rows[e])))
-    return buckets
+    table = np.concatenate(entries)
+    order = np.lexsort((table[:, 2], table[:, 1], table[:, 0]))
+    table = table[order]
+    fresh = np.concatenate([[True], (table[1:] != table[:-1]).any(axis=1)]) if len(table) \
+        else np.zeros(0, bool)
+    table = table[fresh]
+    cell = np.concatenate([[True], (table[1:, :2] != table[:-1, :2]).any(axis=1)]) \
+        if len(table) else np.zeros(0, bool)
+    starts = np.flatnonzero(cell)
+    ends = np.append(starts[1:], len(table))
+    keys = zip(table[starts, 0].tolist(), table[starts, 1].tolist())
+    buckets = dict(zip(keys, zip(starts.tolist(), ends.tolist())))
+    return buckets, facet[table[:, 2]].tolist(), rows[table[:, 2]].tolist()
 
 
 def _vertical_extremes(pieces, facets):

@@ -121,14 +121,25 @@ class Pieces:
         piece = np.repeat(ids, np.diff(self.piece_start)[ids])
         piece = np.repeat(piece, np.diff(self.edge_start)[facets])
         a, b = self.edge[rows, 0], self.edge[rows, 1]
-        welded = self.welded()
-        lo, hi = np.minimum(welded[a], welded[b]), np.maximum(welded[a], welded[b])
-        keys, inverse = unique_rows(np.column_stack([piece, lo, hi]))
+        keys, inverse = self._edge_keys(rows, piece)
         odd = np.bincount(inverse, minlength=len(keys)) % 2 == 1
         first = np.zeros(len(keys), dtype=np.int64)
         first[inverse[::-1]] = np.arange(len(rows))[::-1]
         keep = first[odd]
         return piece[keep], a[keep], b[keep]
+
+    def inner_edges(self):
+        """Per outline segment of every facet (rows of ``edge``): is it an edge between
+        facets of its piece, which the piece's outline leaves out?"""
+        piece = np.repeat(self.facet_piece(), np.diff(self.edge_start))
+        keys, inverse = self._edge_keys(np.arange(len(self.edge)), piece)
+        return np.bincount(inverse, minlength=len(keys))[inverse] % 2 == 0
+
+    def _edge_keys(self, rows, piece):
+        """Unique (piece, welded end, welded end) of edge ``rows``, and each row's key."""
+        welded = self.welded()
+        a, b = welded[self.edge[rows, 0]], welded[self.edge[rows, 1]]
+        return unique_rows(np.column_stack([piece, np.minimum(a, b), np.maximum(a, b)]))
 
     def welded(self):
         """One id per snapped position of the scene's vertices (see ``weld``)."""

@@ -112,13 +112,15 @@ def test_a_start_off_the_model_reaches_nothing():
 
 
 def test_check_command_prints_and_writes_json_and_maps(tmp_path):
-    b = ground().box(3, 2, 4, 6, 2.6, 2.8, bottom=True)
+    b = ground().box(3, 2, 4, 6, 2.6, 2.8, bottom=True)         # a bridge with no way up
+    b.box(-2, -2, 12, 12, 5, 5.2, bottom=True)                   # under a roof
     path = tmp_path / "bridge.navcell.npz"
     navcell.save(navcell.build(b.mesh()), path)
     out = tmp_path / "report"
     assert main(["check", str(path), "--from", "0,0,0", "-o", str(out)]) == 0
     data = json.loads((out / "bridge.check.json").read_text())
     assert data["unreachable"] and data["unreachable"][0]["level"] == pytest.approx(2.8)
+    assert data["roofs"][0]["level"] == pytest.approx(5.2)
     maps = sorted(out.glob("bridge.check-storey*.png"))
     assert len(maps) == len(storeys(navcell.load(path)))
     assert all(m.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for m in maps)
@@ -127,15 +129,18 @@ def test_check_command_prints_and_writes_json_and_maps(tmp_path):
 
 def test_bad_check_arguments_say_what():
     cells = navcell.build(ground().mesh())
-    with pytest.raises(ValueError, match="spacing must be positive"):
+    with pytest.raises(ValueError, match="spacing must be a positive number, got 0"):
         navcell.reachable(cells, (0, 0, 0), spacing=0)
-    with pytest.raises(ValueError, match="headroom must be positive"):
+    with pytest.raises(ValueError, match="headroom must be a positive number, got -1"):
         navcell.check(cells, (0, 0, 0), headroom=-1)
 
 
-def courtyard():
-    """Rooms round a courtyard, and galleries over its edge that no stair reaches."""
+def courtyard(roof=False):
+    """Rooms round a courtyard, and galleries over its edge that no stair reaches; if
+    asked, all of it under a roof."""
     b = SceneBuilder().floor(-2, -2, 26, 26)
+    if roof:
+        b.box(0, 0, 24, 24, 7, 7.2, bottom=True)
     for x0, y0, x1, y1 in ((0, 0, 11, 0), (13, 0, 24, 0), (24, 0, 24, 24), (24, 24, 0, 24),
                            (0, 24, 0, 0)):
         b.wall(x0, y0, x1, y1, 0, 7)
@@ -158,5 +163,11 @@ def test_a_courtyard_with_galleries_no_stair_reaches(avatar):
     assert not reach.contains(12, 7, 3.4) and not reach.contains(17, 12, 3.4)
     assert not reach.contains(30, 30, 0)                  # off the model
     report = navcell.check(cells, (12, -1, 0), avatar)
-    galleries = [r for r in report.unreachable if r.level > 3]
+    # open to the sky and reached by nobody, the galleries are a roof; under a roof they
+    # are a storey not reached
+    assert not [r for r in report.unreachable if r.level > 3]
+    assert report.roofs[0].area > 0.8 * (4 * 12 * 2 - 4 * 4)
+    covered = navcell.build(courtyard(roof=True))
+    report = navcell.check(covered, (12, -1, 0), avatar)
+    galleries = [r for r in report.unreachable if 3 < r.level < 4]
     assert sum(r.area for r in galleries) > 0.8 * (4 * 12 * 2 - 4 * 4)
