@@ -13,6 +13,7 @@ def register():
     for cls in classes:
         bpy.utils.register_class(cls)
     bpy.types.Scene.navcell = bpy.props.PointerProperty(type=settings.NavCellSettings)
+    bpy.types.Object.navcell = bpy.props.PointerProperty(type=settings.NavCellObjectSettings)
     for handlers, handler in panel.handlers:
         handlers.append(handler)
     overlay.register()
@@ -32,5 +33,6 @@ def unregister():
         if handler in handlers:
             handlers.remove(handler)
     del bpy.types.Scene.navcell
+    del bpy.types.Object.navcell
     for cls in reversed(classes):
         bpy.utils.unregister_class(cls)

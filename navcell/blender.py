@@ -1,15 +1,26 @@
-"""From Blender to the core: open or import a file, and read a view layer's meshes.
+"""From Blender to the core and back: open or import a file, read a view layer's meshes,
+tell doors, and write the demo building as a baked .blend and a .glb.
 
 The only module of ``navcell`` that uses bpy, and it imports bpy inside its functions, so
-``import navcell`` never needs Blender. Used by ``python -m navcell bake`` and by the
-add-on's bake operator.
+``import navcell`` never needs Blender. Used by ``python -m navcell bake`` and ``demo``
+and by the add-on's operators.
 """
 
+import os
+import re
 from pathlib import Path
 
 import numpy as np
 
+from . import stored
 from .scene import SceneMesh
+
+# Bonsai names an IFC product's object "{class}/{Name}" ("IfcDoor/M_Single-Flush:..."),
+# other IFC importers put the class in the name too; IfcConvert's OBJ names its groups
+# "product-<guid>-body" (or the IFC Name), which says nothing of the class
+DOOR_CLASS = re.compile(r"(?<![A-Za-z])IfcDoor(StandardCase)?(?![A-Za-z])")
+DOOR_WORD = re.compile(r"(?<![a-z])(ifc)?doors?(?![a-z])", re.IGNORECASE)
+DOOR_PROPERTIES = ("door", "Door", "DOOR")
 
 # file ending -> (bpy.ops importer, its keyword arguments): Blender's defaults throughout,
 # so a Y-up file comes out Z-up exactly as File > Import gives it
@@ -68,6 +79,20 @@ def mesh_objects(view_layer, collection=None, names=None, selected_only=False):
     return objects
 
 
+def is_door(obj):
+    """Is the object a door: named with the IFC class IfcDoor (or IfcDoorStandardCase),
+    given a Door/door custom property that is set or an IFC class property that says
+    IfcDoor, or in a collection named Door(s)? A "Cabinet-Double Door" is no door."""
+    if DOOR_CLASS.search(obj.name):
+        return True
+    if any(obj.get(key) for key in DOOR_PROPERTIES):
+        return True
+    if any(isinstance(value, str) and DOOR_CLASS.fullmatch(value) for value in
+           (obj.get(key) for key in obj.keys())):
+        return True
+    return any(DOOR_WORD.search(c.name) for c in obj.users_collection)
+
+
 def scene_mesh(depsgraph, objects, fingerprints=None):
     """One SceneMesh of the objects' evaluated meshes (modifiers applied) in world space,
     with one object id per object (its position in ``objects``). The objects' own meshes
@@ -122,3 +147,59 @@ def _digest(verts, polys, matrix):
         digest.update(p.tobytes())
     digest.update(matrix.tobytes())
     return digest.hexdigest()
+
+
+def write_demo_files(scene, avatar, preset, start, folder):
+    """``folder``/demo.blend: one object per object id of ``scene``, baked for ``avatar``
+    exactly as the add-on's Bake does (``preset`` names it), a camera at eye height over
+    ``start`` (x, y) looking along +y; and ``folder``/demo.glb of the same objects and
+    camera. Returns the two paths. ImportError when bpy is not installed."""
+    import bpy
+
+    from .build import build
+    from .walker import Walker
+
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    blender_scene = bpy.context.scene
+    objects = [_add_object(blender_scene, f"demo part {oid}", scene, oid)
+               for oid in np.unique(scene.object_ids).tolist()]
+    prints = {}
+    mesh = scene_mesh(bpy.context.evaluated_depsgraph_get(), objects, prints)
+    cells = build(mesh, avatar)
+    stored.write(blender_scene, cells, prints, preset=preset.upper(),
+                 source={"kind": "VISIBLE"})
+    feet = Walker(cells).place(*start)
+    camera = bpy.data.objects.new("start", bpy.data.cameras.new("start"))
+    camera.location = (feet.x, feet.y, feet.z + avatar.eye_height)
+    camera.rotation_euler = (np.pi / 2, 0.0, 0.0)       # level, looking along +y
+    blender_scene.collection.objects.link(camera)
+    blender_scene.camera = camera
+    folder = Path(folder)
+    blend, glb = folder / "demo.blend", folder / "demo.glb"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend), check_existing=False)
+    partial = folder / "demo.partial.glb"     # glTF writes in place: rename when whole
+    debug, bpy.app.debug_value = bpy.app.debug_value, 1   # the exporter logs warnings only
+    try:
+        result = bpy.ops.export_scene.gltf(filepath=str(partial), export_format="GLB",
+                                           export_cameras=True)
+        if "FINISHED" not in result:
+            raise OSError(f"{glb}: Blender's glTF exporter failed")
+        os.replace(partial, glb)
+    finally:
+        bpy.app.debug_value = debug
+        partial.unlink(missing_ok=True)
+    return blend, glb
+
+
+def _add_object(blender_scene, name, scene, object_id):
+    """A mesh object of the faces of one object id, linked to the scene."""
+    import bpy
+
+    faces = [p for p, o in zip(scene.polygons, scene.object_ids.tolist()) if o == object_id]
+    used = sorted({v for p in faces for v in p})
+    index = {v: i for i, v in enumerate(used)}
+    data = bpy.data.meshes.new(name)
+    data.from_pydata(scene.vertices[used].tolist(), [], [[index[v] for v in p] for p in faces])
+    obj = bpy.data.objects.new(name, data)
+    blender_scene.collection.objects.link(obj)
+    return obj

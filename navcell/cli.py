@@ -305,6 +305,13 @@ def run_demo(args):
     start = (*DEMO_TOUR[0], 0.0)
     print(f"architect's check from the tour's start, for the {args.preset} avatar:")
     write_check(check(loaded, start, avatar), loaded, out, "demo")
+    try:
+        from .blender import write_demo_files
+
+        blend, glb = write_demo_files(scene, avatar, args.preset, DEMO_TOUR[0], out)
+        print(f"the demo building baked, with a camera at the start: {blend}; as glTF: {glb}")
+    except ImportError:
+        print("no demo.blend or demo.glb: Blender's bpy module is not installed")
     return 0 if same == path else 1
 
 

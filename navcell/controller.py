@@ -2,7 +2,8 @@
 
 Pure Python on the core, so tests drive it directly; the modal walk operator only turns
 Blender's events into ``Inputs`` and applies the ``Pose``. Movement is time-based, so
-the distance walked does not depend on the frame rate.
+the distance walked does not depend on the frame rate: a long frame is walked as several
+moves of at most a stride each, never cut short.
 """
 
 import math
@@ -14,6 +15,34 @@ MAX_PITCH = math.radians(89.0)
 EASE_SECONDS = 0.12      # time constant of the eye following a step or a fall
 SPEED_STEP = 1.25        # one wheel notch or +/- changes the speed by this factor
 RUN, SLOW = 2.0, 0.5
+MAX_MOVES = 40           # moves a frame is split into at most (then strides lengthen)
+# of several moves in one frame, the one the frame reports (RULES.md's order, blocked first)
+PRECEDENCE = ("blocked", "crouched", "teleported", "fell", "stepped", "moved")
+RULES = {"wall": "wall", "step": "step {:.2f}", "headroom": "headroom {:.2f}",
+         "drop": "drop", "edge": "edge of the model"}
+
+
+def _rank(step):
+    return PRECEDENCE.index(step.event) if step.event in PRECEDENCE else len(PRECEDENCE)
+
+
+def start_point(cells, avatar, eye, centre=None, cursor=None):
+    """Where a walk begins: (x, y, z) to stand at (the floor under (x, y) within a step of
+    z) and what it is, 'eye', 'centre' or 'cursor'.
+
+    Under the eye when the eye is at about standing height over a floor there (a view
+    already inside the model); else under the view's centre; else under the 3D cursor
+    (when the view's centre is outside the model); else under the eye after all (the
+    walker is then outside).
+    """
+    x, y, z = eye
+    standing = avatar.eye_height + avatar.clearance
+    if any(0 <= z - h <= standing for _, h in cells.surfaces_at(x, y)):
+        return (x, y, z - avatar.eye_height), "eye"
+    for point, what in ((centre, "centre"), (cursor, "cursor")):
+        if point is not None and cells.surfaces_at(point[0], point[1]):
+            return tuple(point), what
+    return (x, y, z - avatar.eye_height), "eye"
 
 
 @dataclass
@@ -42,37 +71,48 @@ class Pose:
 
 
 class WalkController:
-    def __init__(self, cells, avatar=None, speed=1.4, sensitivity=0.002, ease=True):
+    def __init__(self, cells, avatar=None, speed=1.4, sensitivity=0.002, ease=True,
+                 object_names=None):
         self.walker = Walker(cells, avatar)
         self.avatar = self.walker.avatar
         self.speed = speed                  # scene units per second
         self.sensitivity = sensitivity      # radians per pixel of mouse motion
         self.ease = ease
+        self.object_names = object_names or {}   # object id -> name, for what stopped us
         self.fly = False
         self.collision = True
         self.event = "moved"
+        self.stop = None                    # the last blocked move's navcell.Stop
+        self.blocker = None                 # the name of the object that stopped it
         self.yaw = self.pitch = 0.0
+        self.eye = self.avatar.eye_height   # eye above the feet (lower when crouched)
         self.eye_z = 0.0
         self._fly_xy = (0.0, 0.0)   # where a flight is: the walker stays where it took off
+        # the longest single move: a tread or a body radius, so steps and slides stay fine
+        self._stride = max(self.avatar.radius, self.avatar.step_height) or \
+            self.avatar.clearance / 10
 
     # ----- state --------------------------------------------------------------------------
     def start(self, eye_x, eye_y, eye_z, yaw, pitch):
         """Begin at an eye position: the feet go on the surface under the eye."""
+        return self.start_on(eye_x, eye_y, eye_z - self.avatar.eye_height, yaw, pitch)
+
+    def start_on(self, x, y, z, yaw, pitch):
+        """Begin standing on the floor under (x, y) within a step of ``z``."""
         self.yaw = yaw
         self.pitch = max(-MAX_PITCH, min(MAX_PITCH, pitch))
-        step = self.walker.place(eye_x, eye_y, eye_z - self.avatar.step_height)
-        self.event = step.event
+        self._took(self.walker.place(x, y, z))
         self.eye_z = self._target_eye()
         return self.pose()
 
     def toggle_fly(self):
-        """Tab / G: walk <-> fly. Landing puts the feet on the surface under the eye."""
+        """Tab / G: walk <-> fly. Landing puts the feet on the floor below them."""
         self.fly = not self.fly
         if self.fly:
             self._fly_xy = self.walker.position[:2]
         else:
             x, y = self._fly_xy
-            self.event = self.walker.place(x, y, self.eye_z - self.avatar.step_height).event
+            self._took(self.walker.place(x, y, self.eye_z - self.eye))
         return self.fly
 
     def toggle_collision(self):
@@ -89,7 +129,9 @@ class WalkController:
         """Space or middle mouse: onto the floor at a point (where the crosshair hit)."""
         self.fly = False
         step = self.walker.place(x, y, z)
-        self.event = "teleported" if step.face >= 0 else step.event
+        self._took(step)
+        if step.face >= 0:
+            self.event = "teleported"
         self.eye_z = self._target_eye()
         return self.pose()
 
@@ -120,30 +162,47 @@ class WalkController:
             self.eye_z += inputs.up * speed * dt
             self.event = "flying"
             return self.pose()
-        x, y, z = self.walker.position
-        tx, ty = x + dx * speed * dt, y + dy * speed * dt
-        if (tx, ty) != (x, y):
-            if self.collision and not self.walker.outside:
-                self.event = self._walk(x, y, tx, ty)
-            else:
-                # walls ignored (or nothing underfoot yet, as when the walk starts off the
-                # model): stand on what is under the new point
-                self.event = self.walker.place(tx, ty, z).event
+        distance = math.hypot(dx, dy) * speed * dt
+        if distance > 0:
+            moves = min(MAX_MOVES, math.ceil(distance / self._stride))
+            steps = [self._move(dx * speed * dt / moves, dy * speed * dt / moves)
+                     for _ in range(moves)]
+            # the frame says the first of what mattered most (a block, then a crouch ...),
+            # and the eye as the last move left it
+            self._took(min(steps, key=_rank))
+            self.eye = steps[-1].eye
+            if steps[-1].event == "outside":
+                self.event = "outside"
         self._ease_eye(dt)
         return self.pose()
 
-    def _walk(self, x, y, tx, ty):
+    def _move(self, dx, dy):
+        """One move by (dx, dy): by the rules, or, with collision off (or over nothing yet,
+        as when the walk starts off the model), onto what is under the new point."""
         walker = self.walker
+        x, y, z = walker.position
+        tx, ty = x + dx, y + dy
+        if not self.collision or walker.outside:
+            return walker.place(tx, ty, z)
         step = walker.move(tx, ty)
         away = walker.held_away
-        if step.event == "blocked" and away is not None and \
-                (tx - x) * away[0] + (ty - y) * away[1] > 0:
+        if step.event == "blocked" and away is not None and dx * away[0] + dy * away[1] > 0:
             # inside its radius of a ledge it just dropped from: let the body walk away
             step = walker.escape(tx, ty)
-        return step.event
+        return step
+
+    def _took(self, step):
+        """Keep what a step says: its event, its eye height, what stopped it."""
+        self.event = step.event
+        self.eye = step.eye
+        self.stop = step.stop
+        self.blocker = None
+        if step.stop is not None and step.blocked_by is not None and step.blocked_by >= 0:
+            object_id = int(self.walker.cells.scene.object_ids[step.blocked_by])
+            self.blocker = self.object_names.get(object_id, f"object {object_id}")
 
     def _target_eye(self):
-        return self.walker.position[2] + self.avatar.eye_height
+        return self.walker.position[2] + self.eye
 
     def _ease_eye(self, dt):
         target = self._target_eye()
@@ -156,8 +215,21 @@ class WalkController:
             self.eye_z = target
 
     def status(self, unit="m"):
-        """The header text: mode, speed, floor height and the last event."""
+        """The header text: mode, speed, floor height, and what happened last: what
+        stopped the walker (the object and the rule), crouching, a step, a fall."""
         mode = "Fly" if self.fly else "Walk"
         collide = "" if self.collision or self.fly else ", collision off"
         return (f"NavCell {mode}{collide}: speed {self.speed:.2f} {unit}/s, floor "
-                f"{self.floor_z:.2f} {unit}, {self.event}")
+                f"{self.floor_z:.2f} {unit}, {self.happened(unit)}")
+
+    def happened(self, unit="m"):
+        if self.event == "crouched":
+            return f"crouching (eye {self.eye:.2f} {unit})"
+        if self.event != "blocked" or self.stop is None:
+            return self.event
+        rule = RULES.get(self.stop.rule, self.stop.rule)
+        if self.stop.height is not None:
+            rule = rule.format(self.stop.height) + f" {unit}"
+        if self.blocker is None:
+            return f"stopped: {rule}"
+        return f"stopped by {self.blocker} ({rule})"

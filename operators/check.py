@@ -1,60 +1,144 @@
-"""navcell.check and navcell.frame_finding: the architect's checks from the 3D cursor."""
+"""navcell.check and navcell.frame_finding: the architect's checks from the 3D cursor.
+
+The check runs in a thread like a bake (progress in the status bar, Esc cancels); framing
+a finding puts the view at eye height on reached floor nearby, looking at it.
+"""
 
 import math
 
 import bpy
+import numpy as np
+from mathutils import Vector
 
+from ..navcell.blender import scene_mesh
+from ..navcell.build import build
 from ..navcell.check import check
 from . import storage
+from .background import BackgroundJob
+from .bake import redraw_all
+from .sources import bake_objects
 
 results = {}     # scene pointer -> the last check's Report (not saved with the file)
+LABELS = {"unreachable": "Not reachable", "roofs": "Roof", "low_headroom": "Low headroom",
+          "high_risers": "High rise", "steep_ramps": "Ramp over 1:12"}
+VIEW_FROM = 3.0           # metres: how far from a finding the view likes to stand
+NEAREST_VIEW = 1.0        # metres: never nearer than this
+VIEWS_TRIED = 40          # candidate viewpoints ray cast before taking the best one blind
 
 
 @bpy.app.handlers.persistent
 def forget(*_):
     """A new file: the last file's check results no longer apply."""
     results.clear()
-LABELS = {"unreachable": "Not reachable", "roofs": "Roof", "low_headroom": "Low headroom",
-          "high_risers": "High rise", "steep_ramps": "Ramp over 1:12"}
 
 
 def report_of(scene):
     return results.get(scene.as_pointer())
 
 
-class NAVCELL_OT_check(bpy.types.Operator):
-    """Check what the avatar reaches from the 3D cursor: unreachable floor, headroom and
-    rises over the limits, ramps too steep for a wheelchair"""
+def finding_text(kind, region, unit):
+    """One line of the panel's list: 'Low headroom: 2.3 m² at 3.10 m, 1.79 m free'."""
+    value = ""
+    if not math.isnan(region.value):
+        value = {"low_headroom": f", {region.value:.2f} m free",
+                 "high_risers": f", rise {region.value:.2f} m",
+                 "steep_ramps": f", 1:{1 / max(region.value, 1e-9):.0f}"}.get(kind, "")
+    return f"{LABELS[kind]}: {region.area:.1f} {unit} at {region.level:.2f} m{value}"
+
+
+class NAVCELL_OT_check(BackgroundJob, bpy.types.Operator):
+    """Check what the avatar reaches from the 3D cursor: unreachable floor, roofs nobody
+    reaches, headroom and rises over the limits, ramps too steep for a wheelchair (Esc
+    cancels)"""
 
     bl_idname = "navcell.check"
     bl_label = "Check from 3D Cursor"
     bl_options = {"REGISTER"}
+    cancelled_text = "NavCell check cancelled"
 
-    def execute(self, context):
+    def _work(self, context):
+        """work(progress) checking from the 3D cursor on the bake, or with no bake on a
+        structure of what a bake would take, built in the same thread."""
         scene = context.scene
         settings = scene.navcell
+        start = tuple(scene.cursor.location)
+        options = {"headroom": settings.check_headroom, "riser": settings.check_riser,
+                   "spacing": 0.2 / scene.unit_settings.scale_length}
+        cells = storage.structure(scene)
+        self._note = None
+        if cells is not None:
+            return lambda progress: check(cells, start, progress=progress, **options)
+        mesh = scene_mesh(context.evaluated_depsgraph_get(), bake_objects(context))
+        avatar = settings.avatar()
+        self._note = f"NavCell: no bake yet, built {mesh.face_count:,} faces for this check"
+
+        def work(progress):
+            built = build(mesh, avatar, progress=lambda f: progress(f / 2))
+            return check(built, start, avatar, progress=lambda f: progress(0.5 + f / 2),
+                         **options)
+        return work
+
+    def execute(self, context):
         try:
-            cells, note = storage.structure_or_build(context)
-            unit = scene.unit_settings.scale_length
-            report = check(cells, tuple(scene.cursor.location), settings.avatar(),
-                           headroom=settings.check_headroom, riser=settings.check_riser,
-                           spacing=0.2 / unit)
+            report = self._work(context)(lambda fraction: None)
         except ValueError as exc:
             self.report({"ERROR"}, f"NavCell check: {exc}")
             return {"CANCELLED"}
-        if note:
-            self.report({"INFO"}, note)
-        results[scene.as_pointer()] = report
-        findings = report.findings()
-        self.report({"INFO"}, f"NavCell check: {report.reachable_area:.1f} reachable, "
-                              f"{len(findings)} finding(s)")
-        for area in context.screen.areas if context.screen else ():
-            area.tag_redraw()
+        return self.job_done(context, report)
+
+    def invoke(self, context, event):
+        try:
+            work = self._work(context)
+        except ValueError as exc:
+            self.report({"ERROR"}, f"NavCell check: {exc}")
+            return {"CANCELLED"}
+        return self.start_job(context, "NavCell check from the 3D cursor", work)
+
+    def job_done(self, context, report):
+        if self._note:
+            self.report({"INFO"}, self._note)
+        results[context.scene.as_pointer()] = report
+        counts = ", ".join(f"{len(getattr(report, kind))} {LABELS[kind].lower()}"
+                           for kind in report.KINDS if getattr(report, kind))
+        self.report({"INFO"}, f"NavCell check: {report.reachable_area:.1f} reachable; "
+                              f"{counts or 'no findings'}")
+        redraw_all(context)
         return {"FINISHED"}
 
 
+def view_3d(context):
+    """The RegionView3D to frame in: the region's, or the 3D view's from its sidebar."""
+    if context.region_data is not None:
+        return context.region_data
+    space = context.space_data
+    return space.region_3d if space is not None and space.type == "VIEW_3D" else None
+
+
+def viewpoint(report, kind, region, units, clear):
+    """(eye, target) to look at a finding from: at eye height over reached floor of its
+    storey, about VIEW_FROM metres away with a clear line of sight (``clear(eye,
+    target)``); a roof, or a finding with no reached floor near, from above at 45°."""
+    avatar = report.avatar
+    target = Vector(region.centroid)
+    if kind == "low_headroom" and not math.isnan(region.value):
+        target.z = region.level + region.value     # look at what is too low
+    samples = np.array(report.reach.samples(), dtype=np.float64).reshape(-1, 4)
+    x0, y0 = report.reach.origin
+    x = x0 + samples[:, 0] * report.reach.spacing
+    y = y0 + samples[:, 1] * report.reach.spacing
+    distance = np.hypot(x - region.centroid[0], y - region.centroid[1])
+    usable = (distance >= NEAREST_VIEW * units) & \
+        (np.abs(samples[:, 3] - region.level) < avatar.clearance)
+    if kind == "roofs" or not usable.any():
+        away = max(4.0 * units, 2.0 * math.sqrt(region.area))
+        return target + Vector((0.0, -away, away)), target
+    order = np.flatnonzero(usable)[np.argsort(np.abs(distance[usable] - VIEW_FROM * units))]
+    eyes = [Vector((x[k], y[k], samples[k, 3] + avatar.eye_height)) for k in order[:VIEWS_TRIED]]
+    return next((eye for eye in eyes if clear(eye, target)), eyes[0]), target
+
+
 class NAVCELL_OT_frame_finding(bpy.types.Operator):
-    """Frame one finding of the last check in the 3D viewport"""
+    """Look at one finding of the last check, at eye height from reached floor nearby"""
 
     bl_idname = "navcell.frame_finding"
     bl_label = "Frame Finding"
@@ -64,17 +148,36 @@ class NAVCELL_OT_frame_finding(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return context.region_data is not None and report_of(context.scene) is not None
+        return view_3d(context) is not None and report_of(context.scene) is not None
 
     def execute(self, context):
-        findings = report_of(context.scene).findings()
+        from .walk import view_rotation
+
+        report = report_of(context.scene)
+        findings = report.findings()
         if self.index >= len(findings):
             self.report({"ERROR"}, f"NavCell: no finding {self.index}")
             return {"CANCELLED"}
-        _, region = findings[self.index]
-        rv3d = context.region_data
-        rv3d.view_location = region.centroid
-        rv3d.view_distance = max(4.0, 3.0 * math.sqrt(region.area))
+        kind, region = findings[self.index]
+        scene = context.scene
+        depsgraph = context.evaluated_depsgraph_get()
+        units = 1.0 / scene.unit_settings.scale_length
+
+        def clear(eye, target):
+            ray = target - eye
+            hit, *_ = scene.ray_cast(depsgraph, eye, ray.normalized(),
+                                     distance=max(ray.length - 0.3 * units, 0.0))
+            return not hit
+
+        eye, target = viewpoint(report, kind, region, units, clear)
+        look = target - eye
+        rv3d = view_3d(context)
+        rv3d.view_perspective = "PERSP"
+        rv3d.view_rotation = view_rotation(math.atan2(look.y, look.x), math.atan2(
+            look.z, math.hypot(look.x, look.y))).to_quaternion()
+        rv3d.view_location = target
+        rv3d.view_distance = look.length
+        redraw_all(context)
         return {"FINISHED"}
 
 

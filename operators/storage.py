@@ -1,36 +1,25 @@
-"""The bake as custom data of the scene: survives save, reload, undo and appending.
+"""The scene's bake (``navcell.stored``: custom properties that survive save, reload, undo
+and appending), loaded once per bake and checked, so a bake that cannot be read is said
+as such instead of walked on or shown as if it were fine."""
 
-Two ID properties whose names start with an underscore, so Blender's Custom Properties
-panel does not list them: the structure as the bytes of a .navcell.npz file, and a small
-JSON record (format version, stats, avatar, a fingerprint and object id per baked
-object, and a token naming this bake).
-"""
+import bpy
 
-import json
-import uuid
+from ..navcell import stored
+from ..navcell.stored import StoredBakeError
 
-from ..navcell.build import build
-from ..navcell.fileformat import dumps, loads
+RECORD = stored.RECORD
 
-STRUCTURE = "_navcell_structure"
-RECORD = "_navcell_record"
-VERSION = 1
-
-_cache = {}   # scene pointer -> (bake token, the loaded structure)
+_cache = {}      # scene pointer -> (bake token, the loaded structure)
+_verdicts = {}   # (scene pointer, bake token) -> None when the stored bytes check out, or why not
 
 
-def store(scene, cells, objects, ids=None):
-    """Save ``cells`` baked from ``objects`` ({name: fingerprint}, in object id order, or
-    with ``ids`` {name: object id}) into the scene."""
-    stats = cells.stats()
-    token = uuid.uuid4().hex
-    ids = ids if ids is not None else {name: i for i, name in enumerate(objects)}
-    scene[STRUCTURE] = dumps(cells, "npz")
-    scene[RECORD] = json.dumps({"version": VERSION, "stats": stats, "objects": objects,
-                                "ids": ids, "avatar": cells.avatar.to_dict(),
-                                "bake": token})
+def store(scene, cells, objects, ids=None, **about):
+    """Save ``cells`` baked from ``objects`` ({name: fingerprint}) into the scene."""
+    data = stored.write(scene, cells, objects, ids, **about)
     # the structure in hand stays the loaded one: an update edits it in place next time
-    _cache[scene.as_pointer()] = (token, cells)
+    _cache[scene.as_pointer()] = (data["bake"], cells)
+    _verdicts[(scene.as_pointer(), data["bake"])] = None
+    return data
 
 
 def object_ids(record):
@@ -38,55 +27,90 @@ def object_ids(record):
     return record.get("ids") or {name: i for i, name in enumerate(record["objects"])}
 
 
-def record(scene):
-    """The bake's record, or None when the scene has no bake.
+def object_names(record):
+    """{object id: object name} of a bake's record."""
+    return {i: name for name, i in object_ids(record).items()}
 
-    Raises ValueError for a bake written by a newer NavCell Walk.
-    """
-    raw = scene.get(RECORD)
-    if raw is None:
+
+def record(scene):
+    """The bake's record, or None when the scene has no bake (ValueError when unreadable)."""
+    return stored.record(scene)
+
+
+def problem(scene):
+    """Why the scene's stored bake cannot be used, or None (also None with no bake).
+    The bytes are checked once per bake, not on every redraw."""
+    try:
+        data = stored.record(scene)
+    except ValueError as exc:
+        return str(exc)
+    if data is None:
         return None
-    data = json.loads(raw)
-    if data.get("version", 0) > VERSION:
-        raise ValueError("this scene's bake is from a newer NavCell Walk: update the add-on "
-                         "or bake again")
-    return data
+    key = (scene.as_pointer(), data.get("bake"))
+    if key not in _verdicts:
+        try:
+            stored.structure_bytes(scene, data)
+            _verdicts[key] = None
+        except StoredBakeError as exc:
+            _verdicts[key] = str(exc)
+    return _verdicts[key]
 
 
 def structure(scene):
-    """The baked CellStructure, or None. Loaded once per stored bake, then cached."""
-    raw = scene.get(STRUCTURE)
-    if raw is None:
+    """The baked CellStructure, or None. Loaded once per stored bake, then cached; raises
+    ValueError (StoredBakeError) when the stored bake cannot be read."""
+    data = stored.record(scene)
+    if data is None:
         return None
-    token = record(scene).get("bake")
+    token = data.get("bake")
     key = scene.as_pointer()
     cached = _cache.get(key)
     if cached is not None and token is not None and cached[0] == token:
         return cached[1]
-    cells = loads(bytes(raw), "npz", name=f"the bake in scene {scene.name!r}")
+    try:
+        cells = stored.structure(scene, f"the bake in scene {scene.name!r}")
+    except StoredBakeError as exc:
+        _verdicts[(key, token)] = str(exc)
+        raise StoredBakeError(f"the bake in scene {scene.name!r} cannot be read: {exc}; "
+                              "bake again") from None
     _cache[key] = (token, cells)
     return cells
 
 
-def clear(scene):
-    for key in (STRUCTURE, RECORD):
-        if key in scene:
-            del scene[key]
+def forget(scene):
+    """Drop the structure in hand: the next use loads the stored one."""
     _cache.pop(scene.as_pointer(), None)
 
 
-def structure_or_build(context, incremental=False):
-    """(the scene's bake, None), or with no bake (a structure of the visible meshes built
-    now, a note saying so)."""
-    cells = structure(context.scene)
-    if cells is not None:
-        return cells, None
-    from ..navcell.blender import mesh_objects, scene_mesh
+def clear(scene):
+    stored.clear(scene)
+    forget(scene)
 
-    objects = mesh_objects(context.view_layer)
-    if not objects:
-        raise ValueError("no visible mesh objects to walk on")
+
+@bpy.app.handlers.persistent
+def check_stored(*_):
+    """A file was opened: forget what was loaded, and check every scene's stored bake now
+    (the panel then says which cannot be read)."""
+    _cache.clear()
+    _verdicts.clear()
+    for scene in bpy.data.scenes:
+        problem(scene)
+
+
+def structure_or_build(context, incremental=False):
+    """(the scene's bake, {object id: name}, None), or with no bake (a structure of the
+    objects a bake would take, built now, their names, a note saying so)."""
+    from ..navcell.blender import scene_mesh
+    from ..navcell.build import build
+    from .sources import bake_objects
+
+    scene = context.scene
+    cells = structure(scene)
+    if cells is not None:
+        return cells, object_names(record(scene)), None
+    objects = bake_objects(context)
     mesh = scene_mesh(context.evaluated_depsgraph_get(), objects)
-    cells = build(mesh, context.scene.navcell.avatar(), incremental=incremental)
+    cells = build(mesh, scene.navcell.avatar(), incremental=incremental)
     how = "incrementally as you walk" if incremental else "for this once"
-    return cells, f"NavCell: no bake yet, building {mesh.face_count} faces {how}"
+    return cells, dict(enumerate(o.name for o in objects)), \
+        f"NavCell: no bake yet, building {mesh.face_count} faces {how}"

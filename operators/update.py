@@ -5,11 +5,14 @@ import bpy
 from ..navcell.blender import scene_mesh
 from ..ui.panel import bake_finished, stale_objects
 from . import storage
+from .bake import redraw_all
+from .sources import members
 
 
 class NAVCELL_OT_update(bpy.types.Operator):
-    """Re-bake only the objects changed, moved or deleted since the bake: their faces are
-    taken out of the cell structure and put back as they are now"""
+    """Re-bake only what changed since the bake: faces of objects edited, moved, deleted,
+    hidden or now passing through are taken out; those of objects edited, moved, added,
+    shown or no longer passing through are put in"""
 
     bl_idname = "navcell.update"
     bl_label = "Update NavCell Bake"
@@ -17,40 +20,50 @@ class NAVCELL_OT_update(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return storage.record(context.scene) is not None
+        return storage.RECORD in context.scene
 
     def execute(self, context):
         scene = context.scene
         try:
             record = storage.record(scene)
             cells = storage.structure(scene)
+            if cells is None:
+                raise ValueError("this scene has no bake: bake first")
             changed = stale_objects(context)
+            now = members(context, record)
             fingerprints, ids = dict(record["objects"]), storage.object_ids(record)
             depsgraph = context.evaluated_depsgraph_get()
-            for name in changed:
-                self._update(cells, scene, depsgraph, name, fingerprints, ids)
+            for name, _ in changed:
+                self._update(cells, depsgraph, now.get(name), name, fingerprints, ids)
+            data = storage.store(scene, cells, fingerprints, ids, preset=record.get("preset"),
+                                 source=record.get("source"))
         except ValueError as exc:
+            # an edit that failed half way leaves the structure in hand unlike the stored one
+            storage.forget(scene)
             self.report({"ERROR"}, f"NavCell update: {exc}")
             return {"CANCELLED"}
-        storage.store(scene, cells, fingerprints, ids)
-        bake_finished(scene)
+        bake_finished(scene, data)
+        redraw_all(context)
         stats = cells.stats()
-        self.report({"INFO"}, f"NavCell: updated {len(changed)} object(s); {stats['faces']} "
-                              f"faces, {stats['cells']} cells")
+        self.report({"INFO"}, f"NavCell: updated {len(changed)} object(s); {stats['faces']:,} "
+                              f"faces, {stats['cells']:,} cells")
         return {"FINISHED"}
 
-    def _update(self, cells, scene, depsgraph, name, fingerprints, ids):
-        object_id = ids[name]
-        if object_id in cells.scene.object_ids:
-            cells.remove_object(object_id)
-        obj = scene.objects.get(name)
-        if obj is None or obj.type != "MESH":
-            del fingerprints[name], ids[name]
+    def _update(self, cells, depsgraph, obj, name, fingerprints, ids):
+        """Take the object's old faces out (if it had any) and its faces now in (if it
+        is still one the bake takes)."""
+        if name in ids and ids[name] in cells.scene.object_ids:
+            cells.remove_object(ids[name])
+        if obj is None:
+            fingerprints.pop(name, None)
+            ids.pop(name, None)
             return
+        if name not in ids:
+            ids[name] = max(ids.values(), default=-1) + 1
         prints = {}
         mesh = scene_mesh(depsgraph, [obj], prints)
         if mesh.face_count:
-            cells.add_object(object_id, mesh.vertices, mesh.polygons)
+            cells.add_object(ids[name], mesh.vertices, mesh.polygons)
         fingerprints[name] = prints[name]
 
 

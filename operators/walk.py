@@ -10,11 +10,12 @@ import time
 import bpy
 from mathutils import Matrix, Vector
 
-from ..navcell.controller import Inputs, WalkController
+from ..navcell.controller import Inputs, WalkController, start_point
 from ..ui import overlay
 from . import storage
 
 TIMER_HZ = 60
+LONGEST_FRAME = 1.0         # seconds: a longer stall (saving a file, say) walks only this long
 BUILD_AHEAD_MIN = 0.002     # seconds a frame must have left to build ahead in
 MOVE_KEYS = {  # event type -> (input, value)
     "W": ("forward", 1), "UP_ARROW": ("forward", 1), "S": ("forward", -1),
@@ -51,8 +52,8 @@ class NAVCELL_OT_walk(bpy.types.Operator):
 
     def invoke(self, context, event):
         try:
-            cells, note = storage.structure_or_build(context, incremental=True)
-            self._begin(context, cells)
+            cells, names, note = storage.structure_or_build(context, incremental=True)
+            self._begin(context, cells, names)
         except ValueError as exc:
             self.report({"ERROR"}, f"NavCell walk: {exc}")
             return {"CANCELLED"}
@@ -67,9 +68,10 @@ class NAVCELL_OT_walk(bpy.types.Operator):
         self._show(context)
         return {"RUNNING_MODAL"}
 
-    def _begin(self, context, cells):
+    def _begin(self, context, cells, names):
         rv3d = context.region_data
         self._camera = None
+        centre = None
         if rv3d.view_perspective == "CAMERA":
             camera = context.scene.camera
             if camera is None:
@@ -89,17 +91,22 @@ class NAVCELL_OT_walk(bpy.types.Operator):
             # from the view's own fields: view_matrix is only refreshed on redraw
             rotation = rv3d.view_rotation.to_matrix()
             eye = rv3d.view_location + rotation @ Vector((0.0, 0.0, rv3d.view_distance))
+            centre = tuple(rv3d.view_location)
         settings = prefs(context)
         metre = 1.0 / context.scene.unit_settings.scale_length
         self.controller = WalkController(
             cells, speed=(settings.walk_speed if settings else 1.4) * metre,
             sensitivity=settings.mouse_sensitivity if settings else 0.002,
-            ease=settings.ease_eye if settings else True)
+            ease=settings.ease_eye if settings else True, object_names=names)
         forward = rotation @ Vector((0.0, 0.0, -1.0))
         yaw = math.atan2(forward.y, forward.x)
         pitch = math.asin(max(-1.0, min(1.0, forward.z / max(forward.length, 1e-12))))
-        self.controller.start(eye.x, eye.y, eye.z, yaw, pitch)
-        overlay.walking.update(cells=cells, cell=self.controller.walker.cell)
+        point, where = start_point(cells, self.controller.avatar, tuple(eye), centre,
+                                   tuple(context.scene.cursor.location))
+        # from an orbit view the walk begins on the floor, looking level
+        self.controller.start_on(*point, yaw, pitch if where == "eye" else 0.0)
+        overlay.walking.update(cells=cells, cell=self.controller.walker.cell,
+                               z=self.controller.floor_z)
         self._held = {}
         self._look = [0.0, 0.0]
         self._last = time.perf_counter()
@@ -171,12 +178,12 @@ class NAVCELL_OT_walk(bpy.types.Operator):
 
     def _tick(self, context):
         now = time.perf_counter()
-        # a stalled frame does not fling the walker: at walking speed no frame moves more
-        # than a tread, so the eye still rises one step at a time
-        dt = min(now - self._last, 0.1)
+        # a slow frame walks as far as a fast one would (the controller splits it into
+        # several moves); only a stall longer than LONGEST_FRAME is cut short
+        dt = min(now - self._last, LONGEST_FRAME)
         self._last = now
         self.controller.update(self._inputs(), dt)
-        overlay.walking["cell"] = self.controller.walker.cell
+        overlay.walking.update(cell=self.controller.walker.cell, z=self.controller.floor_z)
         self._show(context)
         cells = self.controller.walker.cells
         spare = 1.0 / TIMER_HZ - (time.perf_counter() - now)
@@ -196,7 +203,7 @@ class NAVCELL_OT_walk(bpy.types.Operator):
     # ----- the view ------------------------------------------------------------------------
     def _show(self, context):
         pose = self.controller.pose()
-        rotation = _rotation(pose.yaw, pose.pitch)
+        rotation = view_rotation(pose.yaw, pose.pitch)
         eye = Vector((pose.x, pose.y, pose.z))
         if self._camera is not None:
             self._camera.matrix_world = Matrix.Translation(eye) @ rotation.to_4x4()
@@ -208,7 +215,7 @@ class NAVCELL_OT_walk(bpy.types.Operator):
         context.area.tag_redraw()
 
     def _finish(self, context, keep):
-        overlay.walking.update(cells=None, cell=-1)
+        overlay.walking.update(cells=None, cell=-1, z=None)
         context.window_manager.event_timer_remove(self._timer)
         context.window.cursor_modal_restore()
         context.area.header_text_set(None)
@@ -232,7 +239,7 @@ def _forward(yaw, pitch):
                    math.sin(pitch)))
 
 
-def _rotation(yaw, pitch):
+def view_rotation(yaw, pitch):
     """The view's rotation: looking along (yaw, pitch), its up as close to +Z as can be."""
     forward = _forward(yaw, pitch)
     right = Vector((math.sin(yaw), -math.cos(yaw), 0.0))

@@ -88,10 +88,16 @@ def test_zip_carries_no_tests_ci_or_benchmarks(extension_zip):
 
 
 def test_install_bake_save_reload_export_and_disable(extension_zip, tmp_path):
+    """Bakes that survive re-baking, undo, redo, save, reopen and appending; damaged ones
+    said as such; doors passing; stale objects updated; `navcell demo`'s .blend opened."""
+    demo = tmp_path / "demo"
+    made = subprocess.run([sys.executable, "-m", "navcell", "demo", "-o", str(demo)],
+                          capture_output=True, text=True, timeout=900, cwd=ROOT)
+    assert made.returncode == 0 and "demo.blend" in made.stdout, made.stdout + made.stderr
     env = dict(os.environ, BLENDER_USER_RESOURCES=str(tmp_path / "user"))
     done = subprocess.run([sys.executable, str(ROOT / "tests" / "addon_session.py"),
-                           str(extension_zip), str(tmp_path)], capture_output=True, text=True,
-                          timeout=900, env=env)
+                           str(extension_zip), str(tmp_path), str(demo)], capture_output=True,
+                          text=True, timeout=900, env=env)
     assert done.returncode == 0 and "ADDON OK" in done.stdout, \
         done.stdout[-3000:] + done.stderr[-3000:]
 

@@ -7,9 +7,11 @@ argv: ZIP. Prints 'WALK OK' at the end; any failed check raises.
 import importlib
 import math
 import sys
+import time
 from types import SimpleNamespace
 
 import bpy  # noqa: I001
+import numpy as np
 from mathutils import Matrix, Quaternion, Vector
 
 MODULE = "bl_ext.user_default.navcell_walk"
@@ -17,15 +19,24 @@ bpy.ops.wm.read_factory_settings(use_empty=True)
 assert "FINISHED" in bpy.ops.extensions.package_install_files(
     filepath=sys.argv[-1], repo="user_default", enable_on_install=True)
 walk = sys.modules[MODULE + ".operators.walk"]
+bake = sys.modules[MODULE + ".operators.bake"]
+check = sys.modules[MODULE + ".operators.check"]
 scenes = importlib.import_module(MODULE + ".navcell.scenes")
+
+
+
+def link(name, mesh):
+    data = bpy.data.meshes.new(name)
+    data.from_pydata(mesh.vertices.tolist(), [], mesh.polygons)
+    obj = bpy.data.objects.new(name, data)
+    bpy.context.scene.collection.objects.link(obj)
+    return obj
+
 
 # a stair of 10 steps of 0.18 up to a landing at 1.8 along +x, and a wall at x = 9
 b = scenes.SceneBuilder().floor(-5, -5, 15, 5).stairs(0, -1, 2, 10, 0.18, 0.3)
-b.box(3, -1, 6, 1, 0, 1.8).wall(9, -5, 9, 5, 0, 3)
-mesh = b.mesh()
-data = bpy.data.meshes.new("course")
-data.from_pydata(mesh.vertices.tolist(), [], mesh.polygons)
-bpy.context.scene.collection.objects.link(bpy.data.objects.new("course", data))
+link("course", b.box(3, -1, 6, 1, 0, 1.8).mesh())
+link("IfcWall/East wall", scenes.SceneBuilder().wall(9, -5, 9, 5, 0, 3).mesh())
 assert "FINISHED" in bpy.ops.navcell.bake()
 
 
@@ -46,7 +57,7 @@ class RegionView:
     def __init__(self, eye, yaw, perspective="PERSP"):
         self.view_perspective = perspective
         self.view_distance = 5.0
-        self.view_rotation = walk._rotation(yaw, 0.0).to_quaternion()
+        self.view_rotation = walk.view_rotation(yaw, 0.0).to_quaternion()
         self.view_location = Vector(eye) - self.view_rotation @ Vector((0, 0, 5.0))
 
     @property
@@ -58,7 +69,7 @@ class RegionView:
 
 
 def context_for(rv3d):
-    calls = SimpleNamespace(header=[], status=[], cursor=[])
+    calls = SimpleNamespace(header=[], status=[], cursor=[], progress=[])
     noop = lambda *a, **k: None  # noqa: E731
     return SimpleNamespace(
         scene=bpy.context.scene, view_layer=bpy.context.view_layer,
@@ -66,7 +77,9 @@ def context_for(rv3d):
         preferences=bpy.context.preferences, region_data=rv3d,
         region=SimpleNamespace(x=0, y=0, width=800, height=600),
         window_manager=SimpleNamespace(event_timer_add=lambda *a, **k: "timer",
-                                       event_timer_remove=noop, modal_handler_add=noop),
+                                       event_timer_remove=noop, modal_handler_add=noop,
+                                       progress_begin=noop, progress_end=noop,
+                                       progress_update=calls.progress.append, windows=[]),
         window=SimpleNamespace(cursor_modal_set=calls.cursor.append, cursor_warp=noop,
                                cursor_modal_restore=lambda: calls.cursor.append("restore")),
         workspace=SimpleNamespace(status_text_set=calls.status.append),
@@ -74,19 +87,22 @@ def context_for(rv3d):
                              type="VIEW_3D"), calls=calls)
 
 
-class Driven:
-    """The operator's own methods on a plain object (bpy will not make a bare instance)."""
+def driven(operator):
+    """The operator's own methods and settings on a plain object (bpy will not make a bare
+    instance), reports kept in ``reports``."""
+    members = {"reports": None, "report": lambda self, kinds, text:
+               self.reports.append((kinds, text))}
+    for klass in reversed(operator.__mro__[:operator.__mro__.index(bpy.types.Operator)]):
+        members.update({k: v for k, v in vars(klass).items() if not k.startswith("__")})
 
-    def __init__(self):
-        self.reports = []
+    def make():
+        op = type(f"Driven{operator.__name__}", (), members)()
+        op.reports = []
+        return op
+    return make
 
-    def report(self, kinds, text):
-        self.reports.append((kinds, text))
 
-
-for name, value in vars(walk.NAVCELL_OT_walk).items():
-    if callable(value) and not name.startswith("__"):
-        setattr(Driven, name, value)
+Driven = driven(walk.NAVCELL_OT_walk)
 
 
 def event(kind, value="PRESS", x=400, y=300):
@@ -129,6 +145,7 @@ op = Driven()
 op.invoke(ctx, event("NONE", "NOTHING"))
 hold(op, ctx, "W", 3.0)
 assert abs(rv3d.eye().x - (9 - 0.25)) < 3e-3, rv3d.eye()
+assert "stopped by IfcWall/East wall (wall)" in ctx.calls.header[-1], ctx.calls.header[-1]
 op.modal(ctx, event("MOUSEMOVE", x=500, y=300))      # look right: yaw decreases
 clock.now += 1 / 60
 op.modal(ctx, event("TIMER", "NOTHING"))
@@ -142,7 +159,7 @@ assert (rv3d.eye() - start).length < 1e-6
 camera = bpy.data.objects.new("cam", bpy.data.cameras.new("cam"))
 bpy.context.scene.collection.objects.link(camera)
 bpy.context.scene.camera = camera
-camera.matrix_world = Matrix.Translation((-2, 0, 1.6)) @ walk._rotation(0.0, 0.0).to_4x4()
+camera.matrix_world = Matrix.Translation((-2, 0, 1.6)) @ walk.view_rotation(0.0, 0.0).to_4x4()
 saved = camera.matrix_world.copy()
 ctx = context_for(RegionView((0, 0, 0), 0.0, perspective="CAMERA"))
 op = Driven()
@@ -173,4 +190,66 @@ assert isinstance(cells, importlib.import_module(MODULE + ".navcell.incremental"
 before = cells.stats()["face_edges_inserted"]
 hold(op, ctx, "W", 0.5)
 assert cells.stats()["face_edges_inserted"] > before
+op.modal(ctx, event("ESC"))
+
+# 5. from an orbit view high over the model the walk starts on the floor under the view's
+# centre, looking level; with the centre off the model, under the 3D cursor
+assert "FINISHED" in bpy.ops.navcell.bake()
+orbit = RegionView((-3, -20, 14), yaw=math.pi / 2)
+orbit.view_rotation = walk.view_rotation(math.pi / 2, -0.6).to_quaternion()
+orbit.view_location = Vector((-3, 0, 1))
+orbit.view_distance = 20.0
+ctx = context_for(orbit)
+op = Driven()
+op.invoke(ctx, event("NONE", "NOTHING"))
+assert (orbit.eye() - Vector((-3, 0, 1.6))).length < 1e-6, orbit.eye()
+assert op.controller.pitch == 0.0
+
+# 6. at 2 frames a second the walk keeps its speed: a frame is walked as several moves
+op.modal(ctx, event("W"))
+for _ in range(4):
+    clock.now += 0.5
+    op.modal(ctx, event("TIMER", "NOTHING"))
+op.modal(ctx, event("W", "RELEASE"))
+assert abs(orbit.eye().y - 2.0 * 1.4) < 1e-6, orbit.eye()
+op.modal(ctx, event("ESC"))
+orbit.view_location = Vector((40, 0, 1))
+bpy.context.scene.cursor.location = (-4, 3, 0)
+op = Driven()
+op.invoke(ctx, event("NONE", "NOTHING"))
+assert (orbit.eye() - Vector((-4, 3, 1.6))).length < 1e-6, orbit.eye()
+op.modal(ctx, event("ESC"))
+
+# 7. a check and a bake run in a thread with progress; Esc ends the thread (at its next
+# progress call) and keeps what was; left alone they finish
+storage = sys.modules[MODULE + ".operators.storage"]
+big = scenes.SceneBuilder().floor(0, 20, 60, 80)
+rng = np.random.default_rng(3)
+for x, y in rng.uniform((0, 20), (59, 79), size=(500, 2)):
+    big.box(x, y, x + 0.6, y + 0.6, 0, float(rng.uniform(0.1, 2.5)))
+bpy.context.scene.cursor.location = (-4, 0, 0)
+for operator, done in ((check.NAVCELL_OT_check, lambda: check.report_of(bpy.context.scene)),
+                       (bake.NAVCELL_OT_bake, lambda: storage.record(bpy.context.scene)["bake"]
+                        != before)):
+    if operator is bake.NAVCELL_OT_bake:
+        link("blocks", big.mesh())         # a bake of some seconds
+    before = storage.record(bpy.context.scene)["bake"]
+    ctx = context_for(RegionView((-2, 0, 1.6), 0.0))
+    op = driven(operator)()
+    assert op.invoke(ctx, event("NONE", "NOTHING")) == {"RUNNING_MODAL"}
+    assert "Esc to cancel" in ctx.calls.status[-1], ctx.calls.status
+    assert op.modal(ctx, event("ESC")) == {"CANCELLED"}
+    assert ctx.calls.status[-1] is None and "cancelled" in op.reports[-1][1]
+    op._thread.join(300)
+    assert not op._thread.is_alive() and not done(), op._job
+    if operator is bake.NAVCELL_OT_bake:    # a build reports progress often: it stopped there
+        assert "cancelled" in op._job, op._job
+    op = driven(operator)()
+    assert op.invoke(ctx, event("NONE", "NOTHING")) == {"RUNNING_MODAL"}
+    result = {"RUNNING_MODAL"}
+    while result == {"RUNNING_MODAL"}:
+        time.sleep(0.05)
+        result = op.modal(ctx, event("TIMER", "NOTHING"))
+    assert result == {"FINISHED"} and done(), (result, op.reports)
+assert max(ctx.calls.progress) > 0, ctx.calls.progress
 print("WALK OK", math.pi > 3, Quaternion() is not None)

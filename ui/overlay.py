@@ -1,5 +1,7 @@
-"""The cell structure drawn on the ground of the 3D viewport, like the paper's Figure
-5(b): cells shaded by how many faces lie over them, the walker's cell highlighted."""
+"""The cell structure drawn in the 3D viewport, like the paper's Figure 5(b): the cells of
+one storey on its floors (each cell at the height of its floor there), shaded by how many
+faces lie over them, the walker's cell highlighted; and the last check's findings. Both
+are depth-tested, so walls and floors in front hide them."""
 
 import bpy
 import gpu
@@ -8,30 +10,30 @@ from gpu_extras.batch import batch_for_shader
 
 from ..navcell.cells import CellStructure
 from ..navcell.geometry import ranks
+from ..navcell.picture import storeys
 from ..operators import check as checks
 from ..operators import storage
 
 LIGHT, DEEP = np.array([0.85, 0.9, 1.0, 0.25]), np.array([0.15, 0.35, 0.75, 0.55])
 EDGE = (0.1, 0.1, 0.2, 0.6)
 CURRENT = (1.0, 0.55, 0.1, 0.7)
-walking = {"cells": None, "cell": -1}   # set by the walk operator while it runs
-_batches = {}                           # id(cells) -> (cells, triangles, lines)
+LIFT = 0.01            # scene units the cells are drawn over their floor
+FINDING_COLOURS = {"unreachable": (0.85, 0.2, 0.15, 0.6), "roofs": (0.5, 0.5, 0.5, 0.6),
+                   "low_headroom": (0.95, 0.6, 0.1, 0.6),
+                   "high_risers": (0.15, 0.35, 0.9, 0.8), "steep_ramps": (0.6, 0.25, 0.75, 0.6)}
+walking = {"cells": None, "cell": -1, "z": None}   # set by the walk operator while it runs
+_floors = {}      # (id(cells), version) -> (cells, its storeys, the floors over every cell)
+_batches = {}     # (id(cells), version, storey) -> (cells, triangles, lines)
 _findings = [None, {}]                  # the report drawn, its batches per kind
 _handle = None
 
 
 def cell_polygons(cells):
-    """Per cell its CCW corners in world x, y, as (counts, x, y)."""
-    topo, grid = cells.topology, cells.grid
+    """Per cell its CCW corners in grid units, as (counts, gx, gy)."""
+    topo = cells.topology
     counts = np.diff(topo.cell_start).astype(np.int64)
     xy = topo.vertex_xy[topo.origin]
-    x, y = grid.to_world(xy[:, 0], xy[:, 1])
-    return counts, x, y
-
-
-def ground_height(cells):
-    vertices = cells.scene.vertices
-    return float(vertices[:, 2].min()) + 0.005 if len(vertices) else 0.0
+    return counts, xy[:, 0].astype(np.float64), xy[:, 1].astype(np.float64)
 
 
 def fans(counts):
@@ -44,50 +46,113 @@ def fans(counts):
     return np.column_stack([first, first + k + 1, first + k + 2]).ravel(), cell
 
 
-def _build(cells):
-    counts, x, y = cell_polygons(cells)
-    z = ground_height(cells)
-    corners = np.column_stack([x, y, np.full(len(x), z)]).astype(np.float32)
-    index, tri_cell = fans(counts)
-    faces = np.array([len(f) for f in cells.cell_faces()], dtype=np.float64)
-    level = faces / max(faces.max(), 1.0) if len(faces) else faces
-    colour = LIGHT + (DEEP - LIGHT) * level[:, None]
-    colour[faces == 0, 3] = 0.0
-    tri_colour = np.repeat(colour[tri_cell], 3, axis=0).astype(np.float32)
-    smooth = gpu.shader.from_builtin("SMOOTH_COLOR")
-    triangles = batch_for_shader(smooth, "TRIS", {"pos": corners[index], "color": tri_colour})
+def floors_of(cells):
+    """(storey bands [lo, hi), per cell [(height at its centre, walkable piece)], per cell
+    the number of faces over it), made once per structure and edit."""
+    key = (id(cells), cells.version)
+    known = _floors.get(key)
+    if known is None or known[0] is not cells:
+        counts, gx, gy = cell_polygons(cells)
+        starts = np.cumsum(counts) - counts
+        cx = np.add.reduceat(gx, starts) / counts
+        cy = np.add.reduceat(gy, starts) / counts
+        over, floors = [], []
+        for cell, pieces in enumerate(cells.cell_faces()):
+            over.append(len(pieces))
+            flat = [cells.piece(p) for p in pieces]
+            floors.append([(p.height(cx[cell], cy[cell]), p) for p in flat if p.walkable])
+        _floors.clear()
+        known = _floors[key] = (cells, storeys(cells), floors, np.array(over, np.float64))
+    return known[1:]
+
+
+def storey_items(scene):
+    """Enum items for the scene's bake's storeys: ('1', 'Storey 1 (lowest)', ...)."""
+    try:
+        cells = storage.structure(scene)
+    except ValueError:
+        return []
+    if not isinstance(cells, CellStructure):
+        return []
+    bands = floors_of(cells)[0]
+    step = cells.avatar.step_height
+    return [(str(i + 1), f"Storey {i + 1} " + ("(lowest)" if i == 0 else
+                                                f"from {lo + step:.2f}"), "", i + 1)
+            for i, (lo, _) in enumerate(bands)]
+
+
+def storey_at(bands, z):
+    """The index of the band holding height z (the lowest for none)."""
+    return next((i for i, (lo, hi) in enumerate(bands) if lo <= z < hi), 0)
+
+
+def chosen_storey(scene, bands):
+    settings = scene.navcell
+    if settings.overlay_storey != "STANDING":
+        return min(int(settings.overlay_storey) - 1, len(bands) - 1)
+    z = walking["z"] if walking["z"] is not None else scene.cursor.location.z
+    return storey_at(bands, z)
+
+
+def _build(cells, storey):
+    """Batches of one storey's cells: each cell that has floor in the band, drawn at that
+    floor's height at every corner (stairs and ramps follow their slope)."""
+    bands, floors, over = floors_of(cells)
+    lo, hi = bands[storey]
+    counts, gx, gy = cell_polygons(cells)
     starts = np.cumsum(counts) - counts
+    z = np.full(len(gx), np.nan)
+    for cell, heights in enumerate(floors):
+        inside = [hp for hp in heights if lo <= hp[0] < hi]
+        if inside:
+            piece = max(inside, key=lambda hp: hp[0])[1]
+            for k in range(starts[cell], starts[cell] + counts[cell]):
+                z[k] = piece.height(gx[k], gy[k]) + LIFT
+    x, y = cells.grid.to_world(gx, gy)
+    corners = np.column_stack([x, y, z]).astype(np.float32)
+    index, tri_cell = fans(counts)
+    shown = ~np.isnan(z[index[0::3]])
+    level = over / max(over.max(), 1.0) if len(over) else over
+    colour = LIGHT + (DEEP - LIGHT) * level[:, None]
+    colour[over == 0, 3] = 0.0
+    tri_index = index.reshape(-1, 3)[shown].ravel()
+    tri_colour = np.repeat(colour[tri_cell[shown]], 3, axis=0).astype(np.float32)
+    smooth = gpu.shader.from_builtin("SMOOTH_COLOR")
+    triangles = batch_for_shader(smooth, "TRIS", {"pos": corners[tri_index],
+                                                  "color": tri_colour})
     nxt = np.arange(len(x)) + 1
     nxt[starts + counts - 1] = starts
-    segments = np.column_stack([np.arange(len(x)), nxt]).ravel()
+    segments = np.column_stack([np.arange(len(x)), nxt])
+    segments = segments[~np.isnan(z[segments[:, 0]])].ravel()
     flat = gpu.shader.from_builtin("UNIFORM_COLOR")
     lines = batch_for_shader(flat, "LINES", {"pos": corners[segments]})
     return triangles, lines
 
 
-def _current(cells, cell):
+def _current(cells, cell, z):
     outline = cells.outline(cell)
     x, y = cells.grid.to_world(np.array(outline.xs), np.array(outline.ys))
     n = len(x)
-    z = ground_height(cells) + 0.002
-    corners = np.column_stack([x, y, np.full(n, z)]).astype(np.float32)
+    corners = np.column_stack([x, y, np.full(n, z + 2 * LIFT)]).astype(np.float32)
     index, _ = fans(np.array([n]))
     return batch_for_shader(gpu.shader.from_builtin("UNIFORM_COLOR"), "TRIS",
                             {"pos": corners[index]})
 
 
-FINDING_COLOURS = {"unreachable": (0.85, 0.2, 0.15, 0.6), "roofs": (0.5, 0.5, 0.5, 0.6),
-                   "low_headroom": (0.95, 0.6, 0.1, 0.6),
-                   "high_risers": (0.15, 0.35, 0.9, 0.8), "steep_ramps": (0.6, 0.25, 0.75, 0.6)}
-
-
 def draw():
     scene = bpy.context.scene
     report = checks.report_of(scene)
+    gpu.state.blend_set("ALPHA")
+    gpu.state.depth_test_set("LESS_EQUAL")
     if report is not None and scene.navcell.show_findings:
         _draw_findings(report)
-    if not scene.navcell.show_overlay:
-        return
+    if scene.navcell.show_overlay:
+        _draw_cells(scene)
+    gpu.state.depth_test_set("NONE")
+    gpu.state.blend_set("NONE")
+
+
+def _draw_cells(scene):
     cells = walking["cells"]
     if cells is None:
         try:
@@ -96,24 +161,20 @@ def draw():
             return
     if cells is None:
         return
-    gpu.state.blend_set("ALPHA")
-    # a map over everything, but under walls and floors while walking among them
-    gpu.state.depth_test_set("LESS_EQUAL" if walking["cells"] is cells else "NONE")
     flat = gpu.shader.from_builtin("UNIFORM_COLOR")
     if isinstance(cells, CellStructure):   # an incremental build has no whole map yet
-        key = id(cells)
+        storey = chosen_storey(scene, floors_of(cells)[0])
+        key = (id(cells), cells.version, storey)
         if key not in _batches or _batches[key][0] is not cells:
             _batches.clear()
-            _batches[key] = (cells, *_build(cells))
+            _batches[key] = (cells, *_build(cells, storey))
         _, triangles, lines = _batches[key]
         triangles.draw(gpu.shader.from_builtin("SMOOTH_COLOR"))
         flat.uniform_float("color", EDGE)
         lines.draw(flat)
     if walking["cells"] is cells and walking["cell"] >= 0:
         flat.uniform_float("color", CURRENT)
-        _current(cells, walking["cell"]).draw(flat)
-    gpu.state.depth_test_set("NONE")
-    gpu.state.blend_set("NONE")
+        _current(cells, walking["cell"], walking["z"]).draw(flat)
 
 
 def finding_points(report):
@@ -135,13 +196,11 @@ def _draw_findings(report):
     if _findings[0] is not report:
         _findings[:] = [report, {kind: batch_for_shader(shader, "POINTS", {"pos": pts})
                                  for kind, pts in finding_points(report).items()}]
-    gpu.state.blend_set("ALPHA")
     gpu.state.point_size_set(6.0)
     for kind, batch in _findings[1].items():
         shader.uniform_float("color", FINDING_COLOURS[kind])
         batch.draw(shader)
     gpu.state.point_size_set(1.0)
-    gpu.state.blend_set("NONE")
 
 
 def register():
@@ -155,5 +214,6 @@ def unregister():
         bpy.types.SpaceView3D.draw_handler_remove(_handle, "WINDOW")
         _handle = None
     _batches.clear()
+    _floors.clear()
     _findings[:] = [None, {}]
-    walking.update(cells=None, cell=-1)
+    walking.update(cells=None, cell=-1, z=None)

@@ -1,57 +1,119 @@
-"""The NavCell tab of the 3D viewport's sidebar: avatar, bake, stats, stale objects."""
+"""The NavCell tab of the 3D viewport's sidebar (avatar, bake, what changed since, the
+check) and the Pass Through toggle in the Object properties."""
+
+import textwrap
 
 import bpy
 
 from ..navcell.blender import fingerprint
 from ..operators import check as checks
 from ..operators import storage
+from ..operators.sources import members, passes_through
 from .prefs import apply_default_avatar
+from .settings import CUSTOM, PRESET_ITEMS, metre, preset_of
 
 MAX_LISTED = 12     # findings listed in the panel (all are in the report and the overlay)
-_changed = set()     # names of objects the depsgraph reported changed since last checked
-_stale = {}          # scene pointer -> set of baked object names that no longer match
+MAX_STALE = 8       # objects listed as changed since the bake
+WRAP = 42           # characters a line of a long message in the sidebar
+FINDING_ICONS = {"unreachable": "ERROR", "roofs": "HOME", "low_headroom": "TRIA_DOWN_BAR",
+                 "high_risers": "SORT_DESC", "steep_ramps": "IPO_LINEAR"}
+WHY = {"edited": ("edited or moved", "OBJECT_DATA"), "gone": ("deleted, hidden or passing",
+                                                             "HIDE_ON"),
+       "new": ("new, shown or no longer passing", "ADD")}
+_bakes = {}   # (scene pointer, bake token) -> what is known of the objects since that bake
 
 
 @bpy.app.handlers.persistent
 def note_changes(scene, depsgraph):
-    for update in depsgraph.updates:
-        if isinstance(update.id, bpy.types.Object) and (update.is_updated_geometry
-                                                        or update.is_updated_transform):
-            _changed.add(update.id.original.name)
+    """Remember which objects' geometry or transform changed, and that membership (what
+    is visible, hidden, added, deleted, passing) must be looked at again."""
+    edited = {update.id.original.name for update in depsgraph.updates
+              if isinstance(update.id, bpy.types.Object) and
+              (update.is_updated_geometry or update.is_updated_transform)}
+    for known in _bakes.values():
+        known["pending"] |= edited
+    membership_changed()
+
+
+def membership_changed():
+    for known in _bakes.values():
+        known["members"] = None
 
 
 @bpy.app.handlers.persistent
 def forget_changes(*_):
-    _changed.clear()
-    _stale.clear()
+    """A file was opened, or undo or redo replaced the data: look at everything again."""
+    _bakes.clear()
+
+
+def _known(scene, record):
+    key = (scene.as_pointer(), record.get("bake"))
+    if key not in _bakes:      # nothing known yet: look at every baked object once
+        _bakes[key] = {"pending": set(record["objects"]), "edited": set(), "members": None}
+    return _bakes[key]
 
 
 def stale_objects(context):
-    """Baked objects changed, or gone, since the bake (checked only when reported)."""
+    """[(name, why)] of the objects that make the bake out of date: 'edited' (geometry or
+    transform changed), 'gone' (deleted, hidden, or now passing through), 'new' (added,
+    shown, or no longer passing through)."""
     scene = context.scene
-    record = storage.record(scene)
+    try:
+        record = storage.record(scene)
+    except ValueError:
+        return []
     if record is None:
         return []
     baked = record["objects"]
-    key = scene.as_pointer()
-    if key not in _stale:
-        _stale[key] = set()
-        _changed.update(baked)
-    if _changed:
+    known = _known(scene, record)
+    if known["members"] is None:
+        known["members"] = members(context, record)
+    now = known["members"]
+    if known["pending"]:
         depsgraph = context.evaluated_depsgraph_get()
-        for name in list(_changed & set(baked)):
-            obj = scene.objects.get(name)
-            if obj is None or fingerprint(obj, depsgraph) != baked[name]:
-                _stale[key].add(name)
+        for name in known["pending"] & set(baked) & set(now):
+            if fingerprint(now[name], depsgraph) != baked[name]:
+                known["edited"].add(name)
             else:
-                _stale[key].discard(name)
-        _changed.clear()
-    return sorted(n for n in _stale[key] if n in baked)
+                known["edited"].discard(name)
+        known["pending"].clear()
+    stale = [(name, "gone") for name in baked if name not in now]
+    stale += [(name, "new") for name in now if name not in baked]
+    stale += [(name, "edited") for name in known["edited"] if name in now and name in baked]
+    return sorted(stale)
 
 
-def bake_finished(scene):
+def bake_finished(scene, record):
     """A new bake matches the scene: nothing is stale."""
-    _stale[scene.as_pointer()] = set()
+    _bakes[(scene.as_pointer(), record["bake"])] = {"pending": set(), "edited": set(),
+                                                    "members": None}
+
+
+def describe(values, scene, preset=None):
+    """'Adult 1.8 m', or 'Custom 1.75 m, eye 1.55 m': an avatar's preset and height."""
+    key = preset or preset_of(values, scene)
+    title = next((item[1] for item in [*PRESET_ITEMS, CUSTOM] if item[0] == key), "Custom")
+    height = f"{values['clearance'] / metre(scene):.2f}".rstrip("0").rstrip(".")
+    if key != CUSTOM[0]:
+        return f"{title} {height} m"
+    return f"{title} {height} m, eye {values['eye_height'] / metre(scene):.2f} m"
+
+
+def same_avatar(a, b):
+    """Do two avatars' fields (dicts, scene units) agree, float32 noise aside?"""
+    for name in set(a) | set(b):
+        x, y = a.get(name), b.get(name)
+        if isinstance(x, float) and isinstance(y, float):
+            if abs(x - y) > 1e-5 * max(1.0, abs(y)):
+                return False
+        elif x != y:
+            return False
+    return True
+
+
+def _wrapped(layout, text, icon="NONE"):
+    for i, line in enumerate(textwrap.wrap(text, WRAP)):
+        layout.label(text=line, icon=icon if i == 0 else "BLANK1")
 
 
 class NAVCELL_PT_main(bpy.types.Panel):
@@ -69,57 +131,47 @@ class NAVCELL_PT_main(bpy.types.Panel):
         col.prop(settings, "preset")
         for name in ("eye_height", "clearance", "step_height", "max_slope", "radius"):
             col.prop(settings, name)
-        row = col.row(heading="Limit Drops")
-        row.prop(settings, "use_max_drop", text="")
-        sub = row.row()
-        sub.active = settings.use_max_drop
-        sub.prop(settings, "max_drop", text="")
+        for toggle, value in (("use_max_drop", "max_drop"), ("use_crouch", "crouch_clearance")):
+            row = col.row(heading=settings.bl_rna.properties[toggle].name)
+            row.prop(settings, toggle, text="")
+            sub = row.row()
+            sub.active = getattr(settings, toggle)
+            sub.prop(settings, value, text="")
         col.prop(settings, "leave_model")
         layout.separator()
         col = layout.column()
         col.prop(settings, "source")
         if settings.source == "COLLECTION":
             col.prop(settings, "collection")
+        col.prop(settings, "pass_through_doors")
+        obj = context.active_object
+        if obj is not None and obj.type == "MESH":
+            row = col.row(heading="Active")
+            row.prop(obj.navcell, "pass_through", text=f"{obj.name} passes through")
+            if not obj.navcell.pass_through and passes_through(obj, settings):
+                col.label(text="A door: passes through with the setting above", icon="INFO")
         layout.operator("navcell.walk", icon="MOD_DYNAMICPAINT")
         row = layout.row(align=True)
         row.operator("navcell.bake", icon="MOD_REMESH")
         row.operator("navcell.clear", text="", icon="TRASH")
         layout.operator("navcell.export", icon="EXPORT")
-        layout.prop(settings, "show_overlay")
+        row = layout.row(heading="Show Cells")
+        row.prop(settings, "show_overlay", text="")
+        sub = row.row()
+        sub.active = settings.show_overlay
+        sub.prop(settings, "overlay_storey", text="")
         self._draw_bake(context, layout)
         self._draw_check(context, layout)
 
-    def _draw_check(self, context, layout):
-        settings = context.scene.navcell
-        box = layout.box()
-        box.label(text="Check", icon="VIEWZOOM")
-        col = box.column(align=True)
-        col.prop(settings, "check_headroom")
-        col.prop(settings, "check_riser")
-        box.operator("navcell.check", icon="PIVOT_CURSOR")
-        report = checks.report_of(context.scene)
-        if report is None:
-            return
-        box.prop(settings, "show_findings")
-        box.label(text=f"Reachable: {report.reachable_area:.1f} square units")
-        findings = report.findings()
-        if not findings:
-            box.label(text="No findings", icon="CHECKMARK")
-        col = box.column(align=True)
-        for index, (kind, region) in enumerate(findings[:MAX_LISTED]):
-            text = f"{checks.LABELS[kind]}: {region.area:.1f} at level {region.level:.2f}"
-            col.operator("navcell.frame_finding", text=text,
-                         icon="ERROR").index = index
-        if len(findings) > MAX_LISTED:
-            col.label(text=f"... and {len(findings) - MAX_LISTED} more")
-
     def _draw_bake(self, context, layout):
-        try:
-            record = storage.record(context.scene)
-        except ValueError as exc:
-            layout.label(text=str(exc), icon="ERROR")
-            return
+        scene = context.scene
         box = layout.box()
+        problem = storage.problem(scene)
+        if problem is not None:
+            _wrapped(box, f"The stored bake cannot be used: {problem}", icon="ERROR")
+            box.operator("navcell.bake", text="Bake Again", icon="MOD_REMESH")
+            return
+        record = storage.record(scene)
         if record is None:
             box.label(text="Not baked yet", icon="INFO")
             return
@@ -130,21 +182,84 @@ class NAVCELL_PT_main(bpy.types.Panel):
         size = stats["nbytes"]
         shown = f"{size / 1e6:.1f} MB" if size >= 1e6 else f"{size / 1e3:.0f} kB"
         col.label(text=f"Baked in {stats['build_seconds']:.2f} s, {shown}")
+        baked = describe(record["avatar"], scene, record.get("preset"))
+        if same_avatar(scene.navcell.values(), record["avatar"]):
+            col.label(text=f"Baked for {baked}", icon="CHECKMARK")
+        else:
+            col = box.column(align=True)
+            col.alert = True
+            col.label(text=f"Baked for {baked}; re-bake to apply", icon="ERROR")
+            col.label(text=f"the avatar above ({describe(scene.navcell.values(), scene)})",
+                      icon="BLANK1")
+            col.operator("navcell.bake", text="Bake Again", icon="MOD_REMESH")
         stale = stale_objects(context)
         if stale:
             col = box.column(align=True)
             col.label(text=f"Changed since the bake ({len(stale)}):", icon="ERROR")
-            for name in stale[:8]:
-                col.label(text=name, icon="OBJECT_DATA")
-            if len(stale) > 8:
-                col.label(text=f"... and {len(stale) - 8} more")
+            for name, why in stale[:MAX_STALE]:
+                text, icon = WHY[why]
+                col.label(text=f"{name}: {text}", icon=icon)
+            if len(stale) > MAX_STALE:
+                col.label(text=f"... and {len(stale) - MAX_STALE} more")
             row = col.row(align=True)
             row.operator("navcell.update", text="Update Changed", icon="FILE_REFRESH")
             row.operator("navcell.bake", text="Bake All Again")
 
+    def _draw_check(self, context, layout):
+        scene = context.scene
+        settings = scene.navcell
+        box = layout.box()
+        box.label(text="Check", icon="VIEWZOOM")
+        col = box.column(align=True)
+        col.prop(settings, "check_headroom")
+        col.prop(settings, "check_riser")
+        box.operator("navcell.check", icon="PIVOT_CURSOR")
+        report = checks.report_of(scene)
+        if report is None:
+            return
+        box.prop(settings, "show_findings")
+        unit = "m²" if abs(metre(scene) - 1.0) < 1e-9 else "square units"
+        box.label(text=f"Reachable: {report.reachable_area:.1f} {unit} for "
+                       f"{describe(report.avatar.to_dict(), scene)}")
+        findings = report.findings()
+        if not findings:
+            box.label(text="No findings", icon="CHECKMARK")
+        col = box.column(align=True)
+        for index, (kind, region) in enumerate(findings[:MAX_LISTED]):
+            col.operator("navcell.frame_finding", text=checks.finding_text(kind, region, unit),
+                         icon=FINDING_ICONS[kind]).index = index
+        if len(findings) > MAX_LISTED:
+            col.label(text=f"... and {len(findings) - MAX_LISTED} more")
 
-classes = (NAVCELL_PT_main,)
+
+class NAVCELL_PT_object(bpy.types.Panel):
+    """Object properties: does the walking body pass through this object?"""
+
+    bl_label = "NavCell Walk"
+    bl_space_type = "PROPERTIES"
+    bl_region_type = "WINDOW"
+    bl_context = "object"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    @classmethod
+    def poll(cls, context):
+        return context.object is not None and context.object.type == "MESH"
+
+    def draw(self, context):
+        layout = self.layout
+        obj = context.object
+        layout.use_property_split = True
+        layout.prop(obj.navcell, "pass_through")
+        if not obj.navcell.pass_through and passes_through(obj, context.scene.navcell):
+            layout.label(text="A door: the scene's Pass Through Doors leaves it out",
+                         icon="INFO")
+
+
+classes = (NAVCELL_PT_main, NAVCELL_PT_object)
 handlers = ((bpy.app.handlers.depsgraph_update_post, note_changes),
             (bpy.app.handlers.load_post, forget_changes),
+            (bpy.app.handlers.undo_post, forget_changes),
+            (bpy.app.handlers.redo_post, forget_changes),
+            (bpy.app.handlers.load_post, storage.check_stored),
             (bpy.app.handlers.load_post, checks.forget),
             (bpy.app.handlers.load_post, apply_default_avatar))

@@ -2,6 +2,7 @@
 
 import bpy
 
+from ..navcell import stored
 from .settings import PRESET_ITEMS
 
 
@@ -10,7 +11,7 @@ class NavCellPreferences(bpy.types.AddonPreferences):
 
     default_preset: bpy.props.EnumProperty(
         name="Default Avatar", description="The avatar a scene starts with",
-        items=PRESET_ITEMS[:-1], default="ADULT")
+        items=PRESET_ITEMS, default="ADULT")
     walk_speed: bpy.props.FloatProperty(
         name="Walk Speed", description="Walking speed in metres per second (Shift doubles "
         "it, Alt halves it)", default=1.4, min=0.05, max=50.0, unit="VELOCITY")
@@ -30,13 +31,22 @@ class NavCellPreferences(bpy.types.AddonPreferences):
 
 @bpy.app.handlers.persistent
 def apply_default_avatar(*_):
-    """Give every scene that has not had NavCell settings yet the preferred avatar."""
+    """Give every scene that has not had NavCell settings yet an avatar: the one its bake
+    was made for (a file baked elsewhere, as ``navcell demo`` writes), else the preferred."""
     addon = bpy.context.preferences.addons.get(NavCellPreferences.bl_idname)
     preset = addon.preferences.default_preset if addon is not None else "ADULT"
     for scene in bpy.data.scenes:
         settings = scene.navcell
-        if not settings.initialized:
-            settings.initialized = True
+        if settings.initialized:
+            continue
+        settings.initialized = True
+        try:
+            baked = stored.record(scene)
+        except ValueError:
+            baked = None
+        if baked is not None:
+            settings.set_values(baked["avatar"])
+        else:
             settings.preset = preset
 
 
