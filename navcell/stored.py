@@ -29,12 +29,18 @@ class StoredBakeError(ValueError):
 def write(block, cells, objects, ids=None, **about):
     """Store ``cells`` baked from ``objects`` ({name: fingerprint}, in object id order, or
     with ``ids`` {name: object id}); ``about`` adds fields to the record (preset, source).
-    Returns the record. Raises StoredBakeError when the block does not keep the bytes."""
+    Returns the record; its 'unreadable' says why, when the bytes do not load back (the
+    structure in hand still works, until the file is reopened). Raises StoredBakeError
+    when the block does not keep the bytes."""
     raw = dumps(cells, "npz")
     ids = ids if ids is not None else {name: i for i, name in enumerate(objects)}
     record = {"version": VERSION, "stats": cells.stats(), "objects": objects, "ids": ids,
               "avatar": cells.avatar.to_dict(), "bake": uuid.uuid4().hex, "size": len(raw),
               "sha256": hashlib.sha256(raw).hexdigest(), **about}
+    try:    # the structure in hand walks; one that does not read back is lost on reopening
+        loads(raw, "npz", name="the bake")
+    except ValueError as exc:
+        record["unreadable"] = str(exc)
     _put(block, STRUCTURE, raw)
     _put(block, RECORD, json.dumps(record))
     return record

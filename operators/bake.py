@@ -66,6 +66,8 @@ class NAVCELL_OT_bake(BackgroundJob, bpy.types.Operator):
             return {"CANCELLED"}
         bake_finished(context.scene, data)
         redraw_all(context)
+        if storage.warning(data):
+            self.report({"WARNING"}, f"NavCell bake: {storage.warning(data)}")
         stats = cells.stats()
         self.report({"INFO"}, f"NavCell: {stats['faces']:,} faces, {stats['cells']:,} cells "
                               f"in {stats['build_seconds']:.2f} s")

@@ -114,10 +114,11 @@ def view_3d(context):
     return space.region_3d if space is not None and space.type == "VIEW_3D" else None
 
 
-def viewpoint(report, kind, region, units, clear):
+def viewpoint(report, kind, region, units, sight):
     """(eye, target) to look at a finding from: at eye height over reached floor of its
-    storey, about VIEW_FROM metres away with a clear line of sight (``clear(eye,
-    target)``); a roof, or a finding with no reached floor near, from above at 45°."""
+    storey, about VIEW_FROM metres away, with a clear line of sight (``sight(eye, target)``
+    is the share of the line that is free), else the clearest tried; a roof, or a finding
+    with no reached floor near, from above at 45°."""
     avatar = report.avatar
     target = Vector(region.centroid)
     if kind == "low_headroom" and not math.isnan(region.value):
@@ -133,8 +134,15 @@ def viewpoint(report, kind, region, units, clear):
         away = max(4.0 * units, 2.0 * math.sqrt(region.area))
         return target + Vector((0.0, -away, away)), target
     order = np.flatnonzero(usable)[np.argsort(np.abs(distance[usable] - VIEW_FROM * units))]
-    eyes = [Vector((x[k], y[k], samples[k, 3] + avatar.eye_height)) for k in order[:VIEWS_TRIED]]
-    return next((eye for eye in eyes if clear(eye, target)), eyes[0]), target
+    best, free = None, -1.0
+    for k in order[:VIEWS_TRIED]:
+        eye = Vector((x[k], y[k], samples[k, 3] + avatar.eye_height))
+        share = sight(eye, target)
+        if share >= 1.0:
+            return eye, target
+        if share > free:
+            best, free = eye, share
+    return best, target
 
 
 class NAVCELL_OT_frame_finding(bpy.types.Operator):
@@ -163,13 +171,13 @@ class NAVCELL_OT_frame_finding(bpy.types.Operator):
         depsgraph = context.evaluated_depsgraph_get()
         units = 1.0 / scene.unit_settings.scale_length
 
-        def clear(eye, target):
+        def sight(eye, target):
             ray = target - eye
-            hit, *_ = scene.ray_cast(depsgraph, eye, ray.normalized(),
-                                     distance=max(ray.length - 0.3 * units, 0.0))
-            return not hit
+            free = max(ray.length - 0.3 * units, 1e-6)   # short of the floor looked at
+            hit, location, *_ = scene.ray_cast(depsgraph, eye, ray.normalized(), distance=free)
+            return (location - eye).length / free if hit else 1.0
 
-        eye, target = viewpoint(report, kind, region, units, clear)
+        eye, target = viewpoint(report, kind, region, units, sight)
         look = target - eye
         rv3d = view_3d(context)
         rv3d.view_perspective = "PERSP"

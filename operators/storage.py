@@ -22,6 +22,14 @@ def store(scene, cells, objects, ids=None, **about):
     return data
 
 
+def warning(data):
+    """What to warn of a bake just stored (its record ``data``), or None."""
+    if data.get("unreadable"):
+        return (f"walk on it now, but it will be lost when the file is reopened: it does not "
+                f"read back ({data['unreadable']})")
+    return None
+
+
 def object_ids(record):
     """{object name: object id in the baked scene} of a bake's record."""
     return record.get("ids") or {name: i for i, name in enumerate(record["objects"])}
@@ -47,6 +55,9 @@ def problem(scene):
     if data is None:
         return None
     key = (scene.as_pointer(), data.get("bake"))
+    cached = _cache.get(key[0])
+    if data.get("unreadable") and (cached is None or cached[0] != key[1]):
+        return f"it did not read back when it was made ({data['unreadable']})"
     if key not in _verdicts:
         try:
             stored.structure_bytes(scene, data)

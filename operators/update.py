@@ -44,6 +44,8 @@ class NAVCELL_OT_update(bpy.types.Operator):
             return {"CANCELLED"}
         bake_finished(scene, data)
         redraw_all(context)
+        if storage.warning(data):
+            self.report({"WARNING"}, f"NavCell update: {storage.warning(data)}")
         stats = cells.stats()
         self.report({"INFO"}, f"NavCell: updated {len(changed)} object(s); {stats['faces']:,} "
                               f"faces, {stats['cells']:,} cells")

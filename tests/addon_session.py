@@ -340,6 +340,15 @@ assert bake_module.problem(scene) is None and panel.stale_objects(bpy.context) =
 assert scene.camera is not None and bake_module.structure(scene).stats()["faces"] == \
     demo_building().face_count
 assert (demo / "demo.glb").read_bytes()[:4] == b"glTF"
+# Show Cells draws one storey at a time, each cell at its floor's height in that storey
+overlay = sys.modules[MODULE + ".ui.overlay"]
+bands, floors = overlay.floors_of(bake_module.structure(scene))
+heights = []
+for band in bands:
+    rows = floors.storey(*band)
+    heights.append(sorted({round(z, 3) for z in floors.plane[rows[rows >= 0], 5]}))
+assert len(bands) == 2 and heights[0][0] == 0.0 and heights[1][-1] == 3.4, (bands, heights)
+assert all(bands[1][0] <= z for z in heights[1]) and all(z < bands[1][0] for z in heights[0])
 
 
 def registered():

@@ -6,8 +6,10 @@ Environment: NAVCELL_ZIP, NAVCELL_OUT (a folder for result.txt and walk.png).
 """
 
 import importlib
+import math
 import os
 import subprocess
+import time
 
 import bpy
 from mathutils import Matrix, Vector
@@ -15,6 +17,7 @@ from mathutils import Matrix, Vector
 bpy.context.preferences.view.show_splash = False
 ZIP, OUT = os.environ["NAVCELL_ZIP"], os.environ["NAVCELL_OUT"]
 MODULE = "bl_ext.user_default.navcell_walk"
+RISE, TREAD, SPEED = 0.18, 0.3, 1.4
 samples = []
 trail = []
 state = {}
@@ -95,7 +98,7 @@ def stopped(trail):
 
 def sample_stairs():
     e = eye()
-    samples.append(e.z)
+    samples.append((time.perf_counter(), e.z))
     trail.append((round(e.x, 2), round(e.y, 2), round(e.z, 2)))
     if len(samples) == 30:   # mid-climb
         subprocess.Popen(["gui-blender", "shot", os.path.join(OUT, "walk.png")])
@@ -104,8 +107,12 @@ def sample_stairs():
         keys("xdotool keyup w; sleep 0.5; xdotool key Return")
     if modal_running() or len(samples) < 20:
         return 0.05 if len(samples) < 3000 else finish("ERROR stair walk did not end")
-    rise = max(b - a for a, b in zip(samples, samples[1:]))
-    report(f"STAIRS eye {samples[-1]:.4f} max_rise {rise:.4f} x {eye().x:.4f}")
+    # the most the eye rose between two samples beyond what walking for that long climbs:
+    # 0.18 a tread of 0.3, a tread more for where a step falls (a slow frame walks far)
+    over = max(b - a - RISE * (1 + math.floor(SPEED * (t1 - t0) / TREAD))
+               for (t0, a), (t1, b) in zip(samples, samples[1:]))
+    report(f"STAIRS eye {samples[-1][1]:.4f} over {over:.4f} x {eye().x:.4f} "
+           f"seconds {samples[-1][0] - samples[0][0]:.1f}")
     report(f"TRAIL {trail[::10]}")
     trail.clear()
     state["released"] = False

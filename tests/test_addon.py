@@ -34,8 +34,9 @@ def extension_zip(tmp_path_factory):
     return zip_path
 
 
-def _gui(tmp_path, extension_zip, script):
-    """Run a script in the real GUI Blender (gui-blender, under Xvfb); its result lines."""
+def _gui(tmp_path, extension_zip, script, **env):
+    """Run a script in the real GUI Blender (gui-blender, under Xvfb); its result lines.
+    ``env`` adds variables passed into it."""
     tool = ROOT.parent / "shared" / "tools" / "gui-blender"
     if not tool.exists():
         pytest.skip(f"GUI SMOKE TEST NOT RUN: {tool} is missing")
@@ -46,10 +47,11 @@ def _gui(tmp_path, extension_zip, script):
     out = tmp_path / "gui"
     out.mkdir()
     env = dict(os.environ, BLENDER_USER_RESOURCES=str(out / "user"), NAVCELL_ZIP=str(
-        extension_zip), NAVCELL_OUT=str(out), GUI_BLENDER_PASS_ENV="NAVCELL_ZIP NAVCELL_OUT")
+        extension_zip), NAVCELL_OUT=str(out), **env,
+        GUI_BLENDER_PASS_ENV=" ".join(["NAVCELL_ZIP", "NAVCELL_OUT", *env]))
     done = subprocess.run([str(tool), "run", "--", "blender", "--factory-startup", "--python",
                            str(ROOT / "tests" / script)], capture_output=True, text=True,
-                          timeout=600, env=env, cwd=ROOT)
+                          timeout=1200, env=env, cwd=ROOT)
     result = (out / "result.txt").read_text() if (out / "result.txt").exists() else ""
     return out, result, (done.stdout + done.stderr)[-4000:]
 
@@ -65,17 +67,66 @@ def test_real_gui_blender_bakes_from_the_panel(extension_zip, tmp_path):
 
 
 def test_real_gui_blender_walks_with_real_keys(extension_zip, tmp_path):
-    """Held W climbs the stair to the landing (eye 3.4) no more than a step at a time, and
-    a second walk stops a body radius short of a wall; Return leaves no modal running."""
+    """Held W climbs the stair to the landing (eye 3.4) no faster than walking climbs it,
+    however slow the frames, and a second walk stops a body radius short of a wall; Return
+    leaves no modal running."""
     out, result, log = _gui(tmp_path, extension_zip, "gui_walk_session.py")
     lines = dict(line.split(" ", 1) for line in result.splitlines() if " " in line)
     assert "STAIRS" in lines and "WALL" in lines, result + log
     stairs = lines["STAIRS"].split()
-    assert abs(float(stairs[1]) - 3.4) < 0.01 and float(stairs[3]) <= 0.18 + 1e-3, result
+    assert abs(float(stairs[1]) - 3.4) < 0.01 and float(stairs[3]) <= 1e-3, result
     assert abs(float(stairs[5]) - (9 - 0.25)) < 0.01, result   # on the landing, at the wall
     wall = lines["WALL"].split()
     assert abs(float(wall[1]) - (9 - 0.25)) < 0.01 and wall[5] == "False", result
     assert (out / "walk.png").stat().st_size > 10000
+
+
+def gui_lines(result):
+    return dict(line.split(" ", 1) for line in result.splitlines() if " " in line)
+
+
+def test_real_gui_no_bake_is_lost(extension_zip, tmp_path):
+    """Bake, bake again for the child, Ctrl+Z, Ctrl+Shift+Z (real keys), save, reopen and
+    walk with real keys: every step has the bake it should, the walk a child's eye; a check
+    from the 3D cursor framed at the child's eye height."""
+    out, result, log = _gui(tmp_path, extension_zip, "gui_data_session.py")
+    lines = gui_lines(result)
+    assert "DONE" in result and "Traceback" not in log, result + log
+    assert [lines[k] for k in ("BAKE1", "BAKE2", "UNDO", "REDO")] == ["1.6", "1.0", "1.6",
+                                                                       "1.0"], result
+    assert lines["REOPEN"] == "problem None eye 1.0", result
+    walk = lines["WALK"].split()
+    assert abs(float(walk[1]) - 1.0) < 1e-3 and float(walk[3]) > 1.0, result
+    framed = lines["FRAMED"].split()
+    assert abs(float(framed[1]) - float(framed[3]) - 1.0) < 1e-3, result
+    assert (out / "panel.png").stat().st_size > 10000
+    assert (out / "finding.png").stat().st_size > 10000
+
+
+@pytest.fixture(scope="module")
+def house(tmp_path_factory):
+    """The IFC duplex as OBJ, one object per product named as Bonsai names them."""
+    from ifc_house import house_obj
+
+    return house_obj(tmp_path_factory.mktemp("house"))
+
+
+def test_real_gui_door_passes_then_blocks_and_check_cancels(extension_zip, house, tmp_path):
+    """On the IFC house: real W walks through a ground-floor door while doors pass; with
+    Pass Through Doors off and Update Changed, the same walk stops at the door and the
+    header names it and the rule; a Check of the house ends on a real Esc, keeping none."""
+    out, result, log = _gui(tmp_path, extension_zip, "gui_house_session.py",
+                            NAVCELL_HOUSE=str(house))
+    lines = gui_lines(result)
+    assert "DONE" in result and "Traceback" not in log, result + log
+    assert float(lines["OPEN"].split()[1]) > 0.5, result
+    assert float(lines["CLOSED"].split()[1]) < 0, result
+    stale = lines["STALE"].split()
+    assert int(stale[0]) == 14 and "new" in lines["STALE"], result   # the 14 doors go in
+    assert f"stopped by {lines['DOOR']} (wall)" in result, result
+    assert lines["CHECKESC"] == "running True report None", result
+    for name in ("door_open.png", "door_closed.png", "check_esc.png"):
+        assert (out / name).stat().st_size > 10000
 
 
 def test_zip_carries_no_tests_ci_or_benchmarks(extension_zip):

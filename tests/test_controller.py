@@ -5,7 +5,7 @@ import math
 import pytest
 
 import navcell
-from navcell.controller import MAX_PITCH, Inputs, WalkController
+from navcell.controller import MAX_PITCH, Inputs, WalkController, start_point
 from navcell.scenes import SceneBuilder
 
 
@@ -122,3 +122,62 @@ def test_walks_on_after_dropping_off_a_ledge(course):
     x = back.pose().x
     walk(back, 1.0, 60, Inputs(forward=-1))          # toward the ledge: held where it is
     assert back.pose().x == pytest.approx(x, abs=1e-6)
+
+
+def test_walk_starts_under_the_eye_the_view_centre_or_the_cursor(course):
+    avatar = course.avatar
+    # a view at standing height inside the model: under the eye
+    assert start_point(course, avatar, (-4, 3, 1.6), (9, 0, 1), (2, 2, 0)) == \
+        ((-4, 3, 0.0), "eye")
+    # an orbit view 14 m up: under the view's centre
+    assert start_point(course, avatar, (-4, 3, 14), (-3, 0, 1), (2, 2, 0)) == \
+        ((-3, 0, 1), "centre")
+    # the view's centre off the model: under the 3D cursor
+    assert start_point(course, avatar, (-4, 3, 14), (40, 0, 1), (2, 2, 0)) == \
+        ((2, 2, 0), "cursor")
+    # nothing under any of them: the eye after all (the walker is then outside)
+    assert start_point(course, avatar, (50, 3, 14), (40, 0, 1), (60, 2, 0))[1] == "eye"
+    c = WalkController(course, ease=False)
+    c.start_on(-3, 0, 1, yaw=0.0, pitch=0.0)
+    assert (c.pose().x, c.pose().z) == pytest.approx((-3, 1.6))
+
+
+def test_a_slow_frame_walks_as_far_as_fast_ones_and_still_climbs(course):
+    slow, fast = WalkController(course, ease=False), WalkController(course, ease=False)
+    for c, hz in ((slow, 2), (fast, 60)):
+        c.start(-4, 3, 1.6, yaw=0.0, pitch=0.0)
+        walk(c, 2.0, hz, Inputs(forward=1))
+    assert slow.pose().x == pytest.approx(fast.pose().x) == pytest.approx(-4 + 2.8)
+    c = WalkController(course, ease=False)
+    c.start(-2, 0, 1.6, yaw=0.0, pitch=0.0)
+    walk(c, 4.0, 2, Inputs(forward=1))           # up the whole stair at 2 frames a second
+    assert c.floor_z == pytest.approx(1.8)
+
+
+def test_landing_from_fly_picks_the_floor_below_the_feet():
+    b = SceneBuilder().floor(-5, -5, 5, 5).box(-5, -5, 5, 0, 3.0, 3.3, bottom=True)
+    c = WalkController(navcell.build(b.mesh()), ease=False)
+    c.start(0, 2, 1.6, yaw=-math.pi / 2, pitch=0.0)
+    c.toggle_fly()
+    c.update(Inputs(up=1), 1.6 / 1.4)                # the eye at 3.2: in the slab
+    c.update(Inputs(forward=1), 3.0 / 1.4)           # over the slab, not on it
+    assert c.pose().z == pytest.approx(3.2)
+    c.toggle_fly()
+    assert c.floor_z == pytest.approx(0.0)           # not the slab's underside at 3.0
+
+
+def test_the_header_says_what_stopped_the_walker():
+    b = SceneBuilder().floor(-5, -5, 15, 5)
+    b.new_object().wall(9, -5, 9, 5, 0, 3)
+    c = WalkController(navcell.build(b.mesh()), object_names={0: "Floor", 1: "East wall"})
+    c.start(7, 0, 1.6, yaw=0.0, pitch=0.0)
+    walk(c, 3.0, 60, Inputs(forward=1))
+    assert c.event == "blocked" and "stopped by East wall (wall)" in c.status()
+    c._took(navcell.Step(0, 0, 0, 0, "blocked", -1, 0, 1.6, navcell.Stop("drop")))
+    assert c.status().endswith("stopped: drop")
+    c._took(navcell.Step(0, 0, 0, 0, "blocked", 1, 0, 1.6, navcell.Stop("headroom", 1.79)))
+    assert c.status().endswith("stopped by East wall (headroom 1.79 m)")
+    c._took(navcell.Step(0, 0, 0, 0, "blocked", 0, 0, 1.6, navcell.Stop("step", 0.34)))
+    assert c.status().endswith("stopped by Floor (step 0.34 m)")
+    c._took(navcell.Step(0, 0, 0, 0, "crouched", None, 0, 1.4))
+    assert c.status().endswith("crouching (eye 1.40 m)") and c.eye == pytest.approx(1.4)

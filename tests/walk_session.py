@@ -228,12 +228,17 @@ rng = np.random.default_rng(3)
 for x, y in rng.uniform((0, 20), (59, 79), size=(500, 2)):
     big.box(x, y, x + 0.6, y + 0.6, 0, float(rng.uniform(0.1, 2.5)))
 bpy.context.scene.cursor.location = (-4, 0, 0)
-for operator, done in ((check.NAVCELL_OT_check, lambda: check.report_of(bpy.context.scene)),
-                       (bake.NAVCELL_OT_bake, lambda: storage.record(bpy.context.scene)["bake"]
-                        != before)):
+
+
+def outcome():
+    """What a check and a bake leave: the check's report, the bake's token."""
+    return check.report_of(bpy.context.scene), storage.record(bpy.context.scene)["bake"]
+
+
+for operator in (check.NAVCELL_OT_check, bake.NAVCELL_OT_bake):
     if operator is bake.NAVCELL_OT_bake:
         link("blocks", big.mesh())         # a bake of some seconds
-    before = storage.record(bpy.context.scene)["bake"]
+    before = outcome()
     ctx = context_for(RegionView((-2, 0, 1.6), 0.0))
     op = driven(operator)()
     assert op.invoke(ctx, event("NONE", "NOTHING")) == {"RUNNING_MODAL"}
@@ -241,7 +246,7 @@ for operator, done in ((check.NAVCELL_OT_check, lambda: check.report_of(bpy.cont
     assert op.modal(ctx, event("ESC")) == {"CANCELLED"}
     assert ctx.calls.status[-1] is None and "cancelled" in op.reports[-1][1]
     op._thread.join(300)
-    assert not op._thread.is_alive() and not done(), op._job
+    assert not op._thread.is_alive() and outcome() == before, op._job
     if operator is bake.NAVCELL_OT_bake:    # a build reports progress often: it stopped there
         assert "cancelled" in op._job, op._job
     op = driven(operator)()
@@ -250,6 +255,6 @@ for operator, done in ((check.NAVCELL_OT_check, lambda: check.report_of(bpy.cont
     while result == {"RUNNING_MODAL"}:
         time.sleep(0.05)
         result = op.modal(ctx, event("TIMER", "NOTHING"))
-    assert result == {"FINISHED"} and done(), (result, op.reports)
+    assert result == {"FINISHED"} and outcome() != before, (result, op.reports)
 assert max(ctx.calls.progress) > 0, ctx.calls.progress
 print("WALK OK", math.pi > 3, Quaternion() is not None)

@@ -1,7 +1,7 @@
 """The cell structure drawn in the 3D viewport, like the paper's Figure 5(b): the cells of
 one storey on its floors (each cell at the height of its floor there), shaded by how many
 faces lie over them, the walker's cell highlighted; and the last check's findings. Both
-are depth-tested, so walls and floors in front hide them."""
+are depth-tested, so walls and floors in front hide them (unless X-ray is on)."""
 
 import bpy
 import gpu
@@ -47,23 +47,74 @@ def fans(counts):
 
 
 def floors_of(cells):
-    """(storey bands [lo, hi), per cell [(height at its centre, walkable piece)], per cell
-    the number of faces over it), made once per structure and edit."""
+    """(storey bands [lo, hi), Floors of every cell), made once per structure and edit."""
     key = (id(cells), cells.version)
     known = _floors.get(key)
     if known is None or known[0] is not cells:
+        _floors.clear()
+        known = _floors[key] = (cells, storeys(cells), Floors(cells))
+    return known[1:]
+
+
+class Floors:
+    """Every flat piece over every cell's centre, as arrays: ``cell``, ``z`` (the piece's
+    height there), ``row`` (into the pieces' planes ``plane``: x0, y0, z0, gx, gy, zmin,
+    zmax) and ``walkable``; ``over`` counts the pieces over each cell. Found piece by
+    piece with numpy (a cell lies wholly inside or outside each piece: its edges split
+    cells), not by walking every cell."""
+
+    def __init__(self, cells):
         counts, gx, gy = cell_polygons(cells)
         starts = np.cumsum(counts) - counts
         cx = np.add.reduceat(gx, starts) / counts
         cy = np.add.reduceat(gy, starts) / counts
-        over, floors = [], []
-        for cell, pieces in enumerate(cells.cell_faces()):
-            over.append(len(pieces))
-            flat = [cells.piece(p) for p in pieces]
-            floors.append([(p.height(cx[cell], cy[cell]), p) for p in flat if p.walkable])
-        _floors.clear()
-        known = _floors[key] = (cells, storeys(cells), floors, np.array(over, np.float64))
-    return known[1:]
+        by_x = np.argsort(cx)
+        sorted_x = cx[by_x]
+        found, planes, walkable = [], [], []
+        for i in np.flatnonzero(~cells.pieces.vertical).tolist():
+            piece = cells.piece(i)
+            xs, ys = np.array(piece.xs), np.array(piece.ys)
+            near = by_x[np.searchsorted(sorted_x, xs.min()):np.searchsorted(sorted_x, xs.max())]
+            near = near[(cy[near] >= ys.min()) & (cy[near] <= ys.max())]
+            near = near[_inside(xs, ys, cx[near], cy[near])]
+            if len(near):
+                found.append(near)
+                planes.append((piece.x0, piece.y0, piece.z0, piece.gx, piece.gy, piece.zmin,
+                               piece.zmax))
+                walkable.append(piece.walkable)
+        sizes = [len(f) for f in found]
+        self.cell = np.concatenate(found) if found else np.zeros(0, np.int64)
+        self.row = np.repeat(np.arange(len(found)), sizes)
+        self.plane = np.array(planes, dtype=np.float64).reshape(-1, 7)
+        self.walkable = np.repeat(np.array(walkable, dtype=bool), sizes)
+        self.z = self.height(self.row, cx[self.cell], cy[self.cell])
+        self.over = np.bincount(self.cell, minlength=len(counts)).astype(np.float64)
+
+    def height(self, row, x, y):
+        """Heights of the planes ``row`` at grid points (x, y), clamped as the walker does."""
+        x0, y0, z0, gx, gy, zmin, zmax = self.plane[row].T
+        return np.clip(z0 + gx * (x - x0) + gy * (y - y0), zmin, zmax)
+
+    def storey(self, lo, hi):
+        """Per cell the row of its highest walkable piece with height in [lo, hi), or -1."""
+        pick = np.flatnonzero(self.walkable & (self.z >= lo) & (self.z < hi))
+        pick = pick[np.lexsort((self.z[pick], self.cell[pick]))]
+        cell = self.cell[pick]
+        highest = pick[np.append(cell[1:] != cell[:-1], True)] if len(pick) else pick
+        rows = np.full(len(self.over), -1)
+        rows[self.cell[highest]] = self.row[highest]
+        return rows
+
+
+def _inside(xs, ys, px, py):
+    """Which points (px, py) are inside the polygon (xs, ys): even-odd crossings."""
+    inside = np.zeros(len(px), dtype=bool)
+    for ax, ay, bx, by in zip(xs, ys, np.roll(xs, -1), np.roll(ys, -1)):
+        crosses = (ay > py) != (by > py)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            at = ax + (py - ay) * (bx - ax) / (by - ay)
+        inside ^= crosses & (px < at)
+    return inside
 
 
 def storey_items(scene):
@@ -97,21 +148,20 @@ def chosen_storey(scene, bands):
 def _build(cells, storey):
     """Batches of one storey's cells: each cell that has floor in the band, drawn at that
     floor's height at every corner (stairs and ramps follow their slope)."""
-    bands, floors, over = floors_of(cells)
-    lo, hi = bands[storey]
+    bands, floors = floors_of(cells)
+    rows = floors.storey(*bands[storey])
     counts, gx, gy = cell_polygons(cells)
     starts = np.cumsum(counts) - counts
+    corner_row = np.repeat(rows, counts)
     z = np.full(len(gx), np.nan)
-    for cell, heights in enumerate(floors):
-        inside = [hp for hp in heights if lo <= hp[0] < hi]
-        if inside:
-            piece = max(inside, key=lambda hp: hp[0])[1]
-            for k in range(starts[cell], starts[cell] + counts[cell]):
-                z[k] = piece.height(gx[k], gy[k]) + LIFT
+    shown_corner = corner_row >= 0
+    z[shown_corner] = floors.height(corner_row[shown_corner], gx[shown_corner],
+                                    gy[shown_corner]) + LIFT
     x, y = cells.grid.to_world(gx, gy)
     corners = np.column_stack([x, y, z]).astype(np.float32)
     index, tri_cell = fans(counts)
-    shown = ~np.isnan(z[index[0::3]])
+    shown = rows[tri_cell] >= 0
+    over = floors.over
     level = over / max(over.max(), 1.0) if len(over) else over
     colour = LIGHT + (DEEP - LIGHT) * level[:, None]
     colour[over == 0, 3] = 0.0
@@ -122,8 +172,7 @@ def _build(cells, storey):
                                                   "color": tri_colour})
     nxt = np.arange(len(x)) + 1
     nxt[starts + counts - 1] = starts
-    segments = np.column_stack([np.arange(len(x)), nxt])
-    segments = segments[~np.isnan(z[segments[:, 0]])].ravel()
+    segments = np.column_stack([np.arange(len(x)), nxt])[shown_corner].ravel()
     flat = gpu.shader.from_builtin("UNIFORM_COLOR")
     lines = batch_for_shader(flat, "LINES", {"pos": corners[segments]})
     return triangles, lines
@@ -140,10 +189,13 @@ def _current(cells, cell, z):
 
 
 def draw():
-    scene = bpy.context.scene
+    context = bpy.context
+    scene = context.scene
     report = checks.report_of(scene)
     gpu.state.blend_set("ALPHA")
-    gpu.state.depth_test_set("LESS_EQUAL")
+    # behind walls and floors hidden, as everything in the viewport; X-ray shows through
+    xray = context.space_data is not None and context.space_data.shading.show_xray
+    gpu.state.depth_test_set("NONE" if xray else "LESS_EQUAL")
     if report is not None and scene.navcell.show_findings:
         _draw_findings(report)
     if scene.navcell.show_overlay:

@@ -157,9 +157,8 @@ class NAVCELL_PT_main(bpy.types.Panel):
         layout.operator("navcell.export", icon="EXPORT")
         row = layout.row(heading="Show Cells")
         row.prop(settings, "show_overlay", text="")
-        sub = row.row()
-        sub.active = settings.show_overlay
-        sub.prop(settings, "overlay_storey", text="")
+        if settings.show_overlay:     # its storeys are looked for only when asked
+            row.prop(settings, "overlay_storey", text="")
         self._draw_bake(context, layout)
         self._draw_check(context, layout)
 
@@ -182,6 +181,11 @@ class NAVCELL_PT_main(bpy.types.Panel):
         size = stats["nbytes"]
         shown = f"{size / 1e6:.1f} MB" if size >= 1e6 else f"{size / 1e3:.0f} kB"
         col.label(text=f"Baked in {stats['build_seconds']:.2f} s, {shown}")
+        if record.get("unreadable"):
+            col = box.column(align=True)
+            col.alert = True
+            _wrapped(col, "Lost when the file is reopened: it does not read back ("
+                     f"{record['unreadable']})", icon="ERROR")
         baked = describe(record["avatar"], scene, record.get("preset"))
         if same_avatar(scene.navcell.values(), record["avatar"]):
             col.label(text=f"Baked for {baked}", icon="CHECKMARK")

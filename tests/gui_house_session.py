@@ -1,0 +1,159 @@
+"""Run by test_addon.py inside the real GUI Blender, on the IFC duplex imported as OBJ (as
+an architect would): bake with doors passing and walk through a ground-floor door with
+real keys; turn Pass Through Doors off, Update Changed, and walk again: stopped at the
+door, the header naming it; then a Check of the house cancelled with a real Esc.
+Screenshots: door_open.png, door_closed.png, check_esc.png.
+
+Environment: NAVCELL_ZIP, NAVCELL_OUT (see gui_common), NAVCELL_HOUSE (the OBJ).
+"""
+
+import math
+import os
+import sys
+import time
+
+import bpy
+from mathutils import Vector
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import gui_common as gui  # noqa: E402
+
+bpy.context.preferences.view.show_splash = False
+state = {"waits": 0}
+THROUGH = 0.6       # metres past the door's plane that count as through it
+
+
+def later(step, seconds=0.5):
+    bpy.app.timers.register(step, first_interval=seconds)
+    return None
+
+
+def wait(condition, then, what, seconds=0.5, most=600):
+    def poll():
+        if condition():
+            state["waits"] = 0
+            return later(then, 0.5)
+        state["waits"] += 1
+        if state["waits"] < most:
+            return seconds
+        return gui.finish(f"ERROR {what} did not happen")
+    return later(poll, seconds)
+
+
+def setup():
+    try:
+        gui.install()
+        for obj in list(bpy.data.objects):
+            bpy.data.objects.remove(obj)
+        bpy.ops.wm.obj_import(filepath=os.environ["NAVCELL_HOUSE"], forward_axis="Y",
+                              up_axis="Z")
+        meshes = [o for o in bpy.data.objects if o.type == "MESH"]
+        gui.report(f"IMPORTED {len(meshes)} objects {sum(len(o.data.polygons) for o in meshes)}"
+                   " faces")
+        with gui.override():
+            bpy.ops.view3d.view_all()
+            bpy.ops.navcell.bake("INVOKE_DEFAULT")
+    except Exception as exc:  # written for the test to read
+        return gui.finish(f"ERROR {type(exc).__name__}: {exc}")
+    storage = gui.module("operators.storage")
+    return wait(lambda: storage.record(bpy.context.scene) is not None and
+                not gui.modal_running("NAVCELL_OT_bake"), pick_door, "the bake")
+
+
+def pick_door():
+    """A ground-floor door with floor on both sides that a body walks straight through
+    (doors passing): (its object, a start a metre before it, the direction through)."""
+    blender = gui.module("navcell.blender")
+    walker = gui.module("navcell.walker").Walker(
+        gui.module("operators.storage").structure(bpy.context.scene))
+    for obj in sorted((o for o in bpy.data.objects if blender.is_door(o)), key=lambda o: o.name):
+        corners = [obj.matrix_world @ Vector(c) for c in obj.bound_box]
+        low, high = (Vector([f(c[i] for c in corners) for i in range(3)]) for f in (min, max))
+        centre, size = (low + high) / 2, high - low
+        if low.z > 0.5:
+            continue
+        through = Vector((1, 0, 0)) if size.x < size.y else Vector((0, 1, 0))
+        for sign in (1, -1):
+            start = centre - sign * through
+            target = centre + sign * through
+            placed = walker.place(start.x, start.y, low.z + 0.3)
+            if placed.face < 0 or not walker.fits():
+                continue
+            step = walker.move(target.x, target.y, slide=False)
+            if step.event != "blocked" and math.hypot(step.x - target.x, step.y - target.y) < 1e-3:
+                state.update(door=obj.name, start=(start.x, start.y, placed.z),
+                             through=sign * through, centre=centre)
+                gui.report(f"DOOR {obj.name}")
+                return walk_open()
+    return gui.finish("ERROR no door to walk through")
+
+
+def past_door():
+    """How far the eye is past the door's plane, along the way through."""
+    return (gui.eye() - state["centre"]).dot(state["through"])
+
+
+def start_walk(then, shot_name):
+    x, y, z = state["start"]
+    d = state["through"]
+    gui.look((x, y, z + 1.6), math.atan2(d.y, d.x))
+    gui.pointer_to_viewport()
+    with gui.override():
+        bpy.ops.navcell.walk("INVOKE_DEFAULT")
+    gui.keys("sleep 0.5; xdotool keydown w")
+    state["trail"] = []
+    state["released"] = False
+
+    def sample():
+        state["trail"].append((time.perf_counter(), past_door()))
+        trail = state["trail"]
+        settled = len(trail) > 20 and abs(trail[-1][1] - trail[-15][1]) < 1e-4
+        if not state["released"] and (trail[-1][1] > THROUGH or settled or len(trail) > 400):
+            state["released"] = True
+            op = gui.modal("NAVCELL_OT_walk")
+            header = op.controller.status() if hasattr(op, "controller") else "unavailable"
+            gui.report(f"HEADER {header}")
+            gui.shot(shot_name)
+            gui.keys("xdotool keyup w; sleep 0.3; xdotool key Return")
+        if gui.modal_running("NAVCELL_OT_walk"):
+            return 0.1
+        return then()
+    return later(sample, 0.1)
+
+
+def walk_open():
+    return start_walk(close_doors, "door_open.png")
+
+
+def close_doors():
+    gui.report(f"OPEN past {past_door():.2f}")
+    scene = bpy.context.scene
+    scene.navcell.pass_through_doors = False
+    panel = gui.module("ui.panel")
+    with gui.override():
+        stale = panel.stale_objects(bpy.context)
+        gui.report(f"STALE {len(stale)} {sorted({why for _, why in stale})}")
+        bpy.ops.navcell.update()
+    return start_walk(check, "door_closed.png")
+
+
+def check():
+    gui.report(f"CLOSED past {past_door():.2f}")
+    x, y, z = state["start"]
+    bpy.context.scene.cursor.location = (x, y, z)
+    with gui.override():
+        bpy.ops.navcell.check("INVOKE_DEFAULT")
+    state["checking"] = gui.modal_running("NAVCELL_OT_check")
+    gui.pointer_to_viewport()
+    gui.keys("sleep 3; xdotool key Escape")
+    return wait(lambda: not gui.modal_running("NAVCELL_OT_check"), cancelled, "Esc")
+
+
+def cancelled():
+    checks = gui.module("operators.check")
+    gui.report(f"CHECKESC running {state['checking']} report {checks.report_of(bpy.context.scene)}")
+    gui.shot("check_esc.png")
+    return gui.finish("DONE")
+
+
+bpy.app.timers.register(setup, first_interval=1.0)
