@@ -5,7 +5,10 @@ as such instead of walked on or shown as if it were fine."""
 import bpy
 
 from ..navcell import stored
+from ..navcell.blender import scene_mesh
+from ..navcell.build import build
 from ..navcell.stored import StoredBakeError
+from .sources import bake_objects
 
 RECORD = stored.RECORD
 
@@ -111,10 +114,6 @@ def check_stored(*_):
 def structure_or_build(context, incremental=False):
     """(the scene's bake, {object id: name}, None), or with no bake (a structure of the
     objects a bake would take, built now, their names, a note saying so)."""
-    from ..navcell.blender import scene_mesh
-    from ..navcell.build import build
-    from .sources import bake_objects
-
     scene = context.scene
     cells = structure(scene)
     if cells is not None:

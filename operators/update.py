@@ -3,7 +3,7 @@
 import bpy
 
 from ..navcell.blender import scene_mesh
-from ..ui.panel import bake_finished, stale_objects
+from ..ui.panel import bake_finished, forget_changes, stale_objects
 from . import storage
 from .bake import redraw_all
 from .sources import members
@@ -29,6 +29,7 @@ class NAVCELL_OT_update(bpy.types.Operator):
             cells = storage.structure(scene)
             if cells is None:
                 raise ValueError("this scene has no bake: bake first")
+            forget_changes()     # look at every object now, noticed changing or not
             changed = stale_objects(context)
             now = members(context, record)
             fingerprints, ids = dict(record["objects"]), storage.object_ids(record)

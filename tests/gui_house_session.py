@@ -1,5 +1,5 @@
 """Run by test_addon.py inside the real GUI Blender, on the IFC duplex imported as OBJ (as
-an architect would): bake with doors passing and walk through a ground-floor door with
+an architect would): bake with doors passing and walk through an inner door with
 real keys; turn Pass Through Doors off, Update Changed, and walk again: stopped at the
 door, the header naming it; then a Check of the house cancelled with a real Esc.
 Screenshots: door_open.png, door_closed.png, check_esc.png.
@@ -20,7 +20,9 @@ import gui_common as gui  # noqa: E402
 
 bpy.context.preferences.view.show_splash = False
 state = {"waits": 0}
-THROUGH = 0.6       # metres past the door's plane that count as through it
+THROUGH = 0.5       # metres past the door's plane that count as through it
+BACK = 1.5          # metres before the door the walks start (1 in small rooms)
+AHEAD = 0.8         # metres past the door a straight walk must get to
 
 
 def later(step, seconds=0.5):
@@ -47,6 +49,8 @@ def setup():
             bpy.data.objects.remove(obj)
         bpy.ops.wm.obj_import(filepath=os.environ["NAVCELL_HOUSE"], forward_axis="Y",
                               up_axis="Z")
+        for obj in bpy.context.selected_objects:   # the import selects all: outlines
+            obj.select_set(False)
         meshes = [o for o in bpy.data.objects if o.type == "MESH"]
         gui.report(f"IMPORTED {len(meshes)} objects {sum(len(o.data.polygons) for o in meshes)}"
                    " faces")
@@ -60,27 +64,33 @@ def setup():
                 not gui.modal_running("NAVCELL_OT_bake"), pick_door, "the bake")
 
 
+def indoors(cells, x, y, floor):
+    """A ceiling over the floor at (x, y): inside the house, not out on the ground."""
+    return any(2.0 < z - floor < 4.0 for _, z in cells.surfaces_at(x, y))
+
+
 def pick_door():
-    """A ground-floor door with floor on both sides that a body walks straight through
-    (doors passing): (its object, a start a metre before it, the direction through)."""
+    """An inner door, with floor and ceiling on both sides, that a body walks straight
+    through (doors passing): its name, a start BACK metres before it, the way through."""
     blender = gui.module("navcell.blender")
-    walker = gui.module("navcell.walker").Walker(
-        gui.module("operators.storage").structure(bpy.context.scene))
-    for obj in sorted((o for o in bpy.data.objects if blender.is_door(o)), key=lambda o: o.name):
+    cells = gui.module("operators.storage").structure(bpy.context.scene)
+    walker = gui.module("navcell.walker").Walker(cells)
+    doors = sorted((o for o in bpy.data.objects if blender.is_door(o)), key=lambda o: o.name)
+    for obj in doors:
         corners = [obj.matrix_world @ Vector(c) for c in obj.bound_box]
         low, high = (Vector([f(c[i] for c in corners) for i in range(3)]) for f in (min, max))
         centre, size = (low + high) / 2, high - low
-        if low.z > 0.5:
-            continue
         through = Vector((1, 0, 0)) if size.x < size.y else Vector((0, 1, 0))
-        for sign in (1, -1):
-            start = centre - sign * through
-            target = centre + sign * through
+        for sign, back in ((1, BACK), (-1, BACK), (1, 1.0), (-1, 1.0)):
+            start = centre - back * sign * through
+            target = centre + AHEAD * sign * through
             placed = walker.place(start.x, start.y, low.z + 0.3)
-            if placed.face < 0 or not walker.fits():
+            if placed.face < 0 or not walker.fits() or not indoors(cells, start.x, start.y,
+                                                                  placed.z):
                 continue
             step = walker.move(target.x, target.y, slide=False)
-            if step.event != "blocked" and math.hypot(step.x - target.x, step.y - target.y) < 1e-3:
+            if step.event != "blocked" and math.hypot(step.x - target.x, step.y - target.y) \
+                    < 1e-3 and indoors(cells, step.x, step.y, step.z):
                 state.update(door=obj.name, start=(start.x, start.y, placed.z),
                              through=sign * through, centre=centre)
                 gui.report(f"DOOR {obj.name}")

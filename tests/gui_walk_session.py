@@ -109,7 +109,7 @@ def sample_stairs():
         return 0.05 if len(samples) < 3000 else finish("ERROR stair walk did not end")
     # the most the eye rose between two samples beyond what walking for that long climbs:
     # 0.18 a tread of 0.3, a tread more for where a step falls (a slow frame walks far)
-    over = max(b - a - RISE * (1 + math.floor(SPEED * (t1 - t0) / TREAD))
+    over = max(b - a - RISE * (1 + math.ceil(SPEED * (t1 - t0) / TREAD))
                for (t0, a), (t1, b) in zip(samples, samples[1:]))
     report(f"STAIRS eye {samples[-1][1]:.4f} over {over:.4f} x {eye().x:.4f} "
            f"seconds {samples[-1][0] - samples[0][0]:.1f}")

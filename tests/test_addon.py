@@ -112,7 +112,7 @@ def house(tmp_path_factory):
 
 
 def test_real_gui_door_passes_then_blocks_and_check_cancels(extension_zip, house, tmp_path):
-    """On the IFC house: real W walks through a ground-floor door while doors pass; with
+    """On the IFC house: real W walks through an inner door while doors pass; with
     Pass Through Doors off and Update Changed, the same walk stops at the door and the
     header names it and the rule; a Check of the house ends on a real Esc, keeping none."""
     out, result, log = _gui(tmp_path, extension_zip, "gui_house_session.py",
