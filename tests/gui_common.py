@@ -12,6 +12,7 @@ from mathutils import Vector
 
 ZIP, OUT = os.environ["NAVCELL_ZIP"], os.environ["NAVCELL_OUT"]
 MODULE = "bl_ext.user_default.navcell_walk"
+_polls = {"count": 0}
 
 
 def report(text):
@@ -25,9 +26,32 @@ def finish(text):
     return None
 
 
+def later(step, seconds=0.5):
+    """Run ``step`` in ``seconds`` (a timer that lives on when a file is opened)."""
+    bpy.app.timers.register(step, first_interval=seconds, persistent=True)
+    return None
+
+
+def wait(condition, then, what, seconds=0.5, most=600):
+    """Run ``then`` once ``condition()`` holds, polling every ``seconds``; after ``most``
+    polls report that ``what`` did not happen, and quit."""
+    def poll():
+        if condition():
+            _polls["count"] = 0
+            return later(then, 0.5)
+        _polls["count"] += 1
+        if _polls["count"] < most:
+            return seconds
+        return finish(f"ERROR {what} did not happen")
+    return later(poll, seconds)
+
+
 def install():
+    """Install and enable the extension, and empty the startup scene."""
     bpy.ops.extensions.package_install_files(filepath=ZIP, repo="user_default",
                                              enable_on_install=True)
+    for obj in list(bpy.data.objects):
+        bpy.data.objects.remove(obj)
 
 
 def module(name):

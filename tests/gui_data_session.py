@@ -1,7 +1,8 @@
 """Run by test_addon.py inside the real GUI Blender: no bake is lost. Bake the demo building
 from the UI, bake again for the child, Ctrl+Z and Ctrl+Shift+Z with real keys, save,
 reopen, and walk with real keys on what was reopened (a child's eye, 1.0 m); then check
-from the 3D cursor and frame a finding at eye height. Screenshots: panel.png, finding.png.
+from the 3D cursor and frame a finding at eye height. Screenshots: panel.png, finding.png,
+stale.png (the avatar changed since the bake, an object hidden).
 
 Environment: NAVCELL_ZIP, NAVCELL_OUT (see gui_common).
 """
@@ -15,25 +16,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import gui_common as gui  # noqa: E402
 
 bpy.context.preferences.view.show_splash = False
-state = {"waits": 0}
-
-
-def later(step, seconds=0.5):
-    bpy.app.timers.register(step, first_interval=seconds, persistent=True)
-    return None
-
-
-def wait(condition, then, what, seconds=0.5, most=240):
-    """Call ``then`` once ``condition()`` holds, polling; give up after ``most`` polls."""
-    def poll():
-        if condition():
-            state["waits"] = 0
-            return later(then, 0.5)
-        state["waits"] += 1
-        if state["waits"] < most:
-            return seconds
-        return gui.finish(f"ERROR {what} did not happen")
-    return later(poll, seconds)
+state = {}
 
 
 def bake_token():
@@ -50,8 +33,6 @@ def setup():
         gui.install()
         scenes = gui.module("navcell.scenes")
         mesh = scenes.demo_building()
-        for obj in list(bpy.data.objects):
-            bpy.data.objects.remove(obj)
         # one object per part of the demo building, as a modeller would have it
         for oid in sorted(set(mesh.object_ids.tolist())):
             faces = [p for p, o in zip(mesh.polygons, mesh.object_ids.tolist()) if o == oid]
@@ -66,7 +47,7 @@ def setup():
             bpy.ops.navcell.bake("INVOKE_DEFAULT")
     except Exception as exc:  # written for the test to read
         return gui.finish(f"ERROR {type(exc).__name__}: {exc}")
-    return wait(lambda: bake_token() is not None and not gui.modal_running("NAVCELL_OT_bake"),
+    return gui.wait(lambda: bake_token() is not None and not gui.modal_running("NAVCELL_OT_bake"),
                 bake_child, "the first bake")
 
 
@@ -76,7 +57,7 @@ def bake_child():
     bpy.context.scene.navcell.preset = "CHILD"
     with gui.override():
         bpy.ops.navcell.bake("INVOKE_DEFAULT")
-    return wait(lambda: bake_token() != state["first"] and
+    return gui.wait(lambda: bake_token() != state["first"] and
                 not gui.modal_running("NAVCELL_OT_bake"), undo, "the second bake")
 
 
@@ -85,25 +66,25 @@ def undo():
     gui.report(f"BAKE2 {baked_avatar().eye_height}")
     gui.pointer_to_viewport()
     gui.keys("sleep 0.5; xdotool key ctrl+z")
-    return wait(lambda: bake_token() == state["first"], redo, "Ctrl+Z")
+    return gui.wait(lambda: bake_token() == state["first"], redo, "Ctrl+Z")
 
 
 def redo():
     gui.report(f"UNDO {baked_avatar().eye_height}")
     gui.keys("sleep 0.5; xdotool key ctrl+shift+z")
-    return wait(lambda: bake_token() == state["second"], save, "Ctrl+Shift+Z")
+    return gui.wait(lambda: bake_token() == state["second"], save, "Ctrl+Shift+Z")
 
 
 def save():
     gui.report(f"REDO {baked_avatar().eye_height}")
     path = os.path.join(gui.OUT, "data.blend")
     bpy.ops.wm.save_as_mainfile(filepath=path)
-    return later(reopen, 1.0)
+    return gui.later(reopen, 1.0)
 
 
 def reopen():
     bpy.ops.wm.open_mainfile(filepath=os.path.join(gui.OUT, "data.blend"))
-    return later(walk, 1.5)
+    return gui.later(walk, 1.5)
 
 
 def walk():
@@ -118,7 +99,7 @@ def walk():
         bpy.ops.navcell.walk("INVOKE_DEFAULT")
     gui.keys("sleep 0.5; xdotool keydown w; sleep 1.5; xdotool keyup w; sleep 0.3; "
              "xdotool key Return")
-    return wait(lambda: not gui.modal_running("NAVCELL_OT_walk"), check, "the walk",
+    return gui.wait(lambda: not gui.modal_running("NAVCELL_OT_walk"), check, "the walk",
                 seconds=0.2)
 
 
@@ -129,7 +110,7 @@ def check():
     with gui.override():
         bpy.ops.navcell.check("INVOKE_DEFAULT")
     checks = gui.module("operators.check")
-    return wait(lambda: checks.report_of(bpy.context.scene) is not None and
+    return gui.wait(lambda: checks.report_of(bpy.context.scene) is not None and
                 not gui.modal_running("NAVCELL_OT_check"), frame, "the check")
 
 
@@ -143,7 +124,7 @@ def frame():
         gui.report(f"FRAMED eye_z {gui.eye().z:.3f} level {findings[0][1].level:.3f}")
     bpy.context.scene.navcell.show_overlay = True
     gui.open_tab()
-    return later(shoot, 2.0)
+    return gui.later(shoot, 2.0)
 
 
 def shoot():
@@ -151,11 +132,24 @@ def shoot():
     with gui.override():
         bpy.ops.view3d.view_axis(type="TOP")
         bpy.ops.view3d.view_all()
-    return later(shoot_panel, 1.5)
+    return gui.later(shoot_panel, 1.5)
 
 
 def shoot_panel():
     gui.shot("panel.png")
+    # the panel's avatar apart from the baked one, and an object hidden since the bake
+    bpy.context.scene.navcell.eye_height = 0.95
+    bpy.data.objects["part 3"].hide_set(True)
+    gui.redraw()
+    return gui.later(shoot_stale, 1.5)
+
+
+def shoot_stale():
+    gui.shot("stale.png")
+    panel = gui.module("ui.panel")
+    with gui.override():
+        gui.report(f"STALE {panel.stale_objects(bpy.context)} preset "
+                   f"{bpy.context.scene.navcell.preset}")
     return gui.finish("DONE")
 
 

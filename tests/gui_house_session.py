@@ -19,34 +19,15 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import gui_common as gui  # noqa: E402
 
 bpy.context.preferences.view.show_splash = False
-state = {"waits": 0}
+state = {}
 THROUGH = 0.5       # metres past the door's plane that count as through it
 BACK = 1.5          # metres before the door the walks start (1 in small rooms)
 AHEAD = 0.8         # metres past the door a straight walk must get to
 
 
-def later(step, seconds=0.5):
-    bpy.app.timers.register(step, first_interval=seconds)
-    return None
-
-
-def wait(condition, then, what, seconds=0.5, most=600):
-    def poll():
-        if condition():
-            state["waits"] = 0
-            return later(then, 0.5)
-        state["waits"] += 1
-        if state["waits"] < most:
-            return seconds
-        return gui.finish(f"ERROR {what} did not happen")
-    return later(poll, seconds)
-
-
 def setup():
     try:
         gui.install()
-        for obj in list(bpy.data.objects):
-            bpy.data.objects.remove(obj)
         bpy.ops.wm.obj_import(filepath=os.environ["NAVCELL_HOUSE"], forward_axis="Y",
                               up_axis="Z")
         for obj in bpy.context.selected_objects:   # the import selects all: outlines
@@ -60,7 +41,7 @@ def setup():
     except Exception as exc:  # written for the test to read
         return gui.finish(f"ERROR {type(exc).__name__}: {exc}")
     storage = gui.module("operators.storage")
-    return wait(lambda: storage.record(bpy.context.scene) is not None and
+    return gui.wait(lambda: storage.record(bpy.context.scene) is not None and
                 not gui.modal_running("NAVCELL_OT_bake"), pick_door, "the bake")
 
 
@@ -128,7 +109,7 @@ def start_walk(then, shot_name):
         if gui.modal_running("NAVCELL_OT_walk"):
             return 0.1
         return then()
-    return later(sample, 0.1)
+    return gui.later(sample, 0.1)
 
 
 def walk_open():
@@ -156,7 +137,7 @@ def check():
     state["checking"] = gui.modal_running("NAVCELL_OT_check")
     gui.pointer_to_viewport()
     gui.keys("sleep 3; xdotool key Escape")
-    return wait(lambda: not gui.modal_running("NAVCELL_OT_check"), cancelled, "Esc")
+    return gui.wait(lambda: not gui.modal_running("NAVCELL_OT_check"), cancelled, "Esc")
 
 
 def cancelled():

@@ -5,39 +5,24 @@ Environment: NAVCELL_ZIP, NAVCELL_OUT (a folder for result.txt and panel.png).
 """
 
 import os
-import subprocess
+import sys
 
 import bpy
 from mathutils import Vector
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import gui_common as gui  # noqa: E402
+from gui_common import finish, report, view3d  # noqa: E402
+
 bpy.context.preferences.view.show_splash = False
-ZIP, OUT = os.environ["NAVCELL_ZIP"], os.environ["NAVCELL_OUT"]
-MODULE = "bl_ext.user_default.navcell_walk"
 state = {}
-
-
-def report(text):
-    with open(os.path.join(OUT, "result.txt"), "a") as f:
-        f.write(text + "\n")
-
-
-def view3d():
-    for window in bpy.context.window_manager.windows:
-        for area in window.screen.areas:
-            if area.type == "VIEW_3D":
-                region = next(r for r in area.regions if r.type == "WINDOW")
-                return window, area, region
-    raise RuntimeError("no 3D viewport")
 
 
 def setup():
     try:
-        bpy.ops.extensions.package_install_files(filepath=ZIP, repo="user_default",
-                                                 enable_on_install=True)
-        scenes = __import__(MODULE + ".navcell.scenes", fromlist=["demo_building"])
+        gui.install()
+        scenes = gui.module("navcell.scenes")
         mesh = scenes.demo_building()
-        for obj in list(bpy.data.objects):
-            bpy.data.objects.remove(obj)
         data = bpy.data.meshes.new("demo")
         data.from_pydata(mesh.vertices.tolist(), [], mesh.polygons)
         obj = bpy.data.objects.new("demo", data)
@@ -70,7 +55,7 @@ def after_bake():
     scene.cursor.location = (1.0, 1.0, 0.0)
     with bpy.context.temp_override(window=window, area=area, region=region):
         bpy.ops.navcell.check()
-        checks = __import__(MODULE + ".operators.check", fromlist=["report_of"])
+        checks = gui.module("operators.check")
         findings = checks.report_of(scene).findings()
         framed = False
         if findings:
@@ -93,33 +78,15 @@ def finish_later():
 
 
 def open_tab():
-    """Click the sidebar's NavCell tab: the vertical tabs sit at the sidebar's right edge."""
-    window, area, region = view3d()
-    ui = next(r for r in area.regions if r.type == "UI")
-    x = ui.x + ui.width - 8
-    y = window.height - (ui.y + ui.height - 120)
-    subprocess.run(["gui-blender", "xdo", "mousemove", str(x), str(y), "click", "1"],
-                   check=False, timeout=30)
+    gui.open_tab()
     bpy.app.timers.register(shoot, first_interval=1.5)
     return None
 
 
 def shoot():
-    shot = subprocess.Popen(["gui-blender", "shot", os.path.join(OUT, "panel.png")])
-    try:
-        shot.wait(timeout=30)
-    except subprocess.TimeoutExpired:
-        shot.kill()
-        report("ERROR screenshot timed out")
-    storage = __import__(MODULE + ".operators.storage", fromlist=["structure"])
-    stats = storage.structure(bpy.context.scene).stats()
+    gui.shot("panel.png")
+    stats = gui.module("operators.storage").structure(bpy.context.scene).stats()
     return finish(f"BAKED faces {stats['faces']} cells {stats['cells']}")
-
-
-def finish(text):
-    report(text)
-    bpy.ops.wm.quit_blender()
-    return None
 
 
 bpy.app.timers.register(setup, first_interval=1.0)

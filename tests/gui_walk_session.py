@@ -5,89 +5,50 @@ ground into the same wall; screenshot.
 Environment: NAVCELL_ZIP, NAVCELL_OUT (a folder for result.txt and walk.png).
 """
 
-import importlib
 import math
 import os
 import subprocess
+import sys
 import time
 
 import bpy
-from mathutils import Matrix, Vector
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import gui_common as gui  # noqa: E402
+from gui_common import OUT, eye, finish, keys, modal_running, report  # noqa: E402
 
 bpy.context.preferences.view.show_splash = False
-ZIP, OUT = os.environ["NAVCELL_ZIP"], os.environ["NAVCELL_OUT"]
-MODULE = "bl_ext.user_default.navcell_walk"
 RISE, TREAD, SPEED = 0.18, 0.3, 1.4
 samples = []
 trail = []
 state = {}
 
 
-def report(text):
-    with open(os.path.join(OUT, "result.txt"), "a") as f:
-        f.write(text + "\n")
-
-
-def view3d():
-    window = bpy.context.window_manager.windows[0]
-    area = next(a for a in window.screen.areas if a.type == "VIEW_3D")
-    region = next(r for r in area.regions if r.type == "WINDOW")
-    return window, area, region
-
-
-def eye():
-    rv3d = view3d()[1].spaces.active.region_3d
-    return rv3d.view_location + rv3d.view_rotation @ Vector((0, 0, rv3d.view_distance))
-
-
-def look_along_x(x, y, z):
-    rv3d = view3d()[1].spaces.active.region_3d
-    rv3d.view_perspective = "PERSP"
-    rotation = Matrix(((0, 0, -1), (-1, 0, 0), (0, 1, 0)))   # looking along +x, up +z
-    rv3d.view_rotation = rotation.to_quaternion()
-    rv3d.view_location = Vector((x, y, z)) - rotation @ Vector((0, 0, rv3d.view_distance))
-
-
-def keys(script):
-    subprocess.Popen(["bash", "-c", script])
-
-
 def start_walk(x, y, script):
-    look_along_x(x, y, 1.6)
-    window, area, region = view3d()
-    cx = region.x + region.width // 2
-    cy = window.height - (region.y + region.height // 2)
-    subprocess.run(["gui-blender", "xdo", "mousemove", str(cx), str(cy)], timeout=30)
-    with bpy.context.temp_override(window=window, area=area, region=region):
+    gui.look((x, y, 1.6), yaw=0.0)
+    gui.pointer_to_viewport()
+    with gui.override():
         bpy.ops.navcell.walk("INVOKE_DEFAULT")
     keys(script)
 
 
 def setup():
     try:
-        bpy.ops.extensions.package_install_files(filepath=ZIP, repo="user_default",
-                                                 enable_on_install=True)
-        scenes = importlib.import_module(MODULE + ".navcell.scenes")
+        gui.install()
+        scenes = gui.module("navcell.scenes")
         b = scenes.SceneBuilder().floor(-5, -5, 15, 5).stairs(0, -1, 2, 10, 0.18, 0.3)
         b.box(3, -1, 9, 1, 0, 1.8).wall(9, -5, 9, 5, 0, 3)
         mesh = b.mesh()
-        for obj in list(bpy.data.objects):
-            bpy.data.objects.remove(obj)
         data = bpy.data.meshes.new("course")
         data.from_pydata(mesh.vertices.tolist(), [], mesh.polygons)
         bpy.context.scene.collection.objects.link(bpy.data.objects.new("course", data))
         bpy.ops.navcell.bake()
-        view3d()[1].spaces.active.show_region_ui = True
+        gui.view3d()[1].spaces.active.show_region_ui = True
         start_walk(-2, 0, "sleep 1; xdotool keydown w")
         bpy.app.timers.register(sample_stairs, first_interval=0.05)
     except Exception as exc:
         finish(f"ERROR {type(exc).__name__}: {exc}")
     return None
-
-
-def modal_running():
-    window = bpy.context.window_manager.windows[0]
-    return any(op.bl_idname == "NAVCELL_OT_walk" for op in window.modal_operators)
 
 
 def stopped(trail):
@@ -105,7 +66,7 @@ def sample_stairs():
     if stopped(trail) and not state.get("released"):
         state["released"] = True
         keys("xdotool keyup w; sleep 0.5; xdotool key Return")
-    if modal_running() or len(samples) < 20:
+    if modal_running("NAVCELL_OT_walk") or len(samples) < 20:
         return 0.05 if len(samples) < 3000 else finish("ERROR stair walk did not end")
     # the most the eye rose between two samples beyond what walking for that long climbs:
     # 0.18 a tread of 0.3, a tread more for where a step falls (a slow frame walks far)
@@ -127,17 +88,11 @@ def sample_wall():
     if stopped(trail) and not state.get("released"):
         state["released"] = True
         keys("xdotool keyup w; sleep 0.5; xdotool key Return")
-    if modal_running():
+    if modal_running("NAVCELL_OT_walk"):
         return 0.1 if len(trail) < 3000 else finish("ERROR wall walk did not end")
     e = eye()
-    report(f"WALL eye_x {e.x:.4f} eye_z {e.z:.4f} modal_left {modal_running()}")
+    report(f"WALL eye_x {e.x:.4f} eye_z {e.z:.4f} modal_left {modal_running('NAVCELL_OT_walk')}")
     return finish("DONE")
-
-
-def finish(text):
-    report(text)
-    bpy.ops.wm.quit_blender()
-    return None
 
 
 bpy.app.timers.register(setup, first_interval=1.0)

@@ -99,6 +99,7 @@ def test_real_gui_no_bake_is_lost(extension_zip, tmp_path):
     assert abs(float(walk[1]) - 1.0) < 1e-3 and float(walk[3]) > 1.0, result
     framed = lines["FRAMED"].split()
     assert abs(float(framed[1]) - float(framed[3]) - 1.0) < 1e-3, result
+    assert lines["STALE"] == "[('part 3', 'gone')] preset CUSTOM", result
     assert (out / "panel.png").stat().st_size > 10000
     assert (out / "finding.png").stat().st_size > 10000
 

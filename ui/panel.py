@@ -192,9 +192,8 @@ class NAVCELL_PT_main(bpy.types.Panel):
         else:
             col = box.column(align=True)
             col.alert = True
-            col.label(text=f"Baked for {baked}; re-bake to apply", icon="ERROR")
-            col.label(text=f"the avatar above ({describe(scene.navcell.values(), scene)})",
-                      icon="BLANK1")
+            col.label(text=f"Baked for {baked};", icon="ERROR")
+            col.label(text="re-bake to apply the avatar above", icon="BLANK1")
             col.operator("navcell.bake", text="Bake Again", icon="MOD_REMESH")
         stale = stale_objects(context)
         if stale:
