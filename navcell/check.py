@@ -79,6 +79,7 @@ class Region:
     faces: list                  # scene face indices
     value: float = math.nan      # least headroom, largest rise, steepest gradient ...
     points: list = field(default_factory=list, repr=False)   # its grid points (i, j)
+    positions: np.ndarray = field(default=None, repr=False)  # (N, 3) its samples, x y z
 
     def to_dict(self):
         return {"level": self.level, "area": self.area, "centroid": list(self.centroid),
@@ -157,14 +158,6 @@ class Reach:
         self.rises = rises              # (sample from, sample to) of each step up taken
         self._walker = Walker(cells, avatar)
 
-    def point(self, i, j):
-        return self.origin[0] + i * self.spacing, self.origin[1] + j * self.spacing
-
-    def index(self, x, y):
-        """The grid point nearest (x, y)."""
-        return (round((x - self.origin[0]) / self.spacing),
-                round((y - self.origin[1]) / self.spacing))
-
     @property
     def area(self):
         """Square scene units of reachable walkable floor (one sample per grid square)."""
@@ -183,16 +176,10 @@ class Reach:
     def regions(self):
         return regions_of(self, np.flatnonzero(self.reached_mask))
 
-    def reached(self, i, j, facet):
-        first, count = self.floor.at(np.array([i]), np.array([j]))
-        rows = range(int(first[0]), int(first[0] + count[0]))
-        return any(self.floor.facet[k] == facet and self.reached_mask[k] for k in rows)
-
-    def samples(self):
-        """(i, j, facet, z) of every reached sample."""
+    def positions(self):
+        """(N, 3) x, y, z of every reached sample: where it is, on its floor."""
         s, m = self.floor, self.reached_mask
-        return list(zip(s.i[m].tolist(), s.j[m].tolist(), s.facet[m].tolist(),
-                        s.z[m].tolist()))
+        return np.column_stack([s.x[m], s.y[m], s.z[m]])
 
     def contains(self, x, y, z):
         """Is (x, y), on the walkable face nearest below z + step_height, reachable? Yes
@@ -841,15 +828,6 @@ class Report:
         """(kind, region) of every finding, in report order."""
         return [(kind, region) for kind in self.KINDS for region in getattr(self, kind)]
 
-    @cached_property
-    def floor(self):
-        """(i, j, face, z, free height, standable) of every floor sample: ``face`` the
-        sample's facet's first face (the one regions list first)."""
-        s = self.reach.floor
-        first = self.reach.cells.pieces.face[self.reach.cells.pieces.face_start[s.facet]]
-        return list(zip(s.i.tolist(), s.j.tolist(), first.tolist(), s.z.tolist(),
-                        s.free.tolist(), s.standable.tolist()))
-
     def to_dict(self):
         return {"start": list(self.start), "avatar": self.avatar.to_dict(),
                 "reachable_area": self.reachable_area, "headroom": self.headroom,
@@ -966,7 +944,8 @@ def _steep_ramps(reach):
     for f in met.tolist():
         mine = facet == f
         z = _plane_heights(cells, np.full(int(mine.sum()), f), grid.x(i[mine]), grid.y(j[mine]))
-        found.append(_region(reach, i[mine], j[mine], z, [int(f)], float(gradient[f])))
+        found.append(_region(i[mine], j[mine], grid.x(i[mine]), grid.y(j[mine]), z, [int(f)],
+                             float(gradient[f]), reach.spacing))
     return found
 
 
@@ -1007,7 +986,8 @@ def regions_of(reach, rows, values=None, fold=None):
         faces = sorted(set(reach.cells.pieces.face[
             reach.cells.pieces.face_start[np.unique(s.facet[mine])]].tolist()))
         value = math.nan if fold is None else float(fold(values[mine]))
-        found.append(_region(reach, s.i[mine], s.j[mine], s.z[mine], faces, value))
+        found.append(_region(s.i[mine], s.j[mine], s.x[mine], s.y[mine], s.z[mine], faces,
+                             value, reach.spacing))
     found.sort(key=lambda r: (r.level, -r.area))
     return found
 
@@ -1016,15 +996,15 @@ def _merged(reach, rows):
     s = reach.floor
     faces = sorted(set(reach.cells.pieces.face[
         reach.cells.pieces.face_start[np.unique(s.facet[rows])]].tolist()))
-    return _region(reach, s.i[rows], s.j[rows], s.z[rows], faces, math.nan)
+    return _region(s.i[rows], s.j[rows], s.x[rows], s.y[rows], s.z[rows], faces, math.nan,
+                   reach.spacing)
 
 
-def _region(reach, i, j, z, faces, value):
-    xs = reach.origin[0] + i * reach.spacing
-    ys = reach.origin[1] + j * reach.spacing
-    return Region(level=float(z.min()), area=len(z) * reach.spacing ** 2,
-                  centroid=(float(xs.mean()), float(ys.mean()), float(z.mean())),
-                  faces=faces, value=value, points=list(zip(i.tolist(), j.tolist())))
+def _region(i, j, x, y, z, faces, value, spacing):
+    return Region(level=float(z.min()), area=len(z) * spacing ** 2,
+                  centroid=(float(x.mean()), float(y.mean()), float(z.mean())),
+                  faces=faces, value=value, points=list(zip(i.tolist(), j.tolist())),
+                  positions=np.column_stack([x, y, z]))
 
 
 # ----- maps ----------------------------------------------------------------------------------

@@ -927,7 +927,10 @@ class Walker:
         if blocker is not None:
             f, g = blocker
             nx, ny = rules.away(f, qx, qy)
-            stop = _Stop(0.0, f, nx, ny, self._why(f, g) if not f.vertical else Stop("wall"))
+            # how high above the feet the part is in the band (g is measured under the
+            # rounded head, which says nothing of the step or the headroom)
+            lowest = f.zmin if f.vertical else rules.height_bounds(f, qx, qy, r)[0]
+            stop = _Stop(0.0, f, nx, ny, self._why(f, max(lowest, low) - base))
         return free, stop, inside_of
 
     def _edge_stop(self, qx, qy, rule):
