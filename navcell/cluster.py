@@ -33,7 +33,8 @@ ENVIRONMENT = (" (the scheduler and the workers must import navcell: start them 
 
 
 def bake_on_cluster(tasks, scheduler, jobs=None, report=None):
-    """Bake the CLI's tasks (source, target, avatar, collection, names, doors) on the Dask
+    """Bake the CLI's tasks (source, target, avatar, collection, names, doors, progress:
+    the workers report none) on the Dask
     scheduler at ``scheduler``, or on a LocalCluster for 'local'; report each file as it
     ends, then a summary table. Returns the exit code: 0, or 1 when any input failed."""
     distributed = require("dask.distributed")
@@ -66,7 +67,7 @@ def _run(client, distributed, tasks, scheduler, report):
     report(f"baking {len(tasks)} input(s) on {scheduler} ({workers} worker(s) now)")
     futures = {}
     run = uuid.uuid4().hex[:8]
-    for source, target, avatar, collection, names, doors in tasks:
+    for source, target, avatar, collection, names, doors, _ in tasks:
         # the input rides in the task itself, so that a task whose worker died (a crash
         # in Blender) can run again on another
         name = Path(source).name

@@ -43,9 +43,9 @@ class RegionView:
 
 
 def context_for(rv3d):
-    """A context for a viewport showing ``rv3d``; ``calls`` records header, status and
-    cursor changes."""
-    calls = SimpleNamespace(header=[], status=[], cursor=[])
+    """A context for a viewport showing ``rv3d``; ``calls`` records header, status,
+    cursor and progress changes."""
+    calls = SimpleNamespace(header=[], status=[], cursor=[], progress=[])
     noop = lambda *a, **k: None  # noqa: E731
     return SimpleNamespace(
         scene=bpy.context.scene, view_layer=bpy.context.view_layer,
@@ -54,7 +54,9 @@ def context_for(rv3d):
         region=SimpleNamespace(x=0, y=0, width=800, height=600),
         space_data=SimpleNamespace(lens=50.0, region_3d=rv3d),
         window_manager=SimpleNamespace(event_timer_add=lambda *a, **k: "timer",
-                                       event_timer_remove=noop, modal_handler_add=noop),
+                                       event_timer_remove=noop, modal_handler_add=noop,
+                                       progress_begin=noop, progress_end=noop,
+                                       progress_update=calls.progress.append, windows=[]),
         window=SimpleNamespace(cursor_modal_set=calls.cursor.append, cursor_warp=noop,
                                cursor_modal_restore=lambda: calls.cursor.append("restore")),
         workspace=SimpleNamespace(status_text_set=calls.status.append),
@@ -63,10 +65,13 @@ def context_for(rv3d):
 
 
 def driven(operator, **properties):
-    """An operator's own methods and the given property values on a plain object (bpy will
-    not make a bare instance); what it reports is kept in ``reports``."""
-    methods = {name: value for name, value in vars(operator).items()
-               if callable(value) and not name.startswith("__")}
+    """An operator's own methods and settings (its mixins' too) and the given property
+    values on a plain object (bpy will not make a bare instance); what it reports is kept
+    in ``reports``."""
+    methods = {}
+    for klass in reversed(operator.__mro__[:operator.__mro__.index(bpy.types.Operator)]):
+        methods.update({name: value for name, value in vars(klass).items()
+                        if not name.startswith("__")})
     methods["report"] = lambda self, kinds, text: self.reports.append((kinds, text))
     op = type(f"Driven{operator.__name__}", (), methods)()
     op.reports = []
