@@ -11,6 +11,7 @@ from gpu_extras.batch import batch_for_shader
 from ..navcell.cells import CellStructure
 from ..navcell.geometry import ranks
 from ..navcell.picture import storeys
+from ..navcell.pieces import VERTICAL
 from ..operators import check as checks
 from ..operators import storage
 
@@ -57,10 +58,10 @@ def floors_of(cells):
 
 
 class Floors:
-    """Every flat piece over every cell's centre, as arrays: ``cell``, ``z`` (the piece's
-    height there), ``row`` (into the pieces' planes ``plane``: x0, y0, z0, gx, gy, zmin,
-    zmax) and ``walkable``; ``over`` counts the pieces over each cell. Found piece by
-    piece with numpy (a cell lies wholly inside or outside each piece: its edges split
+    """Every flat facet over every cell's centre, as arrays: ``cell``, ``z`` (the facet's
+    height there), ``row`` (into the facets' planes ``plane``: x0, y0, z0, gx, gy, zmin,
+    zmax) and ``walkable``; ``over`` counts the facets over each cell. Found facet by
+    facet with numpy (a cell lies wholly inside or outside each facet: its edges split
     cells), not by walking every cell."""
 
     def __init__(self, cells):
@@ -71,17 +72,17 @@ class Floors:
         by_x = np.argsort(cx)
         sorted_x = cx[by_x]
         found, planes, walkable = [], [], []
-        for i in np.flatnonzero(~cells.pieces.vertical).tolist():
-            piece = cells.piece(i)
-            xs, ys = np.array(piece.xs), np.array(piece.ys)
-            near = by_x[np.searchsorted(sorted_x, xs.min()):np.searchsorted(sorted_x, xs.max())]
-            near = near[(cy[near] >= ys.min()) & (cy[near] <= ys.max())]
-            near = near[_inside(xs, ys, cx[near], cy[near])]
+        for f in np.flatnonzero(cells.pieces.kind != VERTICAL).tolist():
+            facet = cells.facet(f)
+            x0, y0, x1, y1 = facet.box
+            near = by_x[np.searchsorted(sorted_x, x0):np.searchsorted(sorted_x, x1)]
+            near = near[(cy[near] >= y0) & (cy[near] <= y1)]
+            near = near[_inside(np.array(facet.segments, dtype=np.float64), cx[near], cy[near])]
             if len(near):
                 found.append(near)
-                planes.append((piece.x0, piece.y0, piece.z0, piece.gx, piece.gy, piece.zmin,
-                               piece.zmax))
-                walkable.append(piece.walkable)
+                planes.append((facet.x0, facet.y0, facet.z0, facet.gx, facet.gy, facet.zmin,
+                               facet.zmax))
+                walkable.append(facet.walkable)
         sizes = [len(f) for f in found]
         self.cell = np.concatenate(found) if found else np.zeros(0, np.int64)
         self.row = np.repeat(np.arange(len(found)), sizes)
@@ -96,7 +97,7 @@ class Floors:
         return np.clip(z0 + gx * (x - x0) + gy * (y - y0), zmin, zmax)
 
     def storey(self, lo, hi):
-        """Per cell the row of its highest walkable piece with height in [lo, hi), or -1."""
+        """Per cell the row of its highest walkable facet with height in [lo, hi), or -1."""
         pick = np.flatnonzero(self.walkable & (self.z >= lo) & (self.z < hi))
         pick = pick[np.lexsort((self.z[pick], self.cell[pick]))]
         cell = self.cell[pick]
@@ -106,10 +107,11 @@ class Floors:
         return rows
 
 
-def _inside(xs, ys, px, py):
-    """Which points (px, py) are inside the polygon (xs, ys): even-odd crossings."""
+def _inside(segments, px, py):
+    """Which points (px, py) are inside the outline ``segments`` (ax, ay, bx, by rows):
+    even-odd crossings."""
     inside = np.zeros(len(px), dtype=bool)
-    for ax, ay, bx, by in zip(xs, ys, np.roll(xs, -1), np.roll(ys, -1)):
+    for ax, ay, bx, by in segments.tolist():
         crosses = (ay > py) != (by > py)
         with np.errstate(divide="ignore", invalid="ignore"):
             at = ax + (py - ay) * (bx - ax) / (by - ay)
