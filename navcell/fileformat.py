@@ -314,15 +314,15 @@ def _objects(stored):
     """The object table of a meta: JSON keys are decimal text, object ids integers."""
     if not isinstance(stored, dict):
         raise Invalid("objects", "must be an object mapping object ids to descriptions")
-    keyed = {}
-    for key in stored:
+    objects = {}
+    for key, entry in stored.items():
         if not re.fullmatch(r"-?[0-9]{1,19}", key) or not -2 ** 63 <= int(key) < 2 ** 63:
             raise Invalid("objects", f"has key {key!r:.40}, which is not an object id")
-        keyed[int(key)] = stored[key]
-    try:
-        return checked_objects(keyed)
-    except ValueError as exc:
-        raise Invalid("objects", str(exc)) from None
+        try:
+            objects.update(checked_objects({int(key): entry}))
+        except ValueError:
+            raise Invalid(f"objects.{key}", "must map text fields to text") from None
+    return objects
 
 
 def _avatar(meta):

@@ -142,12 +142,7 @@ def _stride_toward(walker, x, y, tx, ty, most):
         dx, dy = dx * most / length, dy * most / length
     if length < 1e-9:
         return walker.move(x, y)
-    step = walker.move(x + dx, y + dy)
-    away = walker.held_away
-    if step.event == "blocked" and away is not None and dx * away[0] + dy * away[1] > 0:
-        # inside its radius of a ledge it just dropped from: the body walks away from it
-        step = walker.escape(x + dx, y + dy)
-    return step
+    return walker.move(x + dx, y + dy)
 
 
 def _look(eyes, look_ahead, turn_ahead, path):

@@ -50,8 +50,15 @@ class NAVCELL_OT_bake_ifc(bpy.types.Operator, ImportHelper):
         from ..ui.panel import bake_finished
 
         # no Blender object went into this bake: none of them can make it stale
-        storage.store(context.scene, cells, {})
-        bake_finished(context.scene)
+        try:
+            data = storage.store(context.scene, cells, {}, preset=context.scene.navcell.preset,
+                                 source={"kind": "IFC", "file": self.filepath})
+        except ValueError as exc:
+            self.report({"ERROR"}, f"NavCell IFC bake: {exc}")
+            return {"CANCELLED"}
+        bake_finished(context.scene, data)
+        if storage.warning(data):
+            self.report({"WARNING"}, f"NavCell IFC bake: {storage.warning(data)}")
         stats = cells.stats()
         self.report({"INFO"}, f"NavCell: baked {bpy.path.basename(self.filepath)}: "
                               f"{len(cells.scene.objects)} IFC products, {stats['faces']} "

@@ -45,10 +45,13 @@ def _why_none(view_layer, source, collection):
 
 def members(context, record):
     """{name: object} of what a bake chosen as ``record``'s was would take now (its
-    selection is the objects it took: selecting others changes nothing)."""
+    selection is the objects it took: selecting others changes nothing; a bake of an IFC
+    file takes none)."""
     settings = context.scene.navcell
     view_layer = context.view_layer
     source = record.get("source") or {"kind": "VISIBLE"}
+    if source["kind"] == "IFC":         # baked from a file: no object of the scene is in it
+        return {}
     if source["kind"] == "SELECTED":
         objects = [view_layer.objects.get(name) for name in record["objects"]]
         objects = [o for o in objects if o is not None and o.type == "MESH" and o.visible_get()]

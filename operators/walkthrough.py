@@ -62,7 +62,7 @@ class NAVCELL_OT_walkthrough(bpy.types.Operator):
         try:
             curve = self._curve(context)
             camera = camera_for(context, self.camera)
-            cells, note = storage.structure_or_build(context)
+            cells, names, note = storage.structure_or_build(context)
             metre = 1.0 / scene.unit_settings.scale_length
             settings = prefs(context)
             walk = walk_path(cells, curve_points(curve), fps=fps(scene),
@@ -77,7 +77,7 @@ class NAVCELL_OT_walkthrough(bpy.types.Operator):
         self.report({"INFO"}, f"NavCell walkthrough: {walk.frames} frames "
                     f"({walk.frames / fps(scene):.1f} s) keyed on camera {camera.name!r}, "
                     f"frames {scene.frame_start}-{scene.frame_end}")
-        trouble = self._trouble(context, cells, walk)
+        trouble = self._trouble(scene.frame_start, cells, names, walk)
         if trouble:
             self.report({"WARNING"}, f"NavCell walkthrough: {trouble}")
         return {"FINISHED"}
@@ -95,13 +95,12 @@ class NAVCELL_OT_walkthrough(bpy.types.Operator):
             raise ValueError(f"{curve.name!r} is not a curve object (it is {curve.type})")
         return curve
 
-    def _trouble(self, context, cells, walk):
+    def _trouble(self, start, cells, names, walk):
         """What went other than the path said: where it ran into things, where it ended."""
         parts = []
-        start = context.scene.frame_start
         if walk.slides:
             listed = [f"frames {start + s.first}-{start + s.last} at ({s.x:.2f}, {s.y:.2f}) "
-                      f"along {_what(context.scene, cells, s.face)}"
+                      f"along {_what(cells, names, s.face)}"
                       for s in walk.slides[:MAX_SLIDES_LISTED]]
             more = len(walk.slides) - MAX_SLIDES_LISTED
             parts.append(f"the path runs into something {len(walk.slides)} time(s); the "
@@ -112,16 +111,14 @@ class NAVCELL_OT_walkthrough(bpy.types.Operator):
         return ". ".join(parts)
 
 
-def _what(scene, cells, face):
-    """A face's object as a person would name it."""
+def _what(cells, names, face):
+    """A face's object as a person would name it (``names``: {object id: name})."""
     if face < 0:
         return "the model's edge (or a drop)"
     object_id = int(cells.scene.object_ids[face])
     described = cells.scene.objects.get(object_id)
     if described:
         return f"{described.get('ifc_class', 'object')} {described.get('name', '')!r}"
-    record = storage.record(scene) or {"objects": {}}
-    names = {i: name for name, i in storage.object_ids(record).items()}
     return f"object {names[object_id]!r}" if object_id in names else f"face {face}"
 
 

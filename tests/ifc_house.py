@@ -13,8 +13,7 @@ from pathlib import Path
 
 import pytest
 
-DUPLEX = Path(__file__).resolve().parent.parent.parent / "shared" / "scenes" / "real" / \
-    "duplex.ifc"
+DUPLEX = Path(__file__).resolve().parent / "data" / "real" / "duplex.ifc"
 LEFT_OUT = ("IfcSpace", "IfcOpeningElement", "IfcAnnotation")
 
 

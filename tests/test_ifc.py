@@ -173,7 +173,7 @@ def bake_without_blender(*args, extra_path=None):
 def test_cli_bakes_ifc_without_blender(rooms, tmp_path):
     path, ids = rooms["MILLIMETERS"]
     out = tmp_path / "room.navcell.json"
-    done = bake_without_blender(path, "-o", out, "--doors", "block")
+    done = bake_without_blender(path, "-o", out, "--doors", "block", "--progress")
     assert done.returncode == 0, done.stderr
     assert f"-> {out}" in done.stdout and "from 3 objects" in done.stderr
     cells = navcell.load(out)

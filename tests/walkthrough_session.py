@@ -23,9 +23,7 @@ from navcell.scenes import demo_building  # noqa: E402
 from navcell.walkthrough import walk_path  # noqa: E402
 
 MODULE = "bl_ext.user_default.navcell_walk"
-HOUSE = TESTS.parent.parent / "shared" / "scenes" / "real" / "recast4j_house.obj"
-if not HOUSE.exists():
-    raise SystemExit(f"{HOUSE} is missing: the real meshes are in ../shared/scenes/real")
+HOUSE = TESTS / "data" / "real" / "recast4j_house.obj"
 THROUGH_THE_HOUSE = [(2.6, -1.5, 0.0), (2.6, 1.0, 0.0), (7.0, 3.0, 0.0), (7.0, 5.5, 0.0),
                      (9.0, 5.5, 0.0), (9.5, 0.8, 0.0), (17.5, 0.8, 0.0), (18.5, 1.0, 0.0)]
 
@@ -89,7 +87,9 @@ path = curve("Path", THROUGH_THE_HOUSE)
 cam = camera("Cam")
 assert storage.structure(scene) is None
 assert "FINISHED" in bpy.ops.navcell.walkthrough(path="Path", camera="Cam", speed=1.4)
-direct = walk_path(navcell.build(demo_building(), scene.navcell.avatar()), THROUGH_THE_HOUSE,
+# the add-on's avatar is of its own copy of navcell: the same numbers in the repository's
+avatar = navcell.Avatar(**scene.navcell.avatar().to_dict())
+direct = walk_path(navcell.build(demo_building(), avatar), THROUGH_THE_HOUSE,
                    fps=FPS, speed=1.4)
 location = keys(cam, "location")
 assert sorted(location) == [0, 1, 2]
