@@ -33,10 +33,13 @@ IMPORTERS = {
     ".stl": ("wm", "stl_import"),
 }
 SUFFIXES = (".blend", *IMPORTERS)
+# the axis names of the OBJ, PLY and STL importers; FBX's spell the negative ones "-Z"
+AXES = ("X", "Y", "Z", "NEGATIVE_X", "NEGATIVE_Y", "NEGATIVE_Z")
 
 
-def open_scene(path):
-    """Open a .blend, or import any other supported file into an empty scene."""
+def open_scene(path, up_axis=None, forward_axis=None):
+    """Open a .blend, or import any other supported file into an empty scene; the axes
+    (AXES names) override the importer's own defaults (OBJ, FBX, PLY and STL only)."""
     import bpy
 
     path = Path(path)
@@ -46,14 +49,44 @@ def open_scene(path):
                          f"supported: {', '.join(SUFFIXES)}")
     if not path.is_file():
         raise FileNotFoundError(f"{path}: no such file")
+    axes = _axis_options(suffix, up_axis, forward_axis)
     if suffix == ".blend":
         bpy.ops.wm.open_mainfile(filepath=str(path))
         return
     bpy.ops.wm.read_factory_settings(use_empty=True)
     module, name = IMPORTERS[suffix]
-    result = getattr(getattr(bpy.ops, module), name)(filepath=str(path))
+    result = getattr(getattr(bpy.ops, module), name)(filepath=str(path), **axes)
     if "FINISHED" not in result:
         raise ValueError(f"{path}: Blender's importer could not read it")
+
+
+def _axis_options(suffix, up_axis, forward_axis):
+    """The importer's keyword arguments for the axes asked for ({} for its defaults)."""
+    import bpy
+
+    if up_axis is None and forward_axis is None:
+        return {}
+    for axis in (up_axis, forward_axis):
+        if axis is not None and axis not in AXES:
+            raise ValueError(f"{axis!r} is not an axis: one of {', '.join(AXES)}")
+    if suffix in (".blend", ".gltf", ".glb"):
+        raise ValueError(f"a {suffix} file says its own axes: --up-axis and --forward-axis "
+                         "are for .obj, .fbx, .ply and .stl")
+    module, name = IMPORTERS[suffix]
+    if suffix == ".fbx":
+        fbx = {axis: axis.replace("NEGATIVE_", "-") for axis in AXES}
+        options = {"use_manual_orientation": True}
+        keys = ("axis_up", "axis_forward")
+        values = [fbx[a] if a is not None else None for a in (up_axis, forward_axis)]
+    else:
+        options, keys, values = {}, ("up_axis", "forward_axis"), [up_axis, forward_axis]
+    defaults = getattr(getattr(bpy.ops, module), name).get_rna_type().properties
+    values = [v if v is not None else defaults[k].default for k, v in zip(keys, values)]
+    if values[0].lstrip("-").removeprefix("NEGATIVE_") == \
+            values[1].lstrip("-").removeprefix("NEGATIVE_"):
+        raise ValueError(f"the up and forward axes must differ, got {values[0]} and "
+                         f"{values[1]}")
+    return {**options, **dict(zip(keys, values))}
 
 
 def mesh_objects(view_layer, collection=None, names=None, selected_only=False):

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .blender import AXES
 from .blender import SUFFIXES as BLENDER_SUFFIXES
 from .build import build
 from .check import MAX_SAMPLES, SPACING, check, report_maps, walkable_area
@@ -84,6 +85,10 @@ def _parser():
                       "input, named after it)")
     bake.add_argument("--collection", help="only the visible meshes of this collection")
     bake.add_argument("--objects", help="only these objects (comma-separated names)")
+    for axis in ("up", "forward"):
+        bake.add_argument(f"--{axis}-axis", choices=AXES, help=f"the {axis} axis of .obj, "
+                          ".fbx, .ply and .stl inputs (default: the importer's own, as File > "
+                          "Import: Y up, -Z forward for .obj and .fbx; Z up for .ply, .stl)")
     bake.add_argument("--jobs", type=int, help="processes for many inputs (with --scheduler "
                       "local: worker processes, default one per core)")
     bake.add_argument("--doors", choices=DOORS, default="pass",
@@ -194,7 +199,9 @@ def run_bake(args):
     outputs[0].parent.mkdir(parents=True, exist_ok=True)
     names = args.objects.split(",") if args.objects else None
     progress = _progress_style(args, parallel=(args.jobs or 1) > 1 and len(inputs) > 1)
-    tasks = [(str(i), str(o), avatar.to_dict(), args.collection, names, args.doors, progress)
+    axes = (args.up_axis, args.forward_axis)
+    tasks = [(str(i), str(o), avatar.to_dict(), args.collection, names, args.doors, axes,
+              progress)
              for i, o in zip(inputs, outputs)]
     if args.scheduler is not None:
         from .cluster import bake_on_cluster
@@ -241,11 +248,11 @@ def _check_output_file(output):
 
 
 def bake_one(source, target, avatar, collection=None, names=None, doors="pass",
-             progress=None):
+             axes=(None, None), progress=None):
     """Bake one file (in this process); returns the line to report. ``progress``: None,
     or the style of ``_Progress`` to report with."""
     started = time.perf_counter()
-    cells = bake_cells(source, avatar, collection, names, doors, progress)
+    cells = bake_cells(source, avatar, collection, names, doors, axes, progress)
     save(cells, target)
     stats = cells.stats()
     ignored = cells.scene.face_count - len(np.unique(cells.pieces.face))
@@ -254,10 +261,11 @@ def bake_one(source, target, avatar, collection=None, names=None, doors="pass",
             f"{time.perf_counter() - started:.1f} s")
 
 
-def bake_cells(source, avatar, collection=None, names=None, doors="pass", progress=None):
+def bake_cells(source, avatar, collection=None, names=None, doors="pass", axes=(None, None),
+               progress=None):
     """The cell structure of one file (an avatar dict): IFC through ifcopenshell without
-    Blender, everything else through Blender's importers."""
-    scene, count = _scene_of(source, collection, names, doors)
+    Blender, everything else through Blender's importers (``axes``: up, forward)."""
+    scene, count = _scene_of(source, collection, names, doors, axes)
     if scene.face_count == 0:
         raise ValueError(f"{source}: its {count} objects have no faces to bake")
     report = _Progress(f"baking {source}", progress) if progress else None
@@ -277,22 +285,25 @@ def needs_blender(source):
     return not str(source).lower().endswith(".ifc")
 
 
-def _scene_of(source, collection, names, doors):
+def _scene_of(source, collection, names, doors, axes):
     """(SceneMesh, object count) of one input file."""
     if not needs_blender(source):
         if collection is not None or names is not None:
             raise ValueError(f"{source}: --collection and --objects choose Blender objects; "
                              "an IFC file has none (--doors chooses what to leave out)")
+        if axes != (None, None):
+            raise ValueError(f"{source}: an IFC file is Z up: --up-axis and --forward-axis "
+                             "are for .obj, .fbx, .ply and .stl")
         scene = read_ifc(source, doors=doors)
         return scene, len(scene.objects)
     problem = nonfinite_coordinate(source)
     if problem:
         raise ValueError(f"{source}: {problem}: not a finite number (Blender's importer "
                          "would silently make it 0)")
-    return _imported(source, collection, names)
+    return _imported(source, collection, names, axes)
 
 
-def _imported(source, collection, names):
+def _imported(source, collection, names, axes):
     """(SceneMesh, object count) of a file opened or imported by Blender, its importer's
     chatter and tracebacks kept off the terminal; an importer's failure is a ValueError."""
     import bpy
@@ -301,7 +312,7 @@ def _imported(source, collection, names):
 
     with _quiet():
         try:
-            open_scene(source)
+            open_scene(source, *axes)
         except RuntimeError as exc:     # what bpy.ops raise for an importer's error
             message = _one_line(exc).removeprefix("Error: ")
             raise ValueError(f"{source}: Blender could not read it: {message}") from None

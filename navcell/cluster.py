@@ -33,8 +33,8 @@ ENVIRONMENT = (" (the scheduler and the workers must import navcell: start them 
 
 
 def bake_on_cluster(tasks, scheduler, jobs=None, report=None):
-    """Bake the CLI's tasks (source, target, avatar, collection, names, doors, progress:
-    the workers report none) on the Dask
+    """Bake the CLI's tasks (source, target, avatar, collection, names, doors, axes,
+    progress: the workers report none) on the Dask
     scheduler at ``scheduler``, or on a LocalCluster for 'local'; report each file as it
     ends, then a summary table. Returns the exit code: 0, or 1 when any input failed."""
     distributed = require("dask.distributed")
@@ -67,12 +67,12 @@ def _run(client, distributed, tasks, scheduler, report):
     report(f"baking {len(tasks)} input(s) on {scheduler} ({workers} worker(s) now)")
     futures = {}
     run = uuid.uuid4().hex[:8]
-    for source, target, avatar, collection, names, doors, _ in tasks:
+    for source, target, avatar, collection, names, doors, axes, _ in tasks:
         # the input rides in the task itself, so that a task whose worker died (a crash
         # in Blender) can run again on another
         name = Path(source).name
         future = client.submit(bake_task, name, input_files(source), avatar, collection,
-                               names, doors, pure=False,
+                               names, doors, axes, pure=False,
                                key=f"navcell-bake-{name}-{run}-{len(futures)}")
         futures[future] = (source, target)
     results = {}
@@ -128,7 +128,7 @@ def _inside(folder, relative):
     return not Path(relative).is_absolute() and target.is_relative_to(Path(folder).resolve())
 
 
-def bake_task(name, files, avatar, collection, names, doors):
+def bake_task(name, files, avatar, collection, names, doors, axes):
     """On a worker: bake the input ``name`` of ``files``; {'data': .navcell.npz bytes, 'faces',
     'cells', 'seconds', 'worker'}, or {'error': what went wrong} (never raises)."""
     from .cli import bake_cells, needs_blender
@@ -145,7 +145,7 @@ def bake_task(name, files, avatar, collection, names, doors):
                 target.parent.mkdir(parents=True, exist_ok=True)
                 target.write_bytes(data)
             source = str(Path(folder, name))
-            task = (bake_cells, source, avatar, collection, names, doors)
+            task = (bake_cells, source, avatar, collection, names, doors, axes)
             cells = _blender_thread().submit(*task).result() if needs_blender(name) \
                 else bake_cells(*task[1:])
             data = dumps(cells, "npz")

@@ -20,17 +20,23 @@ from navcell.scenes import demo_building
 ROOT = Path(__file__).resolve().parent.parent
 FORMATS = [".obj", ".gltf", ".glb", ".fbx", ".ply", ".stl", ".blend"]
 
-def y_up_stair_obj():
-    """A Y-up OBJ of a floor, three steps climbing along +x and a wall at x = 4 across
-    y in [-3, 0]; OBJ's (x, y, z) is Blender's (x, -z, y), so each point (X, Y, Z) is
-    written as (X, Z, -Y)."""
+def stair_quads():
+    """A floor, three steps climbing along +x and a wall at x = 4 across y in [-3, 0]."""
     quads = [[(-2, -4, 0), (6, -4, 0), (6, 2, 0), (-2, 2, 0)]]
     for i, h in enumerate((0.2, 0.4, 0.6)):
         x0 = 0.3 * i
         quads.append([(x0, -1, h), (x0 + 0.3, -1, h), (x0 + 0.3, 0, h), (x0, 0, h)])
         quads.append([(x0, -1, 0), (x0, 0, 0), (x0, 0, h), (x0, -1, h)])
     quads.append([(4, -3, 0), (4, 0, 0), (4, 0, 2.5), (4, -3, 2.5)])
-    lines = [f"v {x} {z} {-y}" for quad in quads for x, y, z in quad]
+    return quads
+
+
+def y_up_stair_obj(y_up=True):
+    """The stair as a Y-up OBJ: OBJ's (x, y, z) is Blender's (x, -z, y), so each point
+    (X, Y, Z) is written as (X, Z, -Y); or as a Z-up one, as IFC converters write."""
+    quads = stair_quads()
+    lines = [f"v {x} {z} {-y}" if y_up else f"v {x} {y} {z}" for quad in quads
+             for x, y, z in quad]
     lines += [f"f {4 * i + 1} {4 * i + 2} {4 * i + 3} {4 * i + 4}" for i in range(len(quads))]
     return "\n".join(lines) + "\n"
 
@@ -118,6 +124,37 @@ def test_bake_y_up_obj_is_what_blender_imports(stair_obj, tmp_path):
     assert [w[3] for w in walks[0]] == [w[3] for w in walks[1]]
     np.testing.assert_allclose([w[:3] for w in walks[0]], [w[:3] for w in walks[1]],
                                atol=1e-6)
+
+
+@pytest.mark.bpy
+def test_bake_a_z_up_obj_with_its_axes(tmp_path):
+    z_up = tmp_path / "z_up.obj"
+    z_up.write_text(y_up_stair_obj(y_up=False))
+    out = tmp_path / "stair.navcell.npz"
+    done = run_cli("bake", z_up, "-o", out, "--up-axis", "Z", "--forward-axis", "Y")
+    assert done.returncode == 0, done.stderr
+    quads = stair_quads()
+    vertices = [p for quad in quads for p in quad]
+    direct = navcell.build(navcell.SceneMesh(vertices, [[4 * i + k for k in range(4)]
+                                                        for i in range(len(quads))]))
+    for x, y in ((0.15, -0.5), (0.75, -0.5), (2.0, -2.0), (5.0, -1.0)):
+        got, want = navcell.load(out).surfaces_at(x, y), direct.surfaces_at(x, y)
+        assert [z for _, z in got] == pytest.approx([z for _, z in want], abs=1e-6)
+    lying = run_cli("bake", z_up, "-o", out)            # Blender's default: Y up
+    assert lying.returncode == 0, lying.stderr
+    assert navcell.load(out).surfaces_at(0.75, -0.5) != direct.surfaces_at(0.75, -0.5)
+    done = run_cli("bake", z_up, "-o", out, "--up-axis", "Z", "--forward-axis", "NEGATIVE_Z")
+    assert done.returncode == 2 and "the up and forward axes must differ" in done.stderr
+    done = run_cli("bake", z_up, "-o", out, "--up-axis", "W")
+    assert done.returncode == 2 and "invalid choice: 'W'" in done.stderr
+
+
+@pytest.mark.bpy
+def test_axes_are_refused_where_the_file_says_its_own(inputs, tmp_path):
+    for suffix in (".glb", ".blend"):
+        done = run_cli("bake", inputs / f"stair{suffix}", "-o", tmp_path, "--up-axis", "Z")
+        assert done.returncode == 2, done.stderr
+        assert f"a {suffix} file says its own axes" in done.stderr
 
 
 @pytest.mark.bpy

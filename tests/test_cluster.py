@@ -160,7 +160,7 @@ def test_a_gltf_cannot_carry_files_from_outside_its_folder(tmp_path):
     assert set(input_files(gltf)) == {"evil.gltf", "parts/mesh bin.bin"}
     # and a worker writes nothing outside its folder, whatever it is sent
     result = bake_task("x.obj", {"x.obj": b"", "../escaped.txt": b"oops"}, {}, None, None,
-                       "pass")
+                       "pass", (None, None))
     assert "refusing to write '../escaped.txt'" in result["error"]
 
 
