@@ -310,29 +310,10 @@ def face_edges(pieces, ids=None):
 
 
 def _vertical_segments(pieces, ids):
-    """The snapped extreme points of each vertical piece along its horizontal direction."""
-    piece, a, b = pieces.outline(ids)
-    corner = np.column_stack([a, b]).ravel()
-    owner = np.repeat(np.searchsorted(ids, piece), 2)
-    order = np.argsort(owner, kind="stable")
-    corner, owner = corner[order], owner[order]
-    counts = np.bincount(owner, minlength=len(ids))
-    xy = pieces.vertex_xy[corner]
-    first = xy[np.cumsum(counts) - counts]
-    rel = xy - first[owner]
-    far = _first_of_each(-(rel ** 2).sum(axis=1), owner, counts)
-    direction = xy[far] - first
-    s = (rel * direction[owner]).sum(axis=1)
-    lo = corner[_first_of_each(s, owner, counts)]
-    hi = corner[_first_of_each(-s, owner, counts)]
-    snapped = pieces.vertex_snapped
-    return snapped[lo], snapped[hi], ids
-
-
-def _first_of_each(values, owner, counts):
-    """Index (into values) of the smallest value of each owner's contiguous run."""
-    order = np.lexsort((values, owner))
-    return order[np.cumsum(counts) - counts]
+    """The snapped extreme points of each vertical piece (one facet) along its horizontal
+    direction."""
+    lo, hi = pieces.vertical_extremes(pieces.piece_start[ids])
+    return pieces.vertex_snapped[lo], pieces.vertex_snapped[hi], ids
 
 
 class LineTable:

@@ -14,7 +14,7 @@ from .geometry import ROOT_MARGIN
 from .halfedge import Topology, face_edge_refs
 from .nearby import NearIndex
 from .pieces import STEEP, WALKABLE
-from .shapes import make_facet, make_piece
+from .shapes import FacetTable, make_piece
 from .traverse import faces_over
 
 INDEX_BUCKET = 0.25   # scene units: the NearIndex buckets are at least this big
@@ -67,6 +67,7 @@ class CellsBase:
         self._refs_cache = {}
         self._piece_objects = {}
         self._facet_objects = {}
+        self._facet_table = None
         self._steep = {}
         self._index = None
 
@@ -113,10 +114,14 @@ class CellsBase:
     def facet(self, f):
         obj = self._facet_objects.get(f)
         if obj is None:
-            pieces = self.pieces
-            piece = int(np.searchsorted(pieces.piece_start, f, side="right")) - 1
-            obj = self._facet_objects[f] = make_facet(pieces, f, piece)
+            obj = self._facet_objects[f] = self.facet_table().record(f)
         return obj
+
+    def facet_table(self):
+        """The FacetTable the facet records are made from (made on first use)."""
+        if self._facet_table is None:
+            self._facet_table = FacetTable(self.pieces)
+        return self._facet_table
 
     def index(self):
         """The NearIndex of every facet (made on first use)."""

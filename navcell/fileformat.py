@@ -342,7 +342,7 @@ def _structure(settings, version, arrays, counts):
     a = arrays
     starts = a["polygon_start"]
     flat = a["polygon_vertex"].astype(np.int64).tolist()
-    polygons = [flat[s:e] for s, e in zip(starts[:-1].tolist(), starts[1:].tolist())]
+    polygons = tuple(tuple(flat[s:e]) for s, e in zip(starts[:-1].tolist(), starts[1:].tolist()))
     scene = SceneMesh._checked_parts(a["vertices"], polygons, a["object_ids"],
                                      settings.objects)
     pieces = (_pieces_v2 if version >= 2 else _pieces_v1)(a, scene.vertices, grid)

@@ -77,7 +77,7 @@ def _bucket(pieces, size):
     # a vertical facet lies along one segment: its footprint, once
     if vertical.any():
         vf = np.unique(facet[vertical])
-        lo_end, hi_end = _vertical_extremes(pieces, vf)
+        lo_end, hi_end = (pieces.vertex_xy[v] for v in pieces.vertical_extremes(vf))
         keep = ~vertical
         facet, a, b, rows = facet[keep], a[keep], b[keep], rows[keep]
         facet = np.concatenate([facet, vf])
@@ -95,7 +95,7 @@ def _bucket(pieces, size):
     # steep facets: every bucket of the box too (the walker tests whether q is inside)
     steep = np.flatnonzero(pieces.kind == STEEP)
     if len(steep):
-        lo, hi = _facet_boxes(pieces, steep)
+        lo, hi = pieces.facet_boxes(steep)
         c0, c1 = np.floor(lo / size).astype(np.int64), np.floor(hi / size).astype(np.int64)
         span = (c1 - c0 + 1)
         count = span.prod(axis=1)
@@ -119,27 +119,3 @@ def _bucket(pieces, size):
     keys = zip(table[starts, 0].tolist(), table[starts, 1].tolist())
     buckets = dict(zip(keys, zip(starts.tolist(), ends.tolist())))
     return buckets, facet[table[:, 2]].tolist(), rows[table[:, 2]].tolist()
-
-
-def _vertical_extremes(pieces, facets):
-    """The two outline corners of each vertical facet furthest apart along it."""
-    lo, hi = [], []
-    for f in facets.tolist():
-        ends = pieces.facet_edges(f).ravel()
-        xy = pieces.vertex_xy[ends]
-        far = int(np.argmax(((xy - xy[0]) ** 2).sum(axis=1)))
-        direction = xy[far] - xy[0]
-        s = (xy - xy[0]) @ direction
-        lo.append(xy[int(np.argmin(s))])
-        hi.append(xy[int(np.argmax(s))])
-    return np.array(lo).reshape(-1, 2), np.array(hi).reshape(-1, 2)
-
-
-def _facet_boxes(pieces, facets):
-    starts = pieces.edge_start
-    lo, hi = [], []
-    for f in facets.tolist():
-        xy = pieces.vertex_xy[pieces.edge[starts[f]:starts[f + 1]].ravel()]
-        lo.append(xy.min(axis=0))
-        hi.append(xy.max(axis=0))
-    return np.array(lo), np.array(hi)

@@ -112,6 +112,27 @@ class Pieces:
         """The facet of every outline segment."""
         return np.repeat(np.arange(self.facet_count), np.diff(self.edge_start))
 
+    def vertical_extremes(self, facets):
+        """(lo, hi): per vertical facet, the scene vertices of its outline furthest apart
+        along it, in the order of its direction (from its first corner to the furthest)."""
+        counts = 2 * np.diff(self.edge_start)[facets]
+        corner = self.edge[_csr_rows(self.edge_start, facets)].ravel()
+        owner = np.repeat(np.arange(len(facets)), counts)
+        xy = self.vertex_xy[corner]
+        first = xy[np.cumsum(counts) - counts]
+        rel = xy - first[owner]
+        far = _first_of_each(-(rel ** 2).sum(axis=1), owner, counts)
+        s = (rel * (xy[far] - first)[owner]).sum(axis=1)
+        return corner[_first_of_each(s, owner, counts)], corner[_first_of_each(-s, owner, counts)]
+
+    def facet_boxes(self, facets):
+        """(lo, hi): each facet's x, y box in grid units (unsnapped)."""
+        rows = _csr_rows(self.edge_start, facets)
+        xy = self.vertex_xy[self.edge[rows]]                  # (E, 2 ends, 2)
+        starts = np.cumsum(np.diff(self.edge_start)[facets]) - np.diff(self.edge_start)[facets]
+        return (np.minimum.reduceat(xy.min(axis=1), starts, axis=0),
+                np.maximum.reduceat(xy.max(axis=1), starts, axis=0))
+
     def outline(self, ids=None):
         """(piece, a, b) of the outline segments of pieces ``ids`` (default all): a
         walkable piece's facets share the edges between them, which cancel."""
@@ -165,6 +186,12 @@ def _fresh(rows):
 
 def _offsets(counts):
     return np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+
+
+def _first_of_each(values, owner, counts):
+    """Index (into values) of the smallest value of each owner's contiguous run."""
+    order = np.lexsort((values, owner))
+    return order[np.cumsum(counts) - counts]
 
 
 def _csr_rows(starts, ids):

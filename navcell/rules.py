@@ -81,20 +81,27 @@ def height_bounds(f, qx, qy, rad):
     return max(h - spread, f.zmin), min(h + spread, f.zmax)
 
 
-def reach_top(facets, qx, qy, rad, limit):
+def reach_top(facets, qx, qy, rad, limit, hint=None):
     """Rule 5's floor and rule 4's b_r: the highest height <= ``limit`` that any of
     ``facets`` ((facet, segments, inside) of walkable facets) reaches within the disk, and
-    the facet reaching it; (None, None) when none reaches that low."""
-    bounded = []
-    for part in facets:
-        lo, hi = height_bounds(part[0], qx, qy, rad)
-        if lo <= limit:
-            bounded.append((min(hi, limit), part))
-    bounded.sort(key=lambda b: -b[0])
+    the facet reaching it; (None, None) when none reaches that low. ``hint``, the facet
+    likely to win (the floor the body is on), is looked at first: then every facet lower
+    than it is passed over on its height range alone."""
     best, best_facet = None, None
-    for bound, (f, segments, inside) in bounded:
-        if best is not None and bound <= best:
-            break                            # nothing further can reach higher
+    ordered = facets
+    if hint is not None:
+        ordered = [part for part in facets if part[0] is hint]
+        ordered += [part for part in facets if part[0] is not hint]
+    for f, segments, inside in ordered:
+        if f.zmin > limit or (best is not None and f.zmax <= best):
+            continue
+        if not inside:
+            x0, y0, x1, y1 = f.box
+            if qx < x0 - rad or qx > x1 + rad or qy < y0 - rad or qy > y1 + rad:
+                continue
+        lo, hi = height_bounds(f, qx, qy, rad)
+        if lo > limit or (best is not None and hi <= best):
+            continue
         rng = flat_range(f, qx, qy, rad, segments, inside)
         if rng is None or rng[0] > limit:
             continue

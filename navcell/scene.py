@@ -29,7 +29,9 @@ class SceneMesh:
         except TypeError:
             raise WrongType(f"polygons must be a sequence of vertex-index sequences, got "
                             f"{polygons!r:.80}") from None
-        polys = [_checked_polygon(i, p, len(verts)) for i, p in enumerate(items)]
+        # tuples of ints: the garbage collector stops looking at them (a scene's faces
+        # would otherwise lengthen every full collection during a walk)
+        polys = tuple(_checked_polygon(i, p, len(verts)) for i, p in enumerate(items))
         self.vertices = verts
         self.polygons = polys
         self.object_ids = _checked_object_ids(object_ids, len(polys))
@@ -58,7 +60,8 @@ class SceneMesh:
 
     @classmethod
     def _checked_parts(cls, vertices, polygons, object_ids, objects):
-        """A scene from parts already checked: no per-polygon work."""
+        """A scene from parts already checked (``polygons`` a tuple of tuples): no
+        per-polygon work."""
         scene = cls.__new__(cls)
         scene.vertices, scene.polygons, scene.object_ids = vertices, polygons, object_ids
         scene.objects = objects
@@ -69,7 +72,7 @@ class SceneMesh:
         """This scene and one more object after it: its faces continue the face indices."""
         part = SceneMesh(vertices, polygons)
         offset = len(self.vertices)
-        shifted = [[v + offset for v in poly] for poly in part.polygons]
+        shifted = tuple(tuple(v + offset for v in poly) for poly in part.polygons)
         ids = np.full(len(shifted), integer("with_object", "object_id", object_id),
                       dtype=np.int64)
         return SceneMesh._checked_parts(np.vstack([self.vertices, part.vertices]),
@@ -91,7 +94,8 @@ class SceneMesh:
         new_index = np.cumsum(used) - 1
         objects = {k: v for k, v in self.objects.items() if k != operator.index(object_id)}
         return SceneMesh._checked_parts(self.vertices[used],
-                                        [new_index[p].tolist() for p in polygons],
+                                        tuple(tuple(new_index[list(p)].tolist())
+                                              for p in polygons),
                                         self.object_ids[keep], objects)
 
 
@@ -165,7 +169,7 @@ def _checked_polygon(index, polygon, vertex_count):
                 f"polygon {index} uses vertex index {v}, outside 0..{vertex_count - 1}")
     if len(set(poly)) != len(poly):
         raise ValueError(f"polygon {index} repeats a vertex index: {poly}")
-    return poly
+    return tuple(poly)
 
 
 def _checked_object_ids(object_ids, count):

@@ -9,6 +9,8 @@ there.
 
 import math
 
+import numpy as np
+
 from .pieces import VERTICAL, WALKABLE
 
 LOOKUP_FACETS = 4      # a patch with more facets than this finds them through buckets
@@ -132,58 +134,101 @@ def make_piece(pieces, i, facet):
     return p
 
 
-def make_facet(pieces, f, piece):
-    """The record of facet f (of piece ``piece``)."""
-    ends = pieces.facet_edges(f)
-    face = int(pieces.face[pieces.face_start[f]])
-    if pieces.kind[f] == VERTICAL:
-        return _vertical(f, piece, face, pieces.vertex_xy[ends], pieces.vertex_z[ends])
-    return _flat(f, piece, face, pieces.kind[f] == WALKABLE, pieces.plane[f],
-                 pieces.vertex_snapped[ends], pieces.grid)
+class FacetTable:
+    """The fields of every facet's record, worked out for all facets at once with numpy
+    and kept as plain Python values, so that making a record is a few look-ups (the walk
+    meets facets by the thousand in a detailed model)."""
+
+    def __init__(self, pieces):
+        self.kind = pieces.kind.tolist()
+        self.face = pieces.face[pieces.face_start[:-1]].tolist()
+        self.piece = pieces.facet_piece().tolist()
+        self.start = pieces.edge_start.tolist()
+        counts = np.diff(pieces.edge_start)
+        owner = pieces.edge_facet()
+        starts = pieces.edge_start[:-1]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            self._flat(pieces, counts, owner, starts)
+            self._vertical(pieces, counts, owner, starts)
+
+    def _flat(self, pieces, counts, owner, starts):
+        snapped = pieces.vertex_snapped[pieces.edge]                 # (E, 2 ends, 2)
+        lo = np.minimum.reduceat(snapped.min(axis=1), starts, axis=0)
+        hi = np.maximum.reduceat(snapped.max(axis=1), starts, axis=0)
+        x0, y0 = (lo[:, 0] + hi[:, 0]) / 2, (lo[:, 1] + hi[:, 1]) / 2
+        nx, ny, nz, d = pieces.plane.T
+        scale = pieces.grid.scale
+        gx, gy = -nx / nz / scale, -ny / nz / scale
+        wx, wy = pieces.grid.to_world(x0, y0)          # the plane n . p = d, at the box centre
+        z0 = (d - nx * wx - ny * wy) / nz
+        z = z0[owner, None] + gx[owner, None] * (snapped[:, :, 0] - x0[owner, None]) + \
+            gy[owner, None] * (snapped[:, :, 1] - y0[owner, None])
+        self.x0, self.y0, self.z0 = x0.tolist(), y0.tolist(), z0.tolist()
+        self.gx, self.gy = gx.tolist(), gy.tolist()
+        self.slope = np.hypot(gx, gy).tolist()     # world height per grid unit, steepest way
+        self.nz = np.abs(nz).tolist()
+        self.zmin = np.minimum.reduceat(z.min(axis=1), starts).tolist()
+        self.zmax = np.maximum.reduceat(z.max(axis=1), starts).tolist()
+        self.box = list(map(tuple, np.column_stack([lo, hi]).tolist()))
+        self.segments = list(map(tuple, snapped.reshape(-1, 4).tolist()))
+
+    def _vertical(self, pieces, counts, owner, starts):
+        """Along each vertical facet from its first corner toward the one furthest from it:
+        (s, z) segments, the s and z it spans, its box."""
+        xy = pieces.vertex_xy[pieces.edge]                           # (E, 2 ends, 2)
+        z = pieces.vertex_z[pieces.edge]
+        first = xy[starts, 0]
+        rel = xy - first[owner, None]
+        far_rel = rel.reshape(-1, 2)[_furthest(-(rel ** 2).sum(axis=2).ravel(), owner, counts)]
+        length = np.hypot(far_rel[:, 0], far_rel[:, 1])
+        ux = np.where(length > 0, far_rel[:, 0] / length, 1.0)
+        uy = np.where(length > 0, far_rel[:, 1] / length, 0.0)
+        along = rel[:, :, 0] * ux[owner, None] + rel[:, :, 1] * uy[owner, None]
+        smin = np.minimum.reduceat(along.min(axis=1), starts)
+        smax = np.maximum.reduceat(along.max(axis=1), starts)
+        ends_x = first[:, 0, None] + ux[:, None] * np.column_stack([smin, smax])
+        ends_y = first[:, 1, None] + uy[:, None] * np.column_stack([smin, smax])
+        self.wall_x0, self.wall_y0 = first[:, 0].tolist(), first[:, 1].tolist()
+        self.ux, self.uy = ux.tolist(), uy.tolist()
+        self.smin, self.smax = smin.tolist(), smax.tolist()
+        self.wall_zmin = np.minimum.reduceat(z.min(axis=1), starts).tolist()
+        self.wall_zmax = np.maximum.reduceat(z.max(axis=1), starts).tolist()
+        self.wall_box = list(map(tuple, np.column_stack([
+            ends_x.min(axis=1), ends_y.min(axis=1), ends_x.max(axis=1),
+            ends_y.max(axis=1)]).tolist()))
+        self.wall_segments = list(map(tuple, np.column_stack([
+            along[:, 0], z[:, 0], along[:, 1], z[:, 1]]).tolist()))
+
+    def record(self, f):
+        """The record of facet f."""
+        rows = slice(self.start[f], self.start[f + 1])
+        if self.kind[f] == VERTICAL:
+            r = VerticalFacet()
+            r.x0, r.y0, r.ux, r.uy = self.wall_x0[f], self.wall_y0[f], self.ux[f], self.uy[f]
+            r.segments = tuple(self.wall_segments[rows])
+            r.zmin, r.zmax = self.wall_zmin[f], self.wall_zmax[f]
+            r.smin, r.smax, r.box = self.smin[f], self.smax[f], self.wall_box[f]
+        else:
+            r = Facet()
+            r.walkable = self.kind[f] == WALKABLE
+            r.x0, r.y0, r.z0, r.gx, r.gy = self.x0[f], self.y0[f], self.z0[f], self.gx[f], \
+                self.gy[f]
+            r.slope, r.nz, r.zmin, r.zmax = self.slope[f], self.nz[f], self.zmin[f], \
+                self.zmax[f]
+            r.segments = tuple(self.segments[rows])
+            r.box = self.box[f]
+        r.index, r.piece, r.face = f, self.piece[f], self.face[f]
+        return r
 
 
-def _flat(index, piece, face, walkable, plane, snapped, grid):
-    """``snapped``: (E, 2, 2) outline segment ends in whole grid units."""
-    f = Facet()
-    f.index, f.piece, f.face, f.walkable = index, piece, face, bool(walkable)
-    (nx, ny, nz), d = (float(v) for v in plane[:3]), float(plane[3])
-    corners = snapped.reshape(-1, 2)
-    lo, hi = corners.min(axis=0), corners.max(axis=0)
-    f.x0, f.y0 = float((lo[0] + hi[0]) / 2), float((lo[1] + hi[1]) / 2)
-    scale = grid.scale
-    f.gx, f.gy = -nx / nz / scale, -ny / nz / scale
-    f.slope = math.hypot(f.gx, f.gy)            # world height per grid unit, steepest way
-    f.nz = abs(nz)
-    wx, wy = grid.to_world(f.x0, f.y0)           # the plane n . p = d, at the box centre
-    f.z0 = (d - nx * wx - ny * wy) / nz
-    z = f.z0 + f.gx * (corners[:, 0] - f.x0) + f.gy * (corners[:, 1] - f.y0)
-    f.zmin, f.zmax = float(z.min()), float(z.max())
-    f.segments = tuple(tuple(row) for row in snapped.reshape(-1, 4).tolist())
-    f.box = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
-    return f
-
-
-def _vertical(index, piece, face, xy, z):
-    """``xy`` (E, 2, 2) and ``z`` (E, 2): outline segment ends, unsnapped."""
+def _furthest(values, owner, counts):
+    """Per owner, the position (into the (E * 2) corners) of its smallest value: the corner
+    of each facet furthest from its first, the first of equals."""
     import numpy as np
 
-    f = VerticalFacet()
-    f.index, f.piece, f.face = index, piece, face
-    corners = xy.reshape(-1, 2)
-    far = int(np.argmax(((corners - corners[0]) ** 2).sum(axis=1)))
-    d = corners[far] - corners[0]
-    length = math.hypot(*d)
-    ux, uy = (d / length) if length > 0 else (1.0, 0.0)
-    s = ((corners - corners[0]) @ np.array([ux, uy])).reshape(-1, 2)
-    f.x0, f.y0 = float(corners[0, 0]), float(corners[0, 1])
-    f.ux, f.uy = float(ux), float(uy)
-    f.segments = tuple((sa, za, sb, zb) for (sa, sb), (za, zb) in zip(s.tolist(), z.tolist()))
-    f.zmin, f.zmax = float(z.min()), float(z.max())
-    f.smin, f.smax = float(s.min()), float(s.max())
-    ends = [(f.x0 + f.ux * v, f.y0 + f.uy * v) for v in (f.smin, f.smax)]
-    f.box = (min(e[0] for e in ends), min(e[1] for e in ends), max(e[0] for e in ends),
-             max(e[1] for e in ends))
-    return f
+    corner_owner = np.repeat(owner, 2)
+    order = np.lexsort((values, corner_owner))
+    return order[np.cumsum(2 * counts) - 2 * counts]
 
 
 # ----- plane geometry on outlines (segments (ax, ay, bx, by)) -------------------------------

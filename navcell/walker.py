@@ -28,7 +28,7 @@ from .traverse import MAX_CROSSINGS, UNRESOLVED, contains, crossing, exit_of
 
 EPS_H = 1e-9          # height noise: a face must rise more than this to take over the floor
 EQUAL_H = 0.001       # RULES.md: heights within this are equal (no step, no fall)
-REFINE = 1e-5         # world units: how close a stop is pinned down
+REFINE = 1e-3         # world units: how close a stop is pinned down
 BACKOFF = 1e-6        # world units: a stopped body stands this far short of the stop
 SAMPLE = 0.25         # radii between the samples of a body's move
 SAFE_REACH = 2.0      # radii: the most a safe disk may span
@@ -36,6 +36,7 @@ NEAR_CACHE = 4096     # squares of near facets a walker keeps
 NEAR_REACH = (0.125, 0.5, SAFE_REACH)   # radii beyond the radius each near list covers
 NEAR_SQUARE = (0.5, 1.0, 2.0)           # radii: the squares near lists are kept for
 MAX_SLIDES = 4
+CROWDED = 64          # facets near q beyond which a safe disk is not widened
 
 
 class Stop:
@@ -159,6 +160,9 @@ class Walker:
         self._near_cache = {}
         self._placed = False
         self._version = cells.version
+        cells.facet_table()      # made now rather than in the first move that needs them
+        if avatar.radius > 0:
+            cells.index()
         self.rises = []          # (from, to) of each step up the last move took
 
     def _use_grid(self, grid):
@@ -760,9 +764,11 @@ class Walker:
         return stop
 
     def _near(self, qx, qy, level=0):
-        """[(facet, its outline segments near, registered by its box)] of the facets that
-        may come within the radius and NEAR_REACH[level] radii more of q, from the index,
-        kept per square of the walk so that neighbouring samples share it."""
+        """(facets, their outline segments near, whether registered by their box): three
+        tuples, of the facets that may come within the radius and NEAR_REACH[level] radii
+        more of q, from the index, kept per square of the walk so that neighbouring
+        samples share it (as tuples of plain values, which the garbage collector soon
+        stops looking at: a walk's caches do not lengthen its pauses)."""
         r = self._radius
         size = r * NEAR_SQUARE[level]
         key = (level, math.floor(qx / size), math.floor(qy / size))
@@ -778,7 +784,7 @@ class Walker:
                 f = facet(fid)
                 found.append((f, _near_segments(f, parts), -1 in parts and not f.vertical))
             found.sort(key=lambda e: (e[0].face, e[0].index))
-            found = self._near_cache[key] = tuple(found)
+            found = self._near_cache[key] = tuple(zip(*found)) if found else ((), (), ())
         return found
 
     def _body_parts(self, qx, qy):
@@ -788,7 +794,7 @@ class Walker:
         over = [p.facet_at(qx, qy) for p in self._objects]
         over_ids = {f.index for f in over}
         parts, seen = [], set()
-        for f, segments, by_box in self._near(qx, qy):
+        for f, segments, by_box in zip(*self._near(qx, qy)):
             x0, y0, x1, y1 = f.box
             if qx < x0 - r or qx > x1 + r or qy < y0 - r or qy > y1 + r:
                 continue
@@ -861,7 +867,7 @@ class Walker:
         kept = held or {}
         parts = self._body_parts(qx, qy)
         walk = [part for part in parts if self._is_floor(part[0])]
-        z, floor = rules.reach_top(walk, qx, qy, foot, z_prev + self._step)
+        z, floor = rules.reach_top(walk, qx, qy, foot, z_prev + self._step, self._floor)
         teleported = False
         if z is None:
             if not self._leave:
@@ -873,7 +879,7 @@ class Walker:
         if self._drop is not None and z_prev - z > self._drop:
             return _Sample(z_prev, None, math.inf, self._edge_stop(qx, qy, "drop"), kept)
         base = max(z_prev, z)
-        top = rules.reach_top(walk, qx, qy, r, base + self._step)[0]
+        top = rules.reach_top(walk, qx, qy, r, base + self._step, floor)[0]
         base_r = base if top is None or top < base else top
         if only is not None:
             parts = [part for part in parts if part[0] in only]
@@ -947,12 +953,15 @@ class Walker:
             return
         for level in range(len(NEAR_REACH)):
             reach = NEAR_REACH[level] * self._radius
-            room = self._room(qx, qy, sample, reach, self._near(qx, qy, level))
+            near = self._near(qx, qy, level)
+            room = self._room(qx, qy, sample, reach, near)
             if room < reach:
                 if room >= reach / 4:
                     self._safe = (self._cell, sample.floor, qx, qy, room * 0.999)
                 return
             self._safe = (self._cell, sample.floor, qx, qy, room * 0.999)
+            if len(near[0]) > CROWDED:
+                return          # a wider look would meet thousands: keep the disk small
 
     def _room(self, qx, qy, sample, reach, near):
         """How far (up to ``reach``) the body may go from q before a facet could come
@@ -969,7 +978,7 @@ class Walker:
             if f is not floor and f.zmax > floor_lo and f.zmin < band_hi:
                 return 0.0
         room = reach
-        for f, segments, by_box in near:
+        for f, segments, by_box in zip(*near):
             x0, y0, x1, y1 = f.box
             if max(x0 - qx, qx - x1, y0 - qy, qy - y1) - r >= room:
                 continue                       # too far to matter, whatever it is
@@ -1015,7 +1024,7 @@ def _near_segments(f, registered):
         return ()
     if -1 in registered:
         return f.segments
-    return [f.segments[k] for k in registered]
+    return tuple(f.segments[k] for k in sorted(registered))
 
 
 def _outline_gap(segments, qx, qy):

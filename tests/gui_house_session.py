@@ -66,8 +66,7 @@ def pick_door():
             start = centre - back * sign * through
             target = centre + AHEAD * sign * through
             placed = walker.place(start.x, start.y, low.z + 0.3)
-            if placed.face < 0 or not walker.fits() or not indoors(cells, start.x, start.y,
-                                                                  placed.z):
+            if placed.face < 0 or not indoors(cells, start.x, start.y, placed.z):
                 continue
             step = walker.move(target.x, target.y, slide=False)
             if step.event != "blocked" and math.hypot(step.x - target.x, step.y - target.y) \
