@@ -36,8 +36,7 @@ def scenes(sizes):
 
 def scene_bytes(scene):
     """The scene's own arrays: float64 vertices, int64 indices and polygon offsets."""
-    indices = sum(len(p) for p in scene.polygons)
-    return scene.vertices.nbytes + 8 * indices + 8 * (len(scene.polygons) + 1)
+    return scene.vertices.nbytes + 8 * len(scene.corners) + 8 * (scene.face_count + 1)
 
 
 def tour(walker, scene, rng):
@@ -95,7 +94,7 @@ def blender_costs(scene, rng):
     except ImportError:
         return None
     verts = scene.vertices.tolist()
-    polys = scene.polygons
+    polys = scene.polygons.tolist()
     started = time.perf_counter()
     tree = BVHTree.FromPolygons(verts, polys)
     from_polygons = time.perf_counter() - started

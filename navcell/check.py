@@ -229,9 +229,9 @@ def reachable(cells, start, avatar=None, spacing=SPACING, progress=None):
     report(0.4)
     pairs = _judge_samples(samples, parts, avatar, grid)
     report(0.7)
-    src, dst = _links(samples, parts, pairs, grid, avatar)
-    report(0.8)
     first = _start_sample(cells, avatar, samples, grid, start)
+    src, dst = _links(samples, parts, pairs, grid, avatar, first)
+    report(0.8)
     reached = _spread(len(samples), src, dst, first)
     rise = samples.z[dst] - samples.z[src]
     taken = reached[src] & (rise > 1e-6) & (samples.piece[dst] != samples.piece[src])
@@ -712,17 +712,20 @@ def _raised_floors(samples, parts, avatar, grid, sample, part):
     return raised
 
 
-def _links(samples, parts, pairs, grid, avatar):
-    """(from, to) samples: a body on ``from`` stepping to the neighbouring point takes
-    ``to`` as its floor (rule 1, and 2's drop), may stand there, and nothing stops it on
-    the way."""
+def _links(samples, parts, pairs, grid, avatar, start):
+    """(from, to) samples: a body on ``from`` (standable, or the ``start`` sample, where
+    it may be held) stepping to the neighbouring point takes ``to`` as its floor (rule 1,
+    and 2's drop), may stand there, and nothing stops it on the way."""
     src, dst = [], []
     n = len(samples)
-    rows = np.arange(n)
+    from_here = samples.standable.copy()
+    if start is not None:
+        from_here[start] = True
+    rows = np.flatnonzero(from_here)
     piece = samples.piece
     limit = samples.z + avatar.step_height
     for di, dj in NEIGHBOURS:
-        first, count = samples.at(samples.i + di, samples.j + dj)
+        first, count = samples.at(samples.i[rows] + di, samples.j[rows] + dj)
         # the highest sample there at most a step above (samples at a point go up in z),
         # or on the same piece: along a ramp the floor rises continuously, not in steps
         owner = np.repeat(rows, count)
@@ -730,8 +733,8 @@ def _links(samples, parts, pairs, grid, avatar):
         ok = (samples.z[cand] <= limit[owner]) | (piece[cand] == piece[owner])
         best = np.full(n, -1, dtype=np.int64)
         np.maximum.at(best, owner[ok], cand[ok])
-        has = best >= 0
-        a, b = rows[has], best[has]
+        a = rows[best[rows] >= 0]
+        b = best[a]
         keep = samples.standable[b]
         if avatar.max_drop is not None:
             keep &= samples.z[a] - samples.z[b] <= avatar.max_drop
@@ -913,12 +916,23 @@ def _near_reached(reach, rows, steps):
     """Of the samples ``rows``: those within ``steps`` grid points of a reached sample at
     about their height."""
     s = reach.floor
+    # first by grid points alone: those within the steps of a reached sample's point
+    table = s.table
+    reached = np.zeros(table.shape, dtype=bool)
+    a, b, _ = table.cell(s.i[reach.reached_mask], s.j[reach.reached_mask])
+    reached[a, b] = True
+    around = reached.copy()
+    for src, dst in _offsets(table.shape, steps):
+        around[dst] |= reached[src]
+    a, b, inside = table.cell(s.i[rows], s.j[rows])
+    rows = rows[inside & around[a, b]]
     near = reach.reached_mask[rows]
     for di in range(-steps, steps + 1):
         for dj in range(-steps, steps + 1):
-            first, count = s.at(s.i[rows] + di, s.j[rows] + dj)
+            left = np.flatnonzero(~near)        # those not found near yet
+            first, count = s.at(s.i[rows[left]] + di, s.j[rows[left]] + dj)
             cand = np.repeat(first, count) + ranks(count)
-            owner = np.repeat(np.arange(len(rows)), count)
+            owner = np.repeat(left, count)
             ok = reach.reached_mask[cand] & \
                 (np.abs(s.z[cand] - s.z[rows[owner]]) <= reach.avatar.step_height)
             near[owner[ok]] = True

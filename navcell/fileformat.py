@@ -340,11 +340,8 @@ def _structure(settings, version, arrays, counts):
     grid = settings.grid
     validate(Record(arrays, counts, grid, version))
     a = arrays
-    starts = a["polygon_start"]
-    flat = a["polygon_vertex"].astype(np.int64).tolist()
-    polygons = tuple(tuple(flat[s:e]) for s, e in zip(starts[:-1].tolist(), starts[1:].tolist()))
-    scene = SceneMesh._checked_parts(a["vertices"], polygons, a["object_ids"],
-                                     settings.objects)
+    scene = SceneMesh._checked_parts(a["vertices"], a["polygon_start"], a["polygon_vertex"],
+                                     a["object_ids"], settings.objects)
     pieces = (_pieces_v2 if version >= 2 else _pieces_v1)(a, scene.vertices, grid)
     topology = Topology(origin=a["halfedge_origin"], twin=a["halfedge_twin"],
                         edge=a["halfedge_edge"], cell_start=a["cell_start"],

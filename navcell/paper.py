@@ -86,7 +86,7 @@ def figure_7(built):
 def figure_8(built):
     faces = np.array([s["faces"] for _, _, s in built], dtype=float)
     cells = np.array([s["cells"] for _, _, s in built], dtype=float)
-    face_edges = np.array([sum(len(p) for p in scene.polygons) for scene, _, _ in built],
+    face_edges = np.array([len(scene.corners) for scene, _, _ in built],
                           dtype=float)
     cell_edges = np.array([s["cell_edges"] for _, _, s in built], dtype=float)
     rows = []

@@ -4,7 +4,7 @@ import itertools
 import math
 import numbers
 import operator
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields, replace
 
 import numpy as np
@@ -14,12 +14,51 @@ from .arguments import MAX_COORDINATE, WrongType, integer
 MIN_RADIUS = 0.001   # RULES.md: a radius is 0 or at least this (smaller models nothing)
 
 
+class Polygons(Sequence):
+    """A scene's polygons, read-only, over its corner arrays: item i is polygon i's vertex
+    indices (an int64 array, so ``vertices[polygons[i]]`` gives its corners). One object,
+    not a list per face: the garbage collector has nothing to look at during a walk."""
+
+    __slots__ = ("_start", "_corners")
+    __hash__ = None
+
+    def __init__(self, start, corners):
+        self._start, self._corners = start, corners
+
+    def __len__(self):
+        return len(self._start) - 1
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return [self[k] for k in range(*i.indices(len(self)))]
+        k = operator.index(i)
+        if k < 0:
+            k += len(self)
+        if not 0 <= k < len(self):
+            raise IndexError(f"polygon {i} of {len(self)}")
+        return self._corners[self._start[k]:self._start[k + 1]]
+
+    def __eq__(self, other):
+        try:
+            return len(self) == len(other) and all(
+                len(a) == len(b) and np.array_equal(a, b) for a, b in zip(self, other))
+        except TypeError:
+            return NotImplemented
+
+    def tolist(self):
+        """The polygons as lists of ints (what Blender's mathutils and bpy take)."""
+        flat = self._corners.tolist()
+        ends = self._start.tolist()
+        return [flat[a:b] for a, b in zip(ends[:-1], ends[1:])]
+
+
 class SceneMesh:
     """World-space vertices and n-gon polygons, as Blender keeps them.
 
     ``object_ids`` says which object each face belongs to (all 0 when omitted).
     ``objects`` optionally describes them: {object_id: {"name": ..., "ifc_class": ...,
-    "global_id": ...}} (string fields; a file keeps them, docs/FORMAT.md).
+    "global_id": ...}} (string fields; a file keeps them, docs/FORMAT.md). The polygons
+    are kept as arrays (CSR: ``corner_start``, ``corners``); ``polygons`` reads them.
     """
 
     def __init__(self, vertices, polygons, object_ids=None, objects=None):
@@ -29,56 +68,51 @@ class SceneMesh:
         except TypeError:
             raise WrongType(f"polygons must be a sequence of vertex-index sequences, got "
                             f"{polygons!r:.80}") from None
-        # tuples of ints: the garbage collector stops looking at them (a scene's faces
-        # would otherwise lengthen every full collection during a walk)
-        polys = tuple(_checked_polygon(i, p, len(verts)) for i, p in enumerate(items))
-        self.vertices = verts
-        self.polygons = polys
-        self.object_ids = _checked_object_ids(object_ids, len(polys))
-        self.objects = checked_objects(objects)
-        self._set_corners()
+        polys = [_checked_polygon(i, p, len(verts)) for i, p in enumerate(items)]
+        lengths = np.fromiter(map(len, polys), np.int64, len(polys))
+        corners = np.fromiter(itertools.chain.from_iterable(polys), np.int64,
+                              int(lengths.sum()))
+        self._set(verts, np.concatenate([[0], np.cumsum(lengths)]), corners,
+                  _checked_object_ids(object_ids, len(polys)), checked_objects(objects))
         _check_grid_resolution(self)
 
-    def _set_corners(self):
-        """The polygons as arrays too (CSR: ``corner_start``, ``corners``) and their boxes,
-        made once here so that builds do not walk the Python lists again."""
-        lengths = np.fromiter(map(len, self.polygons), np.int64, len(self.polygons))
-        self.corner_start = np.concatenate([[0], np.cumsum(lengths)])
-        self.corners = np.fromiter(itertools.chain.from_iterable(self.polygons), np.int64,
-                                   int(self.corner_start[-1]))
+    def _set(self, vertices, corner_start, corners, object_ids, objects):
+        self.vertices, self.object_ids, self.objects = vertices, object_ids, objects
+        self.corner_start, self.corners = corner_start, corners
         # each face's x, y bounding box: where an incremental build looks for faces
-        if len(self.polygons):
-            corner_xy = self.vertices[self.corners, :2]
-            self.face_lo = np.minimum.reduceat(corner_xy, self.corner_start[:-1])
-            self.face_hi = np.maximum.reduceat(corner_xy, self.corner_start[:-1])
+        if len(corner_start) > 1:
+            corner_xy = vertices[corners, :2]
+            self.face_lo = np.minimum.reduceat(corner_xy, corner_start[:-1])
+            self.face_hi = np.maximum.reduceat(corner_xy, corner_start[:-1])
         else:
             self.face_lo = self.face_hi = np.zeros((0, 2))
 
     @property
+    def polygons(self):
+        return Polygons(self.corner_start, self.corners)
+
+    @property
     def face_count(self):
-        return len(self.polygons)
+        return len(self.corner_start) - 1
 
     @classmethod
-    def _checked_parts(cls, vertices, polygons, object_ids, objects):
-        """A scene from parts already checked (``polygons`` a tuple of tuples): no
-        per-polygon work."""
+    def _checked_parts(cls, vertices, corner_start, corners, object_ids, objects):
+        """A scene from arrays already checked: no per-polygon work."""
         scene = cls.__new__(cls)
-        scene.vertices, scene.polygons, scene.object_ids = vertices, polygons, object_ids
-        scene.objects = objects
-        scene._set_corners()
+        scene._set(vertices, np.asarray(corner_start, dtype=np.int64),
+                   np.asarray(corners, dtype=np.int64), object_ids, objects)
         return scene
 
     def with_object(self, object_id, vertices, polygons):
         """This scene and one more object after it: its faces continue the face indices."""
         part = SceneMesh(vertices, polygons)
-        offset = len(self.vertices)
-        shifted = tuple(tuple(v + offset for v in poly) for poly in part.polygons)
-        ids = np.full(len(shifted), integer("with_object", "object_id", object_id),
+        ids = np.full(part.face_count, integer("with_object", "object_id", object_id),
                       dtype=np.int64)
-        return SceneMesh._checked_parts(np.vstack([self.vertices, part.vertices]),
-                                        self.polygons + shifted,
-                                        np.concatenate([self.object_ids, ids]),
-                                        self.objects)
+        return SceneMesh._checked_parts(
+            np.vstack([self.vertices, part.vertices]),
+            np.concatenate([self.corner_start[:-1], part.corner_start + len(self.corners)]),
+            np.concatenate([self.corners, part.corners + len(self.vertices)]),
+            np.concatenate([self.object_ids, ids]), self.objects)
 
     def without_object(self, object_id):
         """This scene without the faces of ``object_id``; later faces move up, unused
@@ -87,16 +121,15 @@ class SceneMesh:
         if keep.all():
             known = ", ".join(map(str, np.unique(self.object_ids).tolist()))
             raise ValueError(f"no faces belong to object {object_id} (objects: {known})")
-        polygons = [p for p, k in zip(self.polygons, keep.tolist()) if k]
+        counts = np.diff(self.corner_start)
+        corners = self.corners[np.repeat(keep, counts)]
         used = np.zeros(len(self.vertices), dtype=bool)
-        for poly in polygons:
-            used[poly] = True
-        new_index = np.cumsum(used) - 1
+        used[corners] = True
         objects = {k: v for k, v in self.objects.items() if k != operator.index(object_id)}
         return SceneMesh._checked_parts(self.vertices[used],
-                                        tuple(tuple(new_index[list(p)].tolist())
-                                              for p in polygons),
-                                        self.object_ids[keep], objects)
+                                        np.concatenate([[0], np.cumsum(counts[keep])]),
+                                        (np.cumsum(used) - 1)[corners], self.object_ids[keep],
+                                        objects)
 
 
 def checked_objects(objects):
@@ -169,7 +202,7 @@ def _checked_polygon(index, polygon, vertex_count):
                 f"polygon {index} uses vertex index {v}, outside 0..{vertex_count - 1}")
     if len(set(poly)) != len(poly):
         raise ValueError(f"polygon {index} repeats a vertex index: {poly}")
-    return tuple(poly)
+    return poly
 
 
 def _checked_object_ids(object_ids, count):
