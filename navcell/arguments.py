@@ -92,18 +92,6 @@ def _walker_point(where, grid, x, y):
             f"{grid.origin_y:.6g}) (2^40 grid units of 1/{grid.scale:g})")
 
 
-def build_arguments(scene, avatar, incremental, progress):
-    """Check the arguments of ``navcell.build``."""
-    from .scene import Avatar, SceneMesh
-
-    if not isinstance(scene, SceneMesh):
-        raise WrongType(f"build: scene must be a navcell.SceneMesh, got {_kind(scene)}")
-    if avatar is not None and not isinstance(avatar, Avatar):
-        raise WrongType(f"build: avatar must be a navcell.Avatar or None, got {_kind(avatar)}")
-    flag("build", "incremental", incremental)
-    if progress is not None and not callable(progress):
-        raise WrongType(f"build: progress must be a function or None, got {_kind(progress)}")
-
-
-def _kind(value):
+def described(value):
+    """A value as an error message shows it: its type and a short repr."""
     return "None" if value is None else f"{type(value).__name__} {value!r:.60}"

@@ -14,6 +14,7 @@ import numpy as np
 
 from .build import build
 from .objfile import read_obj
+from .paper import main as paper_tables
 from .scene import Avatar
 from .scenes import random_boxes
 from .walker import Walker
@@ -130,8 +131,6 @@ def main(argv=None):
                         help="random-box scene sizes in faces (default: 1k 10k 100k)")
     args = parser.parse_args(argv)
     if args.what == "paper":
-        from .paper import main as paper_tables
-
         paper_tables()
         return
     rng = np.random.default_rng(1)

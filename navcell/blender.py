@@ -6,6 +6,7 @@ The only module of ``navcell`` that uses bpy, and it imports bpy inside its func
 and by the add-on's operators.
 """
 
+import hashlib
 import os
 import re
 from pathlib import Path
@@ -13,7 +14,9 @@ from pathlib import Path
 import numpy as np
 
 from . import stored
+from .build import build
 from .scene import SceneMesh
+from .walker import Walker
 
 # Bonsai names an IFC product's object "{class}/{Name}" ("IfcDoor/M_Single-Flush:..."),
 # other IFC importers put the class in the name too; IfcConvert's OBJ names its groups
@@ -173,8 +176,6 @@ def _evaluated(obj, depsgraph):
 
 
 def _digest(verts, polys, matrix):
-    import hashlib
-
     digest = hashlib.sha1(verts.tobytes())
     for p in polys:
         digest.update(p.tobytes())
@@ -188,9 +189,6 @@ def write_demo_files(scene, avatar, preset, start, folder):
     ``start`` (x, y) looking along +y; and ``folder``/demo.glb of the same objects and
     camera. Returns the two paths. ImportError when bpy is not installed."""
     import bpy
-
-    from .build import build
-    from .walker import Walker
 
     bpy.ops.wm.read_factory_settings(use_empty=True)
     blender_scene = bpy.context.scene

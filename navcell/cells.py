@@ -10,11 +10,12 @@ import time
 
 import numpy as np
 
+from .bsp import Partition
 from .geometry import ROOT_MARGIN
 from .halfedge import Topology, face_edge_refs
 from .nearby import NearIndex
 from .pieces import STEEP, WALKABLE
-from .shapes import FacetTable, make_piece
+from .shapes import FacetTable, distance_to, inside, make_piece
 from .traverse import faces_over
 
 INDEX_BUCKET = 0.25   # scene units: the NearIndex buckets are at least this big
@@ -204,7 +205,6 @@ def _face_order(facet):
 def _nearest_polygon(scene, faces, grid, gx, gy):
     """Of the scene's polygons ``faces``, the position of the one containing the grid
     point seen from above, or else the nearest."""
-    from .shapes import distance_to, inside
 
     x, y = grid.to_world(gx, gy)
     best, best_gap = 0, math.inf
@@ -240,6 +240,14 @@ class CellStructure(CellsBase):
         self._partition = None
 
     @classmethod
+    def built(cls, scene, avatar, progress=None):
+        """The full structure of ``scene``: its BSP refined everywhere (§3.2)."""
+        started = time.perf_counter()
+        partition = Partition(scene, avatar)
+        partition.refine_all(progress)
+        return cls.from_partition(partition, time.perf_counter() - started)
+
+    @classmethod
     def from_partition(cls, partition, build_seconds):
         """The structure of a fully refined ``Partition``: half-edges of its leaves."""
         splits = partition.splits
@@ -267,8 +275,6 @@ class CellStructure(CellsBase):
 
     def _kept_partition(self):
         if self._partition is None:      # loaded from a file: the tree has no polygons
-            from .build import Partition
-
             self._partition = Partition(self.scene, self.avatar, self.grid)
         return self._partition
 

@@ -38,7 +38,9 @@ from functools import cached_property
 
 import numpy as np
 
+from .bsp import vertical_segments
 from .geometry import ranks, unique_rows
+from .picture import Panel, compose_map, storey_levels, storeys, walkable_facets
 from .pieces import VERTICAL, WALKABLE, _components
 from .scene import PRESETS, Avatar
 from .walker import Walker
@@ -64,9 +66,8 @@ class Cancelled(Exception):
 def walkable_area(cells):
     """The area seen from above of the walkable facets: what a search could reach at most
     (in square scene units)."""
-    from .picture import _walkable_facets
 
-    return float(_walkable_facets(cells)[1].sum())
+    return float(walkable_facets(cells)[1].sum())
 
 
 @dataclass
@@ -415,12 +416,10 @@ def _vertical_parts(cells, grid):
     """(x, y, hx, hy, lo, hi, facet) of the vertical facets' segments in pieces of at most
     half a spacing: the height intervals their outlines cover on the vertical line through
     each piece's centre (even-odd)."""
-    from .build import _vertical_segments
-
     pieces = cells.pieces
     ids = np.flatnonzero(pieces.vertical)
     facets = pieces.piece_start[ids]               # a vertical piece is one facet
-    lo_end, hi_end, _ = _vertical_segments(pieces, ids)
+    lo_end, hi_end, _ = vertical_segments(pieces, ids)
     ax0, ay0 = cells.grid.to_world(lo_end[:, 0], lo_end[:, 1])
     bx0, by0 = cells.grid.to_world(hi_end[:, 0], hi_end[:, 1])
     length = np.hypot(bx0 - ax0, by0 - ay0)
@@ -1032,7 +1031,6 @@ def report_maps(report, cells, pixels=4):
     """One map per storey (lowest first): floor grey, reached green, then the findings in
     their colours, ``pixels`` per grid sample, with the legend, axes, scale bar and north
     arrow of ``picture.compose_map``."""
-    from .picture import Panel, compose_map, storey_levels, storeys
 
     reach = report.reach
     s = reach.floor

@@ -7,34 +7,30 @@ goes to stderr on a terminal, or with --progress; stdout has the results only.
 import argparse
 import json
 import math
-import os
 import sys
-import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
-from contextlib import contextmanager
 from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
 
-from .blender import AXES
-from .blender import SUFFIXES as BLENDER_SUFFIXES
+from .blender import AXES, write_demo_files
 from .build import build
 from .check import MAX_SAMPLES, SPACING, check, report_maps, walkable_area
+from .cluster import bake_on_cluster
 from .fileformat import load, save
 from .files import check_target, write_atomically
-from .ifc import DOORS, read_ifc
+from .ifc import DOORS
+from .inputs import READABLE, bake_cells, one_line
 from .optional import MissingDependency
 from .picture import map_size, render_storeys, write_png
 from .scene import PRESETS, Avatar
 from .scenes import DEMO_TOUR, demo_building
-from .sources import nonfinite_coordinate
 from .walker import Walker
 
 FRAME_HZ = 60
 WALK_SPEED = 1.4
-READABLE = (*BLENDER_SUFFIXES, ".ifc")   # what bake reads
 OUTPUT_SUFFIXES = (".navcell.npz", ".navcell.json")
 FILE_SUFFIXES = (".npz", ".json", ".png")    # an -o ending so names a file, not a folder
 MAX_MAP_PIXELS = 1 << 25     # 32 M pixels: 100 MB of image, a few times that to draw it
@@ -55,18 +51,14 @@ def main(argv=None):
         return args.run(args)
     except (UsageError, ValueError, FileNotFoundError, FileExistsError, IsADirectoryError,
             NotADirectoryError, PermissionError, MissingDependency) as exc:
-        print(f"navcell: error: {_one_line(exc)}", file=sys.stderr)
+        print(f"navcell: error: {one_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("navcell: interrupted", file=sys.stderr)
         return 1
     except Exception as exc:  # the promise is one line, never a traceback
-        print(f"navcell: failed: {type(exc).__name__}: {_one_line(exc)}", file=sys.stderr)
+        print(f"navcell: failed: {type(exc).__name__}: {one_line(exc)}", file=sys.stderr)
         return 1
-
-
-def _one_line(exc):
-    return "; ".join(line.strip() for line in str(exc).splitlines() if line.strip())
 
 
 def _parser():
@@ -204,8 +196,6 @@ def run_bake(args):
               progress)
              for i, o in zip(inputs, outputs)]
     if args.scheduler is not None:
-        from .cluster import bake_on_cluster
-
         return bake_on_cluster(tasks, args.scheduler, args.jobs)
     if args.jobs in (None, 1) or len(tasks) == 1:
         for task in tasks:
@@ -252,100 +242,14 @@ def bake_one(source, target, avatar, collection=None, names=None, doors="pass",
     """Bake one file (in this process); returns the line to report. ``progress``: None,
     or the style of ``_Progress`` to report with."""
     started = time.perf_counter()
-    cells = bake_cells(source, avatar, collection, names, doors, axes, progress)
+    report = _Progress(f"baking {source}", progress) if progress else None
+    cells = bake_cells(source, avatar, collection, names, doors, axes, report)
     save(cells, target)
     stats = cells.stats()
     ignored = cells.scene.face_count - len(np.unique(cells.pieces.face))
     note = f", {ignored} without area on the grid ignored" if ignored else ""
     return (f"{source} -> {target}: {stats['faces']} faces{note}, {stats['cells']} cells, "
             f"{time.perf_counter() - started:.1f} s")
-
-
-def bake_cells(source, avatar, collection=None, names=None, doors="pass", axes=(None, None),
-               progress=None):
-    """The cell structure of one file (an avatar dict): IFC through ifcopenshell without
-    Blender, everything else through Blender's importers (``axes``: up, forward)."""
-    scene, count = _scene_of(source, collection, names, doors, axes)
-    if scene.face_count == 0:
-        raise ValueError(f"{source}: its {count} objects have no faces to bake")
-    report = _Progress(f"baking {source}", progress) if progress else None
-    if report:
-        report.note(f"{scene.face_count} faces from {count} objects")
-    cells = build(scene, Avatar(**avatar), progress=report)
-    if report:
-        report.done()
-    if len(cells.pieces) == 0:
-        raise ValueError(f"{source}: none of its {scene.face_count} faces has an area on the "
-                         "snapping grid: nothing to walk on or be stopped by")
-    return cells
-
-
-def needs_blender(source):
-    """True for inputs read by Blender's importers (bpy), False for IFC."""
-    return not str(source).lower().endswith(".ifc")
-
-
-def _scene_of(source, collection, names, doors, axes):
-    """(SceneMesh, object count) of one input file."""
-    if not needs_blender(source):
-        if collection is not None or names is not None:
-            raise ValueError(f"{source}: --collection and --objects choose Blender objects; "
-                             "an IFC file has none (--doors chooses what to leave out)")
-        if axes != (None, None):
-            raise ValueError(f"{source}: an IFC file is Z up: --up-axis and --forward-axis "
-                             "are for .obj, .fbx, .ply and .stl")
-        scene = read_ifc(source, doors=doors)
-        return scene, len(scene.objects)
-    problem = nonfinite_coordinate(source)
-    if problem:
-        raise ValueError(f"{source}: {problem}: not a finite number (Blender's importer "
-                         "would silently make it 0)")
-    return _imported(source, collection, names, axes)
-
-
-def _imported(source, collection, names, axes):
-    """(SceneMesh, object count) of a file opened or imported by Blender, its importer's
-    chatter and tracebacks kept off the terminal; an importer's failure is a ValueError."""
-    import bpy
-
-    from .blender import mesh_objects, open_scene, scene_mesh
-
-    with _quiet():
-        try:
-            open_scene(source, *axes)
-        except RuntimeError as exc:     # what bpy.ops raise for an importer's error
-            message = _one_line(exc).removeprefix("Error: ")
-            raise ValueError(f"{source}: Blender could not read it: {message}") from None
-        objects = mesh_objects(bpy.context.view_layer, collection=collection, names=names)
-        if not objects:
-            raise ValueError(f"{source}: no visible mesh objects to bake")
-        try:
-            scene = scene_mesh(bpy.context.evaluated_depsgraph_get(), objects)
-        except ValueError as exc:
-            raise ValueError(f"{source}: {exc}") from None
-    return scene, len(objects)
-
-
-@contextmanager
-def _quiet():
-    """Send what C code and Python print to the process's stdout and stderr into a
-    temporary file while the block runs (Blender's importers print progress, warnings
-    and, on a corrupt file, a traceback before they fail)."""
-    for stream in (sys.stdout, sys.stderr):
-        stream.flush()
-    saved = [os.dup(1), os.dup(2)]
-    with tempfile.TemporaryFile() as sink:
-        os.dup2(sink.fileno(), 1)
-        os.dup2(sink.fileno(), 2)
-        try:
-            yield
-        finally:
-            for stream in (sys.stdout, sys.stderr):
-                stream.flush()
-            os.dup2(saved[0], 1)
-            os.dup2(saved[1], 2)
-            for fd in saved:
-                os.close(fd)
 
 
 class _Progress:
@@ -507,8 +411,6 @@ def run_demo(args):
     print(f"architect's check from the tour's start, for the {args.preset} avatar:")
     write_check(check(loaded, start, avatar), loaded, out, "demo")
     try:
-        from .blender import write_demo_files
-
         blend, glb = write_demo_files(scene, avatar, args.preset, DEMO_TOUR[0], out)
         print(f"the demo building baked, with a camera at the start: {blend}; as glTF: {glb}")
     except ImportError:

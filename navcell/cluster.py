@@ -22,7 +22,9 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from urllib.parse import unquote
 
+from .fileformat import dumps
 from .files import write_atomically
+from .inputs import bake_cells, needs_blender
 from .optional import require
 
 _blender = []          # this (worker) process's one thread for bpy, made on first use
@@ -131,9 +133,6 @@ def _inside(folder, relative):
 def bake_task(name, files, avatar, collection, names, doors, axes):
     """On a worker: bake the input ``name`` of ``files``; {'data': .navcell.npz bytes, 'faces',
     'cells', 'seconds', 'worker'}, or {'error': what went wrong} (never raises)."""
-    from .cli import bake_cells, needs_blender
-    from .fileformat import dumps
-
     started = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="navcell-bake-") as folder:
         try:

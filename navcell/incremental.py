@@ -17,19 +17,18 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from .build import (
+from .bsp import (
     CANDIDATES,
     ON_LINE,
     SCORE_SAMPLE,
     Partition,
     bound_cell_lines,
-    build,
     grouped_running_max,
     intersections,
 )
-from .cells import CellsBase, sided_record
+from .cells import CellsBase, CellStructure, sided_record
 from .geometry import along
-from .halfedge import packed
+from .halfedge import Topology, packed
 from .shapes import inside
 from .traverse import UNRESOLVED
 
@@ -358,7 +357,7 @@ class IncrementalCells(CellsBase):
 
     def completed(self):
         """The full structure of the same scene (for saving, say)."""
-        return build(self.scene, self.avatar)
+        return CellStructure.built(self.scene, self.avatar)
 
     def add_object(self, object_id, vertices, polygons):
         """Add an object's faces. The structure starts again on the edited scene, as
@@ -376,7 +375,6 @@ class IncrementalCells(CellsBase):
 
     # ----- reports -----------------------------------------------------------------------
     def stats(self):
-        from .halfedge import Topology
 
         partition = self._partition
         splits = partition.splits

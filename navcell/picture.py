@@ -110,7 +110,7 @@ def render_storeys(cells, path=None, width=900):
 def storey_levels(cells):
     """Floor heights of the storeys, lowest first: levels holding a large share of the
     walkable area, at least a clearance apart ([None] when nothing is walkable)."""
-    heights, areas = _walkable_facets(cells)
+    heights, areas = walkable_facets(cells)
     if len(heights) == 0:
         return [None]
     avatar = cells.avatar
@@ -125,7 +125,7 @@ def storey_levels(cells):
     return sorted(levels)
 
 
-def _walkable_facets(cells):
+def walkable_facets(cells):
     """(mean height, area seen from above) of every walkable facet, in scene units."""
     pieces, scene = cells.pieces, cells.scene
     walkable = np.flatnonzero(pieces.kind == WALKABLE)

@@ -224,8 +224,6 @@ class FacetTable:
 def _furthest(values, owner, counts):
     """Per owner, the position (into the (E * 2) corners) of its smallest value: the corner
     of each facet furthest from its first, the first of equals."""
-    import numpy as np
-
     corner_owner = np.repeat(owner, 2)
     order = np.lexsort((values, corner_owner))
     return order[np.cumsum(2 * counts) - 2 * counts]

@@ -4,9 +4,9 @@ import bpy
 
 from ..navcell.blender import scene_mesh
 from ..navcell.build import build
-from . import storage
+from ..state import stale, storage
+from ..state.sources import bake_objects
 from .background import BackgroundJob
-from .sources import bake_objects
 
 
 def redraw_all(context):
@@ -57,14 +57,12 @@ class NAVCELL_OT_bake(BackgroundJob, bpy.types.Operator):
                               lambda progress: build(mesh, avatar, progress=progress))
 
     def job_done(self, context, cells):
-        from ..ui.panel import bake_finished
-
         try:
             data = storage.store(context.scene, cells, self._prints, **self._about)
         except ValueError as exc:
             self.report({"ERROR"}, f"NavCell bake: {exc}")
             return {"CANCELLED"}
-        bake_finished(context.scene, data)
+        stale.bake_finished(context.scene, data)
         redraw_all(context)
         if storage.warning(data):
             self.report({"WARNING"}, f"NavCell bake: {storage.warning(data)}")

@@ -11,7 +11,7 @@ from bpy_extras.io_utils import ImportHelper
 from ..navcell.build import build
 from ..navcell.ifc import read_ifc
 from ..navcell.optional import MissingDependency
-from . import storage
+from ..state import stale, storage
 
 
 class NAVCELL_OT_bake_ifc(bpy.types.Operator, ImportHelper):
@@ -47,8 +47,6 @@ class NAVCELL_OT_bake_ifc(bpy.types.Operator, ImportHelper):
         return self._finish(context, cells)
 
     def _finish(self, context, cells):
-        from ..ui.panel import bake_finished
-
         # no Blender object went into this bake: none of them can make it stale
         try:
             data = storage.store(context.scene, cells, {}, preset=context.scene.navcell.preset,
@@ -56,7 +54,7 @@ class NAVCELL_OT_bake_ifc(bpy.types.Operator, ImportHelper):
         except ValueError as exc:
             self.report({"ERROR"}, f"NavCell IFC bake: {exc}")
             return {"CANCELLED"}
-        bake_finished(context.scene, data)
+        stale.bake_finished(context.scene, data)
         if storage.warning(data):
             self.report({"WARNING"}, f"NavCell IFC bake: {storage.warning(data)}")
         stats = cells.stats()

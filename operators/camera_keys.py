@@ -8,9 +8,9 @@ from mathutils import Euler, Vector
 
 from ..navcell.walker import Walker
 from ..navcell.walkthrough import camera_euler, resample
-from . import storage
+from ..state import storage
+from ..state.viewpoints import save_viewpoint
 
-VIEWPOINTS = "NavCell Viewpoints"
 NEW_CAMERA = "NavCell Camera"
 ROTATIONS = {"QUATERNION": "rotation_quaternion", "AXIS_ANGLE": "rotation_axis_angle"}
 
@@ -109,36 +109,6 @@ def key_walk(context, camera, poses):
     key_poses(camera, poses, scene.frame_start)
     scene.frame_end = scene.frame_start + len(poses) - 1
     scene.frame_set(scene.frame_start)
-
-
-# ----- viewpoints -------------------------------------------------------------------------
-def viewpoints(scene):
-    """The viewpoint cameras of the scene's NavCell Viewpoints collection, by name."""
-    collection = bpy.data.collections.get(VIEWPOINTS)
-    if collection is None or collection not in scene.collection.children_recursive:
-        return []
-    return sorted((o for o in collection.objects if o.type == "CAMERA"), key=lambda o: o.name)
-
-
-def save_viewpoint(context, pose, lens):
-    """A camera "Viewpoint N" at the pose, in the NavCell Viewpoints collection."""
-    scene = context.scene
-    collection = bpy.data.collections.get(VIEWPOINTS)
-    if collection is None:
-        collection = bpy.data.collections.new(VIEWPOINTS)
-    if collection not in scene.collection.children_recursive:
-        scene.collection.children.link(collection)
-    number = 1
-    while bpy.data.objects.get(f"Viewpoint {number}") is not None:
-        number += 1
-    name = f"Viewpoint {number}"
-    data = bpy.data.cameras.new(name)
-    data.lens = lens
-    obj = bpy.data.objects.new(name, data)
-    obj.location = (pose.x, pose.y, pose.z)
-    obj.rotation_euler = camera_euler(pose.yaw, pose.pitch)
-    collection.objects.link(obj)
-    return obj
 
 
 def eye_over_floor(scene, eye):

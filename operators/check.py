@@ -13,37 +13,15 @@ from mathutils import Vector
 from ..navcell.blender import scene_mesh
 from ..navcell.build import build
 from ..navcell.check import check
-from . import storage
+from ..state import findings, storage
+from ..state.sources import bake_objects
 from .background import BackgroundJob
 from .bake import redraw_all
-from .sources import bake_objects
+from .walk import view_rotation
 
-results = {}     # scene pointer -> the last check's Report (not saved with the file)
-LABELS = {"unreachable": "Not reachable", "roofs": "Roof", "low_headroom": "Low headroom",
-          "high_risers": "High rise", "steep_ramps": "Ramp over 1:12"}
 VIEW_FROM = 3.0           # metres: how far from a finding the view likes to stand
 NEAREST_VIEW = 1.0        # metres: never nearer than this
 VIEWS_TRIED = 40          # candidate viewpoints ray cast before taking the best one blind
-
-
-@bpy.app.handlers.persistent
-def forget(*_):
-    """A new file: the last file's check results no longer apply."""
-    results.clear()
-
-
-def report_of(scene):
-    return results.get(scene.as_pointer())
-
-
-def finding_text(kind, region, unit):
-    """One line of the panel's list: 'Low headroom: 2.3 m² at 3.10 m, 1.79 m free'."""
-    value = ""
-    if not math.isnan(region.value):
-        value = {"low_headroom": f", {region.value:.2f} m free",
-                 "high_risers": f", rise {region.value:.2f} m",
-                 "steep_ramps": f", 1:{1 / max(region.value, 1e-9):.0f}"}.get(kind, "")
-    return f"{LABELS[kind]}: {region.area:.1f} {unit} at {region.level:.2f} m{value}"
 
 
 class NAVCELL_OT_check(BackgroundJob, bpy.types.Operator):
@@ -97,8 +75,8 @@ class NAVCELL_OT_check(BackgroundJob, bpy.types.Operator):
     def job_done(self, context, report):
         if self._note:
             self.report({"INFO"}, self._note)
-        results[context.scene.as_pointer()] = report
-        counts = ", ".join(f"{len(getattr(report, kind))} {LABELS[kind].lower()}"
+        findings.keep(context.scene, report)
+        counts = ", ".join(f"{len(getattr(report, kind))} {findings.LABELS[kind].lower()}"
                            for kind in report.KINDS if getattr(report, kind))
         self.report({"INFO"}, f"NavCell check: {report.reachable_area:.1f} reachable; "
                               f"{counts or 'no findings'}")
@@ -152,17 +130,15 @@ class NAVCELL_OT_frame_finding(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return view_3d(context) is not None and report_of(context.scene) is not None
+        return view_3d(context) is not None and findings.report_of(context.scene) is not None
 
     def execute(self, context):
-        from .walk import view_rotation
-
-        report = report_of(context.scene)
-        findings = report.findings()
-        if self.index >= len(findings):
+        report = findings.report_of(context.scene)
+        found = report.findings()
+        if self.index >= len(found):
             self.report({"ERROR"}, f"NavCell: no finding {self.index}")
             return {"CANCELLED"}
-        kind, region = findings[self.index]
+        kind, region = found[self.index]
         scene = context.scene
         depsgraph = context.evaluated_depsgraph_get()
         units = 1.0 / scene.unit_settings.scale_length

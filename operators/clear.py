@@ -2,7 +2,7 @@
 
 import bpy
 
-from . import storage
+from ..state import storage
 
 
 class NAVCELL_OT_clear(bpy.types.Operator):

@@ -4,7 +4,7 @@ import bpy
 from bpy_extras.io_utils import ExportHelper
 
 from ..navcell.fileformat import save
-from . import storage
+from ..state import storage
 
 SUFFIXES = (".navcell.npz", ".navcell.json")
 

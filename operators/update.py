@@ -3,10 +3,9 @@
 import bpy
 
 from ..navcell.blender import scene_mesh
-from ..ui.panel import bake_finished, forget_changes, stale_objects
-from . import storage
+from ..state import stale, storage
+from ..state.sources import members
 from .bake import redraw_all
-from .sources import members
 
 
 class NAVCELL_OT_update(bpy.types.Operator):
@@ -29,8 +28,8 @@ class NAVCELL_OT_update(bpy.types.Operator):
             cells = storage.structure(scene)
             if cells is None:
                 raise ValueError("this scene has no bake: bake first")
-            forget_changes()     # look at every object now, noticed changing or not
-            changed = stale_objects(context)
+            stale.forget_changes()     # look at every object now, noticed changing or not
+            changed = stale.stale_objects(context)
             now = members(context, record)
             fingerprints, ids = dict(record["objects"]), storage.object_ids(record)
             depsgraph = context.evaluated_depsgraph_get()
@@ -43,7 +42,7 @@ class NAVCELL_OT_update(bpy.types.Operator):
             storage.forget(scene)
             self.report({"ERROR"}, f"NavCell update: {exc}")
             return {"CANCELLED"}
-        bake_finished(scene, data)
+        stale.bake_finished(scene, data)
         redraw_all(context)
         if storage.warning(data):
             self.report({"WARNING"}, f"NavCell update: {storage.warning(data)}")

@@ -11,8 +11,8 @@ import bpy
 from mathutils import Matrix, Vector
 
 from ..navcell.controller import Inputs, WalkController, start_point
-from ..ui import overlay
-from . import storage
+from ..state import storage
+from ..state.walking import walking
 from .camera_keys import Recording
 
 TIMER_HZ = 60
@@ -107,7 +107,7 @@ class NAVCELL_OT_walk(bpy.types.Operator):
                                    tuple(context.scene.cursor.location))
         # from an orbit view the walk begins on the floor, looking level
         self.controller.start_on(*point, yaw, pitch if where == "eye" else 0.0)
-        overlay.walking.update(cells=cells, cell=self.controller.walker.cell,
+        walking.update(cells=cells, cell=self.controller.walker.cell,
                                z=self.controller.floor_z)
         self._held = {}
         self._recording = Recording()
@@ -192,7 +192,7 @@ class NAVCELL_OT_walk(bpy.types.Operator):
         dt = min(now - self._last, LONGEST_FRAME)
         self._last = now
         self._recording.add(now, self.controller.update(self._inputs(), dt))
-        overlay.walking.update(cell=self.controller.walker.cell, z=self.controller.floor_z)
+        walking.update(cell=self.controller.walker.cell, z=self.controller.floor_z)
         self._show(context)
         cells = self.controller.walker.cells
         spare = 1.0 / TIMER_HZ - (time.perf_counter() - now)
@@ -224,7 +224,7 @@ class NAVCELL_OT_walk(bpy.types.Operator):
         context.area.tag_redraw()
 
     def _finish(self, context, keep):
-        overlay.walking.update(cells=None, cell=-1, z=None)
+        walking.update(cells=None, cell=-1, z=None)
         context.window_manager.event_timer_remove(self._timer)
         context.window.cursor_modal_restore()
         context.area.header_text_set(None)

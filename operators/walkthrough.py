@@ -13,15 +13,14 @@ from mathutils.geometry import interpolate_bezier
 
 from ..navcell.controller import Pose
 from ..navcell.walkthrough import walk_path
-from . import storage
+from ..state import storage
+from ..state.viewpoints import save_viewpoint, viewpoints
 from .camera_keys import (
     camera_for,
     eye_over_floor,
     fps,
     key_walk,
-    save_viewpoint,
     view_from,
-    viewpoints,
 )
 from .walk import prefs
 

@@ -83,7 +83,7 @@ for name in sorted(world, key=lambda n: int(n[4:])):
     polys += [[i + offset for i in p] for p in faces]
     offset += len(v)
 direct = navcell.build(navcell.SceneMesh(np.concatenate(verts), polys))
-bake_module = sys.modules[MODULE + ".operators.storage"]
+bake_module = sys.modules[MODULE + ".state.storage"]
 baked = bake_module.structure(bpy.context.scene)
 assert baked.stats()["faces"] == direct.stats()["faces"] == len(polys)
 assert same_moves(moves(baked), moves(direct)), "the bake walks differently from a direct build"
@@ -208,7 +208,7 @@ assert same_moves(moves(bake_module.structure(bpy.context.scene)), moves(updated
 
 # hiding, showing, adding objects and marking them Pass Through make the bake stale too;
 # Update takes their faces out or puts them in, as a fresh bake of what is there now
-panel = sys.modules[MODULE + ".ui.panel"]
+stale = sys.modules[MODULE + ".state.stale"]
 scene = bpy.context.scene
 bpy.data.objects["part1"].hide_set(True)
 bpy.data.objects["hidden"].hide_set(False)
@@ -216,22 +216,23 @@ table = bpy.data.objects.new("table", bpy.data.meshes.new("table"))
 table.data.from_pydata([(4, 4, 0.8), (5, 4, 0.8), (5, 5, 0.8), (4, 5, 0.8)], [], [[0, 1, 2, 3]])
 scene.collection.objects.link(table)
 bpy.context.view_layer.update()
-stale = dict(panel.stale_objects(bpy.context))
-assert stale == {"part1": "gone", "hidden": "new", "table": "new"}, stale
+changed = dict(stale.stale_objects(bpy.context))
+assert changed == {"part1": "gone", "hidden": "new", "table": "new"}, changed
 assert "FINISHED" in bpy.ops.navcell.update()
 updated = bake_module.structure(scene)
 assert updated.stats()["faces"] == world_mesh().face_count
 assert same_moves(moves(updated), moves(navcell.build(world_mesh())))
-assert panel.stale_objects(bpy.context) == []
+assert stale.stale_objects(bpy.context) == []
 table.navcell.pass_through = True
 bpy.context.view_layer.update()
-assert panel.stale_objects(bpy.context) == [("table", "gone")]
+assert stale.stale_objects(bpy.context) == [("table", "gone")]
 assert "FINISHED" in bpy.ops.navcell.update()
 assert bake_module.structure(scene).stats()["faces"] == world_mesh().face_count - 1
 assert "table" not in bake_module.record(scene)["objects"]
 bpy.data.objects.remove(table)
 
 # the avatar of the panel and the baked one are kept apart; numbers of no preset are Custom
+panel = sys.modules[MODULE + ".ui.panel"]
 settings = scene.navcell
 record = bake_module.record(scene)
 assert panel.describe(record["avatar"], scene, record.get("preset")) == "Custom 1.8 m, eye 1.60 m"
@@ -266,7 +267,7 @@ assert settings.avatar().to_dict() == navcell.Avatar().to_dict()
 # the check from the 3D cursor: a report kept for the panel and the overlay
 bpy.context.scene.cursor.location = (1.0, 1.0, 0.0)
 assert "FINISHED" in bpy.ops.navcell.check()
-checks = sys.modules[MODULE + ".operators.check"]
+checks = sys.modules[MODULE + ".state.findings"]
 report = checks.report_of(bpy.context.scene)
 direct_report = navcell.check(bake_module.structure(bpy.context.scene), (1.0, 1.0, 0.0))
 assert math.isclose(report.reachable_area, direct_report.reachable_area)
@@ -328,7 +329,7 @@ for passing in (True, False):
 assert reach[True] > 1.8 * reach[False] > 50, reach
 scene.navcell.pass_through_doors = True
 bpy.context.view_layer.update()
-assert {name for name, _ in panel.stale_objects(bpy.context)} == doors     # the doors left
+assert {name for name, _ in stale.stale_objects(bpy.context)} == doors     # the doors left
 assert "FINISHED" in bpy.ops.navcell.update()
 assert math.isclose(navcell.reachable(bake_module.structure(scene), (3, 3, 0)).area,
                     reach[True], rel_tol=0.01)
@@ -336,7 +337,7 @@ assert math.isclose(navcell.reachable(bake_module.structure(scene), (3, 3, 0)).a
 # `python -m navcell demo` wrote the demo building baked into a .blend, and as glTF
 bpy.ops.wm.open_mainfile(filepath=str(demo / "demo.blend"))
 scene = bpy.context.scene
-assert bake_module.problem(scene) is None and panel.stale_objects(bpy.context) == []
+assert bake_module.problem(scene) is None and stale.stale_objects(bpy.context) == []
 assert scene.camera is not None and bake_module.structure(scene).stats()["faces"] == \
     demo_building().face_count
 assert (demo / "demo.glb").read_bytes()[:4] == b"glTF"

@@ -55,7 +55,7 @@ def install():
 
 
 def module(name):
-    """A module of the installed add-on, e.g. module('operators.storage')."""
+    """A module of the installed add-on, e.g. module('state.storage')."""
     return __import__(f"{MODULE}.{name}", fromlist=["_"])
 
 

@@ -20,12 +20,12 @@ state = {}
 
 
 def bake_token():
-    record = gui.module("operators.storage").record(bpy.context.scene)
+    record = gui.module("state.storage").record(bpy.context.scene)
     return None if record is None else record["bake"]
 
 
 def baked_avatar():
-    return gui.module("operators.storage").structure(bpy.context.scene).avatar
+    return gui.module("state.storage").structure(bpy.context.scene).avatar
 
 
 def setup():
@@ -88,7 +88,7 @@ def reopen():
 
 
 def walk():
-    storage = gui.module("operators.storage")
+    storage = gui.module("state.storage")
     gui.report(f"REOPEN problem {storage.problem(bpy.context.scene)} eye "
                f"{baked_avatar().eye_height}")
     # outside the south door, facing it: the child walks in
@@ -109,13 +109,13 @@ def check():
     bpy.context.scene.cursor.location = (2.6, 1.0, 0.0)
     with gui.override():
         bpy.ops.navcell.check("INVOKE_DEFAULT")
-    checks = gui.module("operators.check")
+    checks = gui.module("state.findings")
     return gui.wait(lambda: checks.report_of(bpy.context.scene) is not None and
                 not gui.modal_running("NAVCELL_OT_check"), frame, "the check")
 
 
 def frame():
-    checks = gui.module("operators.check")
+    checks = gui.module("state.findings")
     findings = checks.report_of(bpy.context.scene).findings()
     gui.report(f"CHECK {len(findings)} findings")
     if findings:
@@ -146,9 +146,9 @@ def shoot_panel():
 
 def shoot_stale():
     gui.shot("stale.png")
-    panel = gui.module("ui.panel")
+    stale = gui.module("state.stale")
     with gui.override():
-        gui.report(f"STALE {panel.stale_objects(bpy.context)} preset "
+        gui.report(f"STALE {stale.stale_objects(bpy.context)} preset "
                    f"{bpy.context.scene.navcell.preset}")
     return gui.finish("DONE")
 

@@ -40,7 +40,7 @@ def setup():
             bpy.ops.navcell.bake("INVOKE_DEFAULT")
     except Exception as exc:  # written for the test to read
         return gui.finish(f"ERROR {type(exc).__name__}: {exc}")
-    storage = gui.module("operators.storage")
+    storage = gui.module("state.storage")
     return gui.wait(lambda: storage.record(bpy.context.scene) is not None and
                 not gui.modal_running("NAVCELL_OT_bake"), pick_door, "the bake")
 
@@ -54,7 +54,7 @@ def pick_door():
     """An inner door, with floor and ceiling on both sides, that a body walks straight
     through (doors passing): its name, a start BACK metres before it, the way through."""
     blender = gui.module("navcell.blender")
-    cells = gui.module("operators.storage").structure(bpy.context.scene)
+    cells = gui.module("state.storage").structure(bpy.context.scene)
     walker = gui.module("navcell.walker").Walker(cells)
     doors = sorted((o for o in bpy.data.objects if blender.is_door(o)), key=lambda o: o.name)
     for obj in doors:
@@ -119,10 +119,10 @@ def close_doors():
     gui.report(f"OPEN past {past_door():.2f}")
     scene = bpy.context.scene
     scene.navcell.pass_through_doors = False
-    panel = gui.module("ui.panel")
+    stale = gui.module("state.stale")
     with gui.override():
-        stale = panel.stale_objects(bpy.context)
-        gui.report(f"STALE {len(stale)} {sorted({why for _, why in stale})}")
+        changed = stale.stale_objects(bpy.context)
+        gui.report(f"STALE {len(changed)} {sorted({why for _, why in changed})}")
         bpy.ops.navcell.update()
     return start_walk(check, "door_closed.png")
 
@@ -140,7 +140,7 @@ def check():
 
 
 def cancelled():
-    checks = gui.module("operators.check")
+    checks = gui.module("state.findings")
     gui.report(f"CHECKESC running {state['checking']} report {checks.report_of(bpy.context.scene)}")
     gui.shot("check_esc.png")
     return gui.finish("DONE")

@@ -55,7 +55,7 @@ def after_bake():
     scene.cursor.location = (1.0, 1.0, 0.0)
     with bpy.context.temp_override(window=window, area=area, region=region):
         bpy.ops.navcell.check()
-        checks = gui.module("operators.check")
+        checks = gui.module("state.findings")
         findings = checks.report_of(scene).findings()
         framed = False
         if findings:
@@ -85,7 +85,7 @@ def open_tab():
 
 def shoot():
     gui.shot("panel.png")
-    stats = gui.module("operators.storage").structure(bpy.context.scene).stats()
+    stats = gui.module("state.storage").structure(bpy.context.scene).stats()
     return finish(f"BAKED faces {stats['faces']} cells {stats['cells']}")
 
 

@@ -183,7 +183,7 @@ def after_walk():
 def list_shot():
     shot("walkthrough-viewpoints.png")
     window, area, region = view3d()
-    saved = importlib.import_module(MODULE + ".operators.camera_keys").viewpoints(
+    saved = importlib.import_module(MODULE + ".state.viewpoints").viewpoints(
         bpy.context.scene)
     rv3d = area.spaces.active.region_3d
     rv3d.view_location = Vector((15, 9, 6))

@@ -63,7 +63,7 @@ def test_readme_build_command_makes_a_zip_of_the_add_on_alone(clone):
     (built,) = (clone / "dist").glob("*.zip")
     assert f"dist/{built.name}" in install.split()     # the README installs what it built
     names = {n for n in zipfile.ZipFile(built).namelist() if not n.endswith("/")}
-    add_on = {p.relative_to(clone).as_posix() for package in ("navcell", "operators", "ui")
+    add_on = {p.relative_to(clone).as_posix() for package in ("navcell", "operators", "state", "ui")
               for p in (clone / package).rglob("*.py")}
     developer_tools = {"navcell/bench.py", "navcell/paper.py"}
     assert names == {"__init__.py", "blender_manifest.toml", "LICENSE"} | add_on - developer_tools

@@ -7,7 +7,7 @@ import pytest
 from walking import frames, walker_on
 
 import navcell
-from navcell.build import MAX_CELL_LINES
+from navcell.bsp import MAX_CELL_LINES
 from navcell.scenes import SceneBuilder
 from navcell.traverse import faces_over
 

@@ -21,6 +21,7 @@ assert "FINISHED" in bpy.ops.extensions.package_install_files(
 walk = sys.modules[MODULE + ".operators.walk"]
 bake = sys.modules[MODULE + ".operators.bake"]
 check = sys.modules[MODULE + ".operators.check"]
+findings = sys.modules[MODULE + ".state.findings"]
 scenes = importlib.import_module(MODULE + ".navcell.scenes")
 
 
@@ -148,7 +149,7 @@ op.modal(ctx, event("ESC"))
 
 # 7. a check and a bake run in a thread with progress; Esc ends the thread (at its next
 # progress call) and keeps what was; left alone they finish
-storage = sys.modules[MODULE + ".operators.storage"]
+storage = sys.modules[MODULE + ".state.storage"]
 big = scenes.SceneBuilder().floor(0, 20, 60, 80)
 rng = np.random.default_rng(3)
 for x, y in rng.uniform((0, 20), (59, 79), size=(500, 2)):
@@ -158,7 +159,7 @@ bpy.context.scene.cursor.location = (-4, 0, 0)
 
 def outcome():
     """What a check and a bake leave: the check's report, the bake's token."""
-    return check.report_of(bpy.context.scene), storage.record(bpy.context.scene)["bake"]
+    return findings.report_of(bpy.context.scene), storage.record(bpy.context.scene)["bake"]
 
 
 for operator in (check.NAVCELL_OT_check, bake.NAVCELL_OT_bake):

@@ -30,9 +30,10 @@ THROUGH_THE_HOUSE = [(2.6, -1.5, 0.0), (2.6, 1.0, 0.0), (7.0, 3.0, 0.0), (7.0, 5
 bpy.ops.wm.read_factory_settings(use_empty=True)
 assert "FINISHED" in bpy.ops.extensions.package_install_files(
     filepath=str(zip_path), repo="user_default", enable_on_install=True)
-storage = sys.modules[MODULE + ".operators.storage"]
+storage = sys.modules[MODULE + ".state.storage"]
 walkthrough = sys.modules[MODULE + ".operators.walkthrough"]
 camera_keys = sys.modules[MODULE + ".operators.camera_keys"]
+viewpoints = sys.modules[MODULE + ".state.viewpoints"].viewpoints
 scene = bpy.context.scene
 FPS = scene.render.fps / scene.render.fps_base
 
@@ -235,7 +236,7 @@ ys = [v for _, v in location[1]]
 assert ys[0] < -1.4 and ys[-1] > 1.0 and all(b >= a - 1e-9 for a, b in zip(ys, ys[1:]))
 assert scene.frame_end == location[0][-1][0]
 assert any("recorded" in text for _, text in op.reports), op.reports
-saved = camera_keys.viewpoints(scene)
+saved = viewpoints(scene)
 assert [o.name for o in saved] == ["Viewpoint 1"]
 assert abs(saved[0].location.z - 1.6) < 1e-3 and abs(saved[0].location.y - ys[-1]) < 1e-3
 
@@ -263,7 +264,7 @@ ctx.space_data.lens = 35.0
 assert save.execute(ctx) == {"FINISHED"}
 second = bpy.data.objects["Viewpoint 2"]
 assert abs(second.location.z - 1.6) < 1e-3 and second.data.lens == 35.0
-assert [o.name for o in camera_keys.viewpoints(scene)] == ["Viewpoint 1", "Viewpoint 2"]
+assert [o.name for o in viewpoints(scene)] == ["Viewpoint 1", "Viewpoint 2"]
 assert stand_ins.driven(walkthrough.NAVCELL_OT_go_to_viewpoint, name="Gone").execute(ctx) == \
     {"CANCELLED"}
 

@@ -105,7 +105,7 @@ def shoot():
         picture.write_png(os.path.join(OUT, "panel.png"), panel)
         picture.write_png(os.path.join(OUT, "overlay.png"), overlay)
         scenes, cli = core("scenes"), core("cli")
-        cells = __import__(f"{MODULE}.operators.storage", fromlist=["_"]).structure(
+        cells = __import__(f"{MODULE}.state.storage", fromlist=["_"]).structure(
             bpy.context.scene)
         path = cli.walk_tour(core("walker").Walker(cells), scenes.DEMO_TOUR, lambda _: None)
         image, _ = picture.render_storeys(cells, path=path, width=420)

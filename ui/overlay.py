@@ -10,10 +10,10 @@ from gpu_extras.batch import batch_for_shader
 
 from ..navcell.cells import CellStructure
 from ..navcell.geometry import ranks
-from ..navcell.picture import storeys
 from ..navcell.pieces import VERTICAL
-from ..operators import check as checks
-from ..operators import storage
+from ..state import findings, storage
+from ..state.storeys import bands_of, storey_at
+from ..state.walking import walking
 
 LIGHT, DEEP = np.array([0.85, 0.9, 1.0, 0.25]), np.array([0.15, 0.35, 0.75, 0.55])
 EDGE = (0.1, 0.1, 0.2, 0.6)
@@ -22,8 +22,7 @@ LIFT = 0.01            # scene units the cells are drawn over their floor
 FINDING_COLOURS = {"unreachable": (0.85, 0.2, 0.15, 0.6), "roofs": (0.5, 0.5, 0.5, 0.6),
                    "low_headroom": (0.95, 0.6, 0.1, 0.6),
                    "high_risers": (0.15, 0.35, 0.9, 0.8), "steep_ramps": (0.6, 0.25, 0.75, 0.6)}
-walking = {"cells": None, "cell": -1, "z": None}   # set by the walk operator while it runs
-_floors = {}      # (id(cells), version) -> (cells, its storeys, the floors over every cell)
+_floors = {}      # (id(cells), version) -> (cells, the floors over every cell)
 _batches = {}     # (id(cells), version, storey) -> (cells, triangles, lines)
 _findings = [None, {}]                  # the report drawn, its batches per kind
 _handle = None
@@ -53,8 +52,8 @@ def floors_of(cells):
     known = _floors.get(key)
     if known is None or known[0] is not cells:
         _floors.clear()
-        known = _floors[key] = (cells, storeys(cells), Floors(cells))
-    return known[1:]
+        known = _floors[key] = (cells, Floors(cells))
+    return bands_of(cells), known[1]
 
 
 class Floors:
@@ -119,26 +118,6 @@ def _inside(segments, px, py):
     return inside
 
 
-def storey_items(scene):
-    """Enum items for the scene's bake's storeys: ('1', 'Storey 1 (lowest)', ...)."""
-    try:
-        cells = storage.structure(scene)
-    except ValueError:
-        return []
-    if not isinstance(cells, CellStructure):
-        return []
-    bands = floors_of(cells)[0]
-    step = cells.avatar.step_height
-    return [(str(i + 1), f"Storey {i + 1} " + ("(lowest)" if i == 0 else
-                                                f"from {lo + step:.2f}"), "", i + 1)
-            for i, (lo, _) in enumerate(bands)]
-
-
-def storey_at(bands, z):
-    """The index of the band holding height z (the lowest for none)."""
-    return next((i for i, (lo, hi) in enumerate(bands) if lo <= z < hi), 0)
-
-
 def chosen_storey(scene, bands):
     settings = scene.navcell
     if settings.overlay_storey != "STANDING":
@@ -193,7 +172,7 @@ def _current(cells, cell, z):
 def draw():
     context = bpy.context
     scene = context.scene
-    report = checks.report_of(scene)
+    report = findings.report_of(scene)
     gpu.state.blend_set("ALPHA")
     # behind walls and floors hidden, as everything in the viewport; X-ray shows through
     xray = context.space_data is not None and context.space_data.shading.show_xray

@@ -5,10 +5,8 @@ import textwrap
 
 import bpy
 
-from ..navcell.blender import fingerprint
-from ..operators import check as checks
-from ..operators import storage
-from ..operators.sources import members, passes_through
+from ..state import findings, stale, storage
+from ..state.sources import passes_through
 from .prefs import apply_default_avatar
 from .settings import CUSTOM, PRESET_ITEMS, metre, preset_of
 
@@ -20,75 +18,6 @@ FINDING_ICONS = {"unreachable": "ERROR", "roofs": "HOME", "low_headroom": "TRIA_
 WHY = {"edited": ("edited or moved", "OBJECT_DATA"), "gone": ("deleted, hidden or passing",
                                                              "HIDE_ON"),
        "new": ("new, shown or no longer passing", "ADD")}
-_bakes = {}   # (scene pointer, bake token) -> what is known of the objects since that bake
-
-
-@bpy.app.handlers.persistent
-def note_changes(scene, depsgraph):
-    """Remember which objects' geometry or transform changed, and that membership (what
-    is visible, hidden, added, deleted, passing) must be looked at again."""
-    edited = {update.id.original.name for update in depsgraph.updates
-              if isinstance(update.id, bpy.types.Object) and
-              (update.is_updated_geometry or update.is_updated_transform)}
-    for known in _bakes.values():
-        known["pending"] |= edited
-    membership_changed()
-
-
-def membership_changed():
-    for known in _bakes.values():
-        known["members"] = None
-
-
-@bpy.app.handlers.persistent
-def forget_changes(*_):
-    """A file was opened, or undo or redo replaced the data: look at everything again."""
-    _bakes.clear()
-
-
-def _known(scene, record):
-    key = (scene.as_pointer(), record.get("bake"))
-    if key not in _bakes:      # nothing known yet: look at every baked object once
-        _bakes[key] = {"pending": set(record["objects"]), "edited": set(), "members": None}
-    return _bakes[key]
-
-
-def stale_objects(context):
-    """[(name, why)] of the objects that make the bake out of date: 'edited' (geometry or
-    transform changed), 'gone' (deleted, hidden, or now passing through), 'new' (added,
-    shown, or no longer passing through)."""
-    scene = context.scene
-    try:
-        record = storage.record(scene)
-    except ValueError:
-        return []
-    if record is None:
-        return []
-    baked = record["objects"]
-    known = _known(scene, record)
-    if known["members"] is None:
-        known["members"] = members(context, record)
-    now = known["members"]
-    if known["pending"]:
-        depsgraph = context.evaluated_depsgraph_get()
-        for name in known["pending"] & set(baked) & set(now):
-            if fingerprint(now[name], depsgraph) != baked[name]:
-                known["edited"].add(name)
-            else:
-                known["edited"].discard(name)
-        known["pending"].clear()
-    stale = [(name, "gone") for name in baked if name not in now]
-    stale += [(name, "new") for name in now if name not in baked]
-    stale += [(name, "edited") for name in known["edited"] if name in now and name in baked]
-    return sorted(stale)
-
-
-def bake_finished(scene, record):
-    """A new bake matches the scene: nothing is stale."""
-    _bakes[(scene.as_pointer(), record["bake"])] = {"pending": set(), "edited": set(),
-                                                    "members": None}
-
-
 def describe(values, scene, preset=None):
     """'Adult 1.8 m', or 'Custom 1.75 m, eye 1.55 m': an avatar's preset and height."""
     key = preset or preset_of(values, scene)
@@ -195,15 +124,15 @@ class NAVCELL_PT_main(bpy.types.Panel):
             col.label(text=f"Baked for {baked};", icon="ERROR")
             col.label(text="re-bake to apply the avatar above", icon="BLANK1")
             col.operator("navcell.bake", text="Bake Again", icon="MOD_REMESH")
-        stale = stale_objects(context)
-        if stale:
+        changed = stale.stale_objects(context)
+        if changed:
             col = box.column(align=True)
-            col.label(text=f"Changed since the bake ({len(stale)}):", icon="ERROR")
-            for name, why in stale[:MAX_STALE]:
+            col.label(text=f"Changed since the bake ({len(changed)}):", icon="ERROR")
+            for name, why in changed[:MAX_STALE]:
                 text, icon = WHY[why]
                 col.label(text=f"{name}: {text}", icon=icon)
-            if len(stale) > MAX_STALE:
-                col.label(text=f"... and {len(stale) - MAX_STALE} more")
+            if len(changed) > MAX_STALE:
+                col.label(text=f"... and {len(changed) - MAX_STALE} more")
             row = col.row(align=True)
             row.operator("navcell.update", text="Update Changed", icon="FILE_REFRESH")
             row.operator("navcell.bake", text="Bake All Again")
@@ -217,22 +146,22 @@ class NAVCELL_PT_main(bpy.types.Panel):
         col.prop(settings, "check_headroom")
         col.prop(settings, "check_riser")
         box.operator("navcell.check", icon="PIVOT_CURSOR")
-        report = checks.report_of(scene)
+        report = findings.report_of(scene)
         if report is None:
             return
         box.prop(settings, "show_findings")
         unit = "m²" if abs(metre(scene) - 1.0) < 1e-9 else "square units"
         box.label(text=f"Reachable: {report.reachable_area:.1f} {unit} for "
                        f"{describe(report.avatar.to_dict(), scene)}")
-        findings = report.findings()
-        if not findings:
+        found = report.findings()
+        if not found:
             box.label(text="No findings", icon="CHECKMARK")
         col = box.column(align=True)
-        for index, (kind, region) in enumerate(findings[:MAX_LISTED]):
-            col.operator("navcell.frame_finding", text=checks.finding_text(kind, region, unit),
+        for index, (kind, region) in enumerate(found[:MAX_LISTED]):
+            col.operator("navcell.frame_finding", text=findings.finding_text(kind, region, unit),
                          icon=FINDING_ICONS[kind]).index = index
-        if len(findings) > MAX_LISTED:
-            col.label(text=f"... and {len(findings) - MAX_LISTED} more")
+        if len(found) > MAX_LISTED:
+            col.label(text=f"... and {len(found) - MAX_LISTED} more")
 
 
 class NAVCELL_PT_object(bpy.types.Panel):
@@ -259,10 +188,10 @@ class NAVCELL_PT_object(bpy.types.Panel):
 
 
 classes = (NAVCELL_PT_main, NAVCELL_PT_object)
-handlers = ((bpy.app.handlers.depsgraph_update_post, note_changes),
-            (bpy.app.handlers.load_post, forget_changes),
-            (bpy.app.handlers.undo_post, forget_changes),
-            (bpy.app.handlers.redo_post, forget_changes),
+handlers = ((bpy.app.handlers.depsgraph_update_post, stale.note_changes),
+            (bpy.app.handlers.load_post, stale.forget_changes),
+            (bpy.app.handlers.undo_post, stale.forget_changes),
+            (bpy.app.handlers.redo_post, stale.forget_changes),
             (bpy.app.handlers.load_post, storage.check_stored),
-            (bpy.app.handlers.load_post, checks.forget),
+            (bpy.app.handlers.load_post, findings.forget),
             (bpy.app.handlers.load_post, apply_default_avatar))

@@ -7,6 +7,8 @@ import math
 import bpy
 
 from ..navcell.scene import PRESETS, Avatar
+from ..state import stale
+from ..state.storeys import storey_items
 
 DEFAULT = Avatar()
 LENGTHS = ("eye_height", "clearance", "step_height", "max_drop", "radius", "crouch_clearance")
@@ -64,17 +66,13 @@ def _set_preset(settings, number):
 
 def _membership_changed(owner, context):
     """What a bake would take changed: the panel looks at its objects again."""
-    from .panel import membership_changed
-
-    membership_changed()
+    stale.membership_changed()
 
 
 _storey_items = {}   # scene pointer -> the enum items last given (Blender needs them kept)
 
 
 def _storeys(settings, context):
-    from ..ui.overlay import storey_items
-
     items = [("STANDING", "Where You Stand", "The storey of the walker's feet, or of the 3D "
               "cursor when not walking", 0)] + storey_items(settings.id_data)
     _storey_items[settings.id_data.as_pointer()] = items

@@ -3,7 +3,7 @@ viewpoints saved while walking."""
 
 import bpy
 
-from ..operators.camera_keys import viewpoints
+from ..state.viewpoints import viewpoints
 from .panel import NAVCELL_PT_main
 
 
