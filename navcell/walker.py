@@ -36,6 +36,7 @@ NEAR_CACHE = 4096     # squares of near facets a walker keeps
 NEAR_REACH = (0.125, 0.5, SAFE_REACH)   # radii beyond the radius each near list covers
 NEAR_SQUARE = (0.5, 1.0, 2.0)           # radii: the squares near lists are kept for
 MAX_SLIDES = 4
+FREE, OTHER = "free", "other"   # what _narrow found at its last free time
 CROWDED = 64          # facets near q beyond which a safe disk is not widened
 
 
@@ -156,6 +157,7 @@ class Walker:
         self._objects = ()
         self._floor = None
         self._safe = None        # (cell, floor, x, y, radius): where nothing near matters
+        self._held = None        # (where, the facets the body is inside there)
         self._calm = {}
         self._near_cache = {}
         self._placed = False
@@ -263,6 +265,9 @@ class Walker:
         stop = self._advance(tx, ty, run)
         first = stop
         slides = 0
+        # slides already tried from where the body stands: in a corner the body would be
+        # sent back and forth between its walls, stopped where it is each time
+        tried = set()
         while stop is not None and slide and slides < MAX_SLIDES:
             rx, ry = tx - self._gx, ty - self._gy
             nn = stop.nx * stop.nx + stop.ny * stop.ny
@@ -272,6 +277,11 @@ class Walker:
             sx, sy = rx - k * stop.nx, ry - k * stop.ny
             if sx * sx + sy * sy < 1e-12 * self._scale * self._scale:
                 break
+            attempt = (self._gx, self._gy, stop.facet, stop.nx, stop.ny,
+                       sx * stop.ny - sy * stop.nx > 0)
+            if attempt in tried:
+                break
+            tried.add(attempt)
             tx, ty = self._gx + sx, self._gy + sy
             stop = self._advance(tx, ty, run)
             slides += 1
@@ -635,7 +645,7 @@ class Walker:
         if length == 0:
             return None
         count = max(1, math.ceil(length / (SAMPLE * self._radius)))
-        held = self._body_sample(px, py, self._z, None).held if self._floor is not None else {}
+        held = self._held_here() if self._floor is not None else {}
         z, floor, t_prev = self._z, self._floor, 0.0
         mark = (self._cell, self._faces, self._objects)
         for i in range(1, count + 1):
@@ -658,6 +668,15 @@ class Walker:
         self._eye = self._eye_for(sample.free)
         self._remember_safe(tx, ty, sample)
         return None
+
+    def _held_here(self):
+        """The facets the body is inside where it stands (rule 6), kept while it stands
+        there: a slide that cannot start asks again from the same place."""
+        where = (self._gx, self._gy, self._z, self._floor, self._cell, self._faces,
+                 self.cells.version)
+        if self._held is None or self._held[0] != where:
+            self._held = (where, self._body_sample(self._gx, self._gy, self._z, None).held)
+        return self._held[1]
 
     def _arrive(self, qx, qy, z, floor, held, only=None):
         """The body's sample at q, coming from floor ``floor`` at height ``z``. Where the
@@ -734,16 +753,18 @@ class Walker:
         blockers = () if stop is None or stop.facet is None else (stop.facet,)
         good, bad, good_sample = ta, tb, None
         for looking in (blockers, None):
-            good, bad, stop, good_sample = self._narrow(at, looking, stop, floor, px, py, dx,
-                                                        dy, good, bad, length)
-            if looking is None:
+            good, bad, stop, good_sample, verdict = self._narrow(
+                at, looking, stop, floor, px, py, dx, dy, good, bad, length)
+            if looking is None or verdict == FREE:
                 break
-            check = at(good)
-            if check is not None and check.stop is None:
-                good_sample = check
-                break
+            if verdict is None:
+                check = at(good)
+                if check is not None and check.stop is None:
+                    good_sample = check
+                    break
+                bad = good
             # something else stops the body before: look again, at everything
-            bad, good, good_sample = good, ta, None
+            good, good_sample = ta, None
         if good_sample is None:
             good_sample = at(good)
         if good_sample is None:
@@ -817,7 +838,10 @@ class Walker:
     def _narrow(self, at, only, stop, floor, px, py, dx, dy, good, bad, length):
         """Between ``good`` (free) and ``bad`` (stopped), the last free time within REFINE
         of the first stopped one: at the times the geometry of what stopped the body
-        changes, then by bisection. Returns (good, bad, stop, sample at good or None)."""
+        changes, then by bisection, looking for a stop by the facets ``only`` (None: all).
+        Returns (good, bad, stop, sample at good or None, verdict): verdict FREE when the
+        sample at good was looked at in full and is free, OTHER when something else stops
+        the body at the new ``bad``, else None."""
         step = REFINE * self._scale / length
         good_sample = None
         # where the body's circle touches the facet that blocks, or the foot's circle the
@@ -832,11 +856,17 @@ class Walker:
             bad = touch
             if after is not None:
                 stop = after.stop
-            before = at(touch - step, only)
-            if before is not None and before.stop is None:
-                good, good_sample = touch - step, before
+            # where the body would stand: looked at in full, as the stop found must be
+            before = at(touch - step)
+            if before is None:
+                break
+            if before.stop is None:
+                return touch - step, bad, stop, before, FREE
+            if only is not None:
+                return good, touch - step, before.stop, None, OTHER
+            bad, stop = touch - step, before.stop
             break
-        while (bad - good) * length > REFINE * self._scale:
+        while (bad - good) * length > REFINE * self._scale * (1.0 + 1e-9):
             mid = (good + bad) / 2
             sample = at(mid, only)
             if sample is None or sample.stop is not None:
@@ -845,7 +875,7 @@ class Walker:
                     stop = sample.stop
             else:
                 good, good_sample = mid, sample
-        return good, bad, stop, good_sample
+        return good, bad, stop, good_sample, None
 
     def _stop_times(self, stop, floor, px, py, dx, dy, ta, tb):
         """Times in (ta, tb), ascending, where the body's circle touches the facet that

@@ -160,6 +160,10 @@ def modal_running():
     return any(op.bl_idname == "NAVCELL_OT_walk" for op in window.modal_operators)
 
 
+def viewpoints(scene):
+    return importlib.import_module(MODULE + ".state.viewpoints").viewpoints(scene)
+
+
 def after_walk():
     state["ticks"] += 1
     if modal_running() or state["ticks"] < 4:
@@ -168,7 +172,7 @@ def after_walk():
     keys_module = importlib.import_module(MODULE + ".operators.camera_keys")
     location = [fc for fc in keys_module._fcurves(scene.camera) if fc.data_path == "location"]
     frames = len(location[0].keyframe_points) if location else 0
-    saved = keys_module.viewpoints(scene)
+    saved = viewpoints(scene)
     report(f"RECORDED frames {frames} range {scene.frame_start}-{scene.frame_end}")
     report("VIEWPOINTS " + " ".join(f"{o.name.replace(' ', '_')}:{o.location.z:.3f}"
                                     for o in saved))
@@ -183,8 +187,7 @@ def after_walk():
 def list_shot():
     shot("walkthrough-viewpoints.png")
     window, area, region = view3d()
-    saved = importlib.import_module(MODULE + ".state.viewpoints").viewpoints(
-        bpy.context.scene)
+    saved = viewpoints(bpy.context.scene)
     rv3d = area.spaces.active.region_3d
     rv3d.view_location = Vector((15, 9, 6))
     ui = next(r for r in area.regions if r.type == "UI")

@@ -13,7 +13,7 @@ import pytest
 from gui import gui_blender
 from meshes import DATA
 
-from tools.readme import SECTIONS, nested, replace_section
+from tools.readme import SECTIONS, nested, part, replace_section
 
 ROOT = Path(__file__).resolve().parent.parent
 README = (ROOT / "README.md").read_text(encoding="utf-8")
@@ -117,6 +117,15 @@ def test_readme_generator_replaces_only_between_the_markers():
         with pytest.raises(ValueError, match="begin bench"):
             replace_section(broken, "bench", "x")
     assert nested("## Table 1\n\n| a |\n") == "### Table 1\n\n| a |"
+
+
+def test_readme_generator_takes_each_table_from_its_heading_to_the_next():
+    printed = "## Build: 3 scenes\n\n| a |\n|---|\n\n## Walk and check: 9000 frames\n\n| b |\n"
+    assert part(printed, "## Walk and check") == "## Walk and check: 9000 frames\n\n| b |\n"
+    assert part(printed, "## Build") == "## Build: 3 scenes\n\n| a |\n|---|\n\n"
+    assert part(printed, None) == printed
+    with pytest.raises(ValueError, match="0 parts headed '## Recast"):
+        part(printed, "## Recast")
 
 
 def test_contract_docs_are_the_shared_ones():
