@@ -194,10 +194,10 @@ def write_demo_files(scene, avatar, preset, start, folder):
     blender_scene = bpy.context.scene
     objects = [_add_object(blender_scene, f"demo part {oid}", scene, oid)
                for oid in np.unique(scene.object_ids).tolist()]
-    prints = {}
-    mesh = scene_mesh(bpy.context.evaluated_depsgraph_get(), objects, prints)
+    fingerprints = {}
+    mesh = scene_mesh(bpy.context.evaluated_depsgraph_get(), objects, fingerprints)
     cells = build(mesh, avatar)
-    stored.write(blender_scene, cells, prints, preset=preset.upper(),
+    stored.write(blender_scene, cells, fingerprints, preset=preset.upper(),
                  source={"kind": "VISIBLE"})
     feet = Walker(cells).place(*start)
     camera = bpy.data.objects.new("start", bpy.data.cameras.new("start"))

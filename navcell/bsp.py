@@ -48,7 +48,7 @@ class Partition:
         """The root cell, around everything, with nothing waiting in it yet."""
         root = _root_polygon(self.lines)
         self.root_lines = frozenset(root[2])
-        self.splits = Splits(root)
+        self.tree = BspTree(root)
         self.pending = {}
         self._rng = np.random.default_rng(0)
 
@@ -107,7 +107,7 @@ class Partition:
     def refine_all(self, progress=None):
         """Split every leaf until no piece waits (the full build), then bound cell sizes."""
         self.descend(*self.take(), choose=self.choose_full, progress=progress)
-        bound_cell_lines(self.lines, self.splits, self.splits.leaves())
+        bound_cell_lines(self.lines, self.tree, self.tree.leaves())
 
     def choose_full(self, seg, u0, u1, node):
         return choose_splitters(self.lines.abc, self.seg_line, self.seg_p, self.seg_q, seg,
@@ -118,12 +118,12 @@ class Partition:
         by the line ``choose`` gives it, or, without ``choose``, keeps them waiting.
         ``inserted`` (an array per node) counts the pieces inserted at each node;
         ``progress`` gets the share of the segments inserted so far after each pass."""
-        splits = self.splits
+        tree = self.tree
         total = max(len(seg), 1)
         while len(seg):
             if progress is not None:
                 progress(min(1.0, 1.0 - len(np.unique(seg)) / total))
-            leaf = splits.line.data[node] < 0
+            leaf = tree.line.data[node] < 0
             if choose is None:
                 if leaf.any():
                     self.put(seg[leaf], u0[leaf], u1[leaf], node[leaf])
@@ -131,20 +131,20 @@ class Partition:
                 chosen_nodes = chosen = node[:0]
             else:
                 chosen_nodes, chosen = choose(seg[leaf], u0[leaf], u1[leaf], node[leaf])
-                splits.cut(chosen_nodes, chosen, self.lines)
+                tree.cut(chosen_nodes, chosen, self.lines)
             seg, u0, u1, node = self.classify(seg, u0, u1, node, chosen_nodes, chosen,
                                               inserted)
 
     def classify(self, seg, u0, u1, node, chosen_nodes, chosen, inserted=None):
         """One step down: pieces at an inner node go to its children; at a leaf just given
         a line, the pieces on it are inserted."""
-        node_line = self.splits.line.data.copy()
+        node_line = self.tree.line.data.copy()
         node_line[chosen_nodes] = chosen
-        splits = self.splits
+        tree = self.tree
         line = node_line[node]
         return _classify(self.lines.abc[line], self.seg_line[seg] == line, self.seg_p,
-                         self.seg_q, seg, u0, u1, node, splits.positive.data,
-                         splits.negative.data, inserted)
+                         self.seg_q, seg, u0, u1, node, tree.positive.data,
+                         tree.negative.data, inserted)
 
     # ----- editing -----------------------------------------------------------------------
     def add_object(self, object_id, vertices, polygons):
@@ -169,11 +169,11 @@ class Partition:
         pieces waiting to be split afresh."""
         self._use_scene(self.scene.without_object(object_id))
         self.set_segments(*self.edges.bsp_segments())
-        inserted = np.zeros(self.splits.line.size, dtype=np.int64)
+        inserted = np.zeros(self.tree.line.size, dtype=np.int64)
         self._refilter(inserted)
         self._collapse(inserted)
         self._refilter()
-        new_id = self.splits.compact()
+        new_id = self.tree.compact()
         self.pending = {int(new_id[n]): v for n, v in self.pending.items()}
 
     def _refilter(self, inserted=None):
@@ -186,9 +186,9 @@ class Partition:
     def _collapse(self, inserted):
         """Turn the topmost inner nodes that insert nothing (and are not size bounds) into
         leaves."""
-        splits = self.splits
-        line, bound = splits.line.data, splits.bound.data
-        positive, negative = splits.positive.data, splits.negative.data
+        tree = self.tree
+        line, bound = tree.line.data, tree.bound.data
+        positive, negative = tree.positive.data, tree.negative.data
         level = np.zeros(1, dtype=np.int64)
         while len(level):
             inner = level[line[level] >= 0]
@@ -377,7 +377,7 @@ class Growing:
         return self._data[:self.size]
 
 
-class Splits:
+class BspTree:
     """The BSP tree: per node a split line and children, and the node's convex CCW
     polygon (vertices and the line of each edge, CSR); leaves are the cells."""
 
@@ -623,11 +623,11 @@ def intersections(first, second):
         return x / det, y / det
 
 
-def bound_cell_lines(lines, splits, todo):
+def bound_cell_lines(lines, tree, todo):
     """Split the cells ``todo`` (and their parts) while they have more than MAX_CELL_LINES
     boundary lines, through their middle."""
     while len(todo):
-        counts, x, y, edge_line = splits.polygons(todo)
+        counts, x, y, edge_line = tree.polygons(todo)
         owner = np.repeat(np.arange(len(todo)), counts)
         # a convex cell's edges on one line are consecutive: count where the line changes
         previous = np.arange(len(edge_line)) - 1
@@ -650,5 +650,5 @@ def bound_cell_lines(lines, splits, todo):
         ids = np.array([lines.id_of(1, 0, -round(px)) if w >= h else lines.id_of(0, 1, -round(py))
                         for px, py, w, h in zip(cx.tolist(), cy.tolist(), width.tolist(),
                                                 height.tolist())], dtype=np.int64)
-        done = splits.cut(todo, ids, lines, bound=True)
-        todo = np.concatenate([splits.positive.data[done], splits.negative.data[done]])
+        done = tree.cut(todo, ids, lines, bound=True)
+        todo = np.concatenate([tree.positive.data[done], tree.negative.data[done]])

@@ -7,6 +7,9 @@ per-frame path never touches numpy scalars.
 
 import math
 import time
+from array import array
+from fractions import Fraction
+from typing import NamedTuple
 
 import numpy as np
 
@@ -16,7 +19,7 @@ from .halfedge import Topology, face_edge_refs
 from .nearby import NearIndex
 from .pieces import STEEP, WALKABLE
 from .shapes import FacetTable, distance_to, inside, make_piece
-from .traverse import faces_over
+from .traverse import crossing, faces_over
 
 INDEX_BUCKET = 0.25   # scene units: the NearIndex buckets are at least this big
 
@@ -38,6 +41,24 @@ class CellRecord:
         self.xs = xs            # vertices, CCW, grid units
         self.ys = ys
         self.edges = edges      # edge of the half-edge leaving each vertex
+
+
+class Location(NamedTuple):
+    """Where a point lies in the subdivision (CGAL's locate): ``kind`` is "vertex", "edge"
+    or "cell"; ``cell`` holds the point (for a point on an edge, the cell on the negative
+    side of its line, as the tree puts it); ``edge`` is the edge it lies on, for a vertex
+    the one leaving it in ``cell``; ``corner`` the vertex's place among the cell's corners
+    (its record's ``xs``, ``ys``)."""
+
+    kind: str
+    cell: int
+    edge: int | None
+    corner: int | None
+
+
+def _between(px, py, ax, ay, bx, by):
+    """Whether p, on the line through a and b, lies between them (ends included)."""
+    return min(ax, bx) <= px <= max(ax, bx) and min(ay, by) <= py <= max(ay, by)
 
 
 def sided_record(cell, line_index, lines, run, crossings, xs, ys, edges):
@@ -86,6 +107,34 @@ class CellsBase:
     def outline(self, cell):
         """The cell's polygon (.xs, .ys); a full structure has it in the record."""
         return self.record(cell)
+
+    def locate(self, gx, gy):
+        """Where a grid point lies, as a ``Location``: on a corner of its cell, on an edge,
+        or inside the cell (exactly, from the cell's integer lines). An incremental
+        structure knows the corners of its finished cells only: a point where a
+        neighbour's corner lies on a cell's side is on that side's edge."""
+        cell = self.cell_at(gx, gy)
+        rec = self.record(cell)
+        x, y = Fraction(gx), Fraction(gy)
+        lines = [self._line_of(edge) for edge in rec.edges]
+        on = [self._on_line(line, x, y) for line in lines]
+        count = len(lines)
+        for k in range(count):
+            if (gx, gy) == (rec.xs[k], rec.ys[k]) or \
+                    (on[k] and on[k - 1] and lines[k] != lines[k - 1]):
+                return Location("vertex", cell, rec.edges[k], k)
+        for k in range(count):
+            if on[k] and _between(gx, gy, rec.xs[k], rec.ys[k], rec.xs[(k + 1) % count],
+                                  rec.ys[(k + 1) % count]):
+                # a side may be several edges (an incremental record's, cut where face
+                # edges end): the one the point is on
+                edge, _ = crossing(rec, list(dict.fromkeys(lines)).index(lines[k]), gx, gy)
+                return Location("edge", cell, edge, None)
+        return Location("cell", cell, None, None)
+
+    def _on_line(self, line, x, y):
+        a, b, c = self._line_ints(line)
+        return a * x + b * y + c == 0
 
     def edge_toggles(self, edge):
         """The walkable pieces whose outlines cover ``edge``: crossing it toggles them."""
@@ -250,12 +299,12 @@ class CellStructure(CellsBase):
     @classmethod
     def from_partition(cls, partition, build_seconds):
         """The structure of a fully refined ``Partition``: half-edges of its leaves."""
-        splits = partition.splits
+        tree = partition.tree
         lines = partition.lines.abc
-        topology, spans = Topology.from_cells(lines, *splits.polygons(splits.leaves()))
+        topology, spans = Topology.from_cells(lines, *tree.polygons(tree.leaves()))
         refs = face_edge_refs(topology, spans, partition.edges, partition.pieces)
         cells = cls(partition.scene, partition.avatar, partition.grid, partition.pieces, lines,
-                    bsp_arrays(splits), topology, refs, face_edge_count=len(partition.edges),
+                    bsp_arrays(tree), topology, refs, face_edge_count=len(partition.edges),
                     build_seconds=build_seconds)
         cells._partition = partition
         return cells
@@ -312,6 +361,13 @@ class CellStructure(CellsBase):
             crossings[line_index[ln]].append((min(t0, t1), max(t0, t1), edge, other))
         return sided_record(cell, line_index, lines, run, crossings, xs, ys, edges)
 
+    def _line_of(self, edge):
+        return int(self.topology.edge_line[edge])
+
+    def _line_ints(self, line):
+        a, b = self.line_ab[line].tolist()
+        return a, b, int(self.line_c[line])
+
     def _cell_of(self, half_edge):
         return int(np.searchsorted(self.topology.cell_start, half_edge, side="right")) - 1
 
@@ -322,7 +378,7 @@ class CellStructure(CellsBase):
         """The flat pieces over every cell, by a breadth-first exclusive-or walk from the
         empty margin (§3.3's traversal from outside, done for all cells at once)."""
         faces = [frozenset()] * self.topology.cell_count
-        start = self.locate(*self.outside_point(0.0))
+        start = self.cell_at(*self.outside_point(0.0))
         seen = {start}
         queue = [start]
         while queue:
@@ -336,15 +392,18 @@ class CellStructure(CellsBase):
         return faces
 
     # ----- point location ---------------------------------------------------------------
-    def locate(self, gx, gy):
+    def cell_at(self, gx, gy):
         """The cell holding a point (grid units), by descending the BSP tree."""
-        if self._tree is None:
+        if self._tree is None:      # arrays, which the garbage collector need not look into
             coef = np.column_stack([self.line_ab, self.line_c]).astype(np.float64)
-            self._tree = (self.tree_line.tolist(), self.tree_children.tolist(), coef.tolist())
+            self._tree = (array("q", self.tree_line.astype(np.int64).tobytes()),
+                          array("q", self.tree_children.astype(np.int64).tobytes()),
+                          array("d", coef.tobytes()))
         line, children, coef = self._tree
         node = 0
         while line[node] >= 0:
-            a, b, c = coef[line[node]]
+            k = 3 * line[node]
+            a, b, c = coef[k], coef[k + 1], coef[k + 2]
             # children come in pairs: the positive side first, then the negative
             node = children[node] if a * gx + b * gy + c > 0 else children[node] + 1
         return -2 - line[node]
@@ -370,11 +429,11 @@ class CellStructure(CellsBase):
         return self.topology.nbytes + sum(a.nbytes for a in arrays)
 
 
-def bsp_arrays(splits):
+def bsp_arrays(tree):
     """The BSP tree as arrays: the split line and the first child of each node (the
     second is the next node); a leaf's line entry holds -2 - its cell, so that locating a
     point needs nothing else."""
-    line = splits.line.data.copy()
+    line = tree.line.data.copy()
     leaves = np.flatnonzero(line < 0)
     line[leaves] = -2 - np.arange(len(leaves))
-    return line.astype(np.int32), splits.positive.data.astype(np.int32)
+    return line.astype(np.int32), tree.positive.data.astype(np.int32)

@@ -1,8 +1,9 @@
 """The cell structure's arrays: a half-edge subdivision of the ground plane (§3.1).
 
-Vocabulary as in CGAL: each half-edge has an ``origin`` vertex, a ``twin`` running the
-other way along the same cell edge, ``next``/``prev`` around its ``cell`` (CCW), the
-``line`` it lies on and its undirected ``edge``. Each edge holds references to the scene
+Vocabulary as in CGAL's arrangements: each half-edge has an ``origin`` vertex (CGAL's
+source) and a ``target``, a ``twin`` running the other way along the same cell edge,
+``next``/``prev`` around its ``cell`` (CCW; CGAL's face, a word kept here for the scene's
+faces), the ``line`` it lies on and its undirected ``edge``. Each edge holds references to the scene
 pieces whose projected edges overlap it (CSR: ``ref_start``, ``refs``).
 """
 
@@ -47,6 +48,10 @@ class Topology:
         prev = np.empty(len(self.origin), dtype=np.int64)
         prev[self.next] = np.arange(len(self.origin))
         return prev
+
+    @property
+    def target(self):
+        return self.origin[self.next]
 
     @property
     def line(self):

@@ -70,6 +70,10 @@ class IncrementalCells(CellsBase):
         self._flat_boxes = None
         self._focus = (0.0, 0.0)
         self._neighbours = {}
+        # edges are ints, as in a full structure: the n-th part of a cell side met, kept
+        # as (line, t0, t1, side: +1 when the cell across lies on the line's positive side)
+        self._edges = []
+        self._edge_ids = {}
 
     @property
     def scene(self):
@@ -84,19 +88,26 @@ class IncrementalCells(CellsBase):
         return len(self._partition.edges)
 
     # ----- point location, splitting on the way ----------------------------------------------
-    def locate(self, gx, gy):
+    def cell_at(self, gx, gy):
         """The finished cell holding a grid point; leaves on the way are split toward it."""
         self._focus = (gx, gy)
-        splits = self._partition.splits
+        tree = self._partition.tree
         node = 0
         while True:
-            line = int(splits.line.data[node])
+            line = int(tree.line.data[node])
             if line >= 0:
                 a, b, c = self._coef(line)
-                node = int(splits.positive.data[node] if a * gx + b * gy + c > 0
-                           else splits.negative.data[node])
+                node = int(tree.positive.data[node] if a * gx + b * gy + c > 0
+                           else tree.negative.data[node])
             elif not self._open(node, gx, gy):
                 return node
+
+    def _line_of(self, edge):
+        return self._edges[edge][0]
+
+    def _line_ints(self, line):
+        a, b, c = self._partition.lines.abc[line].tolist()
+        return int(a), int(b), int(c)
 
     def _coef(self, line):
         a, b, c = self._partition.lines.abc[line].tolist()
@@ -123,22 +134,22 @@ class IncrementalCells(CellsBase):
     def _split(self, node, seg, u0, u1, line):
         partition = self._partition
         nodes = np.array([node])
-        partition.splits.cut(nodes, line, partition.lines)
+        partition.tree.cut(nodes, line, partition.lines)
         here = np.full(len(seg), node, dtype=np.int64)
         partition.put(*partition.classify(seg, u0, u1, here, nodes, line))
         self._bound_finished(node)
 
     def _bound_finished(self, node):
         """Apply the cell-size bound (§4.3) to the leaves under ``node`` that finished."""
-        partition, splits = self._partition, self._partition.splits
+        partition, tree = self._partition, self._partition.tree
         todo, done = [node], []
         while todo:
             n = todo.pop()
-            if splits.line.data[n] >= 0:
-                todo += [int(splits.positive.data[n]), int(splits.negative.data[n])]
+            if tree.line.data[n] >= 0:
+                todo += [int(tree.positive.data[n]), int(tree.negative.data[n])]
             elif not self._waiting(n):
                 done.append(n)
-        bound_cell_lines(partition.lines, splits, np.array(done, dtype=np.int64))
+        bound_cell_lines(partition.lines, tree, np.array(done, dtype=np.int64))
 
     def _line_toward(self, seg, u0, u1, gx, gy):
         partition = self._partition
@@ -163,7 +174,7 @@ class IncrementalCells(CellsBase):
         crosses to one (``resolve``) or searches around it (``neighbours``), so making a
         record splits nothing; each edge is cut where face edges on its line end, so that
         what crossing it toggles is the same all along each part."""
-        _, x, y, edge_line = self._partition.splits.polygons(np.array([cell]))
+        _, x, y, edge_line = self._partition.tree.polygons(np.array([cell]))
         xs, ys, lines_of = x.tolist(), y.tolist(), edge_line.tolist()
         count = len(xs)
         line_index, lines, crossings, edges, run = {}, [], [], [], {}
@@ -183,9 +194,18 @@ class IncrementalCells(CellsBase):
             side = 1 if direction > 0 else -1
             cuts = self._face_edge_ends(ln, t_start, t_end)
             for t0, t1 in zip(cuts, cuts[1:]):
-                crossings[line_index[ln]].append((t0, t1, (ln, t0, t1, side), other))
-            edges.append((ln, cuts[0], cuts[1], side))
+                crossings[line_index[ln]].append((t0, t1, self._edge_id(ln, t0, t1, side),
+                                                  other))
+            edges.append(self._edge_id(ln, cuts[0], cuts[1], side))
         return sided_record(cell, line_index, lines, run, crossings, xs, ys, edges)
+
+    def _edge_id(self, line, t0, t1, side):
+        key = (line, t0, t1, side)
+        edge = self._edge_ids.get(key)
+        if edge is None:
+            edge = self._edge_ids[key] = len(self._edges)
+            self._edges.append(key)
+        return edge
 
     def _face_edge_ends(self, line, t_start, t_end):
         """t_start, the ends of face edges on ``line`` strictly between, and t_end."""
@@ -197,8 +217,8 @@ class IncrementalCells(CellsBase):
         return [t_start, *inner, t_end]
 
     def resolve(self, edge, qx, qy):
-        """The finished cell across ``edge`` (a key of a record) at the point q on it."""
-        line, _, _, side = edge
+        """The finished cell across ``edge`` (of a record) at the point q on it."""
+        line, _, _, side = self._edges[edge]
         a, b, _ = self._coef(line)
         norm = math.hypot(a, b)
         ux, uy = -b / norm, a / norm
@@ -217,9 +237,10 @@ class IncrementalCells(CellsBase):
                     if other != UNRESOLVED:
                         found.append((edge, other))
                         continue
-                    ax, ay, bx, by = self._points_on(edge[0], t0, t1)
+                    line, _, _, side = self._edges[edge]
+                    ax, ay, bx, by = self._points_on(line, t0, t1)
                     found += [(edge, cell) for cell, _ in
-                              self._across(edge[0], ax, ay, bx, by, edge[3], near)]
+                              self._across(line, ax, ay, bx, by, side, near)]
             if near is None:
                 self._neighbours[rec.cell] = found
         return found
@@ -241,13 +262,13 @@ class IncrementalCells(CellsBase):
         partition = self._partition
         if line in partition.root_lines:
             return [(-1, (ax, ay, bx, by))]
-        splits = partition.splits
+        tree = partition.tree
         found = []
         stack = [(0, ax, ay, bx, by)]
         while stack:
             node, ax, ay, bx, by = stack.pop()
             while True:
-                ln = int(splits.line.data[node])
+                ln = int(tree.line.data[node])
                 if ln < 0:
                     if near is not None and self._waiting(node) and \
                             not near(self.outline(node)):
@@ -256,8 +277,8 @@ class IncrementalCells(CellsBase):
                         continue
                     found.append((node, (ax, ay, bx, by)))
                     break
-                positive, negative = int(splits.positive.data[node]), \
-                    int(splits.negative.data[node])
+                positive, negative = int(tree.positive.data[node]), \
+                    int(tree.negative.data[node])
                 if ln == line:
                     node = positive if side > 0 else negative
                     continue
@@ -281,14 +302,14 @@ class IncrementalCells(CellsBase):
         rec = self._records.get(cell)
         if rec is not None:
             return rec
-        _, x, y, _ = self._partition.splits.polygons(np.array([cell]))
+        _, x, y, _ = self._partition.tree.polygons(np.array([cell]))
         return SimpleNamespace(xs=x.tolist(), ys=y.tolist())
 
     def _edge_piece_ids(self, edge):
         """The pieces a cell edge refers to, found among the face edges on its line, with
         the rules of ``halfedge.face_edge_refs``: walkable pieces covering its middle an
         odd number of times, vertical pieces overlapping it at all."""
-        line, t0, t1, _ = edge
+        line, t0, t1, _ = self._edges[edge]
         on_line = self._partition.edges_on(line)
         if on_line is None:
             return []
@@ -302,8 +323,8 @@ class IncrementalCells(CellsBase):
     def faces_at(self, gx, gy):
         """(cell, walkable pieces over it): the cell is finished, so the pieces over its
         inner point are the pieces over all of it (point in polygon on their facets)."""
-        cell = self.locate(gx, gy)
-        _, x, y, _ = self._partition.splits.polygons(np.array([cell]))
+        cell = self.cell_at(gx, gy)
+        _, x, y, _ = self._partition.tree.polygons(np.array([cell]))
         px, py = float(x.mean()), float(y.mean())
         lo, hi, candidates = self._boxes()
         hits = candidates[(lo[:, 0] <= px) & (hi[:, 0] >= px) & (lo[:, 1] <= py) &
@@ -348,7 +369,7 @@ class IncrementalCells(CellsBase):
 
     def _nearest_waiting(self):
         nodes = np.array(list(self._partition.pending), dtype=np.int64)
-        counts, x, y, _ = self._partition.splits.polygons(nodes)
+        counts, x, y, _ = self._partition.tree.polygons(nodes)
         owner = np.repeat(np.arange(len(nodes)), counts)
         cx = np.bincount(owner, weights=x) / counts
         cy = np.bincount(owner, weights=y) / counts
@@ -377,8 +398,8 @@ class IncrementalCells(CellsBase):
     def stats(self):
 
         partition = self._partition
-        splits = partition.splits
-        topology, _ = Topology.from_cells(partition.lines.abc, *splits.polygons(splits.leaves()))
+        tree = partition.tree
+        topology, _ = Topology.from_cells(partition.lines.abc, *tree.polygons(tree.leaves()))
         return self._stats(topology.cell_count, len(topology.edge_line),
                            len(topology.vertex_xy), self._inserted_count())
 
@@ -409,9 +430,9 @@ class IncrementalCells(CellsBase):
 
     @property
     def nbytes(self):
-        splits = self._partition.splits
-        stores = (splits.line, splits.positive, splits.negative, splits.bound, splits.start,
-                  splits.count, splits.x, splits.y, splits.edge_line)
+        tree = self._partition.tree
+        stores = (tree.line, tree.positive, tree.negative, tree.bound, tree.start,
+                  tree.count, tree.x, tree.y, tree.edge_line)
         partition = self._partition
         waiting = sum(a.nbytes for v in partition.pending.values() for a in v)
         return sum(g.data.nbytes for g in stores) + partition.lines.abc.nbytes + waiting
@@ -419,6 +440,6 @@ class IncrementalCells(CellsBase):
     @property
     def lines_inserted(self):
         """Distinct face-edge lines some split has used, and how many lines there are."""
-        splits = self._partition.splits
-        used = splits.line.data[(splits.line.data >= 0) & ~splits.bound.data]
+        tree = self._partition.tree
+        used = tree.line.data[(tree.line.data >= 0) & ~tree.bound.data]
         return len(np.unique(used)), self._partition.face_line_count

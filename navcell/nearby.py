@@ -7,6 +7,7 @@ question about a disk looks at the few facets around it, whatever the scene's si
 """
 
 import math
+from array import array
 
 import numpy as np
 
@@ -69,7 +70,7 @@ class NearIndex:
 
 def _bucket(pieces, size):
     """({(i, j): (start, end)}, facets, parts): the entries of each bucket, facet and
-    part (segment position in the facet, or -1), as lists."""
+    part (segment position in the facet, or -1), as arrays of ints."""
     facet = pieces.edge_facet()
     a, b = pieces.vertex_xy[pieces.edge[:, 0]], pieces.vertex_xy[pieces.edge[:, 1]]
     vertical = pieces.kind[facet] == VERTICAL
@@ -118,4 +119,6 @@ def _bucket(pieces, size):
     ends = np.append(starts[1:], len(table))
     keys = zip(table[starts, 0].tolist(), table[starts, 1].tolist())
     buckets = dict(zip(keys, zip(starts.tolist(), ends.tolist())))
-    return buckets, facet[table[:, 2]].tolist(), rows[table[:, 2]].tolist()
+    # arrays, not lists: the garbage collector looks through every list on a full pass
+    return buckets, array("q", facet[table[:, 2]].astype(np.int64).tobytes()), \
+        array("q", rows[table[:, 2]].astype(np.int64).tobytes())

@@ -8,6 +8,7 @@ there.
 """
 
 import math
+from array import array
 
 import numpy as np
 
@@ -137,13 +138,15 @@ def make_piece(pieces, i, facet):
 class FacetTable:
     """The fields of every facet's record, worked out for all facets at once with numpy
     and kept as plain Python values, so that making a record is a few look-ups (the walk
-    meets facets by the thousand in a detailed model)."""
+    meets facets by the thousand in a detailed model): numbers in arrays of the standard
+    library, which the garbage collector need not look through on its full passes, and
+    outline segments as tuples made once."""
 
     def __init__(self, pieces):
-        self.kind = pieces.kind.tolist()
-        self.face = pieces.face[pieces.face_start[:-1]].tolist()
-        self.piece = pieces.facet_piece().tolist()
-        self.start = pieces.edge_start.tolist()
+        self.kind = _ints(pieces.kind)
+        self.face = _ints(pieces.face[pieces.face_start[:-1]])
+        self.piece = _ints(pieces.facet_piece())
+        self.start = _ints(pieces.edge_start)
         counts = np.diff(pieces.edge_start)
         owner = pieces.edge_facet()
         starts = pieces.edge_start[:-1]
@@ -163,13 +166,15 @@ class FacetTable:
         z0 = (d - nx * wx - ny * wy) / nz
         z = z0[owner, None] + gx[owner, None] * (snapped[:, :, 0] - x0[owner, None]) + \
             gy[owner, None] * (snapped[:, :, 1] - y0[owner, None])
-        self.x0, self.y0, self.z0 = x0.tolist(), y0.tolist(), z0.tolist()
-        self.gx, self.gy = gx.tolist(), gy.tolist()
-        self.slope = np.hypot(gx, gy).tolist()     # world height per grid unit, steepest way
-        self.nz = np.abs(nz).tolist()
-        self.zmin = np.minimum.reduceat(z.min(axis=1), starts).tolist()
-        self.zmax = np.maximum.reduceat(z.max(axis=1), starts).tolist()
-        self.box = list(map(tuple, np.column_stack([lo, hi]).tolist()))
+        self.x0, self.y0, self.z0 = _floats(x0), _floats(y0), _floats(z0)
+        self.gx, self.gy = _floats(gx), _floats(gy)
+        self.slope = _floats(np.hypot(gx, gy))     # world height per grid unit, steepest way
+        self.nz = _floats(np.abs(nz))
+        self.zmin = _floats(np.minimum.reduceat(z.min(axis=1), starts))
+        self.zmax = _floats(np.maximum.reduceat(z.max(axis=1), starts))
+        self.box = _floats(np.column_stack([lo, hi]))             # 4 per facet
+        # tuples made once: records of big facets share them (tuples of numbers the garbage
+        # collector soon stops looking at)
         self.segments = list(map(tuple, snapped.reshape(-1, 4).tolist()))
 
     def _vertical(self, pieces, counts, owner, starts):
@@ -188,26 +193,25 @@ class FacetTable:
         smax = np.maximum.reduceat(along.max(axis=1), starts)
         ends_x = first[:, 0, None] + ux[:, None] * np.column_stack([smin, smax])
         ends_y = first[:, 1, None] + uy[:, None] * np.column_stack([smin, smax])
-        self.wall_x0, self.wall_y0 = first[:, 0].tolist(), first[:, 1].tolist()
-        self.ux, self.uy = ux.tolist(), uy.tolist()
-        self.smin, self.smax = smin.tolist(), smax.tolist()
-        self.wall_zmin = np.minimum.reduceat(z.min(axis=1), starts).tolist()
-        self.wall_zmax = np.maximum.reduceat(z.max(axis=1), starts).tolist()
-        self.wall_box = list(map(tuple, np.column_stack([
-            ends_x.min(axis=1), ends_y.min(axis=1), ends_x.max(axis=1),
-            ends_y.max(axis=1)]).tolist()))
+        self.wall_x0, self.wall_y0 = _floats(first[:, 0]), _floats(first[:, 1])
+        self.ux, self.uy = _floats(ux), _floats(uy)
+        self.smin, self.smax = _floats(smin), _floats(smax)
+        self.wall_zmin = _floats(np.minimum.reduceat(z.min(axis=1), starts))
+        self.wall_zmax = _floats(np.maximum.reduceat(z.max(axis=1), starts))
+        self.wall_box = _floats(np.column_stack([ends_x.min(axis=1), ends_y.min(axis=1),
+                                                 ends_x.max(axis=1), ends_y.max(axis=1)]))
         self.wall_segments = list(map(tuple, np.column_stack([
             along[:, 0], z[:, 0], along[:, 1], z[:, 1]]).tolist()))
 
     def record(self, f):
         """The record of facet f."""
-        rows = slice(self.start[f], self.start[f + 1])
+        first, end = self.start[f], self.start[f + 1]
         if self.kind[f] == VERTICAL:
             r = VerticalFacet()
             r.x0, r.y0, r.ux, r.uy = self.wall_x0[f], self.wall_y0[f], self.ux[f], self.uy[f]
-            r.segments = tuple(self.wall_segments[rows])
+            r.segments = tuple(self.wall_segments[first:end])
             r.zmin, r.zmax = self.wall_zmin[f], self.wall_zmax[f]
-            r.smin, r.smax, r.box = self.smin[f], self.smax[f], self.wall_box[f]
+            r.smin, r.smax, r.box = self.smin[f], self.smax[f], _four(self.wall_box, f)
         else:
             r = Facet()
             r.walkable = self.kind[f] == WALKABLE
@@ -215,10 +219,24 @@ class FacetTable:
                 self.gy[f]
             r.slope, r.nz, r.zmin, r.zmax = self.slope[f], self.nz[f], self.zmin[f], \
                 self.zmax[f]
-            r.segments = tuple(self.segments[rows])
-            r.box = self.box[f]
+            r.segments = tuple(self.segments[first:end])
+            r.box = _four(self.box, f)
         r.index, r.piece, r.face = f, self.piece[f], self.face[f]
         return r
+
+
+def _floats(values):
+    """An array('d') of the numbers, row after row."""
+    return array("d", np.ascontiguousarray(values, dtype=np.float64).tobytes())
+
+
+def _ints(values):
+    return array("q", np.ascontiguousarray(values, dtype=np.int64).tobytes())
+
+
+def _four(flat, row):
+    """Row ``row`` of an array of rows of four, as a tuple."""
+    return tuple(flat[4 * row:4 * row + 4])
 
 
 def _furthest(values, owner, counts):

@@ -46,7 +46,7 @@ def faces_over(cells, gx, gy):
     """(cell, walkable pieces over it) at a grid point, by traversal from outside (§3.3);
     (-1, empty) off the root cell."""
     ox, oy = cells.outside_point(gy)
-    cell = cells.locate(ox, oy)
+    cell = cells.cell_at(ox, oy)
     faces = frozenset()
     px, py = ox, oy
     for _ in range(MAX_CROSSINGS):

@@ -120,13 +120,15 @@ class _Run:
 class _Sample:
     """The body's state at a point (body mode): the floor and its height there, the free
     height over the body, the _Stop if it may not be there, the facets still holding it
-    (rule 6), and whether it got there by teleporting."""
+    (rule 6), and whether it got there by teleporting; ``first``, where the rules were
+    looked at again from a new floor, the sample from the old one."""
 
-    __slots__ = ("z", "floor", "free", "stop", "held", "teleported")
+    __slots__ = ("z", "floor", "free", "stop", "held", "teleported", "first")
 
     def __init__(self, z, floor, free, stop, held, teleported=False):
         self.z, self.floor, self.free, self.stop, self.held = z, floor, free, stop, held
         self.teleported = teleported
+        self.first = None
 
 
 class Walker:
@@ -157,7 +159,7 @@ class Walker:
         self._objects = ()
         self._floor = None
         self._safe = None        # (cell, floor, x, y, radius): where nothing near matters
-        self._held = None        # (where, the facets the body is inside there)
+        self._held = None        # (where, the body's sample there: see _start_sample)
         self._calm = {}
         self._near_cache = {}
         self._placed = False
@@ -645,7 +647,8 @@ class Walker:
         if length == 0:
             return None
         count = max(1, math.ceil(length / (SAMPLE * self._radius)))
-        held = self._held_here() if self._floor is not None else {}
+        start = self._start_sample() if self._floor is not None else None
+        held = start.held if start is not None else {}
         z, floor, t_prev = self._z, self._floor, 0.0
         mark = (self._cell, self._faces, self._objects)
         for i in range(1, count + 1):
@@ -654,12 +657,13 @@ class Walker:
             crossed = self._walk_to(px + t_prev * dx, py + t_prev * dy, qx, qy)
             if crossed is None:
                 self._cell, self._faces, self._objects = mark
-                return self._pin(px, py, dx, dy, t_prev, t, mark, z, floor, held, None, run)
+                return self._pin(px, py, dx, dy, t_prev, t, mark, z, floor, held, None, run,
+                                 start if t_prev == 0.0 else None, None)
             run.crossed += crossed
             sample = self._arrive(qx, qy, z, floor, held)
             if sample.stop is not None:
                 return self._pin(px, py, dx, dy, t_prev, t, mark, z, floor, held, sample.stop,
-                                 run)
+                                 run, start if t_prev == 0.0 else None, sample)
             self._body_events(floor, sample, qx, qy, run)
             z, floor, held = sample.z, sample.floor, sample.held
             t_prev = t
@@ -669,13 +673,14 @@ class Walker:
         self._remember_safe(tx, ty, sample)
         return None
 
-    def _held_here(self):
-        """The facets the body is inside where it stands (rule 6), kept while it stands
-        there: a slide that cannot start asks again from the same place."""
+    def _start_sample(self):
+        """The body's sample where it stands, nothing stopping it there: its ``held`` are
+        the facets it is inside (rule 6). Kept while it stands there: a slide that cannot
+        start asks again from the same place."""
         where = (self._gx, self._gy, self._z, self._floor, self._cell, self._faces,
                  self.cells.version)
         if self._held is None or self._held[0] != where:
-            self._held = (where, self._body_sample(self._gx, self._gy, self._z, None).held)
+            self._held = (where, self._body_sample(self._gx, self._gy, self._z, None))
         return self._held[1]
 
     def _arrive(self, qx, qy, z, floor, held, only=None):
@@ -690,6 +695,7 @@ class Walker:
             again = self._body_sample(qx, qy, sample.z, held, only)
             if again.stop is not None or again.floor is not None:
                 again.teleported = sample.teleported
+                again.first = sample
                 return again
         return sample
 
@@ -733,9 +739,12 @@ class Walker:
             px, py = qx, qy
         raise RuntimeError("move crossed too many cells")
 
-    def _pin(self, px, py, dx, dy, ta, tb, mark, z, floor, held, stop, run):
+    def _pin(self, px, py, dx, dy, ta, tb, mark, z, floor, held, stop, run, at_start,
+             at_stop):
         """The body is free at ta and stopped at tb: find the stop between them, stand a
-        hair before it, and return it."""
+        hair before it, and return it. ``at_start``: the start sample when ta is the
+        move's start (where the body stands), else None; ``at_stop``: the sample at tb,
+        when there is one."""
         length = math.hypot(dx, dy)
         state = (self._cell, self._faces, self._objects)
 
@@ -751,14 +760,15 @@ class Walker:
         # what stopped the body is looked for alone (the floor's rules are always looked
         # at); the stop found is checked against everything
         blockers = () if stop is None or stop.facet is None else (stop.facet,)
-        good, bad, good_sample = ta, tb, None
+        good, bad, good_sample, bad_sample = ta, tb, None, at_stop
         for looking in (blockers, None):
-            good, bad, stop, good_sample, verdict = self._narrow(
-                at, looking, stop, floor, px, py, dx, dy, good, bad, length)
+            good, bad, stop, good_sample, bad_sample, verdict = self._narrow(
+                at, looking, stop, floor, px, py, dx, dy, good, bad, bad_sample, length)
             if looking is None or verdict == FREE:
                 break
             if verdict is None:
-                check = at(good)
+                check = self._here(at_start, z, floor) if good == ta else None
+                check = check or at(good)
                 if check is not None and check.stop is None:
                     good_sample = check
                     break
@@ -766,11 +776,11 @@ class Walker:
             # something else stops the body before: look again, at everything
             good, good_sample = ta, None
         if good_sample is None:
-            good_sample = at(good)
+            good_sample = (self._here(at_start, z, floor) if good == ta else None) or at(good)
         if good_sample is None:
             self._cell, self._faces, self._objects = state
             return _Stop(tb, None, dx, dy, Stop("edge"))
-        landing = self._landing_before(at, bad, good_sample)
+        landing = self._landing_before(at, bad, good_sample, bad_sample)
         if landing is not None:
             good, good_sample = bad, landing       # it drops (or steps), then is stopped
         self._cell, self._faces, self._objects = mark
@@ -825,57 +835,75 @@ class Walker:
         parts += [(f, (), True) for f in over if f.index not in seen]
         return parts
 
-    def _landing_before(self, at, bad, good_sample):
+    @staticmethod
+    def _here(at_start, z, floor):
+        """The start sample, when the body stands where it says (it is what at(ta) would
+        find there), else None."""
+        if at_start is not None and at_start.floor is floor and at_start.z == z:
+            return at_start
+        return None
+
+    def _landing_before(self, at, bad, good_sample, bad_sample):
         """Where the floor changes between the last free point and the first stopped one,
         the body gets onto the new floor before it is stopped (it is stopped only on it,
-        once that is the floor just before it): the sample there, or None."""
+        once that is the floor just before it): the sample there, or None. ``bad_sample``,
+        the sample at ``bad`` when known, often answers without looking again: stopped
+        already from the old floor (whatever facets it looked at), or on the same floor."""
+        if bad_sample is not None:
+            single = bad_sample.first or bad_sample
+            if single.stop is not None or single.floor is None or good_sample.floor is None \
+                    or single.floor.piece == good_sample.floor.piece:
+                return None
         sample = at(bad, single=True)
         if sample is None or sample.stop is not None or sample.floor is None or \
                 good_sample.floor is None or sample.floor.piece == good_sample.floor.piece:
             return None
         return sample
 
-    def _narrow(self, at, only, stop, floor, px, py, dx, dy, good, bad, length):
-        """Between ``good`` (free) and ``bad`` (stopped), the last free time within REFINE
-        of the first stopped one: at the times the geometry of what stopped the body
-        changes, then by bisection, looking for a stop by the facets ``only`` (None: all).
-        Returns (good, bad, stop, sample at good or None, verdict): verdict FREE when the
-        sample at good was looked at in full and is free, OTHER when something else stops
-        the body at the new ``bad``, else None."""
+    def _narrow(self, at, only, stop, floor, px, py, dx, dy, good, bad, bad_sample, length):
+        """Between ``good`` (free) and ``bad`` (stopped; ``bad_sample`` the sample there,
+        or None), the last free time within REFINE of the first stopped one: at the times
+        the geometry of what stopped the body changes, then by bisection, looking for a
+        stop by the facets ``only`` (None: all). Returns (good, bad, stop, sample at good
+        or None, sample at bad or None, verdict): verdict FREE when the sample at good was
+        looked at in full and is free, OTHER when something else stops the body at the
+        new ``bad``, else None."""
         step = REFINE * self._scale / length
         good_sample = None
         # where the body's circle touches the facet that blocks, or the foot's circle the
         # outline of the floor it leaves: the first such time it is stopped is the stop
         for touch in self._stop_times(stop, floor, px, py, dx, dy, good, bad):
-            if touch - step <= good or touch >= bad:
+            if touch <= good or touch >= bad:
                 continue
             after = at(touch, only)
             if after is not None and after.stop is None:
                 good, good_sample = touch, after
                 continue
-            bad = touch
+            bad, bad_sample = touch, after
             if after is not None:
                 stop = after.stop
+            if touch - step <= good:
+                break           # stopped within REFINE of where it is free (against a wall)
             # where the body would stand: looked at in full, as the stop found must be
             before = at(touch - step)
             if before is None:
                 break
             if before.stop is None:
-                return touch - step, bad, stop, before, FREE
+                return touch - step, bad, stop, before, bad_sample, FREE
             if only is not None:
-                return good, touch - step, before.stop, None, OTHER
-            bad, stop = touch - step, before.stop
+                return good, touch - step, before.stop, None, before, OTHER
+            bad, stop, bad_sample = touch - step, before.stop, before
             break
         while (bad - good) * length > REFINE * self._scale * (1.0 + 1e-9):
             mid = (good + bad) / 2
             sample = at(mid, only)
             if sample is None or sample.stop is not None:
-                bad = mid
+                bad, bad_sample = mid, sample
                 if sample is not None:
                     stop = sample.stop
             else:
                 good, good_sample = mid, sample
-        return good, bad, stop, good_sample, None
+        return good, bad, stop, good_sample, bad_sample, None
 
     def _stop_times(self, stop, floor, px, py, dx, dy, ta, tb):
         """Times in (ta, tb), ascending, where the body's circle touches the facet that

@@ -4,6 +4,7 @@ The walking itself is ``navcell.controller.WalkController``; this operator only 
 Blender's events into its inputs on a 60 Hz timer and applies the pose it returns.
 """
 
+import gc
 import math
 import time
 
@@ -64,6 +65,10 @@ class NAVCELL_OT_walk(bpy.types.Operator):
         wm = context.window_manager
         self._timer = wm.event_timer_add(1.0 / TIMER_HZ, window=context.window)
         wm.modal_handler_add(self)
+        # a full garbage collection looks at every Python object in Blender, tens of
+        # milliseconds: a hitch in the walk. Objects made before the walk are frozen out of
+        # it until the walk ends; what the walk makes is collected as usual
+        gc.freeze()
         context.window.cursor_modal_set("NONE")
         self._centre(context)
         context.workspace.status_text_set(HINTS)
@@ -223,7 +228,14 @@ class NAVCELL_OT_walk(bpy.types.Operator):
         context.area.header_text_set(self._recording.label + self.controller.status(self._unit))
         context.area.tag_redraw()
 
+    def cancel(self, context):
+        """Blender ends the walk (a file loaded, the window closed): leave nothing behind."""
+        gc.unfreeze()
+        walking.update(cells=None, cell=-1, z=None)
+        context.window_manager.event_timer_remove(self._timer)
+
     def _finish(self, context, keep):
+        gc.unfreeze()
         walking.update(cells=None, cell=-1, z=None)
         context.window_manager.event_timer_remove(self._timer)
         context.window.cursor_modal_restore()

@@ -86,6 +86,38 @@ def test_points_exactly_on_cell_edges_and_vertices():
     assert step.x == pytest.approx(1.0) and step.y == pytest.approx(0.0)
 
 
+LOCATED = (((0, 0), "vertex"), ((1, 1), "vertex"), ((2, 0), "vertex"), ((1, 0.5), "edge"),
+           ((0.5, 0), "edge"), ((0, 0.25), "edge"), ((0.5, 0.5), "cell"), ((1.5, 0.75), "cell"),
+           ((-3, 7), "cell"))
+
+
+def test_locate_tells_vertices_edges_and_cells():
+    b = ground().box(0, 0, 1, 1, 0, 0.2).box(1, 0, 2, 1, 0, 0.1)
+    full = navcell.build(b.mesh(), navcell.Avatar(radius=0))
+    lazy = navcell.build(b.mesh(), navcell.Avatar(radius=0), incremental=True)
+
+    def to_grid(x, y):      # where the build snapped the scene's points to
+        return tuple(float(round(v)) for v in full.grid.to_grid(x, y))
+
+    for point, kind in LOCATED:
+        gx, gy = to_grid(*point)
+        where = full.locate(gx, gy)
+        assert where.kind == kind, (point, where)
+        rec = full.record(where.cell)
+        if kind == "vertex":
+            assert (rec.xs[where.corner], rec.ys[where.corner]) == (gx, gy)
+            assert rec.edges[where.corner] == where.edge
+        if kind == "edge":
+            assert where.edge in [edge for entries in rec.crossings for _, _, edge, _ in entries]
+        # an incremental structure knows the corners of its finished cells only: where a
+        # neighbour's corner lies on a cell's side, the point is on that side's edge
+        lazy_kind = lazy.locate(gx, gy).kind
+        assert lazy_kind == kind or (kind, lazy_kind) == ("vertex", "edge"), point
+    # a hair off an edge is inside a cell: the predicate is exact, not within a tolerance
+    gx, gy = to_grid(1, 0.5)
+    assert full.locate(math.nextafter(gx, math.inf), gy).kind == "cell"
+
+
 @pytest.mark.parametrize("offset", [0.0, 5000.0, -12000.0])
 def test_far_from_the_origin(offset):
     b = SceneBuilder().floor(offset - 10, offset - 10, offset + 10, offset + 10)
@@ -143,7 +175,7 @@ def test_half_edge_invariants():
     assert (t.prev[t.next] == he).all()
     assert (t.cell[t.next] == t.cell).all()
     # a half-edge ends where its twin starts
-    assert (t.origin[t.next[inner]] == t.origin[t.twin[inner]]).all()
+    assert (t.target[inner] == t.origin[t.twin[inner]]).all()
     # cells are convex and counter-clockwise
     for c in range(t.cell_count):
         rec = cells.record(c)

@@ -4,6 +4,7 @@ invoke() and modal() with stand-in events and context (background bpy has no eve
 argv: ZIP. Prints 'WALK OK' at the end; any failed check raises.
 """
 
+import gc
 import importlib
 import math
 import sys
@@ -49,6 +50,7 @@ rv3d = RegionView((-2, 0, 1.6), yaw=0.0)
 ctx = context_for(rv3d)
 op = driven(walk.NAVCELL_OT_walk)
 assert op.invoke(ctx, event("NONE", "NOTHING")) == {"RUNNING_MODAL"}
+assert gc.get_freeze_count() > 0     # no full collection of Blender's objects mid-walk
 heights = []
 assert op.modal(ctx, event("W")) == {"RUNNING_MODAL"}
 for _ in range(int(4.5 * 60)):
@@ -61,6 +63,7 @@ assert abs(settled - 3.4) < 1e-3, settled
 assert max(b - a for a, b in zip(heights, heights[1:])) <= 0.18 + 1e-6
 assert "NavCell Walk" in ctx.calls.header[-1] and "W A S D" in ctx.calls.status[0]
 assert op.modal(ctx, event("RET")) == {"FINISHED"}
+assert gc.get_freeze_count() == 0
 assert ctx.calls.header[-1] is None and ctx.calls.status[-1] is None
 assert ctx.calls.cursor[-1] == "restore"
 
