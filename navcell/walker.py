@@ -772,7 +772,7 @@ class Walker:
                 if check is not None and check.stop is None:
                     good_sample = check
                     break
-                bad = good
+                bad, bad_sample = good, check
             # something else stops the body before: look again, at everything
             good, good_sample = ta, None
         if good_sample is None:
