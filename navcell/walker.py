@@ -1033,7 +1033,11 @@ class Walker:
         floor_lo = z - slope * reach - EPS_H
         for p in self._objects:
             f = p.facet_at(qx, qy)
-            if f is not floor and f.zmax > floor_lo and f.zmin < band_hi:
+            if f is floor:
+                continue
+            # over q: the heights it has within the disk (its outline, if near, is met below)
+            low, high = rules.height_bounds(f, qx, qy, r + reach)
+            if high > floor_lo and low < band_hi:
                 return 0.0
         room = reach
         for f, segments, by_box in zip(*near):
@@ -1049,7 +1053,7 @@ class Walker:
                 low, high = rules.height_bounds(f, qx, qy, r + reach)
             if high > band_lo and low < band_hi:
                 room = min(room, _part_gap(f, segments, by_box, qx, qy) - r)
-            elif self._is_floor(f) and high > floor_lo:
+            elif self._is_floor(f) and high > floor_lo and low < band_hi:
                 room = min(room, _part_gap(f, segments, by_box, qx, qy) - foot)
             if room <= 0:
                 return 0.0
