@@ -773,6 +773,8 @@ class Walker:
                     good_sample = check
                     break
                 bad, bad_sample = good, check
+                if check is not None:
+                    stop = check.stop        # its geometry says where to look first
             # something else stops the body before: look again, at everything
             good, good_sample = ta, None
         if good_sample is None:
@@ -869,7 +871,7 @@ class Walker:
         looked at in full and is free, OTHER when something else stops the body at the
         new ``bad``, else None."""
         step = REFINE * self._scale / length
-        good_sample = None
+        good_sample, start = None, good
         # where the body's circle touches the facet that blocks, or the foot's circle the
         # outline of the floor it leaves: the first such time it is stopped is the stop
         for touch in self._stop_times(stop, floor, px, py, dx, dy, good, bad):
@@ -878,6 +880,16 @@ class Walker:
             after = at(touch, only)
             if after is not None and after.stop is None:
                 good, good_sample = touch, after
+                # a foot's circle leaving the floor's outline is stopped just after it
+                # touches it: look there before bisecting
+                if touch + step < bad:
+                    past = at(touch + step, only)
+                    if past is None or past.stop is not None:
+                        bad, bad_sample = touch + step, past
+                        if past is not None:
+                            stop = past.stop
+                        break
+                    good, good_sample = touch + step, past
                 continue
             bad, bad_sample = touch, after
             if after is not None:
@@ -894,6 +906,16 @@ class Walker:
                 return good, touch - step, before.stop, None, before, OTHER
             bad, stop, bad_sample = touch - step, before.stop, before
             break
+        if good == start and good + step < bad:
+            # no free time found past the start: pressed against what stops it, the body
+            # is most often stopped right there
+            sample = at(good + step, only)
+            if sample is None or sample.stop is not None:
+                bad, bad_sample = good + step, sample
+                if sample is not None:
+                    stop = sample.stop
+            else:
+                good, good_sample = good + step, sample
         while (bad - good) * length > REFINE * self._scale * (1.0 + 1e-9):
             mid = (good + bad) / 2
             sample = at(mid, only)
