@@ -9,10 +9,12 @@ import zipfile
 from collections import Counter
 from pathlib import Path
 
+import numpy as np
 import pytest
 from gui import gui_blender
 from meshes import DATA
 
+from tools.moves import compare
 from tools.readme import SECTIONS, nested, part, replace_section
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -117,6 +119,18 @@ def test_readme_generator_replaces_only_between_the_markers():
         with pytest.raises(ValueError, match="begin bench"):
             replace_section(broken, "bench", "x")
     assert nested("## Table 1\n\n| a |\n") == "### Table 1\n\n| a |"
+
+
+def test_move_comparison_counts_what_differs(tmp_path, capsys):
+    # rows: x, y, z, event, face
+    before = np.array([[0, 0, 0, 0, 1], [1, 0, 0, 5, 2], [2, 0, 0, 0, 3]], dtype=float)
+    after = before.copy()
+    after[1, 0] += 0.004          # 4 mm further
+    after[2, 3:] = (1, 4)         # another event and face
+    np.savez(tmp_path / "a.npz", **{"hall|straight": before})
+    np.savez(tmp_path / "b.npz", **{"hall|straight": after})
+    compare(tmp_path / "a.npz", tmp_path / "b.npz")
+    assert "| hall | 3 | straight | 2 | 1 | 1 | 0.004 |" in capsys.readouterr().out
 
 
 def test_readme_generator_takes_each_table_from_its_heading_to_the_next():
