@@ -12,13 +12,17 @@ Not part of the test run; numbers depend on the machine. Targets are printed, no
 """
 
 import argparse
+import contextlib
 import cProfile
+import gc
 import heapq
+import io
 import json
 import math
 import pstats
 import shutil
 import subprocess
+import sys
 import tempfile
 import time
 import tracemalloc
@@ -360,17 +364,30 @@ def profile_rows(stats):
             for (file, line, name), (_, calls, tt, _, _) in top]
 
 
-def print_profiles(rows):
-    for subject in rows:
-        if subject.name not in PROFILED or not subject.starts:
-            continue
-        print(f"\n### {subject.name}: a build, {subject.measured['build']:.2f} s unprofiled\n")
-        table(PROFILE_COLUMNS, profile_rows(profiled_build(subject.scene)))
-        stats, seconds = slowest_frames(subject)
-        print(f"\n### {subject.name}: the {len(seconds)} slowest of "
-              f"{len(subject.starts) * FRAMES} frames, {min(seconds) * 1e3:.1f} to "
-              f"{max(seconds) * 1e3:.1f} ms under the profiler\n")
-        table(PROFILE_COLUMNS, profile_rows(stats))
+def print_profiles(subject):
+    print(f"\n### {subject.name}: a build, {subject.measured['build']:.2f} s unprofiled\n")
+    table(PROFILE_COLUMNS, profile_rows(profiled_build(subject.scene)))
+    stats, seconds = slowest_frames(subject)
+    print(f"\n### {subject.name}: the {len(seconds)} slowest of "
+          f"{len(subject.starts) * FRAMES} frames, {min(seconds) * 1e3:.1f} to "
+          f"{max(seconds) * 1e3:.1f} ms under the profiler\n")
+    table(PROFILE_COLUMNS, profile_rows(stats))
+
+
+def measure(subject, notes):
+    """Every measurement of one scene: its build and walk table rows, and its profiles
+    (printed text, or ""). Its structure is let go at the end, so that each scene is
+    walked with no other structure in memory for the garbage collector to look through."""
+    built = measure_build(subject)
+    walked = measure_walk(subject, notes)
+    profiles = io.StringIO()
+    if subject.name in PROFILED and subject.starts:
+        with contextlib.redirect_stdout(profiles):
+            print_profiles(subject)
+    subject.cells = None
+    gc.collect()
+    print(f"measured {subject.name}", file=sys.stderr, flush=True)
+    return built, walked, profiles.getvalue()
 
 
 PROFILE_COLUMNS = ("function", "own s", "share", "calls")
@@ -526,20 +543,21 @@ def main(argv=None):
         paper_tables()
         return
     rows, notes = subjects(args.sizes)
-    print(f"## Build: default avatar, {len(rows)} scenes\n", flush=True)
-    table(BUILD_COLUMNS, (measure_build(s) for s in rows))
+    walk_notes = []
+    built, walked, profiles = zip(*(measure(s, walk_notes) for s in rows))
+    print(f"## Build: default avatar, {len(rows)} scenes\n")
+    table(BUILD_COLUMNS, built)
     print_targets(rows, BUILD_TARGETS)
     print_notes(notes)
 
-    notes = []
     print(f"\n## Walk and check: {len(SEEDS)} starts x {FRAMES} frames at {SPEED} m/s, "
-          f"{HZ} Hz\n", flush=True)
-    table(WALK_COLUMNS, (measure_walk(s, notes) for s in rows))
+          f"{HZ} Hz\n")
+    table(WALK_COLUMNS, walked)
     print_targets(rows, WALK_TARGETS)
-    print_notes(notes)
+    print_notes(walk_notes)
 
     print("\n## Where the time goes: cProfile, the functions with the most time of their own")
-    print_profiles(rows)
+    print("".join(profiles), end="")
 
     print("\n## Recast/Detour, side by side\n")
     missing = recast_missing()
