@@ -35,6 +35,7 @@ SAFE_REACH = 2.0      # radii: the most a safe disk may span
 NEAR_CACHE = 4096     # squares of near facets a walker keeps
 NEAR_REACH = (0.125, 0.5, SAFE_REACH)   # radii beyond the radius each near list covers
 NEAR_SQUARE = (0.5, 1.0, 2.0)           # radii: the squares near lists are kept for
+NEAR_SLICE = 1.0      # world units: the height slices of the floor near lists are kept for
 MAX_SLIDES = 4
 FREE, OTHER = "free", "other"   # what _narrow found at its last free time
 CROWDED = 64          # facets near q beyond which a safe disk is not widened
@@ -150,6 +151,9 @@ class Walker:
         self._drop = avatar.max_drop
         self._leave = avatar.leave_model
         self._min_nz = avatar.min_walkable_nz
+        # how far the band over the widest safe disk may tilt on the steepest floor
+        steepest = math.sqrt(max(1.0 - self._min_nz ** 2, 0.0)) / max(self._min_nz, 1e-9)
+        self._tilt = steepest * avatar.radius * (1.0 + SAFE_REACH)
         self._use_grid(cells.grid)
         self._gx = self._gy = 0.0
         self._z = 0.0
@@ -796,38 +800,48 @@ class Walker:
             return _Stop(good, None, dx, dy, Stop("edge"))
         return stop
 
-    def _near(self, qx, qy, level=0):
+    def _near(self, qx, qy, z, level=0):
         """(facets, their outline segments near, whether registered by their box): three
         tuples, of the facets that may come within the radius and NEAR_REACH[level] radii
-        more of q, from the index, kept per square of the walk so that neighbouring
-        samples share it (as tuples of plain values, which the garbage collector soon
-        stops looking at: a walk's caches do not lengthen its pauses)."""
+        more of q and may matter to a body coming from a floor at height z, from the index,
+        kept per square of the walk and slice of heights so that neighbouring samples
+        share it (as tuples of plain values, which the garbage collector soon stops looking
+        at: a walk's caches do not lengthen its pauses)."""
         r = self._radius
         size = r * NEAR_SQUARE[level]
-        key = (level, math.floor(qx / size), math.floor(qy / size))
+        key = (level, math.floor(qx / size), math.floor(qy / size), math.floor(z / NEAR_SLICE))
         found = self._near_cache.get(key)
         if found is None:
             if len(self._near_cache) > NEAR_CACHE:
                 self._near_cache.clear()
             cx, cy = (key[1] + 0.5) * size, (key[2] + 0.5) * size
             reach = r * (1.0 + NEAR_REACH[level]) + size * 0.7072
+            # a body coming from a floor in the slice has its band within these heights
+            # (rules 3, 4: b_r is at most two steps up; a sloped floor tilts the safe
+            # disk's band by up to its slope over the disk): facets wholly above or below
+            # cannot stop it, and only floors can carry it
+            lo = key[3] * NEAR_SLICE + self._knee - self._tilt
+            hi = (key[3] + 1) * NEAR_SLICE + 2.0 * self._step + self._clear + self._tilt
             facet = self.cells.facet
             found = []
             for fid, parts in self.cells.index().around(cx, cy, reach).items():
                 f = facet(fid)
+                if (f.zmax <= lo or f.zmin >= hi) and not self._is_floor(f):
+                    continue
                 found.append((f, _near_segments(f, parts), -1 in parts and not f.vertical))
             found.sort(key=lambda e: (e[0].face, e[0].index))
             found = self._near_cache[key] = tuple(zip(*found)) if found else ((), (), ())
         return found
 
-    def _body_parts(self, qx, qy):
-        """[(facet, segments near, q over it)] of the facets within the radius of q and
-        those over q (the cell's pieces there)."""
+    def _body_parts(self, qx, qy, z):
+        """[(facet, segments near, q over it)] of the facets within the radius of q that
+        may matter coming from a floor at height z, and those over q (the cell's pieces
+        there)."""
         r = self._radius
         over = [p.facet_at(qx, qy) for p in self._objects]
         over_ids = {f.index for f in over}
         parts, seen = [], set()
-        for f, segments, by_box in zip(*self._near(qx, qy)):
+        for f, segments, by_box in zip(*self._near(qx, qy, z)):
             x0, y0, x1, y1 = f.box
             if qx < x0 - r or qx > x1 + r or qy < y0 - r or qy > y1 + r:
                 continue
@@ -945,7 +959,7 @@ class Walker:
         facets alone (pinning a stop down), besides the floor's."""
         r, foot = self._radius, self._foot
         kept = held or {}
-        parts = self._body_parts(qx, qy)
+        parts = self._body_parts(qx, qy, z_prev)
         walk = [part for part in parts if self._is_floor(part[0])]
         z, floor = rules.reach_top(walk, qx, qy, foot, z_prev + self._step, self._floor)
         teleported = False
@@ -956,6 +970,7 @@ class Walker:
             teleported = floor is not None
             if floor is None:
                 return _Sample(z_prev, None, math.inf, None, kept)
+            parts = self._body_parts(qx, qy, z)     # its band is up there
         if self._drop is not None and z_prev - z > self._drop:
             return _Sample(z_prev, None, math.inf, self._edge_stop(qx, qy, "drop"), kept)
         base = max(z_prev, z)
@@ -1033,7 +1048,7 @@ class Walker:
             return
         for level in range(len(NEAR_REACH)):
             reach = NEAR_REACH[level] * self._radius
-            near = self._near(qx, qy, level)
+            near = self._near(qx, qy, sample.z, level)
             room = self._room(qx, qy, sample, reach, near)
             if room < reach:
                 if room >= reach / 4:
