@@ -7,14 +7,19 @@ from . import storage
 _bands = {}      # (id(cells), version) -> (cells, its storey bands)
 
 
+def per_structure(cache, cells, make):
+    """``make(cells)``, kept in ``cache`` for the last structure and edit asked about."""
+    key = (id(cells), cells.version)
+    known = cache.get(key)
+    if known is None or known[0] is not cells:      # an id may be reused by a new one
+        cache.clear()
+        known = cache[key] = (cells, make(cells))
+    return known[1]
+
+
 def bands_of(cells):
     """The storey bands [lo, hi) of ``cells``, lowest first."""
-    key = (id(cells), cells.version)
-    known = _bands.get(key)
-    if known is None or known[0] is not cells:
-        _bands.clear()
-        known = _bands[key] = (cells, storeys(cells))
-    return known[1]
+    return per_structure(_bands, cells, storeys)
 
 
 def storey_items(scene):

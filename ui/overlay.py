@@ -12,7 +12,7 @@ from ..navcell.cells import CellStructure
 from ..navcell.geometry import ranks
 from ..navcell.pieces import VERTICAL
 from ..state import findings, storage
-from ..state.storeys import bands_of, storey_at
+from ..state.storeys import bands_of, per_structure, storey_at
 from ..state.walking import walking
 
 LIGHT, DEEP = np.array([0.85, 0.9, 1.0, 0.25]), np.array([0.15, 0.35, 0.75, 0.55])
@@ -48,12 +48,7 @@ def fans(counts):
 
 def floors_of(cells):
     """(storey bands [lo, hi), Floors of every cell), made once per structure and edit."""
-    key = (id(cells), cells.version)
-    known = _floors.get(key)
-    if known is None or known[0] is not cells:
-        _floors.clear()
-        known = _floors[key] = (cells, Floors(cells))
-    return bands_of(cells), known[1]
+    return bands_of(cells), per_structure(_floors, cells, Floors)
 
 
 class Floors:
