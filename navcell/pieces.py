@@ -438,13 +438,7 @@ class _Facets:
 
     def __init__(self, units, label, vertices, grid, min_walkable_nz):
         n = len(units)
-        first_face = np.full(n, np.iinfo(np.int64).max)
-        np.minimum.at(first_face, label, units.face)
-        roots = np.flatnonzero(label == np.arange(n))
-        roots = roots[np.argsort(first_face[roots], kind="stable")]
-        number = np.full(n, -1, dtype=np.int64)
-        number[roots] = np.arange(len(roots))
-        self.of_unit = number[label]
+        self.of_unit, roots, first_face = _numbered(label, units.face)
         self.count = len(roots)
         self.first_face = first_face[roots]
         reference = _largest(label, units.twice_area)[roots]
@@ -519,13 +513,7 @@ def _patches(facets, units):
     if folded.any():
         bad = folded[label]
         label = np.where(bad, np.arange(n), label)
-    first = np.full(n, np.iinfo(np.int64).max)
-    np.minimum.at(first, label, facets.first_face)
-    roots = np.flatnonzero(label == np.arange(n))
-    roots = roots[np.argsort(first[roots], kind="stable")]
-    number = np.full(n, -1, dtype=np.int64)
-    number[roots] = np.arange(len(roots))
-    return number[label]
+    return _numbered(label, facets.first_face)[0]
 
 
 def _overlapping(label, facets, units):
@@ -613,3 +601,17 @@ def _triangles_overlap(p, q):
 
 def _cross(o, a, b):
     return (a[:, 0] - o[:, 0]) * (b[:, 1] - o[:, 1]) - (a[:, 1] - o[:, 1]) * (b[:, 0] - o[:, 0])
+
+
+def _numbered(label, face):
+    """Groups of members (one label each, a label being a member's index) numbered in the
+    order of their first face: (each member's group number, the groups' roots in that
+    order, each member's group's first face by root)."""
+    n = len(label)
+    first = np.full(n, np.iinfo(np.int64).max)
+    np.minimum.at(first, label, face)
+    roots = np.flatnonzero(label == np.arange(n))
+    roots = roots[np.argsort(first[roots], kind="stable")]
+    number = np.full(n, -1, dtype=np.int64)
+    number[roots] = np.arange(len(roots))
+    return number[label], roots, first

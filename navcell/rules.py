@@ -15,6 +15,7 @@ clearance. One minimum over the parts near the body answers all three rules.
 
 import math
 
+from . import shapes
 from .shapes import crossings, point_segment
 
 INF = math.inf
@@ -225,26 +226,15 @@ def vertical_free(f, qx, qy, r, scale, base, knee):
         s = min(max(sq - g * half / math.sqrt(1.0 + g * g), s0), s1)
         best = min(best, free_at(s, max(za + gradient * (s - sa), low)))
     # the knee's level inside the facet, beside the axis
-    if _inside_sz(f.segments, sq, low + 1e-9):
+    if shapes.inside(f.segments, sq, low + 1e-9):
         best = min(best, free_at(sq, low))
     return best
-
-
-def _inside_sz(segments, s, z):
-    result = False
-    for sa, za, sb, zb in segments:
-        if (za > z) != (zb > z):
-            if za > zb:
-                sa, za, sb, zb = sb, zb, sa, za
-            if s < sa + (z - za) * (sb - sa) / (zb - za):
-                result = not result
-    return result
 
 
 def vertical_extent_meets(f, s, lo, hi):
     """Rule 3 for a vertical facet at a point on its line: does its vertical extent at
     ``s`` reach into the open band (lo, hi)?"""
-    return _inside_sz(f.segments, s, (lo + hi) / 2) or any(
+    return shapes.inside(f.segments, s, (lo + hi) / 2) or any(
         _edge_meets(sa, za, sb, zb, s, lo, hi) for sa, za, sb, zb in f.segments)
 
 
