@@ -7,14 +7,13 @@ per-frame path never touches numpy scalars.
 
 import math
 import time
-from array import array
 from fractions import Fraction
 from typing import NamedTuple
 
 import numpy as np
 
 from .bsp import Partition
-from .geometry import ROOT_MARGIN
+from .geometry import ROOT_MARGIN, float_array, int_array
 from .halfedge import Topology, face_edge_refs
 from .nearby import NearIndex
 from .pieces import STEEP, WALKABLE
@@ -254,7 +253,6 @@ def _face_order(facet):
 def _nearest_polygon(scene, faces, grid, gx, gy):
     """Of the scene's polygons ``faces``, the position of the one containing the grid
     point seen from above, or else the nearest."""
-
     x, y = grid.to_world(gx, gy)
     best, best_gap = 0, math.inf
     vertices = scene.vertices
@@ -396,9 +394,8 @@ class CellStructure(CellsBase):
         """The cell holding a point (grid units), by descending the BSP tree."""
         if self._tree is None:      # arrays, which the garbage collector need not look into
             coef = np.column_stack([self.line_ab, self.line_c]).astype(np.float64)
-            self._tree = (array("q", self.tree_line.astype(np.int64).tobytes()),
-                          array("q", self.tree_children.astype(np.int64).tobytes()),
-                          array("d", coef.tobytes()))
+            self._tree = (int_array(self.tree_line), int_array(self.tree_children),
+                          float_array(coef))
         line, children, coef = self._tree
         node = 0
         while line[node] >= 0:

@@ -9,6 +9,7 @@ origin.
 """
 
 import math
+from array import array
 
 import numpy as np
 
@@ -164,3 +165,16 @@ def projected(lines, xy):
     d = (coef[:, 0] * xy[:, 0] + coef[:, 1] * xy[:, 1] + coef[:, 2]) / \
         (coef[:, 0] ** 2 + coef[:, 1] ** 2)
     return xy - d[:, None] * coef[:, :2]
+
+
+# arrays of the standard library: read a number at a time as a plain Python value (no numpy
+# scalars on the per-frame path), and nothing in them for the garbage collector to look
+# through on its full passes, as it would through a list of a million numbers
+def float_array(values):
+    """An array('d') of the numbers, row after row."""
+    return array("d", np.ascontiguousarray(values, dtype=np.float64).tobytes())
+
+
+def int_array(values):
+    """An array('q') of the integers, row after row."""
+    return array("q", np.ascontiguousarray(values, dtype=np.int64).tobytes())

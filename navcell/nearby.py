@@ -7,10 +7,10 @@ question about a disk looks at the few facets around it, whatever the scene's si
 """
 
 import math
-from array import array
 
 import numpy as np
 
+from .geometry import int_array
 from .pieces import STEEP, VERTICAL
 
 
@@ -119,6 +119,4 @@ def _bucket(pieces, size):
     ends = np.append(starts[1:], len(table))
     keys = zip(table[starts, 0].tolist(), table[starts, 1].tolist())
     buckets = dict(zip(keys, zip(starts.tolist(), ends.tolist())))
-    # arrays, not lists: the garbage collector looks through every list on a full pass
-    return buckets, array("q", facet[table[:, 2]].astype(np.int64).tobytes()), \
-        array("q", rows[table[:, 2]].astype(np.int64).tobytes())
+    return buckets, int_array(facet[table[:, 2]]), int_array(rows[table[:, 2]])

@@ -8,10 +8,10 @@ there.
 """
 
 import math
-from array import array
 
 import numpy as np
 
+from .geometry import float_array, int_array
 from .pieces import VERTICAL, WALKABLE
 
 LOOKUP_FACETS = 4      # a patch with more facets than this finds them through buckets
@@ -143,10 +143,10 @@ class FacetTable:
     outline segments as tuples made once."""
 
     def __init__(self, pieces):
-        self.kind = _ints(pieces.kind)
-        self.face = _ints(pieces.face[pieces.face_start[:-1]])
-        self.piece = _ints(pieces.facet_piece())
-        self.start = _ints(pieces.edge_start)
+        self.kind = int_array(pieces.kind)
+        self.face = int_array(pieces.face[pieces.face_start[:-1]])
+        self.piece = int_array(pieces.facet_piece())
+        self.start = int_array(pieces.edge_start)
         counts = np.diff(pieces.edge_start)
         owner = pieces.edge_facet()
         starts = pieces.edge_start[:-1]
@@ -166,13 +166,13 @@ class FacetTable:
         z0 = (d - nx * wx - ny * wy) / nz
         z = z0[owner, None] + gx[owner, None] * (snapped[:, :, 0] - x0[owner, None]) + \
             gy[owner, None] * (snapped[:, :, 1] - y0[owner, None])
-        self.x0, self.y0, self.z0 = _floats(x0), _floats(y0), _floats(z0)
-        self.gx, self.gy = _floats(gx), _floats(gy)
-        self.slope = _floats(np.hypot(gx, gy))     # world height per grid unit, steepest way
-        self.nz = _floats(np.abs(nz))
-        self.zmin = _floats(np.minimum.reduceat(z.min(axis=1), starts))
-        self.zmax = _floats(np.maximum.reduceat(z.max(axis=1), starts))
-        self.box = _floats(np.column_stack([lo, hi]))             # 4 per facet
+        self.x0, self.y0, self.z0 = float_array(x0), float_array(y0), float_array(z0)
+        self.gx, self.gy = float_array(gx), float_array(gy)
+        self.slope = float_array(np.hypot(gx, gy))     # world height per grid unit, steepest way
+        self.nz = float_array(np.abs(nz))
+        self.zmin = float_array(np.minimum.reduceat(z.min(axis=1), starts))
+        self.zmax = float_array(np.maximum.reduceat(z.max(axis=1), starts))
+        self.box = float_array(np.column_stack([lo, hi]))             # 4 per facet
         # tuples made once: records of big facets share them (tuples of numbers the garbage
         # collector soon stops looking at)
         self.segments = list(map(tuple, snapped.reshape(-1, 4).tolist()))
@@ -193,12 +193,12 @@ class FacetTable:
         smax = np.maximum.reduceat(along.max(axis=1), starts)
         ends_x = first[:, 0, None] + ux[:, None] * np.column_stack([smin, smax])
         ends_y = first[:, 1, None] + uy[:, None] * np.column_stack([smin, smax])
-        self.wall_x0, self.wall_y0 = _floats(first[:, 0]), _floats(first[:, 1])
-        self.ux, self.uy = _floats(ux), _floats(uy)
-        self.smin, self.smax = _floats(smin), _floats(smax)
-        self.wall_zmin = _floats(np.minimum.reduceat(z.min(axis=1), starts))
-        self.wall_zmax = _floats(np.maximum.reduceat(z.max(axis=1), starts))
-        self.wall_box = _floats(np.column_stack([ends_x.min(axis=1), ends_y.min(axis=1),
+        self.wall_x0, self.wall_y0 = float_array(first[:, 0]), float_array(first[:, 1])
+        self.ux, self.uy = float_array(ux), float_array(uy)
+        self.smin, self.smax = float_array(smin), float_array(smax)
+        self.wall_zmin = float_array(np.minimum.reduceat(z.min(axis=1), starts))
+        self.wall_zmax = float_array(np.maximum.reduceat(z.max(axis=1), starts))
+        self.wall_box = float_array(np.column_stack([ends_x.min(axis=1), ends_y.min(axis=1),
                                                  ends_x.max(axis=1), ends_y.max(axis=1)]))
         self.wall_segments = list(map(tuple, np.column_stack([
             along[:, 0], z[:, 0], along[:, 1], z[:, 1]]).tolist()))
@@ -223,15 +223,6 @@ class FacetTable:
             r.box = _four(self.box, f)
         r.index, r.piece, r.face = f, self.piece[f], self.face[f]
         return r
-
-
-def _floats(values):
-    """An array('d') of the numbers, row after row."""
-    return array("d", np.ascontiguousarray(values, dtype=np.float64).tobytes())
-
-
-def _ints(values):
-    return array("q", np.ascontiguousarray(values, dtype=np.int64).tobytes())
 
 
 def _four(flat, row):

@@ -764,6 +764,12 @@ class Walker:
         # what stopped the body is looked for alone (the floor's rules are always looked
         # at); the stop found is checked against everything
         blockers = () if stop is None or stop.facet is None else (stop.facet,)
+        here = self._here(at_start, z, floor)
+
+        def in_full(t):
+            """The sample at t looking at everything (where the body stands: known)."""
+            return here if t == ta and here is not None else at(t)
+
         good, bad, good_sample, bad_sample = ta, tb, None, at_stop
         for looking in (blockers, None):
             good, bad, stop, good_sample, bad_sample, verdict = self._narrow(
@@ -771,8 +777,7 @@ class Walker:
             if looking is None or verdict == FREE:
                 break
             if verdict is None:
-                check = self._here(at_start, z, floor) if good == ta else None
-                check = check or at(good)
+                check = in_full(good)
                 if check is not None and check.stop is None:
                     good_sample = check
                     break
@@ -782,7 +787,7 @@ class Walker:
             # something else stops the body before: look again, at everything
             good, good_sample = ta, None
         if good_sample is None:
-            good_sample = (self._here(at_start, z, floor) if good == ta else None) or at(good)
+            good_sample = in_full(good)
         if good_sample is None:
             self._cell, self._faces, self._objects = state
             return _Stop(tb, None, dx, dy, Stop("edge"))
@@ -865,16 +870,15 @@ class Walker:
         once that is the floor just before it): the sample there, or None. ``bad_sample``,
         the sample at ``bad`` when known, often answers without looking again: stopped
         already from the old floor (whatever facets it looked at), or on the same floor."""
-        if bad_sample is not None:
-            single = bad_sample.first or bad_sample
-            if single.stop is not None or single.floor is None or good_sample.floor is None \
-                    or single.floor.piece == good_sample.floor.piece:
-                return None
-        sample = at(bad, single=True)
-        if sample is None or sample.stop is not None or sample.floor is None or \
-                good_sample.floor is None or sample.floor.piece == good_sample.floor.piece:
+        def lands(sample):
+            return sample is not None and sample.stop is None and sample.floor is not None \
+                and good_sample.floor is not None \
+                and sample.floor.piece != good_sample.floor.piece
+
+        if bad_sample is not None and not lands(bad_sample.first or bad_sample):
             return None
-        return sample
+        sample = at(bad, single=True)
+        return sample if lands(sample) else None
 
     def _narrow(self, at, only, stop, floor, px, py, dx, dy, good, bad, bad_sample, length):
         """Between ``good`` (free) and ``bad`` (stopped; ``bad_sample`` the sample there,
@@ -886,28 +890,30 @@ class Walker:
         new ``bad``, else None."""
         step = REFINE * self._scale / length
         good_sample, start = None, good
+
+        def look(t):
+            """The sample at t makes t the new good (True) or the new bad (False)."""
+            nonlocal good, good_sample, bad, bad_sample, stop
+            sample = at(t, only)
+            if sample is None or sample.stop is not None:
+                bad, bad_sample = t, sample
+                if sample is not None:
+                    stop = sample.stop
+                return False
+            good, good_sample = t, sample
+            return True
+
         # where the body's circle touches the facet that blocks, or the foot's circle the
         # outline of the floor it leaves: the first such time it is stopped is the stop
         for touch in self._stop_times(stop, floor, px, py, dx, dy, good, bad):
             if touch <= good or touch >= bad:
                 continue
-            after = at(touch, only)
-            if after is not None and after.stop is None:
-                good, good_sample = touch, after
+            if look(touch):
                 # a foot's circle leaving the floor's outline is stopped just after it
                 # touches it: look there before bisecting
-                if touch + step < bad:
-                    past = at(touch + step, only)
-                    if past is None or past.stop is not None:
-                        bad, bad_sample = touch + step, past
-                        if past is not None:
-                            stop = past.stop
-                        break
-                    good, good_sample = touch + step, past
+                if touch + step < bad and not look(touch + step):
+                    break
                 continue
-            bad, bad_sample = touch, after
-            if after is not None:
-                stop = after.stop
             if touch - step <= good:
                 break           # stopped within REFINE of where it is free (against a wall)
             # where the body would stand: looked at in full, as the stop found must be
@@ -923,22 +929,9 @@ class Walker:
         if good == start and good + step < bad:
             # no free time found past the start: pressed against what stops it, the body
             # is most often stopped right there
-            sample = at(good + step, only)
-            if sample is None or sample.stop is not None:
-                bad, bad_sample = good + step, sample
-                if sample is not None:
-                    stop = sample.stop
-            else:
-                good, good_sample = good + step, sample
+            look(good + step)
         while (bad - good) * length > REFINE * self._scale * (1.0 + 1e-9):
-            mid = (good + bad) / 2
-            sample = at(mid, only)
-            if sample is None or sample.stop is not None:
-                bad, bad_sample = mid, sample
-                if sample is not None:
-                    stop = sample.stop
-            else:
-                good, good_sample = mid, sample
+            look((good + bad) / 2)
         return good, bad, stop, good_sample, bad_sample, None
 
     def _stop_times(self, stop, floor, px, py, dx, dy, ta, tb):

@@ -112,8 +112,7 @@ class NAVCELL_OT_walk(bpy.types.Operator):
                                    tuple(context.scene.cursor.location))
         # from an orbit view the walk begins on the floor, looking level
         self.controller.start_on(*point, yaw, pitch if where == "eye" else 0.0)
-        walking.update(cells=cells, cell=self.controller.walker.cell,
-                               z=self.controller.floor_z)
+        walking.update(cells=cells, cell=self.controller.walker.cell, z=self.controller.floor_z)
         self._held = {}
         self._recording = Recording()
         self._look = [0.0, 0.0]
@@ -230,14 +229,15 @@ class NAVCELL_OT_walk(bpy.types.Operator):
 
     def cancel(self, context):
         """Blender ends the walk (a file loaded, the window closed): leave nothing behind."""
+        self._release(context)
+
+    def _release(self, context):
         gc.unfreeze()
         walking.update(cells=None, cell=-1, z=None)
         context.window_manager.event_timer_remove(self._timer)
 
     def _finish(self, context, keep):
-        gc.unfreeze()
-        walking.update(cells=None, cell=-1, z=None)
-        context.window_manager.event_timer_remove(self._timer)
+        self._release(context)
         context.window.cursor_modal_restore()
         context.area.header_text_set(None)
         context.workspace.status_text_set(None)
