@@ -491,22 +491,25 @@ def choose_splitters(abc, seg_line, seg_p, seg_q, piece_seg, u0, u1, node, rng):
     lo, hi = u0[sample], u1[sample]
     cand_free = np.zeros((len(nodes), CANDIDATES), dtype=bool)
     cand_free[np.searchsorted(nodes, node[picked]), slot] = free[picked]
-    scores = np.full((len(nodes), CANDIDATES), np.inf)
-    for j in range(CANDIDATES):
-        line = cand[node_index, j]
-        valid = line >= 0
-        coef = abc[np.where(valid, line, 0)].astype(np.float64)
-        d0 = coef[:, 0] * p[:, 0] + coef[:, 1] * p[:, 1] + coef[:, 2]
-        d1 = coef[:, 0] * q[:, 0] + coef[:, 1] * q[:, 1] + coef[:, 2]
-        crosses = ((d0 > 0) & (d1 < 0)) | ((d0 < 0) & (d1 > 0))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            uc = np.where(crosses, d0 / (d0 - d1), 0.5)
-        cut = crosses & (lo < uc) & (hi > uc) & valid
-        side = np.where(d0 + d1 > 0, 1, -1) * valid
-        cuts = np.bincount(node_index, weights=cut, minlength=len(nodes))
-        balance = np.abs(np.bincount(node_index, weights=side, minlength=len(nodes)))
-        score = cuts * len(sample) + balance
-        scores[:, j] = np.where(cand[:, j] >= 0, np.where(cand_free[:, j], -1.0, score), np.inf)
+    # all candidates at once: rows are sampled pieces (sorted by cell), columns candidates
+    line = cand[node_index]
+    valid = line >= 0
+    coef = abc[np.where(valid, line, 0)].astype(np.float64)
+    d0 = coef[..., 0] * p[:, :1] + coef[..., 1] * p[:, 1:] + coef[..., 2]
+    d1 = coef[..., 0] * q[:, :1] + coef[..., 1] * q[:, 1:] + coef[..., 2]
+    crosses = ((d0 > 0) & (d1 < 0)) | ((d0 < 0) & (d1 > 0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        uc = np.where(crosses, d0 / (d0 - d1), 0.5)
+    cut = crosses & (lo[:, None] < uc) & (hi[:, None] > uc) & valid
+    side = np.where(d0 + d1 > 0, 1, -1) * valid
+    cuts = np.zeros((len(nodes), CANDIDATES))
+    balance = np.zeros((len(nodes), CANDIDATES))
+    if len(sample):
+        starts = np.flatnonzero(np.concatenate([[True], node_index[1:] != node_index[:-1]]))
+        cuts[node_index[starts]] = np.add.reduceat(cut, starts, axis=0)
+        balance[node_index[starts]] = np.abs(np.add.reduceat(side, starts, axis=0))
+    score = cuts * len(sample) + balance
+    scores = np.where(cand >= 0, np.where(cand_free, -1.0, score), np.inf)
     best = np.where(counts > 1, np.argmin(scores, axis=1), 0)
     return nodes, cand[np.arange(len(nodes)), best]
 

@@ -83,6 +83,9 @@ def unique_rows(rows):
     (N, k) integer array; much faster than np.unique(axis=0)."""
     if len(rows) == 0:
         return rows[:0], np.zeros(0, dtype=np.int64)
+    if _fit_one_key(rows):
+        _, first, inverse = np.unique(_row_keys(rows), return_index=True, return_inverse=True)
+        return rows[first], inverse
     order = np.lexsort(rows.T[::-1])
     ordered = rows[order]
     fresh = np.concatenate([[True], (ordered[1:] != ordered[:-1]).any(axis=1)])
@@ -90,6 +93,24 @@ def unique_rows(rows):
     inverse = np.empty(len(rows), dtype=np.int64)
     inverse[order] = group
     return ordered[fresh], inverse
+
+
+def _fit_one_key(rows):
+    """Whether the rows' columns, each shifted to start at 0, pack into one int64."""
+    total = 1
+    for low, high in zip(rows.min(axis=0).tolist(), rows.max(axis=0).tolist()):
+        total *= high - low + 1
+    return total < 1 << 62
+
+
+def _row_keys(rows):
+    """One int64 per row that sorts as the rows do lexicographically (``_fit_one_key``)."""
+    key = np.zeros(len(rows), dtype=np.int64)
+    for column in range(rows.shape[1]):
+        values = rows[:, column]
+        low = values.min()
+        key = key * (values.max() - low + 1) + (values - low)
+    return key
 
 
 def along(lines, xy):
