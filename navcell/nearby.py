@@ -10,45 +10,65 @@ import math
 
 import numpy as np
 
-from .geometry import int_array
 from .pieces import STEEP, VERTICAL
 
 
 class NearIndex:
-    """Buckets ``size`` grid units across, each listing (facet, outline segment) pairs:
+    """Buckets ``size`` grid units across, each listing (facet, part) entries: the part is
     the segment's position in the facet's ``segments``, or -1 for a vertical facet's
-    footprint and for a steep facet whose box covers the bucket."""
+    footprint and for a steep facet whose box covers the bucket. Each entry keeps its
+    segment (a box for a steep facet's), so a question is answered by exact distances,
+    over arrays."""
 
     def __init__(self, pieces, size, facet):
         self.size = float(size)
         self._facet = facet           # facet id -> record
-        # bucket (i, j) -> (start, end) of its entries in the two arrays
-        self.buckets, self._facets, self._parts = _bucket(pieces, self.size)
+        # bucket (i, j) -> (start, end) of its entries, which are sorted by bucket
+        self.buckets, self._facets, self._parts, self._shape, self._by_box = \
+            _bucket(pieces, self.size)
+        self._part_span = int(self._parts.max()) + 2 if len(self._parts) else 1
 
     def around(self, qx, qy, reach):
-        """{facet index: set of its parts (as registered)} of the facets with a part that
-        may lie within ``reach`` of q."""
+        """{facet index: its parts (as registered), ascending} of the parts that lie
+        within ``reach`` of q (a steep facet's box: within reach along x and y)."""
+        rows = self._rows_near(qx, qy, reach)
+        if len(rows) == 0:
+            return {}
+        ax, ay, bx, by = self._shape[rows].T
+        ex, ey = bx - ax, by - ay
+        length2 = ex * ex + ey * ey
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u = np.clip(((qx - ax) * ex + (qy - ay) * ey) / length2, 0.0, 1.0)
+        u[length2 == 0] = 0.0
+        gap = np.hypot(qx - ax - u * ex, qy - ay - u * ey)
+        box = self._by_box[rows]
+        gap[box] = np.maximum.reduce([ax[box] - qx, qx - bx[box], ay[box] - qy, qy - by[box]])
+        rows = rows[gap <= reach]
+        if len(rows) == 0:
+            return {}
+        # distinct (facet, part) pairs, sorted: one key each
+        keys = np.unique(self._facets[rows] * self._part_span + self._parts[rows] + 1)
+        facets, parts = np.divmod(keys, self._part_span)
+        firsts = np.flatnonzero(np.concatenate([[True], facets[1:] != facets[:-1]]))
+        ends = np.append(firsts[1:], len(keys)).tolist()
+        parts = (parts - 1).tolist()
+        return {f: tuple(parts[a:b]) for f, a, b in zip(facets[firsts].tolist(),
+                                                        firsts.tolist(), ends)}
+
+    def _rows_near(self, qx, qy, reach):
+        """The entries of the buckets that may hold a part within ``reach`` of q."""
         size = self.size
         pad = reach + size / 2          # registration samples lie up to size/2 apart
-        found = {}
+        j0, j1 = math.floor((qy - pad) / size), math.floor((qy + pad) / size)
         buckets = self.buckets
+        ranges = []
         for i in range(math.floor((qx - pad) / size), math.floor((qx + pad) / size) + 1):
-            for j in range(math.floor((qy - pad) / size), math.floor((qy + pad) / size) + 1):
-                span = buckets.get((i, j))
-                if span is None:
-                    continue
-                for f, seg in zip(self._facets[span[0]:span[1]], self._parts[span[0]:span[1]]):
-                    entry = found.get(f)
-                    if entry is None:
-                        entry = found[f] = set()
-                    entry.add(seg)
-        return found
-
-    def facets_around(self, qx, qy, reach):
-        """The facet records near q, in scene-face order (see ``around``)."""
-        facet = self._facet
-        return sorted((facet(f) for f in self.around(qx, qy, reach)),
-                      key=lambda r: (r.face, r.index))
+            # buckets are sorted by (i, j): one run of entries per column of buckets
+            spans = [span for span in (buckets.get((i, j)) for j in range(j0, j1 + 1))
+                     if span is not None]
+            if spans:
+                ranges.append(np.arange(spans[0][0], spans[-1][1]))
+        return np.concatenate(ranges) if ranges else np.zeros(0, dtype=np.int64)
 
     def facets_in_box(self, x0, y0, x1, y1):
         """Indices of the facets registered in the buckets a box meets."""
@@ -64,7 +84,7 @@ class NearIndex:
             spans = [span for span in (self.buckets.get((i, j)) for i in range(i0, i1 + 1)
                                        for j in range(j0, j1 + 1)) if span is not None]
         for a, b in spans:
-            found.update(self._facets[a:b])
+            found.update(self._facets[a:b].tolist())
         return found
 
 
@@ -93,6 +113,8 @@ def _bucket(pieces, size):
     xy = a[owner] + t * (b - a)[owner]
     cells = np.floor(xy / size).astype(np.int64)
     entries = [np.column_stack([cells, owner])]
+    shape = np.column_stack([a, b])         # each entry's segment, or box (x0, y0, x1, y1)
+    by_box = np.zeros(len(facet), dtype=bool)
     # steep facets: every bucket of the box too (the walker tests whether q is inside)
     steep = np.flatnonzero(pieces.kind == STEEP)
     if len(steep):
@@ -107,6 +129,8 @@ def _bucket(pieces, size):
         entries.append(np.column_stack([cx, cy, len(facet) + which]))
         facet = np.concatenate([facet, steep])
         rows = np.concatenate([rows, np.full(len(steep), -1)])
+        shape = np.concatenate([shape, np.column_stack([lo, hi])])
+        by_box = np.concatenate([by_box, np.ones(len(steep), dtype=bool)])
     table = np.concatenate(entries)
     order = np.lexsort((table[:, 2], table[:, 1], table[:, 0]))
     table = table[order]
@@ -119,4 +143,5 @@ def _bucket(pieces, size):
     ends = np.append(starts[1:], len(table))
     keys = zip(table[starts, 0].tolist(), table[starts, 1].tolist())
     buckets = dict(zip(keys, zip(starts.tolist(), ends.tolist())))
-    return buckets, int_array(facet[table[:, 2]]), int_array(rows[table[:, 2]])
+    entry = table[:, 2]
+    return buckets, facet[entry], rows[entry], shape[entry], by_box[entry]

@@ -1111,12 +1111,13 @@ def _cuts(segments, px, py, dx, dy, ta, tb):
 
 
 def _near_segments(f, registered):
-    """The outline segments of f the index found near a point (all of a steep facet's)."""
-    if registered is None or f.vertical:
+    """The outline segments of f the index found near a point (all of a steep facet's);
+    ``registered``: their positions, ascending."""
+    if f.vertical:
         return ()
     if -1 in registered:
         return f.segments
-    return tuple(f.segments[k] for k in sorted(registered))
+    return tuple(f.segments[k] for k in registered)
 
 
 def _outline_gap(segments, qx, qy):
