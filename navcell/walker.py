@@ -102,10 +102,12 @@ class Step:
 
 class _Stop(Exception):
     """Internal: the move stops at parameter t, by ``facet`` (None: the edge or a drop),
-    with (nx, ny) pointing away from it, for ``why`` (a Stop)."""
+    with (nx, ny) pointing away from it, for ``why`` (a Stop); ``kept``: for a facet the
+    body was inside from its start (rule 6), the distance it may not come nearer than."""
 
-    def __init__(self, t, facet, nx, ny, why):
+    def __init__(self, t, facet, nx, ny, why, kept=None):
         self.t, self.facet, self.nx, self.ny, self.why = t, facet, nx, ny, why
+        self.kept = kept
 
 
 class _Run:
@@ -936,10 +938,13 @@ class Walker:
 
     def _stop_times(self, stop, floor, px, py, dx, dy, ta, tb):
         """Times in (ta, tb), ascending, where the body's circle touches the facet that
-        stopped it, or its foot's circle the outline of the floor it leaves."""
+        stopped it (or, inside it from the start, comes nearer than it was), or its foot's
+        circle the outline of the floor it leaves."""
         times = []
         if stop is not None and stop.facet is not None:
             times += rules.touch_times(stop.facet, px, py, dx, dy, ta, tb, self._radius)
+            if stop.kept:
+                times += rules.touch_times(stop.facet, px, py, dx, dy, ta, tb, stop.kept)
         if floor is not None and (stop is None or stop.facet is None):
             times += rules.touch_times(floor, px, py, dx, dy, ta, tb, self._foot)
         return sorted(t for t in times if ta < t < tb)
@@ -1015,16 +1020,16 @@ class Walker:
                     continue                            # rule 6: not nearer than at the start
             # parts come in scene-face order: the first that blocks is the one reported,
             # and a blocked body needs no free height
-            blocker = (f, g)
+            blocker = (f, g, start)
             break
         stop = None
         if blocker is not None:
-            f, g = blocker
+            f, g, kept = blocker
             nx, ny = rules.away(f, qx, qy)
             # how high above the feet the part is in the band (g is measured under the
             # rounded head, which says nothing of the step or the headroom)
             lowest = f.zmin if f.vertical else rules.height_bounds(f, qx, qy, r)[0]
-            stop = _Stop(0.0, f, nx, ny, self._why(f, max(lowest, low) - base))
+            stop = _Stop(0.0, f, nx, ny, self._why(f, max(lowest, low) - base), kept)
         return free, stop, inside_of
 
     def _edge_stop(self, qx, qy, rule):
