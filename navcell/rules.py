@@ -29,8 +29,14 @@ def flat_range(f, qx, qy, rad, segments, inside):
         x0, y0, x1, y1 = f.box
         if qx < x0 - rad or qx > x1 + rad or qy < y0 - rad or qy > y1 + rad:
             return None
-    heights = []
     rr = rad * rad
+    if f.slope == 0:
+        # a level facet has one height: all there is to know is whether the disk meets it
+        if inside or any(_clip_to_disk(*s, qx, qy, rr) is not None for s in segments):
+            h = f.height(qx, qy)
+            return h, h
+        return None
+    heights = []
     for ax, ay, bx, by in segments:
         clip = _clip_to_disk(ax, ay, bx, by, qx, qy, rr)
         if clip is not None:
