@@ -37,19 +37,22 @@ def flat_range(f, qx, qy, rad, segments, inside):
             return h, h
         return None
     heights = []
-    for ax, ay, bx, by in segments:
-        clip = _clip_to_disk(ax, ay, bx, by, qx, qy, rr)
+    met = []            # the segments that meet the disk: no other crosses a radius of it
+    for segment in segments:
+        clip = _clip_to_disk(*segment, qx, qy, rr)
         if clip is not None:
+            ax, ay, bx, by = segment
             u0, u1 = clip
             ex, ey = bx - ax, by - ay
             heights.append(f.height(ax + ex * u0, ay + ey * u0))
             heights.append(f.height(ax + ex * u1, ay + ey * u1))
+            met.append(segment)
     if inside:
         heights.append(f.height(qx, qy))
     if f.slope > 0 and (inside or heights):
         ux, uy = f.gx / f.slope * rad, f.gy / f.slope * rad
         for px, py in ((qx + ux, qy + uy), (qx - ux, qy - uy)):
-            if _inside_from(segments, inside, qx, qy, px, py):
+            if _inside_from(met, inside, qx, qy, px, py):
                 heights.append(f.height(px, py))
     if not heights:
         return None
@@ -138,7 +141,12 @@ def flat_free(f, qx, qy, r, scale, base, knee, segments, inside):
     rr = r * r
     best = INF
     slope = f.slope
+    if slope == 0 and inside and f.z0 >= low:
+        return f.height(qx, qy) - base       # level, over the axis: the nearest point is q
+    clips = [(segment, clip) for segment, clip in
+             ((s, _clip_to_disk(*s, qx, qy, rr)) for s in segments) if clip is not None]
     if slope > 0:
+        met = [segment for segment, _ in clips]     # no other crosses a radius of the disk
         gx, gy = f.gx / slope, f.gy / slope            # unit, uphill
         s_w = slope * scale                            # world rise per world unit
         # where the plane touches the head's sphere, and the lowest point of the rim
@@ -150,17 +158,13 @@ def flat_free(f, qx, qy, r, scale, base, knee, segments, inside):
             points.append((knee_at, low))
         for t, z in points:
             px, py = qx + gx * t, qy + gy * t
-            if _inside_from(segments, inside, qx, qy, px, py):
+            if _inside_from(met, inside, qx, qy, px, py):
                 h = f.height(px, py) if z is None else z
                 if h >= low:
                     best = min(best, _free(h, base, r_w, abs(t) / scale))
-    elif inside and f.z0 >= low:
-        return f.height(qx, qy) - base       # level, over the axis: the nearest point is q
-    for ax, ay, bx, by in segments:
-        clip = _clip_to_disk(ax, ay, bx, by, qx, qy, rr)
-        if clip is not None:
-            best = min(best, _segment_free(f, ax, ay, bx, by, clip, qx, qy, scale, base,
-                                           low, r_w))
+    for (ax, ay, bx, by), clip in clips:
+        best = min(best, _segment_free(f, ax, ay, bx, by, clip, qx, qy, scale, base, low,
+                                       r_w))
     return best
 
 
