@@ -45,7 +45,7 @@ def side(m, l1, l2):
 
 
 def _ints(row):
-    return [int(v) for v in row]
+    return [int(v) for v in row.tolist()]      # Python ints: products exact at any size
 
 
 def _crossing_exact(l1, l2):
@@ -72,11 +72,16 @@ def positions(line, other):
     return t, (en / np.abs(d)) * (1 + SLACK * EPS) + np.abs(t) * SLACK * EPS
 
 
-def compare(line, m1, m2):
-    """Exact sign of position(line, m1) - position(line, m2) along ``line``."""
+def position(line, other):
+    """The crossing of ``line`` with ``other`` along ``line`` (as ``positions``), exactly:
+    (n, d) of integers, d > 0, for the position n / d."""
     a, b, _ = _ints(line)
-    x1, y1, d1 = _crossing_exact(line, m1)
-    x2, y2, d2 = _crossing_exact(line, m2)
-    n1, n2 = a * y1 - b * x1, a * y2 - b * x2
-    value = (n1 * d2 - n2 * d1) * (1 if d1 * d2 > 0 else -1)
+    x, y, d = _crossing_exact(line, other)
+    n = a * y - b * x
+    return (n, d) if d > 0 else (-n, -d)
+
+
+def compare_positions(p1, p2):
+    """Sign of p1 - p2 for two ``position`` results."""
+    value = p1[0] * p2[1] - p2[0] * p1[1]
     return (value > 0) - (value < 0)

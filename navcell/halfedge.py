@@ -148,11 +148,13 @@ def _settle_unsure(abc, on, other, order, unsure, same_point):
     for run in np.split(links, np.flatnonzero(np.diff(links) > 1) + 1):
         lo, hi = int(run[0]), int(run[-1]) + 1
         line = abc[on[order[lo]]]
+        members = order[lo:hi + 1].tolist()
+        at = {i: exact.position(line, abc[other[i]]) for i in members}
 
-        def cmp(i, j, line=line):
-            return exact.compare(line, abc[other[i]], abc[other[j]])
+        def cmp(i, j, at=at):
+            return exact.compare_positions(at[i], at[j])
 
-        order[lo:hi + 1] = sorted(order[lo:hi + 1].tolist(), key=cmp_to_key(cmp))
+        order[lo:hi + 1] = sorted(members, key=cmp_to_key(cmp))
         for k in range(lo, hi):
             same_point[k] = cmp(order[k], order[k + 1]) == 0
     return order, same_point
