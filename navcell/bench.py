@@ -281,11 +281,34 @@ def tours(subject):
         walker.place(*start)
         walkers.append(walker)
     times, crossed = [], 0
-    for walker, seed in zip(walkers, subject.seeds):
-        for step, seconds in walk(walker, tour_rng(seed), FRAMES):
-            times.append(seconds)
-            crossed += step.cells_crossed
+    with full_collections() as pauses:
+        for walker, seed in zip(walkers, subject.seeds):
+            for step, seconds in walk(walker, tour_rng(seed), FRAMES):
+                times.append(seconds)
+                crossed += step.cells_crossed
+    subject.measured["full collections"] = pauses
     return np.array(times), crossed / len(times)
+
+
+@contextlib.contextmanager
+def full_collections():
+    """The seconds of each full pass of the garbage collector while in the block: it
+    looks through every object of the process (Blender's too, with bpy imported), and
+    the frame it falls in waits for it."""
+    pauses, started = [], []
+
+    def note(phase, info):
+        if info["generation"] == 2:
+            if phase == "start":
+                started.append(time.perf_counter())
+            elif started:
+                pauses.append(time.perf_counter() - started.pop())
+
+    gc.callbacks.append(note)
+    try:
+        yield pauses
+    finally:
+        gc.callbacks.remove(note)
 
 
 def measure_walk(subject, notes):
@@ -297,6 +320,11 @@ def measure_walk(subject, notes):
     m["p50 us"] = np.percentile(times, 50) * 1e6
     m["p99 ms"], m["p99.9 ms"] = np.percentile(times, (99, 99.9)) * 1e3
     m["max ms"] = times.max() * 1e3
+    if m["full collections"]:
+        pauses = ", ".join(f"{p * 1e3:.0f} ms" for p in m["full collections"])
+        notes.append(f"{subject.name}: the garbage collector's full passes in the tours "
+                     f"({pauses}) are in their frames (the walk operator freezes the "
+                     f"collector's older objects for a walk: gc.freeze)")
     bvh_us, scene_us = ray_cast_medians(subject.scene, np.random.default_rng(0)) or \
         (None, None)
     started = time.perf_counter()
