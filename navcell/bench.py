@@ -281,6 +281,7 @@ def tours(subject):
         walker.place(*start)
         walkers.append(walker)
     times, crossed = [], 0
+    gc.collect()    # the tours start from a collector with nothing pending (timeit turns it off)
     with full_collections() as pauses:
         for walker, seed in zip(walkers, subject.seeds):
             for step, seconds in walk(walker, tour_rng(seed), FRAMES):
