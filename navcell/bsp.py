@@ -482,15 +482,15 @@ def choose_splitters(abc, seg_line, seg_p, seg_q, piece_seg, u0, u1, node, rng):
     slot = rank[rank < CANDIDATES]
     cand = np.full((len(nodes), CANDIDATES), -1, dtype=np.int64)
     cand[np.searchsorted(nodes, node[picked]), slot] = seg_line[piece_seg[picked]]
-    # a cell with one piece has nothing to choose: score only cells with several
-    several = counts[np.searchsorted(nodes, node)] > 1
-    # score the candidates on a sample of each cell's pieces: an estimate is enough
-    sample = order[(rank < SCORE_SAMPLE) & several[order]]
-    node_index = np.searchsorted(nodes, node[sample])
+    # a cell with one piece has nothing to choose, and one with a free cut takes it (its
+    # first candidate, as free ones come first): only the others are scored, on a sample
+    # of each cell's pieces (an estimate is enough)
+    scored = (counts > 1) & ~free[order[first]]
+    group = np.repeat(np.arange(len(nodes)), counts)        # each sorted piece's cell
+    in_sample = (rank < SCORE_SAMPLE) & scored[group]
+    sample, node_index = order[in_sample], group[in_sample]
     p, q = seg_p[piece_seg[sample]], seg_q[piece_seg[sample]]
     lo, hi = u0[sample], u1[sample]
-    cand_free = np.zeros((len(nodes), CANDIDATES), dtype=bool)
-    cand_free[np.searchsorted(nodes, node[picked]), slot] = free[picked]
     # all candidates at once: rows are sampled pieces (sorted by cell), columns candidates
     line = cand[node_index]
     valid = line >= 0
@@ -508,9 +508,9 @@ def choose_splitters(abc, seg_line, seg_p, seg_q, piece_seg, u0, u1, node, rng):
         starts = np.flatnonzero(np.concatenate([[True], node_index[1:] != node_index[:-1]]))
         cuts[node_index[starts]] = np.add.reduceat(cut, starts, axis=0)
         balance[node_index[starts]] = np.abs(np.add.reduceat(side, starts, axis=0))
-    score = cuts * len(sample) + balance
-    scores = np.where(cand >= 0, np.where(cand_free, -1.0, score), np.inf)
-    best = np.where(counts > 1, np.argmin(scores, axis=1), 0)
+    # fewest cuts first, then the most even split (a balance is at most the sample's size)
+    scores = np.where(cand >= 0, cuts * (len(sample) + 1) + balance, np.inf)
+    best = np.where(scored, np.argmin(scores, axis=1), 0)
     return nodes, cand[np.arange(len(nodes)), best]
 
 
