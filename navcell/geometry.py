@@ -86,13 +86,21 @@ def unique_rows(rows):
     if _fit_one_key(rows):
         _, first, inverse = np.unique(_row_keys(rows), return_index=True, return_inverse=True)
         return rows[first], inverse
-    order = np.lexsort(rows.T[::-1])
+    order = lex_order(rows)
     ordered = rows[order]
     fresh = np.concatenate([[True], (ordered[1:] != ordered[:-1]).any(axis=1)])
     group = np.cumsum(fresh) - 1
     inverse = np.empty(len(rows), dtype=np.int64)
     inverse[order] = group
     return ordered[fresh], inverse
+
+
+def lex_order(rows):
+    """The stable order of (N, k) integer rows, first column first (np.lexsort's with the
+    keys reversed), by one packed key where the columns fit in one."""
+    if len(rows) and _fit_one_key(rows):
+        return np.argsort(_row_keys(rows), kind="stable")
+    return np.lexsort(rows.T[::-1])
 
 
 def _fit_one_key(rows):

@@ -10,6 +10,7 @@ import math
 
 import numpy as np
 
+from .geometry import lex_order
 from .pieces import STEEP, VERTICAL
 
 
@@ -132,7 +133,7 @@ def _bucket(pieces, size):
         shape = np.concatenate([shape, np.column_stack([lo, hi])])
         by_box = np.concatenate([by_box, np.ones(len(steep), dtype=bool)])
     table = np.concatenate(entries)
-    order = np.lexsort((table[:, 2], table[:, 1], table[:, 0]))
+    order = lex_order(table)
     table = table[order]
     fresh = np.concatenate([[True], (table[1:] != table[:-1]).any(axis=1)]) if len(table) \
         else np.zeros(0, bool)

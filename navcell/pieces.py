@@ -30,7 +30,7 @@ Every facet is of one kind, and so is every piece:
 
 import numpy as np
 
-from .geometry import ranks, unique_rows
+from .geometry import lex_order, ranks, unique_rows
 
 MERGE_TOLERANCE = 5e-4   # scene units: how far off its facet's plane a merged vertex may be
 VERTICAL_NZ = 1e-9       # |n_z| below this (unit normal) is a vertical face
@@ -344,7 +344,7 @@ def _shared_edges(lo, hi, side, owner, allowed):
     """Pairs (a, b) of owners sharing an edge (lo, hi) that exactly two ``allowed`` rows
     carry, on opposite sides of it."""
     rows = np.flatnonzero(allowed)
-    order = rows[np.lexsort((hi[rows], lo[rows]))]
+    order = rows[lex_order(np.column_stack([lo[rows], hi[rows]]))]
     lo_s, hi_s = lo[order], hi[order]
     same = (lo_s[1:] == lo_s[:-1]) & (hi_s[1:] == hi_s[:-1])
     first = np.flatnonzero(same & np.concatenate([[True], ~same[:-1]]) &
@@ -425,7 +425,7 @@ def _largest(label, weight):
     """Per component (indexed by its label), its node of largest weight (first on ties)."""
     if len(label) == 0:
         return np.zeros(0, dtype=np.int64)
-    order = np.lexsort((np.arange(len(label)), -weight, label))
+    order = np.lexsort((-weight, label))        # stable: the first of equals stays first
     first = np.concatenate([[True], label[order][1:] != label[order][:-1]])
     best = np.full(len(label), -1, dtype=np.int64)
     best[label[order][first]] = order[first]
@@ -449,7 +449,7 @@ class _Facets:
         # member faces: the reference face first, then the others in scene order
         is_ref = np.zeros(n, bool)
         is_ref[reference] = True
-        order = np.lexsort((units.face, ~is_ref, self.of_unit))
+        order = lex_order(np.column_stack([self.of_unit, ~is_ref, units.face]))
         members = np.column_stack([self.of_unit[order], units.face[order]])
         self.members = members[_fresh(members)]
         # outline: the welded edges each facet has an odd number of times
@@ -483,7 +483,7 @@ class _Facets:
             piece[empty] = -1
             kept = np.unique(piece[~empty])
             piece[~empty] = np.searchsorted(kept, piece[~empty])
-        order = np.lexsort((np.arange(self.count), piece))
+        order = np.argsort(piece, kind="stable")
         order = order[piece[order] >= 0]
         count = len(order)
         new_id = np.full(self.count, -1, dtype=np.int64)
@@ -491,9 +491,9 @@ class _Facets:
         kept = piece[order]
         piece_start = _offsets(np.bincount(kept, minlength=kept.max() + 1 if count else 0))
         members = self.members[new_id[self.members[:, 0]] >= 0]
-        members = members[np.lexsort((np.arange(len(members)), new_id[members[:, 0]]))]
+        members = members[np.argsort(new_id[members[:, 0]], kind="stable")]
         face_start = _offsets(np.bincount(new_id[members[:, 0]], minlength=count))
-        edge_order = np.lexsort((np.arange(len(self.edge_facet)), new_id[self.edge_facet]))
+        edge_order = np.argsort(new_id[self.edge_facet], kind="stable")
         edge_start = _offsets(np.bincount(new_id[self.edge_facet], minlength=count))
         return Pieces(piece_start, face_start, members[:, 1], edge_start,
                       self.edge_ends[edge_order], self.plane[order], self.kind[order],
