@@ -126,12 +126,15 @@ class _Sample:
     (rule 6), and whether it got there by teleporting; ``first``, where the rules were
     looked at again from a new floor, the sample from the old one."""
 
-    __slots__ = ("z", "floor", "free", "stop", "held", "teleported", "first")
+    __slots__ = ("z", "floor", "free", "stop", "held", "teleported", "first", "settled")
 
     def __init__(self, z, floor, free, stop, held, teleported=False):
         self.z, self.floor, self.free, self.stop, self.held = z, floor, free, stop, held
         self.teleported = teleported
         self.first = None
+        # what a body standing there would find as its start sample: looked at
+        # everything from its own height, nothing inside its radius (_body_sample)
+        self.settled = False
 
 
 class Walker:
@@ -674,7 +677,8 @@ class Walker:
             z, floor, held = sample.z, sample.floor, sample.held
             t_prev = t
             mark = (self._cell, self._faces, self._objects)
-        self._gx, self._gy, self._z, self._floor = tx, ty, z, floor
+        self._gx, self._gy = tx, ty
+        self._stand(sample)
         self._eye = self._eye_for(sample.free)
         self._remember_safe(tx, ty, sample)
         return None
@@ -683,11 +687,23 @@ class Walker:
         """The body's sample where it stands, nothing stopping it there: its ``held`` are
         the facets it is inside (rule 6). Kept while it stands there: a slide that cannot
         start asks again from the same place."""
-        where = (self._gx, self._gy, self._z, self._floor, self._cell, self._faces,
-                 self.cells.version)
+        where = self._standing()
         if self._held is None or self._held[0] != where:
             self._held = (where, self._body_sample(self._gx, self._gy, self._z, None))
         return self._held[1]
+
+    def _standing(self):
+        """Where the body stands, as far as its start sample goes."""
+        return (self._gx, self._gy, self._z, self._floor, self._cell, self._faces,
+                self.cells.version)
+
+    def _stand(self, sample):
+        """The body now stands where ``sample`` was taken, on its floor: a settled sample
+        is the start sample the next move would look for there (the same parts, floor,
+        height and hint), so it is kept as that."""
+        self._z, self._floor = sample.z, sample.floor
+        if sample.settled:
+            self._held = (self._standing(), sample)
 
     def _arrive(self, qx, qy, z, floor, held, only=None):
         """The body's sample at q, coming from floor ``floor`` at height ``z``. Where the
@@ -800,7 +816,7 @@ class Walker:
         self._walk_to(px + ta * dx, py + ta * dy, px + good * dx, py + good * dy)
         self._gx, self._gy = px + good * dx, py + good * dy
         self._body_events(floor, good_sample, self._gx, self._gy, run)
-        self._z, self._floor = good_sample.z, good_sample.floor
+        self._stand(good_sample)
         self._eye = self._eye_for(good_sample.free)
         self._safe = None
         if stop is None:
@@ -977,7 +993,10 @@ class Walker:
         if only is not None:
             parts = [part for part in parts if part[0] in only]
         free, stop, still = self._free_height(qx, qy, base, base_r, parts, held)
-        return _Sample(z, floor, free, stop, still, teleported)
+        sample = _Sample(z, floor, free, stop, still, teleported)
+        sample.settled = only is None and not held and not still and stop is None and \
+            z == z_prev and not teleported and floor is self._floor
+        return sample
 
     def _free_height(self, qx, qy, base, base_r, parts, held):
         """(least free height, the _Stop of the first facet in scene order that blocks or
