@@ -35,16 +35,17 @@ class NearIndex:
         rows = self._rows_near(qx, qy, reach)
         if len(rows) == 0:
             return {}
-        ax, ay, bx, by = self._shape[rows].T
-        ex, ey = bx - ax, by - ay
-        length2 = ex * ex + ey * ey
-        with np.errstate(divide="ignore", invalid="ignore"):
-            u = np.clip(((qx - ax) * ex + (qy - ay) * ey) / length2, 0.0, 1.0)
-        u[length2 == 0] = 0.0
-        gap = np.hypot(qx - ax - u * ex, qy - ay - u * ey)
+        ax, ay, ex, ey, inverse = self._shape[rows].T
+        dx, dy = qx - ax, qy - ay
+        u = np.minimum(np.maximum((dx * ex + dy * ey) * inverse, 0.0), 1.0)
+        dx -= u * ex
+        dy -= u * ey
+        near = dx * dx + dy * dy <= reach * reach
         box = self._by_box[rows]
-        gap[box] = np.maximum.reduce([ax[box] - qx, qx - bx[box], ay[box] - qy, qy - by[box]])
-        rows = rows[gap <= reach]
+        if box.any():       # within reach of the box along x and y
+            near[box] = (ax[box] <= qx + reach) & (ex[box] >= qx - reach) & \
+                (ay[box] <= qy + reach) & (ey[box] >= qy - reach)
+        rows = rows[near]
         if len(rows) == 0:
             return {}
         # distinct (facet, part) pairs, sorted: one key each
@@ -114,7 +115,11 @@ def _bucket(pieces, size):
     xy = a[owner] + t * (b - a)[owner]
     cells = np.floor(xy / size).astype(np.int64)
     entries = [np.column_stack([cells, owner])]
-    shape = np.column_stack([a, b])         # each entry's segment, or box (x0, y0, x1, y1)
+    # each entry's segment as (a, b - a, 1 / |b - a|^2 or 0), or box as (lo, hi, 0)
+    along = b - a
+    length2 = (along * along).sum(axis=1)
+    inverse = np.divide(1.0, length2, out=np.zeros(len(length2)), where=length2 > 0)
+    shape = np.column_stack([a, along, inverse])
     by_box = np.zeros(len(facet), dtype=bool)
     # steep facets: every bucket of the box too (the walker tests whether q is inside)
     steep = np.flatnonzero(pieces.kind == STEEP)
@@ -130,7 +135,7 @@ def _bucket(pieces, size):
         entries.append(np.column_stack([cx, cy, len(facet) + which]))
         facet = np.concatenate([facet, steep])
         rows = np.concatenate([rows, np.full(len(steep), -1)])
-        shape = np.concatenate([shape, np.column_stack([lo, hi])])
+        shape = np.concatenate([shape, np.column_stack([lo, hi, np.zeros(len(steep))])])
         by_box = np.concatenate([by_box, np.ones(len(steep), dtype=bool)])
     table = np.concatenate(entries)
     order = lex_order(table)
