@@ -86,7 +86,7 @@ def unique_rows(rows):
     if _fit_one_key(rows):
         _, first, inverse = np.unique(_row_keys(rows), return_index=True, return_inverse=True)
         return rows[first], inverse
-    order = lex_order(rows)
+    order = np.lexsort(rows.T[::-1])
     ordered = rows[order]
     fresh = np.concatenate([[True], (ordered[1:] != ordered[:-1]).any(axis=1)])
     group = np.cumsum(fresh) - 1
