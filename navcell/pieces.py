@@ -520,7 +520,7 @@ def _overlapping(label, facets, units):
     """Per label, whether two of its units overlap seen from above (not merely touch).
 
     Only units of patches of several facets are compared, and only pairs whose boxes
-    share a bucket and who share no corner: neighbours on a surface cannot overlap."""
+    overlap and who share no corner: neighbours on a surface cannot overlap."""
     folded = np.zeros(len(label), bool)
     group = label[facets.of_unit]
     shared = np.bincount(label, minlength=len(label))[group] > 1
@@ -528,50 +528,74 @@ def _overlapping(label, facets, units):
     if len(tri) < 2:
         return folded
     xy = units.snapped_xy[tri]                                # (T, 3, 2) int64
-    lo, hi = xy.min(axis=1), xy.max(axis=1)
-    size = max(float(np.median((hi - lo).max(axis=1))), 1.0) * 2.0
-    cell_lo, cell_hi = np.floor(lo / size).astype(np.int64), np.floor(hi / size).astype(
-        np.int64)
-    span = (cell_hi - cell_lo + 1).prod(axis=1)
-    big = span > 64                                           # few; compare them coarsely
-    cell_lo[big], cell_hi[big] = cell_lo[big] // 64, cell_hi[big] // 64
-    span = (cell_hi - cell_lo + 1).prod(axis=1)
-    owner = np.repeat(np.arange(len(tri)), span)
-    k = ranks(span)
-    width = (cell_hi - cell_lo + 1)[owner, 0]
-    cx = cell_lo[owner, 0] + k % width
-    cy = cell_lo[owner, 1] + k // width
-    key = np.column_stack([group[tri_unit[owner]], big[owner], cx, cy])
-    _, bucket = unique_rows(key)
-    order = np.argsort(bucket, kind="stable")
-    bucket_sorted = bucket[order]
-    starts = np.flatnonzero(np.concatenate([[True], bucket_sorted[1:] != bucket_sorted[:-1]]))
-    counts = np.diff(np.append(starts, len(order)))
-    pairs_per = counts * (counts - 1) // 2
-    if pairs_per.sum() == 0:
-        return folded
-    which = np.repeat(np.arange(len(starts)), pairs_per)
-    i, j = _pair_indices(counts[which], ranks(pairs_per))
-    ta, tb = owner[order[starts[which] + i]], owner[order[starts[which] + j]]
+    ta, tb = _box_pairs(group[tri_unit], xy.min(axis=1), xy.max(axis=1))
     ends = units.welded[tri]
     share = (ends[ta][:, :, None] == ends[tb][:, None, :]).any(axis=(1, 2))
     ta, tb = ta[~share], tb[~share]
-    pair = np.unique(np.column_stack([np.minimum(ta, tb), np.maximum(ta, tb)]), axis=0)
-    if len(pair) == 0:
-        return folded
-    hit = _triangles_overlap(xy[pair[:, 0]], xy[pair[:, 1]])
-    folded[group[tri_unit[pair[hit, 0]]]] = True
+    hit = _triangles_overlap(xy[ta], xy[tb])
+    folded[group[tri_unit[ta[hit]]]] = True
     return folded
 
 
-def _pair_indices(m, r):
-    """The r-th pair (i, j), i < j, of m members, pairs ordered by i then j."""
-    i = np.clip((m - 0.5 - np.sqrt(np.maximum((m - 0.5) ** 2 - 2.0 * r, 0.0))).astype(
-        np.int64), 0, m - 2)
-    for _ in range(2):       # the float root may be one off either way
-        i = np.where(i * (2 * m - i - 1) // 2 > r, i - 1, i)
-        i = np.where((i + 1) * (2 * m - i - 2) // 2 <= r, i + 1, i)
-    return i, i + 1 + r - i * (2 * m - i - 1) // 2
+def _box_pairs(group, lo, hi):
+    """Each pair (a, b) of boxes of one group whose interiors meet, once. Boxes meet in
+    buckets twice the median box's size; the few spanning more than 64 buckets meet every
+    box in buckets 64 times that size."""
+    size = max(float(np.median((hi - lo).max(axis=1))), 1.0)
+    cell_lo = np.floor(lo / size).astype(np.int64)
+    cell_hi = np.floor(hi / size).astype(np.int64)
+    span = cell_hi - cell_lo + 1
+    big = span[:, 0] * span[:, 1] > 64
+    pairs = [_bucket_pairs(group, cell_lo, cell_hi, np.flatnonzero(~big), None)]
+    if big.any():
+        pairs.append(_bucket_pairs(group, cell_lo // 64, cell_hi // 64,
+                                   np.arange(len(group)), big))
+    a = np.concatenate([p[0] for p in pairs])
+    b = np.concatenate([p[1] for p in pairs])
+    # columns one by one: numpy reduces along a short axis slowly
+    meet = (lo[a, 0] < hi[b, 0]) & (lo[a, 1] < hi[b, 1]) & (lo[b, 0] < hi[a, 0]) & \
+        (lo[b, 1] < hi[a, 1])
+    return a[meet], b[meet]
+
+
+def _bucket_pairs(group, cell_lo, cell_hi, members, big):
+    """Pairs of ``members`` of one group sharing a bucket (cells ``cell_lo``..``cell_hi``),
+    each once: in the first bucket both cover. With ``big`` given, only pairs with a big
+    member; else all."""
+    span = cell_hi[members] - cell_lo[members] + 1
+    count = span[:, 0] * span[:, 1]
+    owner = np.repeat(members, count)
+    k = ranks(count)
+    width = np.repeat(span[:, 0], count)
+    cx = cell_lo[owner, 0] + k % width
+    cy = cell_lo[owner, 1] + k // width
+    order = lex_order(np.column_stack([group[owner], cx, cy]))
+    owner, cx, cy = owner[order], cx[order], cy[order]
+    fresh = np.concatenate([[True], (cx[1:] != cx[:-1]) | (cy[1:] != cy[:-1]) |
+                            (group[owner[1:]] != group[owner[:-1]])])
+    starts = np.flatnonzero(fresh)
+    counts = np.diff(np.append(starts, len(owner)))
+    bucket_start = np.repeat(starts, counts)             # per entry, its bucket's first
+    bucket_count = np.repeat(counts, counts)
+    if big is None:
+        # each entry with the ones after it in its bucket
+        at = np.arange(len(owner))
+        others = bucket_start + bucket_count - at - 1
+        at = np.repeat(at, others)
+        partner = at + 1 + ranks(others)
+    else:
+        # each big entry with every other entry of its bucket; two big ones once
+        at = np.flatnonzero(big[owner])
+        others = bucket_count[at] - 1
+        at = np.repeat(at, others)
+        partner = bucket_start[at] + ranks(others)
+        partner = np.where(partner >= at, partner + 1, partner)
+        keep = ~big[owner[partner]] | (owner[at] < owner[partner])
+        at, partner = at[keep], partner[keep]
+    ta, tb = owner[at], owner[partner]
+    first = (cx[at] == np.maximum(cell_lo[ta, 0], cell_lo[tb, 0])) & \
+        (cy[at] == np.maximum(cell_lo[ta, 1], cell_lo[tb, 1]))
+    return ta[first], tb[first]
 
 
 def _fan_triangles(units, ids):

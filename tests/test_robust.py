@@ -38,6 +38,36 @@ def test_overlapping_floors_take_the_highest_within_a_step():
     assert w.position[2] == pytest.approx(0.25)
 
 
+def _helicoid(turns, landing):
+    """A ramp winding round a column in narrow strips (1 to 2 m out, 3 m a turn), ending
+    on a wide sloped landing when ``landing``: seen from above, one surface over itself."""
+    steps = round(96 * turns)
+    vertices, polygons = [], []
+    for i in range(steps + 1):
+        a = 2 * math.pi * turns * i / steps
+        vertices += [(r * math.cos(a), r * math.sin(a), 3.0 * turns * i / steps)
+                     for r in (1.0, 2.0)]
+        if i:
+            polygons.append([2 * i - 2, 2 * i - 1, 2 * i + 1, 2 * i])
+    if landing:    # a plane through the ramp's top edge, 40 m wide, sloping up 0.3 over it
+        z = 3.0 * turns
+        vertices += [(20.0, 20.0, z + 6.0), (-20.0, 20.0, z + 6.0)]
+        polygons.append([2 * steps, 2 * steps + 1, 2 * steps + 2, 2 * steps + 3])
+    return navcell.SceneMesh(np.array(vertices), polygons)
+
+
+@pytest.mark.parametrize("turns, landing", [(1.25, False), (1.0, True)])
+def test_a_surface_winding_over_itself_keeps_both_layers(turns, landing):
+    # one walkable patch (faces joined edge to edge) that overlaps itself seen from above:
+    # its faces must not become one piece, whose outline would cancel where it overlaps
+    cells = navcell.build(_helicoid(turns, landing))
+    a = 1.5 if landing else 0.8                  # over the first half turn
+    x, y = 1.2 * math.cos(a), 1.2 * math.sin(a)
+    heights = [z for _, z in cells.surfaces_at(x, y)]
+    upper = 3.0 + 0.3 * y if landing else 3.0 * (a + 2 * math.pi) / (2 * math.pi)
+    assert heights == pytest.approx([3.0 * a / (2 * math.pi), upper], abs=0.05)
+
+
 def test_collinear_walls_sharing_a_line_and_a_gap():
     b = ground().wall(0, -5, 0, -0.5, 0, 3).wall(0, 0.5, 0, 5, 0, 3).wall(0, 1, 0, 4, 0, 2)
     w = walker_on(b, (-1, 0))
