@@ -171,6 +171,7 @@ class Walker:
         self._held = None        # (where, the body's sample there: see _start_sample)
         self._calm = {}
         self._near_cache = {}
+        self._lists_made = 0     # near lists this move had to make (see _remember_safe)
         self._placed = False
         self._version = cells.version
         cells.facet_table()      # made now rather than in the first move that needs them
@@ -269,6 +270,7 @@ class Walker:
             return self._result("blocked", None, 0, Stop("edge"))   # rule 1: no floor
         if self.rises:
             self.rises = []
+        self._lists_made = 0
         fast = self._fast_move(tx, ty)
         if fast is not None:
             return fast
@@ -832,9 +834,10 @@ class Walker:
         at: a walk's caches do not lengthen its pauses)."""
         r = self._radius
         size = r * NEAR_SQUARE[level]
-        key = (level, math.floor(qx / size), math.floor(qy / size), math.floor(z / NEAR_SLICE))
+        key = self._near_key(qx, qy, z, level)
         found = self._near_cache.get(key)
         if found is None:
+            self._lists_made += 1
             if len(self._near_cache) > NEAR_CACHE:
                 self._near_cache.clear()
             cx, cy = (key[1] + 0.5) * size, (key[2] + 0.5) * size
@@ -855,6 +858,10 @@ class Walker:
             found.sort(key=lambda e: (e[0].face, e[0].index))
             found = self._near_cache[key] = tuple(zip(*found)) if found else ((), (), ())
         return found
+
+    def _near_key(self, qx, qy, z, level):
+        size = self._radius * NEAR_SQUARE[level]
+        return level, math.floor(qx / size), math.floor(qy / size), math.floor(z / NEAR_SLICE)
 
     def _body_parts(self, qx, qy, z):
         """[(facet, segments near, q over it)] of the facets within the radius of q that
@@ -1059,11 +1066,16 @@ class Walker:
     def _remember_safe(self, qx, qy, sample):
         """After a free sample at q: the disk around q the body may walk in with nothing
         changing but its height on the floor facet (the fast path). Small disks are looked
-        for first, among few facets; a bigger one only where the small one was free."""
+        for first, among few facets; a bigger one only where the small one was free, from
+        near lists at hand or, if this move made none yet, one new list: a frame makes few
+        lists, however many it could use (the disk widens a move later)."""
         self._safe = None
         if sample.floor is None or sample.held:
             return
         for level in range(len(NEAR_REACH)):
+            if level and self._lists_made and \
+                    self._near_key(qx, qy, sample.z, level) not in self._near_cache:
+                return
             reach = NEAR_REACH[level] * self._radius
             near = self._near(qx, qy, sample.z, level)
             room = self._room(qx, qy, sample, reach, near)
