@@ -78,6 +78,15 @@ def ranks(counts):
     return np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
 
 
+def row_dot(a, b):
+    """Per row, the dot product of (N, k) arrays: column by column, as ``(a * b).sum(axis=1)``
+    adds them (the same bits) but several times faster."""
+    total = a[:, 0] * b[:, 0]
+    for column in range(1, a.shape[1]):
+        total = total + a[:, column] * b[:, column]
+    return total
+
+
 def unique_rows(rows):
     """(distinct rows in lexicographic order, index of each input row among them), for an
     (N, k) integer array; much faster than np.unique(axis=0)."""
@@ -106,8 +115,9 @@ def lex_order(rows):
 def _fit_one_key(rows):
     """Whether the rows' columns, each shifted to start at 0, pack into one int64."""
     total = 1
-    for low, high in zip(rows.min(axis=0).tolist(), rows.max(axis=0).tolist()):
-        total *= high - low + 1
+    for column in range(rows.shape[1]):       # column by column: far faster than axis=0
+        values = rows[:, column]
+        total *= int(values.max()) - int(values.min()) + 1
     return total < 1 << 62
 
 
@@ -163,7 +173,7 @@ def merged_lines(lines, line, p, q, grid):
     first_of_run[run[::-1]] = order[::-1]
     ref = first_of_run[run_of]
     normal = coef[ref, :2] / norm[ref, None]
-    offset = (normal * mid).sum(axis=1)
+    offset = row_dot(normal, mid)
     order = np.lexsort((offset, run_of))
     gap = np.diff(offset[order]) > 2 * tolerance
     new_run = np.diff(run_of[order]) != 0

@@ -30,7 +30,7 @@ Every facet is of one kind, and so is every piece:
 
 import numpy as np
 
-from .geometry import lex_order, ranks, unique_rows
+from .geometry import lex_order, ranks, row_dot, unique_rows
 
 MERGE_TOLERANCE = 5e-4   # scene units: how far off its facet's plane a merged vertex may be
 VERTICAL_NZ = 1e-9       # |n_z| below this (unit normal) is a vertical face
@@ -121,8 +121,8 @@ class Pieces:
         xy = self.vertex_xy[corner]
         first = xy[np.cumsum(counts) - counts]
         rel = xy - first[owner]
-        far = _first_of_each(-(rel ** 2).sum(axis=1), owner, counts)
-        s = (rel * (xy[far] - first)[owner]).sum(axis=1)
+        far = _first_of_each(-row_dot(rel, rel), owner, counts)
+        s = row_dot(rel, (xy[far] - first)[owner])
         return corner[_first_of_each(s, owner, counts)], corner[_first_of_each(-s, owner, counts)]
 
     def facet_boxes(self, facets):
@@ -189,9 +189,14 @@ def _offsets(counts):
 
 
 def _first_of_each(values, owner, counts):
-    """Index (into values) of the smallest value of each owner's contiguous run."""
-    order = np.lexsort((values, owner))
-    return order[np.cumsum(counts) - counts]
+    """Index (into values) of the smallest value of each owner's contiguous run (the
+    first of equals); ``owner`` numbers the runs 0, 1, ..."""
+    least = np.full(len(counts), np.inf)
+    np.minimum.at(least, owner, values)
+    smallest = np.flatnonzero(values == least[owner])
+    first = np.full(len(counts), len(values), dtype=np.int64)
+    np.minimum.at(first, owner[smallest], smallest)
+    return first
 
 
 def _csr_rows(starts, ids):
@@ -238,7 +243,7 @@ class _Units:
         if len(self.vertex):
             np.add.at(centre, self.owner, vertices[self.vertex])
         centre /= np.maximum(counts, 1)[:, None]
-        self.offset = (unit * centre).sum(axis=1)
+        self.offset = row_dot(unit, centre)
         self.welded = weld(vertices, grid)[self.vertex]
         gx, gy = grid.to_grid(vertices[:, 0], vertices[:, 1])
         self.snapped_xy = np.column_stack([np.rint(gx), np.rint(gy)]).astype(np.int64)
@@ -361,7 +366,7 @@ def _merge_coplanar(units, vertices):
                          np.ones(len(units.edge_unit), bool))
     close = (_off_plane(units, a, b, vertices) <= MERGE_TOLERANCE) & \
         (_off_plane(units, b, a, vertices) <= MERGE_TOLERANCE) & \
-        ((units.normal[a] * units.normal[b]).sum(axis=1) > 0)
+        (row_dot(units.normal[a], units.normal[b]) > 0)
     a, b = a[close], b[close]
     final = np.full(n, -1, dtype=np.int64)
     for _ in range(MERGE_ROUNDS):
@@ -370,8 +375,7 @@ def _merge_coplanar(units, vertices):
         drift = np.zeros(n)
         if len(units.vertex):
             ref = reference[label[units.owner]]
-            far = np.abs((vertices[units.vertex] * units.normal[ref]).sum(axis=1) -
-                         units.offset[ref])
+            far = np.abs(row_dot(vertices[units.vertex], units.normal[ref]) - units.offset[ref])
             np.maximum.at(drift, units.owner, far)
         comp_drift = np.zeros(n)
         np.maximum.at(comp_drift, label, drift)
@@ -394,7 +398,7 @@ def _off_plane(units, a, b, vertices):
     counts = units.start[b + 1] - units.start[b]
     rows = np.repeat(units.start[b], counts) + ranks(counts)
     pair = np.repeat(np.arange(len(b)), counts)
-    dist = np.abs((vertices[units.vertex[rows]] * units.normal[a[pair]]).sum(axis=1) -
+    dist = np.abs(row_dot(vertices[units.vertex[rows]], units.normal[a[pair]]) -
                   units.offset[a[pair]])
     out = np.zeros(len(b))
     np.maximum.at(out, pair, dist)
@@ -423,13 +427,12 @@ def _components(n, a, b):
 
 def _largest(label, weight):
     """Per component (indexed by its label), its node of largest weight (first on ties)."""
-    if len(label) == 0:
-        return np.zeros(0, dtype=np.int64)
-    order = np.lexsort((-weight, label))        # stable: the first of equals stays first
-    first = np.concatenate([[True], label[order][1:] != label[order][:-1]])
-    best = np.full(len(label), -1, dtype=np.int64)
-    best[label[order][first]] = order[first]
-    return best
+    most = np.full(len(label), -np.inf)
+    np.maximum.at(most, label, weight)
+    heaviest = np.flatnonzero(weight == most[label])
+    best = np.full(len(label), len(label), dtype=np.int64)
+    np.minimum.at(best, label[heaviest], heaviest)
+    return np.where(best < len(label), best, -1)
 
 
 class _Facets:

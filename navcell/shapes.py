@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 from .geometry import float_array, int_array
-from .pieces import VERTICAL, WALKABLE
+from .pieces import STEEP, VERTICAL, WALKABLE
 
 LOOKUP_FACETS = 4      # a patch with more facets than this finds them through buckets
 
@@ -155,7 +155,12 @@ class FacetTable:
             self._vertical(pieces, counts, owner, starts)
 
     def _flat(self, pieces, counts, owner, starts):
-        snapped = pieces.vertex_snapped[pieces.edge]                 # (E, 2 ends, 2)
+        # a walkable facet's outline is the cell structure's, snapped to the grid; a steep
+        # one is in no cell and keeps its own: on a face a hair off vertical, the plane's
+        # height half a grid unit off its outline is metres off
+        steep = (pieces.kind == STEEP)[owner]
+        snapped = np.where(steep[:, None, None], pieces.vertex_xy[pieces.edge],
+                           pieces.vertex_snapped[pieces.edge])       # (E, 2 ends, 2)
         lo = np.minimum.reduceat(snapped.min(axis=1), starts, axis=0)
         hi = np.maximum.reduceat(snapped.max(axis=1), starts, axis=0)
         x0, y0 = (lo[:, 0] + hi[:, 0]) / 2, (lo[:, 1] + hi[:, 1]) / 2

@@ -68,6 +68,19 @@ def test_a_surface_winding_over_itself_keeps_both_layers(turns, landing):
     assert heights == pytest.approx([3.0 * a / (2 * math.pi), upper], abs=0.05)
 
 
+@pytest.mark.parametrize("lean", [0.5e-6, 1e-6, 2e-6, 1e-3])
+def test_a_face_a_hair_off_vertical_has_its_own_heights(lean):
+    # a lintel from 2 to 3 m over the path, leaning by about a grid unit (or a millimetre)
+    # from bottom to top: steep, not vertical; its heights are its own, not the plane's
+    # at its outline snapped to the grid (metres off at that slope)
+    b = ground()
+    b.face((0.1234567, -2, 2.0), (0.1234567, 2, 2.0), (0.1234567 + lean, 2, 3.0),
+           (0.1234567 + lean, -2, 3.0))
+    w = walker_on(b, (-1, 0.3))
+    step = w.move(1, 0.3, slide=False)
+    assert step.event == "moved" and step.x == pytest.approx(1.0)
+
+
 def test_collinear_walls_sharing_a_line_and_a_gap():
     b = ground().wall(0, -5, 0, -0.5, 0, 3).wall(0, 0.5, 0, 5, 0, 3).wall(0, 1, 0, 4, 0, 2)
     w = walker_on(b, (-1, 0))
