@@ -818,7 +818,10 @@ class Walker:
         self._walk_to(px + ta * dx, py + ta * dy, px + good * dx, py + good * dy)
         self._gx, self._gy = px + good * dx, py + good * dy
         self._body_events(floor, good_sample, self._gx, self._gy, run)
-        self._stand(good_sample)
+        if (self._gx, self._gy) != (px, py):
+            self._stand(good_sample)
+        # else stopped where it stood: its feet stay at their height (RULES.md: the move
+        # stops before the first point that stops it), whatever the foot reaches there
         self._eye = self._eye_for(good_sample.free)
         self._safe = None
         if stop is None:

@@ -267,6 +267,18 @@ def test_start_inside_the_radius_of_a_wall_cannot_move_closer():
     assert step.event == "blocked" and step.x == pytest.approx(-0.1)
 
 
+def test_a_move_stopped_where_it_starts_leaves_the_feet_where_they_were():
+    # on a ramp the foot reaches 5 cm uphill, higher than the floor under the axis: a
+    # move that cannot start must not lift the feet to it
+    b = SceneBuilder().ramp(-5, -5, 5, 5, 0.0, 2.0).wall(0, -5, 0, 5, 0, 3)
+    w = walker_on(b, (-0.1, 0))
+    placed = w.position
+    step = w.move(0.5, 0, slide=False)
+    assert step.event == "blocked" and (step.x, step.y, step.z) == pytest.approx(placed)
+    moved = w.move(-0.5, 0, slide=False)
+    assert moved.event == "moved" and moved.z == pytest.approx(0.9 + 0.2 * 0.05)
+
+
 def test_a_walker_with_another_avatar_uses_its_own_limits():
     """A structure built for adults, walked by a wheelchair user and by a child."""
     b = ground().ramp(0, -1, 4, 1, 0, 0.5).box(4, -1, 6, 1, 0, 0.5)   # 1:8, 7.1 degrees
