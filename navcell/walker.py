@@ -815,13 +815,14 @@ class Walker:
         if landing is not None:
             good, good_sample = bad, landing       # it drops (or steps), then is stopped
         self._cell, self._faces, self._objects = mark
-        self._walk_to(px + ta * dx, py + ta * dy, px + good * dx, py + good * dy)
-        self._gx, self._gy = px + good * dx, py + good * dy
-        self._body_events(floor, good_sample, self._gx, self._gy, run)
-        if (self._gx, self._gy) != (px, py):
+        if landing is not None or ta > 0.0 or good * length > REFINE * self._scale:
+            self._walk_to(px + ta * dx, py + ta * dy, px + good * dx, py + good * dy)
+            self._gx, self._gy = px + good * dx, py + good * dy
+            self._body_events(floor, good_sample, self._gx, self._gy, run)
             self._stand(good_sample)
-        # else stopped where it stood: its feet stay at their height (RULES.md: the move
-        # stops before the first point that stops it), whatever the foot reaches there
+        # else stopped where it stood, on its floor (within the precision of a stop): it
+        # stays, its feet at their height (RULES.md: a move stops before the first point
+        # that stops it), whatever the foot reaches there
         self._eye = self._eye_for(good_sample.free)
         self._safe = None
         if stop is None:
