@@ -293,7 +293,8 @@ def _planar_units(corner_start, corners, vertices):
 
 
 def _is_planar(ring):
-    """True where every vertex lies within MERGE_TOLERANCE of the ring's Newell plane."""
+    """True where every vertex lies near enough the ring's Newell plane that its heights
+    are the plane's within MERGE_TOLERANCE (``_merge_tolerance``)."""
     nxt = np.roll(ring, -1, axis=1)
     x, y, z = ring[:, :, 0], ring[:, :, 1], ring[:, :, 2]
     x2, y2, z2 = nxt[:, :, 0], nxt[:, :, 1], nxt[:, :, 2]
@@ -303,7 +304,7 @@ def _is_planar(ring):
     unit = normal / np.where(length > 0, length, 1.0)[:, None]
     offsets = ring - ring.mean(axis=1, keepdims=True)
     dist = np.abs((offsets * unit[:, None, :]).sum(axis=2)).max(axis=1)
-    return (length == 0) | (dist <= MERGE_TOLERANCE)
+    return (length == 0) | (dist <= _merge_tolerance(unit))
 
 
 def _newell(vertices, starts, ring_vertex):
@@ -364,8 +365,9 @@ def _merge_coplanar(units, vertices):
     n = len(units)
     a, b = _shared_edges(units.edge_lo, units.edge_hi, units.edge_side, units.edge_unit,
                          np.ones(len(units.edge_unit), bool))
-    close = (_off_plane(units, a, b, vertices) <= MERGE_TOLERANCE) & \
-        (_off_plane(units, b, a, vertices) <= MERGE_TOLERANCE) & \
+    tolerance = _merge_tolerance(units.normal)
+    close = (_off_plane(units, a, b, vertices) <= tolerance[a]) & \
+        (_off_plane(units, b, a, vertices) <= tolerance[b]) & \
         (row_dot(units.normal[a], units.normal[b]) > 0)
     a, b = a[close], b[close]
     final = np.full(n, -1, dtype=np.int64)
@@ -379,18 +381,28 @@ def _merge_coplanar(units, vertices):
             np.maximum.at(drift, units.owner, far)
         comp_drift = np.zeros(n)
         np.maximum.at(comp_drift, label, drift)
-        bad = comp_drift[label] > MERGE_TOLERANCE
+        allowed = tolerance[reference[label]]
+        bad = comp_drift[label] > allowed
         settled = ~bad & (final < 0)
         final[settled] = label[settled]
         if not bad.any():
             break
         # split a facet that drifted: the faces near its plane, and the others
-        near = drift <= MERGE_TOLERANCE
+        near = drift <= allowed
         keep = bad[a] & bad[b] & (near[a] == near[b]) & (label[a] == label[b])
         a, b = a[keep], b[keep]
     rest = final < 0
     final[rest] = np.arange(n)[rest]          # still drifting: every face on its own
     return final
+
+
+def _merge_tolerance(normal):
+    """Per unit: how far off its plane another unit's corners may lie to merge with it. A
+    facet's heights are its plane's (but a vertical one's): off the plane by d, a corner
+    is d / |n_z| off in height, so the tolerance shrinks with |n_z| to keep heights within
+    MERGE_TOLERANCE."""
+    nz = np.abs(normal[:, 2])
+    return MERGE_TOLERANCE * np.where(nz < VERTICAL_NZ, 1.0, nz)
 
 
 def _off_plane(units, a, b, vertices):

@@ -81,6 +81,23 @@ def test_a_face_a_hair_off_vertical_has_its_own_heights(lean):
     assert step.event == "moved" and step.x == pytest.approx(1.0)
 
 
+def test_faces_merge_only_where_their_heights_stay_within_the_tolerance():
+    # two triangles with a 0.3 mm kink (under MERGE_TOLERANCE): lying, one facet; standing
+    # a hair off vertical (|n_z| ~ 1e-4), two, as one plane would put their heights
+    # metres off each other's
+    def facets(tilt):
+        b = SceneBuilder()
+        if tilt is None:
+            b.face((0, 0, 0), (2, 0, 0), (2, 2, 0.0003)).face((0, 0, 0), (2, 2, 0.0003), (0, 2, 0))
+        else:
+            b.face((0, 0, 0), (0, 2, 0), (tilt, 2, 2)).face((0, 0, 0), (tilt, 2, 2),
+                                                           (tilt + 0.0003, 0, 2))
+        return navcell.build(b.mesh()).pieces.facet_count
+
+    assert facets(None) == 1
+    assert facets(2e-4) == 2
+
+
 def test_collinear_walls_sharing_a_line_and_a_gap():
     b = ground().wall(0, -5, 0, -0.5, 0, 3).wall(0, 0.5, 0, 5, 0, 3).wall(0, 1, 0, 4, 0, 2)
     w = walker_on(b, (-1, 0))
