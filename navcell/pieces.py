@@ -554,8 +554,8 @@ def _overlapping(label, facets, units):
 
 def _box_pairs(group, lo, hi):
     """Each pair (a, b) of boxes of one group whose interiors meet, once. Boxes meet in
-    buckets twice the median box's size; the few spanning more than 64 buckets meet every
-    box in buckets 64 times that size."""
+    buckets the median box's size; the few spanning more than 64 buckets meet every box in
+    buckets 64 times that size."""
     size = max(float(np.median((hi - lo).max(axis=1))), 1.0)
     cell_lo = np.floor(lo / size).astype(np.int64)
     cell_hi = np.floor(hi / size).astype(np.int64)

@@ -159,18 +159,18 @@ class FacetTable:
         # one is in no cell and keeps its own: on a face a hair off vertical, the plane's
         # height half a grid unit off its outline is metres off
         steep = (pieces.kind == STEEP)[owner]
-        snapped = np.where(steep[:, None, None], pieces.vertex_xy[pieces.edge],
+        corners = np.where(steep[:, None, None], pieces.vertex_xy[pieces.edge],
                            pieces.vertex_snapped[pieces.edge])       # (E, 2 ends, 2)
-        lo = np.minimum.reduceat(snapped.min(axis=1), starts, axis=0)
-        hi = np.maximum.reduceat(snapped.max(axis=1), starts, axis=0)
+        lo = np.minimum.reduceat(corners.min(axis=1), starts, axis=0)
+        hi = np.maximum.reduceat(corners.max(axis=1), starts, axis=0)
         x0, y0 = (lo[:, 0] + hi[:, 0]) / 2, (lo[:, 1] + hi[:, 1]) / 2
         nx, ny, nz, d = pieces.plane.T
         scale = pieces.grid.scale
         gx, gy = -nx / nz / scale, -ny / nz / scale
         wx, wy = pieces.grid.to_world(x0, y0)          # the plane n . p = d, at the box centre
         z0 = (d - nx * wx - ny * wy) / nz
-        z = z0[owner, None] + gx[owner, None] * (snapped[:, :, 0] - x0[owner, None]) + \
-            gy[owner, None] * (snapped[:, :, 1] - y0[owner, None])
+        z = z0[owner, None] + gx[owner, None] * (corners[:, :, 0] - x0[owner, None]) + \
+            gy[owner, None] * (corners[:, :, 1] - y0[owner, None])
         self.x0, self.y0, self.z0 = float_array(x0), float_array(y0), float_array(z0)
         self.gx, self.gy = float_array(gx), float_array(gy)
         self.slope = float_array(np.hypot(gx, gy))     # world height per grid unit, steepest way
@@ -180,7 +180,7 @@ class FacetTable:
         self.box = float_array(np.column_stack([lo, hi]))             # 4 per facet
         # tuples made once: records of big facets share them (tuples of numbers the garbage
         # collector soon stops looking at)
-        self.segments = list(map(tuple, snapped.reshape(-1, 4).tolist()))
+        self.segments = list(map(tuple, corners.reshape(-1, 4).tolist()))
 
     def _vertical(self, pieces, counts, owner, starts):
         """Along each vertical facet from its first corner toward the one furthest from it:
