@@ -13,7 +13,7 @@ from .geometry import (
     Grid,
     along,
     canonical_lines,
-    merged_lines,
+    closed_lines,
     projected,
     ranks,
     unique_rows,
@@ -214,8 +214,8 @@ class FaceEdges:
         self.p = p
         self.q = q
         # line ids: rows of unique_lines at first, a LineTable's ids once one is used
-        self.unique_lines, self.line = merged_lines(*unique_rows(canonical_lines(p, q)), p, q,
-                                                    grid)
+        self.unique_lines, self.line = closed_lines(*unique_rows(canonical_lines(p, q)), p, q,
+                                                    piece, grid)
         self.abc = abc = self.unique_lines[self.line]
         tp = along(abc.astype(np.float64), p)
         tq = along(abc.astype(np.float64), q)

@@ -197,6 +197,58 @@ def merged_lines(lines, line, p, q, grid):
     return lines[kept], new_id[line]
 
 
+def closed_lines(lines, line, p, q, owner, grid):
+    """``merged_lines``, then each outline kept closed: where two edges of one owner meet
+    at a vertex but were put on two kept lines that cross far from it (nearly parallel
+    lines, neither through the vertex), the structure would have no vertex there and a
+    cell edge across the kink would be half the outline's: both edges keep their own
+    lines, which cross at the vertex. (The lines kept, each edge's line among them.)"""
+    kept, edge_line = merged_lines(lines, line, p, q, grid)
+    tolerance = min(LINE_UNITS, LINE_MAX * grid.scale)
+    a, b, vertex = _meeting_edges(p, q, owner)
+    every = np.concatenate([kept, lines])
+    undone = False
+    for _ in range(8):          # undoing a merge may open the edge's other end: again
+        la, lb = edge_line[a], edge_line[b]
+        x, y, d = _crossing_from(every[la], every[lb], vertex)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            near = np.hypot(x / d, y / d) <= tolerance
+        far = (la != lb) & ~near
+        if not far.any():
+            break
+        undo = np.unique(np.concatenate([a[far], b[far]]))
+        edge_line[undo] = len(kept) + line[undo]
+        undone = True
+    if not undone:
+        return kept, edge_line
+    distinct, inverse = unique_rows(every)
+    used, edge_line = np.unique(inverse[edge_line], return_inverse=True)
+    return distinct[used], edge_line
+
+
+def _meeting_edges(p, q, owner):
+    """Pairs (a, b) of edges of one owner with an end at the same point, and the point."""
+    ends = np.concatenate([p, q])
+    who = np.concatenate([owner, owner])
+    edge = np.tile(np.arange(len(p)), 2)
+    order = lex_order(np.column_stack([who, ends]))
+    ends, who, edge = ends[order], who[order], edge[order]
+    at = np.flatnonzero((who[1:] == who[:-1]) & (ends[1:, 0] == ends[:-1, 0]) &
+                        (ends[1:, 1] == ends[:-1, 1]))
+    return edge[at], edge[at + 1], ends[at]
+
+
+def _crossing_from(l1, l2, origin):
+    """(x, y, d): the crossing of integer lines l1 and l2 (rows a, b, c) at (x / d, y / d)
+    from the integer points ``origin``; the lines are moved there first, exactly, so
+    that the float products stay small where the crossing is near."""
+    a1, b1, a2, b2 = l1[:, 0], l1[:, 1], l2[:, 0], l2[:, 1]
+    c1 = (a1 * origin[:, 0] + b1 * origin[:, 1] + l1[:, 2]).astype(np.float64)
+    c2 = (a2 * origin[:, 0] + b2 * origin[:, 1] + l2[:, 2]).astype(np.float64)
+    a1, b1, a2, b2 = (v.astype(np.float64) for v in (a1, b1, a2, b2))
+    return b1 * c2 - b2 * c1, a2 * c1 - a1 * c2, a1 * b2 - a2 * b1
+
+
 def projected(lines, xy):
     """Points moved onto their lines (rows a, b, c), as floats; a point on its line stays
     exactly where it is."""

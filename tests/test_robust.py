@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from meshes import RECAST, read_obj
 from walking import frames, walker_on
 
 import navcell
@@ -96,6 +97,38 @@ def test_faces_merge_only_where_their_heights_stay_within_the_tolerance():
 
     assert facets(None) == 1
     assert facets(2e-4) == 2
+
+
+@pytest.fixture(scope="module")
+def dungeon():
+    return navcell.build(read_obj(RECAST / "dungeon.obj"))
+
+
+def test_crossing_cell_edges_gives_the_pieces_a_fresh_locate_gives(dungeon):
+    # the dungeon's outlines kink between nearly parallel lines that line merging kept
+    # apart: each outline must still close in the structure, or the pieces toggled along a
+    # walk drift from those over the point
+    cells = dungeon
+    walker = navcell.Walker(cells)
+    rng = np.random.default_rng(5)
+    lo, hi = cells.scene.vertices[:, :2].min(axis=0), cells.scene.vertices[:, :2].max(axis=0)
+    drifted = 0
+    for _ in range(400):
+        a = rng.uniform(lo, hi)
+        b = a + rng.normal(size=2) * 1.5
+        ga, gb = cells.grid.to_grid(*a), cells.grid.to_grid(*b)
+        walker._set_cell(*cells.faces_at(*ga))
+        if walker._walk_to(*ga, *gb) is not None:
+            drifted += cells.faces_at(*gb) != (walker._cell, walker._faces)
+    assert drifted == 0
+
+
+def test_a_body_walking_off_a_ledge_lands_on_the_floor_below_it(dungeon):
+    # over the kink of such an outline: it fell through the 13.9 floor to the one at 10
+    walker = navcell.Walker(dungeon)
+    walker.place(-2.4633, 8.5833, 16.915)
+    step = walker.move(-2.6630, 9.6140, slide=False)
+    assert step.z == pytest.approx(13.92, abs=0.01) and step.face == 1493
 
 
 def test_collinear_walls_sharing_a_line_and_a_gap():
