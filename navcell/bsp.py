@@ -11,10 +11,9 @@ from .geometry import (
     GRID,
     ROOT_MARGIN,
     Grid,
-    along,
     canonical_lines,
     closed_lines,
-    projected,
+    outline_ends,
     ranks,
     unique_rows,
 )
@@ -217,13 +216,11 @@ class FaceEdges:
         self.unique_lines, self.line = closed_lines(*unique_rows(canonical_lines(p, q)), p, q,
                                                     piece, grid)
         self.abc = abc = self.unique_lines[self.line]
-        tp = along(abc.astype(np.float64), p)
-        tq = along(abc.astype(np.float64), q)
+        # where each lies on its line in the structure
+        start, end, tp, tq = outline_ends(abc, p, q, piece)
         swap = tq < tp
         self.t0 = np.where(swap, tq, tp)
         self.t1 = np.where(swap, tp, tq)
-        # the ends on the line itself: where a merged line's edge lies in the structure
-        start, end = projected(abc, p), projected(abc, q)
         self.start = np.where(swap[:, None], end, start)
         self.end = np.where(swap[:, None], start, end)
 

@@ -226,6 +226,28 @@ def closed_lines(lines, line, p, q, owner, grid):
     return distinct[used], edge_line
 
 
+def outline_ends(abc, p, q, owner):
+    """Where each edge lies in the structure, from start to end, as points and positions
+    along its line (``along``): its ends moved onto its line; but where it meets another
+    edge of its owner on another line, both end at the two lines' crossing (near the
+    vertex: ``closed_lines``), so that the outline closes at a vertex of the structure
+    even where a third line passes between their ends."""
+    coef = abc.astype(np.float64)
+    start, end = projected(abc, p), projected(abc, q)
+    t_start, t_end = along(coef, p), along(coef, q)
+    a, b, vertex = _meeting_edges(p, q, owner)
+    x, y, d = _crossing_from(abc[a], abc[b], vertex)
+    meet = d != 0                     # the same line (or parallel ones): nothing to close
+    a, b, vertex = a[meet], b[meet], vertex[meet]
+    crossing = vertex + np.column_stack([x[meet] / d[meet], y[meet] / d[meet]])
+    for edge in (a, b):
+        at_start = (p[edge] == vertex).all(axis=1)
+        for ends, t, rows in ((start, t_start, at_start), (end, t_end, ~at_start)):
+            ends[edge[rows]] = crossing[rows]
+            t[edge[rows]] = along(coef[edge[rows]], crossing[rows])
+    return start, end, t_start, t_end
+
+
 def _meeting_edges(p, q, owner):
     """Pairs (a, b) of edges of one owner with an end at the same point, and the point."""
     ends = np.concatenate([p, q])

@@ -105,15 +105,15 @@ def dungeon():
 
 
 def test_crossing_cell_edges_gives_the_pieces_a_fresh_locate_gives(dungeon):
-    # the dungeon's outlines kink between nearly parallel lines that line merging kept
-    # apart: each outline must still close in the structure, or the pieces toggled along a
-    # walk drift from those over the point
+    # the dungeon's outlines kink between lines that line merging moved off the vertex:
+    # each outline must still close in the structure, or the pieces toggled along a walk
+    # drift from those over the point
     cells = dungeon
     walker = navcell.Walker(cells)
     rng = np.random.default_rng(5)
     lo, hi = cells.scene.vertices[:, :2].min(axis=0), cells.scene.vertices[:, :2].max(axis=0)
     drifted = 0
-    for _ in range(400):
+    for _ in range(3000):
         a = rng.uniform(lo, hi)
         b = a + rng.normal(size=2) * 1.5
         ga, gb = cells.grid.to_grid(*a), cells.grid.to_grid(*b)
