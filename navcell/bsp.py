@@ -13,6 +13,7 @@ from .geometry import (
     Grid,
     canonical_lines,
     closed_lines,
+    meeting_edges,
     outline_ends,
     ranks,
     unique_rows,
@@ -213,11 +214,12 @@ class FaceEdges:
         self.p = p
         self.q = q
         # line ids: rows of unique_lines at first, a LineTable's ids once one is used
+        meeting = meeting_edges(p, q, piece)
         self.unique_lines, self.line = closed_lines(*unique_rows(canonical_lines(p, q)), p, q,
-                                                    piece, grid)
+                                                    meeting, grid)
         self.abc = abc = self.unique_lines[self.line]
         # where each lies on its line in the structure
-        start, end, tp, tq = outline_ends(abc, p, q, piece)
+        start, end, tp, tq = outline_ends(abc, p, q, meeting)
         swap = tq < tp
         self.t0 = np.where(swap, tq, tp)
         self.t1 = np.where(swap, tp, tq)

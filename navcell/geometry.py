@@ -197,15 +197,16 @@ def merged_lines(lines, line, p, q, grid):
     return lines[kept], new_id[line]
 
 
-def closed_lines(lines, line, p, q, owner, grid):
+def closed_lines(lines, line, p, q, meeting, grid):
     """``merged_lines``, then each outline kept closed: where two edges of one owner meet
     at a vertex but were put on two kept lines that cross far from it (nearly parallel
     lines, neither through the vertex), the structure would have no vertex there and a
     cell edge across the kink would be half the outline's: both edges keep their own
-    lines, which cross at the vertex. (The lines kept, each edge's line among them.)"""
+    lines, which cross at the vertex. ``meeting``: ``meeting_edges``. (The lines kept, each
+    edge's line among them.)"""
     kept, edge_line = merged_lines(lines, line, p, q, grid)
     tolerance = min(LINE_UNITS, LINE_MAX * grid.scale)
-    a, b, vertex = _meeting_edges(p, q, owner)
+    a, b, vertex = meeting
     every = np.concatenate([kept, lines])
     undone = False
     for _ in range(8):          # undoing a merge may open the edge's other end: again
@@ -226,16 +227,16 @@ def closed_lines(lines, line, p, q, owner, grid):
     return distinct[used], edge_line
 
 
-def outline_ends(abc, p, q, owner):
+def outline_ends(abc, p, q, meeting):
     """Where each edge lies in the structure, from start to end, as points and positions
     along its line (``along``): its ends moved onto its line; but where it meets another
     edge of its owner on another line, both end at the two lines' crossing (near the
     vertex: ``closed_lines``), so that the outline closes at a vertex of the structure
-    even where a third line passes between their ends."""
+    even where a third line passes between their ends. ``meeting``: ``meeting_edges``."""
     coef = abc.astype(np.float64)
     start, end = projected(abc, p), projected(abc, q)
     t_start, t_end = along(coef, p), along(coef, q)
-    a, b, vertex = _meeting_edges(p, q, owner)
+    a, b, vertex = meeting
     x, y, d = _crossing_from(abc[a], abc[b], vertex)
     meet = d != 0                     # the same line (or parallel ones): nothing to close
     a, b, vertex = a[meet], b[meet], vertex[meet]
@@ -248,7 +249,7 @@ def outline_ends(abc, p, q, owner):
     return start, end, t_start, t_end
 
 
-def _meeting_edges(p, q, owner):
+def meeting_edges(p, q, owner):
     """Pairs (a, b) of edges of one owner with an end at the same point, and the point."""
     ends = np.concatenate([p, q])
     who = np.concatenate([owner, owner])

@@ -121,9 +121,10 @@ class Pieces:
         xy = self.vertex_xy[corner]
         first = xy[np.cumsum(counts) - counts]
         rel = xy - first[owner]
-        far = _first_of_each(-row_dot(rel, rel), owner, counts)
+        far = first_least(-row_dot(rel, rel), owner, len(facets))
         s = row_dot(rel, (xy[far] - first)[owner])
-        return corner[_first_of_each(s, owner, counts)], corner[_first_of_each(-s, owner, counts)]
+        return (corner[first_least(s, owner, len(facets))],
+                corner[first_least(-s, owner, len(facets))])
 
     def facet_boxes(self, facets):
         """(lo, hi): each facet's x, y box in grid units (unsnapped)."""
@@ -188,14 +189,14 @@ def _offsets(counts):
     return np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
 
 
-def _first_of_each(values, owner, counts):
-    """Index (into values) of the smallest value of each owner's contiguous run (the
-    first of equals); ``owner`` numbers the runs 0, 1, ..."""
-    least = np.full(len(counts), np.inf)
-    np.minimum.at(least, owner, values)
-    smallest = np.flatnonzero(values == least[owner])
-    first = np.full(len(counts), len(values), dtype=np.int64)
-    np.minimum.at(first, owner[smallest], smallest)
+def first_least(values, group, groups):
+    """Per group 0 .. groups - 1, the index (into values) of its smallest value, the first
+    of equals; len(values) for a group with none."""
+    least = np.full(groups, np.inf)
+    np.minimum.at(least, group, values)
+    smallest = np.flatnonzero(values == least[group])
+    first = np.full(groups, len(values), dtype=np.int64)
+    np.minimum.at(first, group[smallest], smallest)
     return first
 
 
@@ -439,11 +440,7 @@ def _components(n, a, b):
 
 def _largest(label, weight):
     """Per component (indexed by its label), its node of largest weight (first on ties)."""
-    most = np.full(len(label), -np.inf)
-    np.maximum.at(most, label, weight)
-    heaviest = np.flatnonzero(weight == most[label])
-    best = np.full(len(label), len(label), dtype=np.int64)
-    np.minimum.at(best, label[heaviest], heaviest)
+    best = first_least(-weight, label, len(label))
     return np.where(best < len(label), best, -1)
 
 

@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 from .geometry import float_array, int_array
-from .pieces import STEEP, VERTICAL, WALKABLE
+from .pieces import STEEP, VERTICAL, WALKABLE, first_least
 
 LOOKUP_FACETS = 4      # a patch with more facets than this finds them through buckets
 
@@ -189,7 +189,8 @@ class FacetTable:
         z = pieces.vertex_z[pieces.edge]
         first = xy[starts, 0]
         rel = xy - first[owner, None]
-        far_rel = rel.reshape(-1, 2)[_furthest(-(rel ** 2).sum(axis=2).ravel(), owner, counts)]
+        far = first_least(-(rel ** 2).sum(axis=2).ravel(), np.repeat(owner, 2), len(counts))
+        far_rel = rel.reshape(-1, 2)[far]
         length = np.hypot(far_rel[:, 0], far_rel[:, 1])
         ux = np.where(length > 0, far_rel[:, 0] / length, 1.0)
         uy = np.where(length > 0, far_rel[:, 1] / length, 0.0)
@@ -233,14 +234,6 @@ class FacetTable:
 def _four(flat, row):
     """Row ``row`` of an array of rows of four, as a tuple."""
     return tuple(flat[4 * row:4 * row + 4])
-
-
-def _furthest(values, owner, counts):
-    """Per owner, the position (into the (E * 2) corners) of its smallest value: the corner
-    of each facet furthest from its first, the first of equals."""
-    corner_owner = np.repeat(owner, 2)
-    order = np.lexsort((values, corner_owner))
-    return order[np.cumsum(2 * counts) - 2 * counts]
 
 
 # ----- plane geometry on outlines (segments (ax, ay, bx, by)) -------------------------------
