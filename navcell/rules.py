@@ -19,12 +19,18 @@ from . import shapes
 from .shapes import crossings, point_segment
 
 INF = math.inf
+# grid units: a disk that touches an outline meets it. The walker looks at exactly such
+# points (where the foot leaves its floor); without this, the facets either side of one
+# outline line (a slab and the layer under it, one segment run each way) could disagree
+# there by a rounding, and the foot stand on the lower alone
+TOUCHING = 0.5
 
 
 # ----- heights of a planar facet over a disk (rules 1, 4, 5) --------------------------------
 def flat_range(f, qx, qy, rad, segments, inside):
     """(lowest, highest) height of facet ``f`` over the disk of radius ``rad`` around q,
     or None when the disk does not meet it."""
+    rad += TOUCHING
     if not inside:
         x0, y0, x1, y1 = f.box
         if qx < x0 - rad or qx > x1 + rad or qy < y0 - rad or qy > y1 + rad:
@@ -102,12 +108,13 @@ def reach_top(facets, qx, qy, rad, limit, hint=None):
     if hint is not None:
         ordered = [part for part in facets if part[0] is hint]
         ordered += [part for part in facets if part[0] is not hint]
+    pad = rad + TOUCHING
     for f, segments, inside in ordered:
         if f.zmin > limit or (best is not None and f.zmax <= best):
             continue
         if not inside:
             x0, y0, x1, y1 = f.box
-            if qx < x0 - rad or qx > x1 + rad or qy < y0 - rad or qy > y1 + rad:
+            if qx < x0 - pad or qx > x1 + pad or qy < y0 - pad or qy > y1 + pad:
                 continue
         lo, hi = height_bounds(f, qx, qy, rad)
         if lo > limit or (best is not None and hi <= best):

@@ -275,19 +275,26 @@ class Walker:
         if fast is not None:
             return fast
         run = _Run()
+        leg = (self._gx, self._gy, tx, ty)
         stop = self._advance(tx, ty, run)
         first = stop
         slides = 0
+        # the stops of this move, as (normal, which side of it the body pushed into): a
+        # slide keeps out of all of them, so that between two nearly parallel obstacles
+        # (a wall along a ledge) the body slides along both rather than zigzag
+        pressed = []
         # slides already tried from where the body stands: in a corner the body would be
         # sent back and forth between its walls, stopped where it is each time
         tried = set()
         while stop is not None and slide and slides < MAX_SLIDES:
-            rx, ry = tx - self._gx, ty - self._gy
-            nn = stop.nx * stop.nx + stop.ny * stop.ny
-            if nn == 0:
+            if stop.nx == 0 and stop.ny == 0:
                 break
-            k = (rx * stop.nx + ry * stop.ny) / nn
-            sx, sy = rx - k * stop.nx, ry - k * stop.ny
+            pressed.append((stop.nx, stop.ny,
+                            (leg[2] - leg[0]) * stop.nx + (leg[3] - leg[1]) * stop.ny))
+            along = _slide(tx - self._gx, ty - self._gy, pressed)
+            if along is None:
+                break
+            sx, sy = along
             if sx * sx + sy * sy < 1e-12 * self._scale * self._scale:
                 break
             attempt = (self._gx, self._gy, stop.facet, stop.nx, stop.ny,
@@ -296,6 +303,7 @@ class Walker:
                 break
             tried.add(attempt)
             tx, ty = self._gx + sx, self._gy + sy
+            leg = (self._gx, self._gy, tx, ty)
             stop = self._advance(tx, ty, run)
             slides += 1
         if first is not None:
@@ -871,7 +879,7 @@ class Walker:
         """[(facet, segments near, q over it)] of the facets within the radius of q that
         may matter coming from a floor at height z, and those over q (the cell's pieces
         there)."""
-        r = self._radius
+        r = self._radius + rules.TOUCHING
         over = [p.facet_at(qx, qy) for p in self._objects]
         over_ids = {f.index for f in over}
         parts, seen = [], set()
@@ -1131,6 +1139,26 @@ class Walker:
 
 
 # ----- helpers on plain floats --------------------------------------------------------------
+def _slide(rx, ry, pressed):
+    """The rest (rx, ry) of a stopped move projected onto the boundary of the last
+    obstacle of ``pressed``; where that goes into an earlier one, along that one's
+    boundary instead. None in a corner: every way along goes into one of them."""
+    nx, ny, into = pressed[-1]
+    sx, sy = _along(rx, ry, nx, ny)
+    for mx, my, was_into in reversed(pressed[:-1]):
+        if (sx * mx + sy * my) * was_into > 0:
+            sx, sy = _along(sx, sy, mx, my)
+            if (sx * nx + sy * ny) * into > 0:
+                return None
+    return sx, sy
+
+
+def _along(rx, ry, nx, ny):
+    """(rx, ry) less its part along the normal (nx, ny)."""
+    k = (rx * nx + ry * ny) / (nx * nx + ny * ny)
+    return rx - k * nx, ry - k * ny
+
+
 def _boxes_meet(a, b):
     return a[0] <= b[2] and a[2] >= b[0] and a[1] <= b[3] and a[3] >= b[1]
 

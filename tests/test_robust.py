@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from meshes import RECAST, read_obj
+from meshes import REAL, RECAST, read_obj
 from walking import frames, walker_on
 
 import navcell
@@ -129,6 +129,27 @@ def test_a_body_walking_off_a_ledge_lands_on_the_floor_below_it(dungeon):
     walker.place(-2.4633, 8.5833, 16.915)
     step = walker.move(-2.6630, 9.6140, slide=False)
     assert step.z == pytest.approx(13.92, abs=0.01) and step.face == 1493
+
+
+@pytest.mark.parametrize("scene, start, target, z", [
+    # a layer 1 m under the floor with the same outline, each split its own way
+    (RECAST / "nav_test.obj", (25.20591902007879, 36.51309840419236, -2.067577311647399),
+     (23.50849058283784, 35.787967028184525), -2.27),
+    (REAL / "recast4j_bridge.obj", (-0.9589533883164554, 15.891677351639062, 2.1404939788672137),
+     (-2.3749295955970875, 16.27593436317473), 1.96),
+    (RECAST / "dungeon.obj", (10.177509961523583, 81.08293826828138, 19.379754692504182),
+     (9.132270697803225, 81.35255198426223), 19.36),
+])
+def test_a_foot_leaving_a_floor_over_another_layer_stops_on_it(scene, start, target, z):
+    # where the foot just touches the edge both layers are in it, so the floor is the
+    # upper one; a disk touching one outline and not the other fell a metre or more
+    walker = navcell.Walker(navcell.build(read_obj(scene)))
+    walker.place(*start)
+    step = walker.move(*target, slide=False)
+    assert step.event == "blocked" and step.blocked_by == -1
+    # (a foot leaving an edge stands on the sliver of floor it still covers: its height
+    # changes fast there, hence the centimetres)
+    assert step.z == pytest.approx(z, abs=0.03)
 
 
 def test_collinear_walls_sharing_a_line_and_a_gap():

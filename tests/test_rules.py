@@ -233,6 +233,20 @@ def test_sliding_along_a_wall():
     assert step.y == pytest.approx(0.375, abs=3e-3)
 
 
+def test_a_slide_keeps_out_of_every_obstacle_of_the_move():
+    from navcell.walker import _slide
+    # pressed east into a wall (normal west), then stopped by a second wall whose
+    # boundary runs a little back into the first: the body slides along the first
+    into_first = 1.0 * -1.0                      # the move (1, 1) against normal (-1, 0)
+    second = (-0.02, -1.0)                       # a wall ahead, turned a hair
+    sx, sy = _slide(0.5, 0.5, [(-1.0, 0.0, into_first), (*second, 0.5 * -0.02 + 0.5 * -1.0)])
+    assert sx == pytest.approx(0.0) and sy != 0.0
+    # between two walls facing each other nearly parallel (a narrowing corridor) there is
+    # no way along either that keeps out of the other: a corner
+    # (the first stopped the move (0.1, 1), the second the slide (0, 1) along the first)
+    assert _slide(0.1, 1.0, [(-1.0, 0.0, -0.1), (1.0, -0.01, -0.01)]) is None
+
+
 def test_paper_spiral_staircase_climbs_round():
     b = ground().spiral(0, 0, 0.3, 1.5, 16, 0.18)
     w = walker_on(b, (1.0, -0.4))
