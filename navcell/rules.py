@@ -20,10 +20,11 @@ from .shapes import crossings, point_segment
 
 INF = math.inf
 # grid units: a disk that touches an outline meets it. The walker looks at exactly such
-# points (where the foot leaves its floor); without this, the facets either side of one
-# outline line (a slab and the layer under it, one segment run each way) could disagree
-# there by a rounding, and the foot stand on the lower alone
-TOUCHING = 0.5
+# points (where the foot leaves its floor, from touch_times); without this, the facets
+# either side of one outline line (a slab and the layer under it, one segment run each
+# way) could disagree there by a rounding, and the foot stand on the lower alone. A
+# thousandth of a grid unit is a million times those roundings and changes no height
+TOUCHING = 1e-3
 
 
 # ----- heights of a planar facet over a disk (rules 1, 4, 5) --------------------------------
