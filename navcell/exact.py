@@ -39,8 +39,8 @@ def side(m, l1, l2):
     bound = np.abs(am) * ex + np.abs(bm) * ey + terms * SLACK * EPS
     result = np.sign(value) * np.sign(d)
     unsure = np.flatnonzero(np.abs(value) <= bound)
-    for i in unsure.tolist():
-        result[i] = _side_exact(m[i], l1[i], l2[i])
+    if len(unsure):
+        result[unsure] = _side_exact(m[unsure], l1[unsure], l2[unsure])
     return result.astype(np.int8)
 
 
@@ -48,17 +48,17 @@ def _ints(row):
     return [int(v) for v in row.tolist()]      # Python ints: products exact at any size
 
 
-def _crossing_exact(l1, l2):
-    a1, b1, c1 = _ints(l1)
-    a2, b2, c2 = _ints(l2)
+def _crossing_of(a1, b1, c1, a2, b2, c2):
+    """(X, Y, D) of two lines' crossing, in Python integers (or object arrays of them)."""
     return b1 * c2 - b2 * c1, a2 * c1 - a1 * c2, a1 * b2 - a2 * b1
 
 
 def _side_exact(m, l1, l2):
-    x, y, d = _crossing_exact(l1, l2)
-    am, bm, cm = _ints(m)
-    value = am * x + bm * y + cm * d
-    return (value > 0) - (value < 0) if d > 0 else (value < 0) - (value > 0)
+    """``side`` of rows of lines, in Python integers (object arrays)."""
+    x, y, d = _crossing_of(*l1.astype(object).T, *l2.astype(object).T)
+    am, bm, cm = m.astype(object).T
+    value = (am * x + bm * y + cm * d) * _signs(d)
+    return _sign_of(value)
 
 
 def positions(line, other):
@@ -75,9 +75,7 @@ def positions(line, other):
 def position(line, other):
     """The crossing of ``line`` with ``other`` along ``line`` (as ``positions``), exactly:
     (n, d) of integers, d > 0, for the position n / d."""
-    a, b, _ = _ints(line)
-    x, y, d = _crossing_exact(line, other)
-    n = a * y - b * x
+    n, d = _numerator_denominator(*_ints(line), *_ints(other))
     return (n, d) if d > 0 else (-n, -d)
 
 
@@ -85,3 +83,26 @@ def compare_positions(p1, p2):
     """Sign of p1 - p2 for two ``position`` results."""
     value = p1[0] * p2[1] - p2[0] * p1[1]
     return (value > 0) - (value < 0)
+
+
+def compare_crossings(line, first, second):
+    """Sign of (position of ``first``'s crossing with ``line``) - (``second``'s), along
+    ``line``, exactly, for many at once (Python integers in object arrays)."""
+    a, b, c = line.astype(object).T
+    n1, d1 = _numerator_denominator(a, b, c, *first.astype(object).T)
+    n2, d2 = _numerator_denominator(a, b, c, *second.astype(object).T)
+    return _sign_of((n1 * d2 - n2 * d1) * _signs(d1) * _signs(d2))
+
+
+def _numerator_denominator(a1, b1, c1, a2, b2, c2):
+    """(n, d) of the position n / d of the crossing of lines 1 and 2 along line 1."""
+    x, y, d = _crossing_of(a1, b1, c1, a2, b2, c2)
+    return a1 * y - b1 * x, d
+
+
+def _signs(values):
+    return np.where(values > 0, 1, -1).astype(object)
+
+
+def _sign_of(values):
+    return (values > 0).astype(np.int64) - (values < 0).astype(np.int64)

@@ -85,22 +85,18 @@ class Topology:
         bp_other = np.concatenate([line[prev], line[nxt]])
         bp_xy = np.concatenate([np.column_stack([xs, ys]),
                                 np.column_stack([xs[nxt], ys[nxt]])])
-        order, fresh = _order_crossings(abc, bp_line, bp_other)
-        cluster_sorted = np.cumsum(fresh) - 1
-        cluster = np.empty_like(cluster_sorted)
-        cluster[order] = cluster_sorted
-        first = order[fresh]
+        point, first, vertex_of_point = _crossing_points(abc, bp_line, bp_other)
         k_line, k_xy = bp_line[first], bp_xy[first]
         coef = abc[k_line].astype(np.float64)
         k_t = exact.positions(abc[k_line], abc[bp_other[first]])[0] / np.hypot(coef[:, 0],
                                                                             coef[:, 1])
-        ka, kb = cluster[:len(line)], cluster[len(line):]
+        ka, kb = point[:len(line)], point[len(line):]
         forward = kb > ka
         span = np.abs(kb - ka)
         owner = np.repeat(np.arange(len(line)), span)
         step = ranks(span)
         interval = np.where(forward[owner], ka[owner] + step, ka[owner] - 1 - step)
-        origin_cluster = np.where(forward[owner], interval, interval + 1)
+        origin_point = np.where(forward[owner], interval, interval + 1)
         he_cell = cell[owner]
         # a forward half-edge runs along (-b, a): its cell is on the negative side
         positive_side = (~forward[owner]).astype(np.int64)
@@ -112,15 +108,30 @@ class Topology:
         twin = slots[interval, 1 - positive_side]
         cell_counts = np.bincount(he_cell, minlength=len(counts))
         used, edge = np.unique(interval, return_inverse=True)
-        vertex_of_cluster = _vertices(bp_line, bp_other, cluster, len(k_line))
-        vertex_xy = np.zeros((vertex_of_cluster.max() + 1 if len(k_line) else 0, 2))
-        vertex_xy[vertex_of_cluster] = k_xy
+        vertex_xy = np.zeros((vertex_of_point.max() + 1 if len(k_line) else 0, 2))
+        vertex_xy[vertex_of_point] = k_xy
         return cls(
-            origin=vertex_of_cluster[origin_cluster].astype(np.int32),
+            origin=vertex_of_point[origin_point].astype(np.int32),
             twin=twin.astype(np.int32), edge=edge.reshape(-1).astype(np.int32),
             vertex_xy=vertex_xy,
             cell_start=np.concatenate([[0], np.cumsum(cell_counts)]).astype(np.int32),
             edge_line=k_line[used].astype(np.int32)), (k_t[used], k_t[used + 1])
+
+
+def _crossing_points(abc, on, other):
+    """Per crossing of line ``on`` with line ``other``, the point it is at, numbered along
+    each line in order (crossings at one point share it); one crossing at each point; and
+    each point's vertex (the same vertex is a point on each line through it).
+
+    Each crossing of two lines is met by every cell corner there: the distinct pairs are
+    a few times fewer, and only they are ordered."""
+    pair_key = on.astype(np.int64) * len(abc) + other
+    _, first_of_pair, pair = np.unique(pair_key, return_index=True, return_inverse=True)
+    order, fresh = _order_crossings(abc, on[first_of_pair], other[first_of_pair])
+    point_of_pair = np.empty(len(order), dtype=np.int64)
+    point_of_pair[order] = np.cumsum(fresh) - 1
+    vertex = _vertices(on[first_of_pair], other[first_of_pair], point_of_pair, int(fresh.sum()))
+    return point_of_pair[pair], first_of_pair[order[fresh]], vertex
 
 
 def _order_crossings(abc, on, other):
@@ -141,23 +152,34 @@ def _order_crossings(abc, on, other):
 
 def _settle_unsure(abc, on, other, order, unsure, same_point):
     """Runs of crossings their floating-point positions cannot order: sorted, and merged
-    where they are one point, exactly."""
+    where they are one point, exactly. Mostly they are one point met by several lines, in
+    order already: each neighbouring pair is compared exactly, all at once, and only the
+    runs found out of order are sorted."""
     order, same_point = order.copy(), same_point.copy()
     links = np.flatnonzero(unsure)
+    ahead = exact.compare_crossings(abc[on[order[links]]], abc[other[order[links]]],
+                                    abc[other[order[links + 1]]])
+    same_point[links] = ahead == 0
     # maximal runs of sorted crossings chained by unsure neighbours (all on one line)
-    for run in np.split(links, np.flatnonzero(np.diff(links) > 1) + 1):
-        lo, hi = int(run[0]), int(run[-1]) + 1
-        line = abc[on[order[lo]]]
-        members = order[lo:hi + 1].tolist()
-        at = {i: exact.position(line, abc[other[i]]) for i in members}
-
-        def cmp(i, j, at=at):
-            return exact.compare_positions(at[i], at[j])
-
-        order[lo:hi + 1] = sorted(members, key=cmp_to_key(cmp))
-        for k in range(lo, hi):
-            same_point[k] = cmp(order[k], order[k + 1]) == 0
+    run = np.cumsum(np.concatenate([[True], np.diff(links) > 1])) - 1
+    for r in np.unique(run[ahead > 0]).tolist():
+        members = links[run == r]
+        _sort_run(abc, on, other, order, same_point, int(members[0]), int(members[-1]) + 1)
     return order, same_point
+
+
+def _sort_run(abc, on, other, order, same_point, lo, hi):
+    """Sort the crossings order[lo:hi + 1] (on one line) exactly, and merge equal ones."""
+    line = abc[on[order[lo]]]
+    members = order[lo:hi + 1].tolist()
+    at = {i: exact.position(line, abc[other[i]]) for i in members}
+
+    def cmp(i, j):
+        return exact.compare_positions(at[i], at[j])
+
+    order[lo:hi + 1] = sorted(members, key=cmp_to_key(cmp))
+    for k in range(lo, hi):
+        same_point[k] = cmp(order[k], order[k + 1]) == 0
 
 
 def _vertices(on, other, cluster, clusters):

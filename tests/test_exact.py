@@ -1,0 +1,58 @@
+"""The exact predicates against rational arithmetic, on lines where floating point cannot
+decide: three lines through one far point, and the same with one line moved by one unit."""
+
+from fractions import Fraction
+
+import numpy as np
+
+from navcell import exact
+
+
+def _concurrent_lines(rng, count):
+    """Rows (a, b, c) of ``count`` random lines through each of several integer points
+    about 2^27 from the origin (|c| near 2^54), and the lines moved by one unit in c."""
+    point = rng.integers(2 ** 26, 2 ** 27, size=(count, 2))
+    a, b = rng.integers(-2 ** 25, 2 ** 25, size=(2, 3, count))
+    c = -(a * point[:, 0] + b * point[:, 1])
+    lines = np.stack([a, b, c], axis=-1)                      # (3, count, 3)
+    moved = lines.copy()
+    moved[2, :, 2] += rng.choice([-1, 1], size=count)
+    return lines, moved
+
+
+def _crossing(l1, l2):
+    a1, b1, c1 = (int(v) for v in l1)
+    a2, b2, c2 = (int(v) for v in l2)
+    d = a1 * b2 - a2 * b1
+    return Fraction(b1 * c2 - b2 * c1, d), Fraction(a2 * c1 - a1 * c2, d)
+
+
+def _sign(value):
+    return (value > 0) - (value < 0)
+
+
+def _side(m, l1, l2):
+    x, y = _crossing(l1, l2)
+    return _sign(int(m[0]) * x + int(m[1]) * y + int(m[2]))
+
+
+def _along(line, other):
+    x, y = _crossing(line, other)
+    return int(line[0]) * y - int(line[1]) * x       # along (-b, a), times |(a, b)|
+
+
+def test_side_of_a_line_through_the_crossing_and_of_one_a_unit_off():
+    rng = np.random.default_rng(7)
+    for lines in _concurrent_lines(rng, 200):
+        got = exact.side(lines[2], lines[0], lines[1])
+        want = [_side(m, l1, l2) for m, l1, l2 in zip(lines[2], lines[0], lines[1])]
+        assert got.tolist() == want
+
+
+def test_order_of_crossings_along_a_line_at_one_point_and_a_unit_apart():
+    rng = np.random.default_rng(8)
+    for lines in _concurrent_lines(rng, 200):
+        got = exact.compare_crossings(lines[0], lines[1], lines[2])
+        want = [_sign(_along(line, o1) - _along(line, o2))
+                for line, o1, o2 in zip(lines[0], lines[1], lines[2])]
+        assert got.tolist() == want
