@@ -52,6 +52,7 @@ WHEELCHAIR_GRADIENT = 1 / 12
 WHEELCHAIR_SLOPE = PRESETS["wheelchair"]["max_slope"]   # avatars this strict get ramp findings
 OFFSET = (0.381966, 0.618034)   # of the spacing: where the grid sits off the start
 HALF_DIAGONAL = math.sqrt(0.5)  # of the spacing: half the longest link between samples
+LONGEST_LINK = 2 * math.sqrt(2)  # of the spacing: a diagonal link with both ends nudged
 LEVEL_NZ = 1 - 1e-9      # |n_z| of a level facet
 NUDGES = 5               # per side of a grid square: where a sample may move to stand
 PAIR_BATCH = 2_000_000   # (part, grid point) candidates looked at in one go
@@ -111,6 +112,15 @@ class PointTable:
         """(first, count) of the rows at each grid point (i, j)."""
         a, b, inside = self.cell(i, j)
         return self._first[a, b], np.where(inside, self._count[a, b], 0)
+
+    def beside(self, i, j, offsets):
+        """(first, count) of the rows at (i + di, j + dj) for each (di, dj) of ``offsets``
+        (a step at most), in turn: (i, j) are points of the table's own rows."""
+        first, count = np.pad(self._first, 1).ravel(), np.pad(self._count, 1).ravel()
+        width = self.shape[1] + 2
+        at = (np.asarray(i) - self.i0 + 1) * width + (np.asarray(j) - self.j0 + 1)
+        for di, dj in offsets:
+            yield first[at + di * width + dj], count[at + di * width + dj]
 
     def occupied(self):
         """Per point of the table: has it rows?"""
@@ -231,9 +241,9 @@ def reachable(cells, start, avatar=None, spacing=SPACING, progress=None):
     pairs = _judge_samples(samples, parts, avatar, grid)
     report(0.7)
     first = _start_sample(cells, avatar, samples, grid, start)
-    src, dst = _links(samples, parts, pairs, grid, avatar, first)
+    src, dst, slot = _links(samples, parts, pairs, grid, avatar, first)
     report(0.8)
-    reached = _spread(len(samples), src, dst, first)
+    reached = _spread(len(samples), src, dst, slot, first)
     rise = samples.z[dst] - samples.z[src]
     taken = reached[src] & (rise > 1e-6) & (samples.piece[dst] != samples.piece[src])
     report(1.0)
@@ -511,25 +521,30 @@ def _relevant_parts(samples, parts, grid, reach, avatar, wanted):
 def _spread_table(lo, hi, steps):
     """The least of ``lo`` and the most of ``hi`` (tables over the grid) within ``steps``
     grid steps and half a diagonal of each grid point."""
-    spread_lo, spread_hi = lo.copy(), hi.copy()
-    for src, dst in _offsets(lo.shape, steps):
-        np.minimum(spread_lo[dst], lo[src], out=spread_lo[dst])
-        np.maximum(spread_hi[dst], hi[src], out=spread_hi[dst])
-    return spread_lo, spread_hi
+    return _disk_spread(lo, steps, np.minimum), _disk_spread(hi, steps, np.maximum)
 
 
-def _offsets(shape, steps):
-    """(source, destination) slices of a table of ``shape`` for each grid offset within
-    ``steps`` grid steps and half a diagonal, but none."""
+def _disk_spread(table, steps, op):
+    """``op`` (a ufunc: minimum, maximum, logical_or) of ``table`` over the grid points
+    within ``steps`` grid steps and half a diagonal of each point. The disk is a span of
+    columns per row offset: the table spread along its rows by each span's half width,
+    then moved by the row offsets of that width."""
+    radius = steps + HALF_DIAGONAL
     stencil = math.ceil(steps) + 1
-    for di in range(-stencil, stencil + 1):
-        for dj in range(-stencil, stencil + 1):
-            if math.hypot(di, dj) > steps + HALF_DIAGONAL or (di, dj) == (0, 0):
-                continue
-            yield ((slice(max(0, -di), shape[0] - max(0, di)),
-                    slice(max(0, -dj), shape[1] - max(0, dj))),
-                   (slice(max(0, di), shape[0] - max(0, -di)),
-                    slice(max(0, dj), shape[1] - max(0, -dj))))
+    half_width = {di: max(dj for dj in range(stencil + 1) if math.hypot(di, dj) <= radius)
+                  for di in range(-stencil, stencil + 1) if abs(di) <= radius}
+    out = table.copy()
+    along = table.copy()
+    rows = table.shape[0]
+    for width in range(max(half_width.values()) + 1):
+        if width:
+            op(along[:, width:], table[:, :-width], out=along[:, width:])
+            op(along[:, :-width], table[:, width:], out=along[:, :-width])
+        for di in (di for di, w in half_width.items() if w == width):
+            source = slice(max(0, -di), rows - max(0, di))
+            target = slice(max(0, di), rows - max(0, -di))
+            op(out[target], along[source], out=out[target])
+    return out
 
 
 class _Pairs:
@@ -588,11 +603,8 @@ def _pairs(samples, parts, grid, reach, chosen, wanted, band):
 def _near_any(table, parts, grid, chosen, reach):
     """Which of the ``chosen`` parts have a grid point of ``table`` within ``reach``
     (and a grid step: the table's points are dilated by it)."""
-    there = table.occupied()
-    near = there.copy()
     half = float(np.hypot(parts.hx[chosen], parts.hy[chosen]).max()) if len(chosen) else 0.0
-    for src, dst in _offsets(there.shape, (reach + half) / grid.s):
-        near[dst] |= there[src]
+    near = _disk_spread(table.occupied(), (reach + half) / grid.s, np.logical_or)
     ci, cj, inside = table.cell(np.rint((parts.x[chosen] - grid.x0) / grid.s).astype(np.int64),
                                 np.rint((parts.y[chosen] - grid.y0) / grid.s).astype(np.int64))
     return inside & near[ci, cj]
@@ -712,58 +724,83 @@ def _raised_floors(samples, parts, avatar, grid, sample, part):
 
 
 def _links(samples, parts, pairs, grid, avatar, start):
-    """(from, to) samples: a body on ``from`` (standable, or the ``start`` sample, where
-    it may be held) stepping to the neighbouring point takes ``to`` as its floor (rule 1,
-    and 2's drop), may stand there, and nothing stops it on the way."""
-    src, dst = [], []
-    n = len(samples)
+    """(from, to, which of NEIGHBOURS) samples: a body on ``from`` (standable, or the
+    ``start`` sample, where it may be held) stepping to the neighbouring point takes ``to``
+    as its floor (rule 1, and 2's drop), may stand there, and nothing stops it on the
+    way."""
+    src, dst, slot = [], [], []
     from_here = samples.standable.copy()
     if start is not None:
         from_here[start] = True
     rows = np.flatnonzero(from_here)
-    piece = samples.piece
-    limit = samples.z + avatar.step_height
-    for di, dj in NEIGHBOURS:
-        first, count = samples.at(samples.i[rows] + di, samples.j[rows] + dj)
-        # the highest sample there at most a step above (samples at a point go up in z),
-        # or on the same piece: along a ramp the floor rises continuously, not in steps
-        owner = np.repeat(rows, count)
-        cand = np.repeat(first, count) + ranks(count)
-        ok = (samples.z[cand] <= limit[owner]) | (piece[cand] == piece[owner])
-        best = np.full(n, -1, dtype=np.int64)
-        np.maximum.at(best, owner[ok], cand[ok])
-        a = rows[best[rows] >= 0]
-        b = best[a]
+    beside = samples.table.beside(samples.i[rows], samples.j[rows], NEIGHBOURS)
+    for k, (first, count) in enumerate(beside):
+        a, b = _next_floors(samples, avatar, rows, first, count)
         keep = samples.standable[b]
         if avatar.max_drop is not None:
             keep &= samples.z[a] - samples.z[b] <= avatar.max_drop
         src.append(a[keep])
         dst.append(b[keep])
-    src, dst = np.concatenate(src), np.concatenate(dst)
+        slot.append(np.full(int(keep.sum()), k, dtype=np.int8))
+    src, dst, slot = np.concatenate(src), np.concatenate(dst), np.concatenate(slot)
     clear = _clear_on_the_way(samples, parts, pairs, grid, avatar, src, dst)
-    return src[clear], dst[clear]
+    return src[clear], dst[clear], slot[clear]
+
+
+def _next_floors(samples, avatar, rows, first, count):
+    """(from, to): for each sample of ``rows``, the floor it takes among the ``count``
+    samples from ``first`` at a neighbouring point: the highest at most a step above
+    (samples at a point go up in z), or on the same piece (along a ramp the floor rises
+    continuously, not in steps). Most points have one sample: those go first, alone."""
+    z, piece = samples.z, samples.piece
+    limit = z[rows] + avatar.step_height
+    one = np.flatnonzero(count == 1)
+    cand = first[one]
+    ok = (z[cand] <= limit[one]) | (piece[cand] == piece[rows[one]])
+    many = np.flatnonzero(count > 1)
+    owner = np.repeat(many, count[many])
+    cands = np.repeat(first[many], count[many]) + ranks(count[many])
+    fine = (z[cands] <= limit[owner]) | (piece[cands] == piece[rows[owner]])
+    best = np.full(len(rows), -1, dtype=np.int64)
+    np.maximum.at(best, owner[fine], cands[fine])
+    found = many[best[many] >= 0]
+    return (np.concatenate([rows[one[ok]], rows[found]]),
+            np.concatenate([cand[ok], best[found]]))
 
 
 def _clear_on_the_way(samples, parts, pairs, grid, avatar, src, dst):
     """Which links no part stops the body along (rules 3 and 4 between the samples, not
     only at them). Only a link with an end less than half its length from being stopped
-    needs looking at, against the parts near its ends; one from a sample where the body
-    is held already (the start) walks away (rule 6)."""
-    length = np.hypot(samples.x[dst] - samples.x[src], samples.y[dst] - samples.y[src])
-    tight = np.flatnonzero(samples.standable[src] & (
-        (samples.margin[src] < length / 2) | (samples.margin[dst] < length / 2)))
-    a, b = src[tight], dst[tight]
+    needs looking at, against the parts near its ends, and a link and its way back (the
+    same segment in the same band) once; one from a sample where the body is held
+    already (the start) walks away (rule 6)."""
+    # a link is at most a diagonal of a grid square and two nudges long
+    narrow = samples.margin < LONGEST_LINK * grid.s / 2
+    maybe = np.flatnonzero(samples.standable[src] & (narrow[src] | narrow[dst]))
+    length = np.hypot(samples.x[dst[maybe]] - samples.x[src[maybe]],
+                      samples.y[dst[maybe]] - samples.y[src[maybe]])
+    tight = maybe[(samples.margin[src[maybe]] < length / 2) |
+                  (samples.margin[dst[maybe]] < length / 2)]
+    n = len(samples)
+    pair, way = np.unique(np.minimum(src[tight], dst[tight]) * n +
+                          np.maximum(src[tight], dst[tight]), return_inverse=True)
+    a, b = pair // n, pair % n
     base = np.maximum(samples.base[a], samples.base[b])
     rows_a, link_a = pairs.rows_of(a)
     rows_b, link_b = pairs.rows_of(b)
-    link, part = np.concatenate([link_a, link_b]), pairs.part[np.concatenate([rows_a, rows_b])]
+    # a part near both ends is looked at once
+    key = np.unique(np.concatenate([link_a, link_b]) * len(parts.x) +
+                    pairs.part[np.concatenate([rows_a, rows_b])])
+    link, part = key // len(parts.x), key % len(parts.x)
     stop = _stopping_distance(parts, part, base[link], avatar)
     use = stop > -np.inf
     link, part, stop = link[use], part[use], stop[use]
     d = _segment_segment(samples.x[a[link]], samples.y[a[link]],
                          samples.x[b[link]], samples.y[b[link]], *parts.ends(part))
+    blocked = np.zeros(len(pair), dtype=bool)
+    blocked[link[d - stop <= TOUCH]] = True
     clear = np.ones(len(src), dtype=bool)
-    clear[tight[np.unique(link[d - stop <= TOUCH])]] = False
+    clear[tight[blocked[way]]] = False
     return clear
 
 
@@ -788,20 +825,25 @@ def _start_sample(cells, avatar, samples, grid, start):
     return int(rows[np.argmin(gap)])
 
 
-def _spread(n, src, dst, first):
-    """Which samples the links lead to from ``first`` (breadth first, all at once)."""
+def _spread(n, src, dst, slot, first):
+    """Which samples the links lead to from ``first`` (breadth first, all at once). A
+    sample links to at most one sample at each neighbouring point (``slot``: which): the
+    links are a table of a row per sample, a column per neighbour."""
     reached = np.zeros(n, dtype=bool)
     if first is None:
         return reached
-    order = np.argsort(src, kind="stable")
-    src, dst = src[order], dst[order]
-    starts = np.searchsorted(src, np.arange(n + 1))
+    to = np.full((n, len(NEIGHBOURS)), -1, dtype=np.int64)
+    to[src, slot] = dst
+    stamp = np.zeros(n, dtype=np.int64)
     reached[first] = True
     frontier = np.array([first])
     while len(frontier):
-        count = starts[frontier + 1] - starts[frontier]
-        nxt = dst[np.repeat(starts[frontier], count) + ranks(count)]
-        nxt = np.unique(nxt[~reached[nxt]])
+        nxt = to[frontier].ravel()
+        nxt = nxt[nxt >= 0]
+        nxt = nxt[~reached[nxt]]
+        # each once: the last of its copies writes its position
+        stamp[nxt] = np.arange(len(nxt))
+        nxt = nxt[stamp[nxt] == np.arange(len(nxt))]
         reached[nxt] = True
         frontier = nxt
     return reached
@@ -920,9 +962,7 @@ def _near_reached(reach, rows, steps):
     reached = np.zeros(table.shape, dtype=bool)
     a, b, _ = table.cell(s.i[reach.reached_mask], s.j[reach.reached_mask])
     reached[a, b] = True
-    around = reached.copy()
-    for src, dst in _offsets(table.shape, steps):
-        around[dst] |= reached[src]
+    around = _disk_spread(reached, steps, np.logical_or)
     a, b, inside = table.cell(s.i[rows], s.j[rows])
     rows = rows[inside & around[a, b]]
     near = reach.reached_mask[rows]
