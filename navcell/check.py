@@ -54,6 +54,7 @@ OFFSET = (0.381966, 0.618034)   # of the spacing: where the grid sits off the st
 HALF_DIAGONAL = math.sqrt(0.5)  # of the spacing: half the longest link between samples
 LONGEST_LINK = 2 * math.sqrt(2)  # of the spacing: a diagonal link with both ends nudged
 LEVEL_NZ = 1 - 1e-9      # |n_z| of a level facet
+HEIGHT_BINS = 64         # slices of the samples' heights a part's band is looked for in
 NUDGES = 5               # per side of a grid square: where a sample may move to stand
 PAIR_BATCH = 2_000_000   # (part, grid point) candidates looked at in one go
 TOUCH = 1e-9             # nearer than its stopping distance plus this, a part stops the body
@@ -569,7 +570,7 @@ def _pairs(samples, parts, grid, reach, chosen, wanted, band):
     the grid points of its box grown by the reach, a bounded batch of parts at a time."""
     rows = np.flatnonzero(wanted)              # by point, as the samples are
     table = PointTable(samples.i[rows], samples.j[rows])
-    chosen = chosen[_near_any(table, parts, grid, chosen, reach)]
+    chosen = chosen[_near_in_band(samples, rows, table, parts, grid, chosen, reach, band)]
     level = chosen[parts.level[chosen]]
     first, count = table.at(parts.i[level], parts.j[level])
     found = [_in_band(samples, parts, band, rows[np.repeat(first, count) + ranks(count)],
@@ -600,14 +601,41 @@ def _pairs(samples, parts, grid, reach, chosen, wanted, band):
     return _Pairs(*(np.concatenate(column) for column in zip(*found)), len(samples))
 
 
-def _near_any(table, parts, grid, chosen, reach):
-    """Which of the ``chosen`` parts have a grid point of ``table`` within ``reach``
-    (and a grid step: the table's points are dilated by it)."""
-    half = float(np.hypot(parts.hx[chosen], parts.hy[chosen]).max()) if len(chosen) else 0.0
-    near = _disk_spread(table.occupied(), (reach + half) / grid.s, np.logical_or)
+def _near_in_band(samples, rows, table, parts, grid, chosen, reach, band):
+    """Which of the ``chosen`` parts have a sample of ``rows`` (the points of ``table``)
+    within ``reach`` (and a grid step) that they may reach into the ``band`` of: per grid
+    point, which of HEIGHT_BINS slices of heights its samples are in, spread like the
+    points (on several storeys, the walls of one are near the floors of all)."""
+    if len(rows) == 0 or len(chosen) == 0:
+        return np.zeros(len(chosen), dtype=bool)
+    z = samples.z[rows]
+    bottom = float(z.min())
+    size = max((float(z.max()) - bottom) / HEIGHT_BINS, 1e-9)
+    bins = np.minimum(np.floor((z - bottom) / size).astype(np.int64), HEIGHT_BINS - 1)
+    heights = np.zeros(table.shape, dtype=np.uint64)
+    a, b, _ = table.cell(samples.i[rows], samples.j[rows])
+    np.bitwise_or.at(heights, (a, b), np.left_shift(np.uint64(1), bins.astype(np.uint64)))
+    half = float(np.hypot(parts.hx[chosen], parts.hy[chosen]).max())
+    near = _disk_spread(heights, (reach + half) / grid.s, np.bitwise_or)
+    # the slices of the heights z with lo < z + band[1] and hi > z + band[0], a slice
+    # wider either way for the roundings
+    first = np.floor((parts.lo[chosen] - band[1] - bottom) / size) - 1
+    last = np.floor((parts.hi[chosen] - band[0] - bottom) / size) + 1
     ci, cj, inside = table.cell(np.rint((parts.x[chosen] - grid.x0) / grid.s).astype(np.int64),
                                 np.rint((parts.y[chosen] - grid.y0) / grid.s).astype(np.int64))
-    return inside & near[ci, cj]
+    return inside & (near[ci, cj] & _bit_span(first, last) != 0)
+
+
+def _bit_span(first, last):
+    """uint64 masks with bits first..last set (of 0..63; none where first > last)."""
+    first = np.clip(first, 0, HEIGHT_BINS).astype(np.uint64)
+    last = np.clip(last, -1, HEIGHT_BINS - 1)
+    every = np.uint64(2 ** 64 - 1)
+    upto = np.where(last >= 0, every >> (63 - np.maximum(last, 0)).astype(np.uint64),
+                    np.uint64(0))
+    below = np.where(first < HEIGHT_BINS, (np.uint64(1) << np.minimum(first, np.uint64(63)))
+                     - np.uint64(1), every)
+    return upto & ~below
 
 
 def _in_band(samples, parts, band, sample, part, d):
