@@ -171,7 +171,7 @@ class Walker:
         self._objects = ()
         self._floor = None
         self._safe = None        # (cell, floor, x, y, radius): where nothing near matters
-        self._held = None        # (where, the body's sample there: see _start_sample)
+        self._held = None        # (where, the body's sample there: see _start_sample_from)
         self._calm = {}
         self._near_cache = {}
         self._lists_made = 0     # near lists this move had to make (see _remember_safe)
@@ -669,8 +669,9 @@ class Walker:
         if length == 0:
             return None
         count = max(1, math.ceil(length / (SAMPLE * self._radius)))
-        start = self._start_sample() if self._floor is not None else None
-        held = start.held if start is not None else {}
+        # what the body is inside where it stands (rule 6) matters only where something
+        # would stop it: the start sample is looked at only then
+        start, held = None, {}
         z, floor, t_prev = self._z, self._floor, 0.0
         mark = (self._cell, self._faces, self._objects)
         for i in range(1, count + 1):
@@ -683,6 +684,11 @@ class Walker:
                                  start if t_prev == 0.0 else None, None)
             run.crossed += crossed
             sample = self._arrive(qx, qy, z, floor, held)
+            if sample.stop is not None and t_prev == 0.0 and self._floor is not None:
+                start = self._start_sample_from(mark)
+                if start.held:
+                    held = start.held
+                    sample = self._arrive(qx, qy, z, floor, held)
             if sample.stop is not None:
                 return self._pin(px, py, dx, dy, t_prev, t, mark, z, floor, held, sample.stop,
                                  run, start if t_prev == 0.0 else None, sample)
@@ -696,13 +702,16 @@ class Walker:
         self._remember_safe(tx, ty, sample)
         return None
 
-    def _start_sample(self):
-        """The body's sample where it stands, nothing stopping it there: its ``held`` are
-        the facets it is inside (rule 6). Kept while it stands there: a slide that cannot
-        start asks again from the same place."""
+    def _start_sample_from(self, mark):
+        """The body's sample where it stands, its cells ``mark``, nothing stopping it
+        there: its ``held`` are the facets it is inside (rule 6). Kept while it stands
+        there: a slide that cannot start asks again from the same place."""
+        ahead = (self._cell, self._faces, self._objects)
+        self._cell, self._faces, self._objects = mark
         where = self._standing()
         if self._held is None or self._held[0] != where:
             self._held = (where, self._body_sample(self._gx, self._gy, self._z, None))
+        self._cell, self._faces, self._objects = ahead
         return self._held[1]
 
     def _standing(self):
