@@ -761,39 +761,37 @@ def _links(samples, parts, pairs, grid, avatar, start):
     if start is not None:
         from_here[start] = True
     rows = np.flatnonzero(from_here)
+    limit = samples.z[rows] + avatar.step_height
     beside = samples.table.beside(samples.i[rows], samples.j[rows], NEIGHBOURS)
     for k, (first, count) in enumerate(beside):
-        a, b = _next_floors(samples, avatar, rows, first, count)
-        keep = samples.standable[b]
+        to = _next_floor(samples, rows, limit, first, count)
+        taken = np.maximum(to, 0)
+        keep = (to >= 0) & samples.standable[taken]
         if avatar.max_drop is not None:
-            keep &= samples.z[a] - samples.z[b] <= avatar.max_drop
-        src.append(a[keep])
-        dst.append(b[keep])
-        slot.append(np.full(int(keep.sum()), k, dtype=np.int8))
+            keep &= samples.z[rows] - samples.z[taken] <= avatar.max_drop
+        src.append(rows[keep])
+        dst.append(to[keep])
+        slot.append(np.full(len(dst[-1]), k, dtype=np.int8))
     src, dst, slot = np.concatenate(src), np.concatenate(dst), np.concatenate(slot)
     clear = _clear_on_the_way(samples, parts, pairs, grid, avatar, src, dst)
     return src[clear], dst[clear], slot[clear]
 
 
-def _next_floors(samples, avatar, rows, first, count):
-    """(from, to): for each sample of ``rows``, the floor it takes among the ``count``
-    samples from ``first`` at a neighbouring point: the highest at most a step above
-    (samples at a point go up in z), or on the same piece (along a ramp the floor rises
-    continuously, not in steps). Most points have one sample: those go first, alone."""
+def _next_floor(samples, rows, limit, first, count):
+    """For each sample of ``rows``, the floor it takes among the ``count`` samples from
+    ``first`` at a neighbouring point, or -1: the highest at most a step above (up to
+    ``limit``; samples at a point go up in z), or on the same piece (along a ramp the
+    floor rises continuously, not in steps). Most points have one sample: those at
+    once."""
     z, piece = samples.z, samples.piece
-    limit = z[rows] + avatar.step_height
-    one = np.flatnonzero(count == 1)
-    cand = first[one]
-    ok = (z[cand] <= limit[one]) | (piece[cand] == piece[rows[one]])
+    to = np.where((count == 1) & ((z[first] <= limit) | (piece[first] == piece[rows])),
+                  first, -1)
     many = np.flatnonzero(count > 1)
     owner = np.repeat(many, count[many])
     cands = np.repeat(first[many], count[many]) + ranks(count[many])
     fine = (z[cands] <= limit[owner]) | (piece[cands] == piece[rows[owner]])
-    best = np.full(len(rows), -1, dtype=np.int64)
-    np.maximum.at(best, owner[fine], cands[fine])
-    found = many[best[many] >= 0]
-    return (np.concatenate([rows[one[ok]], rows[found]]),
-            np.concatenate([cand[ok], best[found]]))
+    np.maximum.at(to, owner[fine], cands[fine])
+    return to
 
 
 def _clear_on_the_way(samples, parts, pairs, grid, avatar, src, dst):
