@@ -680,6 +680,9 @@ class Walker:
             crossed = self._walk_to(px + t_prev * dx, py + t_prev * dy, qx, qy)
             if crossed is None:
                 self._cell, self._faces, self._objects = mark
+                if t_prev == 0.0 and self._floor is not None:
+                    start = self._start_sample_from(mark)
+                    held = start.held
                 return self._pin(px, py, dx, dy, t_prev, t, mark, z, floor, held, None, run,
                                  start if t_prev == 0.0 else None, None)
             run.crossed += crossed
