@@ -34,10 +34,7 @@ SAMPLE = 0.25         # radii between the samples of a body's move
 SAFE_REACH = 2.0      # radii: the most a safe disk may span
 NEAR_CACHE = 4096     # squares of near facets a walker keeps
 NEAR_REACH = (0.125, 0.5, SAFE_REACH)   # radii beyond the radius each near list covers
-# radii: the squares near lists are kept for. A move that makes a list does not widen its
-# safe disk (a frame makes few lists): squares of half a radius, left every few frames,
-# kept the disk at its smallest and most moves off the fast path
-NEAR_SQUARE = (1.0, 1.0, 2.0)
+NEAR_SQUARE = (0.5, 1.0, 2.0)           # radii: the squares near lists are kept for
 NEAR_SLICE = 1.0      # world units: the height slices of the floor near lists are kept for
 MAX_SLIDES = 4
 FREE, OTHER = "free", "other"   # what _narrow found at its last free time
