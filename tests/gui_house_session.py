@@ -131,12 +131,29 @@ def check():
     gui.report(f"CLOSED past {past_door():.2f}")
     x, y, z = state["start"]
     bpy.context.scene.cursor.location = (x, y, z)
+    slow_checks()
     with gui.override():
         bpy.ops.navcell.check("INVOKE_DEFAULT")
     state["checking"] = gui.modal_running("NAVCELL_OT_check")
     gui.pointer_to_viewport()
     gui.keys("sleep 3; xdotool key Escape")
     return gui.wait(lambda: not gui.modal_running("NAVCELL_OT_check"), cancelled, "Esc")
+
+
+def slow_checks():
+    """The check of the house takes a second or two: each of its progress calls waits a
+    second more, so that Esc, three seconds on, lands in a check still running however
+    fast the machine is (the check stands for one of a bigger model)."""
+    operator = gui.module("operators.check")
+    real = operator.check
+
+    def check(*args, progress, **options):
+        def slower(fraction):
+            time.sleep(1.0)
+            progress(fraction)
+        return real(*args, progress=slower, **options)
+
+    operator.check = check
 
 
 def cancelled():
