@@ -667,24 +667,30 @@ class Walker:
             return None
         count = max(1, math.ceil(length / (SAMPLE * self._radius)))
         # what the body is inside where it stands (rule 6) matters only where something
-        # would stop it: the start sample is looked at only then
+        # would stop it: the start sample is looked at only then, or first where it is at
+        # hand or the body was inside something at its last start (it often still is)
         start, held = None, {}
         z, floor, t_prev = self._z, self._floor, 0.0
         mark = (self._cell, self._faces, self._objects)
+        if self._floor is not None and self._held is not None and \
+                (self._held[1].held or self._held[0] == self._standing()):
+            start = self._start_sample_from(mark)
+            held = start.held
         for i in range(1, count + 1):
             t = i / count
             qx, qy = px + t * dx, py + t * dy
             crossed = self._walk_to(px + t_prev * dx, py + t_prev * dy, qx, qy)
             if crossed is None:
                 self._cell, self._faces, self._objects = mark
-                if t_prev == 0.0 and self._floor is not None:
+                if t_prev == 0.0 and start is None and self._floor is not None:
                     start = self._start_sample_from(mark)
                     held = start.held
                 return self._pin(px, py, dx, dy, t_prev, t, mark, z, floor, held, None, run,
                                  start if t_prev == 0.0 else None, None)
             run.crossed += crossed
             sample = self._arrive(qx, qy, z, floor, held)
-            if sample.stop is not None and t_prev == 0.0 and self._floor is not None:
+            if sample.stop is not None and t_prev == 0.0 and start is None and \
+                    self._floor is not None:
                 start = self._start_sample_from(mark)
                 if start.held:
                     held = start.held
