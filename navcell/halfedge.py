@@ -135,15 +135,15 @@ def _crossing_points(abc, on, other):
 
 
 def _order_crossings(abc, on, other):
-    """The crossings of lines ``on`` with lines ``other`` sorted by line, then along it;
-    and, in that order, True where a crossing is at another point than the one before."""
+    """The crossings of lines ``on`` with lines ``other`` (distinct pairs) sorted by line,
+    then along it; and, in that order, True where a crossing is at another point than the
+    one before."""
     t, error = exact.positions(abc[on], abc[other])
     order = np.lexsort((other, t, on))
-    s_on, s_other, s_t, s_err = on[order], other[order], t[order], error[order]
+    s_on, s_t, s_err = on[order], t[order], error[order]
     same_line = s_on[1:] == s_on[:-1]
-    close = same_line & (np.abs(s_t[1:] - s_t[:-1]) <= s_err[1:] + s_err[:-1])
-    same_point = same_line & (s_other[1:] == s_other[:-1])
-    unsure = close & ~same_point
+    unsure = same_line & (np.abs(s_t[1:] - s_t[:-1]) <= s_err[1:] + s_err[:-1])
+    same_point = np.zeros(len(unsure), dtype=bool)
     if unsure.any():
         order, same_point = _settle_unsure(abc, on, other, order, unsure, same_point)
     fresh = np.concatenate([[True], ~same_point])
