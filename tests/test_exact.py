@@ -6,6 +6,7 @@ from fractions import Fraction
 import numpy as np
 
 from navcell import exact
+from navcell.halfedge import _order_crossings
 
 
 def _concurrent_lines(rng, count):
@@ -56,3 +57,17 @@ def test_order_of_crossings_along_a_line_at_one_point_and_a_unit_apart():
         want = [_sign(_along(line, o1) - _along(line, o2))
                 for line, o1, o2 in zip(lines[0], lines[1], lines[2])]
         assert got.tolist() == want
+
+
+def test_crossings_floats_cannot_order_are_sorted_and_merged_exactly():
+    # three lines crossing y = 0 at x = k, k + 1/3 and k again, k = 2^52: in floating
+    # point the three positions are one, and the pair order puts the 1/3 in the middle
+    k = 2 ** 52
+    abc = np.array([[0, 1, 0], [3, 1, -3 * k], [3, 2, -3 * k - 1], [1, 5, -k]], dtype=np.int64)
+    on, other = np.zeros(3, dtype=np.int64), np.arange(1, 4)
+    t, _ = exact.positions(abc[on], abc[other])
+    assert t[0] == t[1] == t[2]
+    order, fresh = _order_crossings(abc, on, other)
+    # along (-b, a) = (-1, 0) the crossing at k + 1/3 comes first; the two at k are one
+    assert other[order].tolist() == [2, 1, 3]
+    assert fresh.tolist() == [True, True, False]
