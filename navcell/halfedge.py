@@ -143,19 +143,18 @@ def _order_crossings(abc, on, other):
     s_on, s_t, s_err = on[order], t[order], error[order]
     same_line = s_on[1:] == s_on[:-1]
     unsure = same_line & (np.abs(s_t[1:] - s_t[:-1]) <= s_err[1:] + s_err[:-1])
-    same_point = np.zeros(len(unsure), dtype=bool)
-    if unsure.any():
-        order, same_point = _settle_unsure(abc, on, other, order, unsure, same_point)
+    # the pairs are distinct: only crossings floating point cannot tell apart may be one
+    same_point = _settle_unsure(abc, on, other, order, unsure) if unsure.any() else unsure
     fresh = np.concatenate([[True], ~same_point])
     return order, fresh
 
 
-def _settle_unsure(abc, on, other, order, unsure, same_point):
-    """Runs of crossings their floating-point positions cannot order: sorted, and merged
-    where they are one point, exactly. Mostly they are one point met by several lines, in
-    order already: each neighbouring pair is compared exactly, all at once, and only the
-    runs found out of order are sorted."""
-    order, same_point = order.copy(), same_point.copy()
+def _settle_unsure(abc, on, other, order, unsure):
+    """Runs of crossings their floating-point positions cannot order: sorted in ``order``,
+    and per neighbouring pair whether they are one point, exactly. Mostly they are one
+    point met by several lines, in order already: each neighbouring pair is compared
+    exactly, all at once, and only the runs found out of order are sorted."""
+    same_point = np.zeros(len(unsure), dtype=bool)
     links = np.flatnonzero(unsure)
     ahead = exact.compare_crossings(abc[on[order[links]]], abc[other[order[links]]],
                                     abc[other[order[links + 1]]])
@@ -165,7 +164,7 @@ def _settle_unsure(abc, on, other, order, unsure, same_point):
     for r in np.unique(run[ahead > 0]).tolist():
         members = links[run == r]
         _sort_run(abc, on, other, order, same_point, int(members[0]), int(members[-1]) + 1)
-    return order, same_point
+    return same_point
 
 
 def _sort_run(abc, on, other, order, same_point, lo, hi):
