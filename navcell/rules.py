@@ -266,17 +266,19 @@ def _edge_meets(sa, za, sb, zb, s, lo, hi):
 
 
 # ----- rule 6: distances to what holds the body ---------------------------------------------
-def distance(f, qx, qy, inside):
-    """Horizontal distance from q to facet f (0 over it)."""
+def distance(f, qx, qy, inside, segments):
+    """Horizontal distance from q to facet f (0 over it). ``segments``: f's outline parts
+    near q, which hold the nearest one when f comes within the disk they were found for."""
     if f.vertical:
         return f.distance(qx, qy)
     if inside:
         return 0.0
-    return min((point_segment(qx, qy, *s)[0] for s in f.segments), default=INF)
+    return min((point_segment(qx, qy, *s)[0] for s in segments), default=INF)
 
 
-def away(f, qx, qy):
-    """A horizontal direction from facet f toward q: the way out from what blocks."""
+def away(f, qx, qy, segments=None):
+    """A horizontal direction from facet f toward q: the way out from what blocks.
+    ``segments``: f's outline parts that hold the nearest to q (None: all of them)."""
     if f.vertical:
         s = min(max(f.along(qx, qy), f.smin), f.smax)
         nx, ny = qx - (f.x0 + f.ux * s), qy - (f.y0 + f.uy * s)
@@ -284,7 +286,7 @@ def away(f, qx, qy):
             return nx, ny
         return -f.uy, f.ux
     best, direction = INF, (f.gx, f.gy)
-    for ax, ay, bx, by in f.segments:
+    for ax, ay, bx, by in f.segments if segments is None else segments:
         d, cx, cy = point_segment(qx, qy, ax, ay, bx, by)
         if d < best:
             best = d

@@ -28,7 +28,13 @@ from .traverse import MAX_CROSSINGS, UNRESOLVED, contains, crossing, exit_of
 
 EPS_H = 1e-9          # height noise: a face must rise more than this to take over the floor
 EQUAL_H = 0.001       # RULES.md: heights within this are equal (no step, no fall)
-REFINE = 1e-3         # world units: how close a stop is pinned down
+# how close a stop is pinned down (world units): RULES.md asks 0.01 of a stop's position
+# and 0.001 of its height, so a third of the one, or where the floor slopes the length
+# over which it rises half the other; a millimetre at the least, and for a body that may
+# crouch (its eye follows the ceiling's slope)
+REFINE = 3e-3
+REFINE_RISE = 5e-4
+REFINE_LEAST = 1e-3
 BACKOFF = 1e-6        # world units: a stopped body stands this far short of the stop
 SAMPLE = 0.25         # radii between the samples of a body's move
 SAFE_REACH = 2.0      # radii: the most a safe disk may span
@@ -796,6 +802,7 @@ class Walker:
         move's start (where the body stands), else None; ``at_stop``: the sample at tb,
         when there is one."""
         length = math.hypot(dx, dy)
+        precision = self._precision(floor)
         state = (self._cell, self._faces, self._objects)
 
         def at(t, only=None, single=False):
@@ -819,7 +826,8 @@ class Walker:
         good, bad, good_sample, bad_sample = ta, tb, None, at_stop
         for looking in (blockers, None):
             good, bad, stop, good_sample, bad_sample, verdict = self._narrow(
-                at, looking, stop, floor, px, py, dx, dy, good, bad, bad_sample, length)
+                at, looking, stop, floor, px, py, dx, dy, good, bad, bad_sample,
+                length / precision)
             if looking is None or verdict == FREE:
                 break
             if verdict is None:
@@ -841,12 +849,12 @@ class Walker:
         if landing is not None:
             good, good_sample = bad, landing       # it drops (or steps), then is stopped
         self._cell, self._faces, self._objects = mark
-        if landing is not None or ta > 0.0 or good * length > REFINE * self._scale:
+        if landing is not None or ta > 0.0 or good * length > REFINE_LEAST * self._scale:
             self._walk_to(px + ta * dx, py + ta * dy, px + good * dx, py + good * dy)
             self._gx, self._gy = px + good * dx, py + good * dy
             self._body_events(floor, good_sample, self._gx, self._gy, run)
             self._stand(good_sample)
-        # else stopped where it stood, on its floor (within the precision of a stop): it
+        # else stopped where it stood, on its floor (within a millimetre): it
         # stays, its feet at their height (RULES.md: a move stops before the first point
         # that stops it), whatever the foot reaches there
         self._eye = self._eye_for(good_sample.free)
@@ -935,15 +943,24 @@ class Walker:
         sample = at(bad, single=True)
         return sample if lands(sample) else None
 
-    def _narrow(self, at, only, stop, floor, px, py, dx, dy, good, bad, bad_sample, length):
+    def _precision(self, floor):
+        """How close (grid units) a stop is pinned down on ``floor``."""
+        if self._crouch:
+            return REFINE_LEAST * self._scale
+        slope = floor.slope * self._scale if floor is not None else 0.0
+        world = REFINE if slope * REFINE <= REFINE_RISE else REFINE_RISE / slope
+        return max(world, REFINE_LEAST) * self._scale
+
+    def _narrow(self, at, only, stop, floor, px, py, dx, dy, good, bad, bad_sample, steps):
         """Between ``good`` (free) and ``bad`` (stopped; ``bad_sample`` the sample there,
-        or None), the last free time within REFINE of the first stopped one: at the times
+        or None), the last free time within 1 / ``steps`` (the precision of a stop, in
+        the move's lengths) of the first stopped one: at the times
         the geometry of what stopped the body changes, then by bisection, looking for a
         stop by the facets ``only`` (None: all). Returns (good, bad, stop, sample at good
         or None, sample at bad or None, verdict): verdict FREE when the sample at good was
         looked at in full and is free, OTHER when something else stops the body at the
         new ``bad``, else None."""
-        step = REFINE * self._scale / length
+        step = 1.0 / steps
         good_sample, start = None, good
 
         def look(t):
@@ -970,7 +987,7 @@ class Walker:
                     break
                 continue
             if touch - step <= good:
-                break           # stopped within REFINE of where it is free (against a wall)
+                break           # stopped within a step of where it is free (against a wall)
             # where the body would stand: looked at in full, as the stop found must be
             before = at(touch - step)
             if before is None:
@@ -985,7 +1002,7 @@ class Walker:
             # no free time found past the start: pressed against what stops it, the body
             # is most often stopped right there
             look(good + step)
-        while (bad - good) * length > REFINE * self._scale * (1.0 + 1e-9):
+        while (bad - good) * steps > 1.0 + 1e-9:
             look((good + bad) / 2)
         return good, bad, stop, good_sample, bad_sample, None
 
@@ -1065,7 +1082,8 @@ class Walker:
             free = min(free, g)
             if g >= self._block:
                 continue
-            d = rules.distance(f, qx, qy, inside)
+            # within the radius: its nearest outline part is among those near q
+            d = rules.distance(f, qx, qy, inside, segments)
             if held is None:
                 inside_of[f.index] = d
                 continue
@@ -1076,12 +1094,13 @@ class Walker:
                     continue                            # rule 6: not nearer than at the start
             # parts come in scene-face order: the first that blocks is the one reported,
             # and a blocked body needs no free height
-            blocker = (f, g, start)
+            blocker = (f, segments, inside, g, start)
             break
         stop = None
         if blocker is not None:
-            f, g, kept = blocker
-            nx, ny = rules.away(f, qx, qy)
+            f, segments, inside, g, kept = blocker
+            # off it, its nearest outline part is near q (over it, the nearest may be far)
+            nx, ny = rules.away(f, qx, qy, None if inside else segments)
             # how high above the feet the part is in the band (g is measured under the
             # rounded head, which says nothing of the step or the headroom)
             lowest = f.zmin if f.vertical else rules.height_bounds(f, qx, qy, r)[0]

@@ -7,6 +7,7 @@ from walking import frames, rises, walker_on
 
 import navcell
 from navcell.scenes import SceneBuilder
+from navcell.walker import REFINE
 
 AVATARS = {"paper": navcell.Avatar.preset("paper"), "adult": navcell.Avatar()}
 
@@ -165,7 +166,8 @@ def test_sloped_ceiling_with_radius_stops_where_the_rounded_head_touches():
     # rule 4: the head is a sphere of the radius, centred at clearance - radius = 1.55;
     # it touches the ceiling z = 3 - x / 2 where (x / 2 + 1.55 - 3) / sqrt(5 / 4) = -0.25
     touch = 2 * (1.45 - 0.25 * math.sqrt(1.25))
-    assert w.position[0] == pytest.approx(touch, abs=1e-3)
+    # short of it by at most the precision a stop is pinned to on a level floor
+    assert touch - REFINE <= w.position[0] <= touch
     # a flat-topped cylinder would have stopped a radius before the ceiling's 1.8 m line
     assert w.position[0] > 2.4 - 0.25 + 0.1
 
