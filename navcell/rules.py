@@ -276,22 +276,31 @@ def distance(f, qx, qy, inside, segments):
     return min((point_segment(qx, qy, *s)[0] for s in segments), default=INF)
 
 
-def away(f, qx, qy, segments=None):
+def away(f, qx, qy, segments=None, cover=INF):
     """A horizontal direction from facet f toward q: the way out from what blocks.
-    ``segments``: f's outline parts that hold the nearest to q (None: all of them)."""
+    ``segments``: f's outline parts near q, every one within ``cover`` of q among them
+    (None: all of them); a nearest farther than that is looked for among all."""
     if f.vertical:
         s = min(max(f.along(qx, qy), f.smin), f.smax)
         nx, ny = qx - (f.x0 + f.ux * s), qy - (f.y0 + f.uy * s)
         if nx * nx + ny * ny > 1e-18:
             return nx, ny
         return -f.uy, f.ux
+    best, direction = _nearest_way(f, qx, qy, f.segments if segments is None else segments)
+    if best > cover:
+        best, direction = _nearest_way(f, qx, qy, f.segments)
+    return direction
+
+
+def _nearest_way(f, qx, qy, segments):
+    """(distance, direction toward q) from the nearest of ``segments`` of f's outline."""
     best, direction = INF, (f.gx, f.gy)
-    for ax, ay, bx, by in f.segments if segments is None else segments:
+    for ax, ay, bx, by in segments:
         d, cx, cy = point_segment(qx, qy, ax, ay, bx, by)
         if d < best:
             best = d
             direction = (qx - cx, qy - cy) if d > 0 else (ay - by, bx - ax)
-    return direction
+    return best, direction
 
 
 # ----- where a moving body first touches a facet ------------------------------------------

@@ -1033,14 +1033,15 @@ class Walker:
         teleported = False
         if z is None:
             if not self._leave:
-                return _Sample(z_prev, None, math.inf, self._edge_stop(qx, qy, "edge"), kept)
+                return _Sample(z_prev, None, math.inf, self._edge_stop(qx, qy, "edge", walk),
+                               kept)
             z, floor = rules.lowest_above(walk, qx, qy, foot)
             teleported = floor is not None
             if floor is None:
                 return _Sample(z_prev, None, math.inf, None, kept)
             parts = self._body_parts(qx, qy, z)     # its band is up there
         if self._drop is not None and z_prev - z > self._drop:
-            return _Sample(z_prev, None, math.inf, self._edge_stop(qx, qy, "drop"), kept)
+            return _Sample(z_prev, None, math.inf, self._edge_stop(qx, qy, "drop", walk), kept)
         base = max(z_prev, z)
         top = rules.reach_top(walk, qx, qy, r, base + self._step, floor)[0]
         base_r = base if top is None or top < base else top
@@ -1107,9 +1108,14 @@ class Walker:
             stop = _Stop(0.0, f, nx, ny, self._why(f, max(lowest, low) - base), kept)
         return free, stop, inside_of
 
-    def _edge_stop(self, qx, qy, rule):
+    def _edge_stop(self, qx, qy, rule, walk):
+        """The _Stop of leaving the floor at q, away from its outline; ``walk``: the
+        floors near q (the body's parts), with their outline parts near it."""
         floor = self._floor
-        nx, ny = rules.away(floor, qx, qy) if floor is not None else (0.0, 0.0)
+        if floor is None:
+            return _Stop(0.0, None, 0.0, 0.0, Stop(rule))
+        near = next((segments for f, segments, _ in walk if f is floor and segments), None)
+        nx, ny = rules.away(floor, qx, qy, near, self._radius * (1.0 + NEAR_REACH[0]))
         return _Stop(0.0, None, nx, ny, Stop(rule))
 
     def _remember_safe(self, qx, qy, sample):
