@@ -588,10 +588,7 @@ def _pairs(samples, parts, grid, reach, chosen, wanted, band):
         end = int(np.searchsorted(total, (total[done - 1] if done else 0) + PAIR_BATCH)) + 1
         batch = np.arange(done, min(max(end, done + 1), len(chosen)))
         done = int(batch[-1]) + 1
-        count = ni[batch] * nj[batch]
-        owner = np.repeat(batch, count)
-        k = ranks(count)
-        pi, pj = i0[owner] + k // nj[owner], j0[owner] + k % nj[owner]
+        owner, pi, pj = _capsule_points(batch, i0, ni, j0, j1, x0, y0, x1, y1, grid, reach)
         d = _point_segment(grid.x(pi), grid.y(pj), x0[owner], y0[owner], x1[owner], y1[owner])
         near = np.flatnonzero(d <= reach)
         first, count = table.at(pi[near], pj[near])
@@ -599,6 +596,48 @@ def _pairs(samples, parts, grid, reach, chosen, wanted, band):
         found.append(_in_band(samples, parts, band, rows[np.repeat(first, count) + ranks(count)],
                               chosen[owner[pair]], d[pair]))
     return _Pairs(*(np.concatenate(column) for column in zip(*found)), len(samples))
+
+
+def _capsule_points(batch, i0, ni, j0, j1, x0, y0, x1, y1, grid, reach):
+    """(part, i, j) of the grid points in each ``batch`` part's columns i0 .. i0 + ni - 1
+    (and rows j0 .. j1) that may lie within ``reach`` of its segment, a grid step either
+    way: by part, column and row."""
+    col_part = np.repeat(batch, ni[batch])
+    col = i0[col_part] + ranks(ni[batch])
+    lo, hi = _capsule_span(grid.x(col), x0[col_part], y0[col_part], x1[col_part],
+                           y1[col_part], reach)
+    first = np.maximum(np.floor((lo - grid.y0) / grid.s), j0[col_part])
+    last = np.minimum(np.ceil((hi - grid.y0) / grid.s), j1[col_part])
+    count = np.maximum(last - first + 1, 0).astype(np.int64)
+    first = np.where(count > 0, first, 0).astype(np.int64)      # inf where none meets
+    return (np.repeat(col_part, count), np.repeat(col, count),
+            np.repeat(first, count) + ranks(count))
+
+
+def _capsule_span(x, ax, ay, bx, by, reach):
+    """(lowest, highest) y of the points on the vertical line at ``x`` within ``reach``
+    of segment a-b (lowest > highest where none is). Those points are an interval (the
+    capsule is convex) whose ends lie on the end disks or on the two sides along the
+    segment: the extremes of those meetings are its ends."""
+    lo, hi = np.full(len(x), np.inf), np.full(len(x), -np.inf)
+    for ex, ey in ((ax, ay), (bx, by)):
+        dx = x - ex
+        half = np.sqrt(np.maximum(reach * reach - dx * dx, 0.0))
+        meets = np.abs(dx) <= reach
+        lo = np.where(meets, np.minimum(lo, ey - half), lo)
+        hi = np.where(meets, np.maximum(hi, ey + half), hi)
+    length = np.hypot(bx - ax, by - ay)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        nx = np.where(length > 0, (ay - by) / length, 0.0) * reach
+        ny = np.where(length > 0, (bx - ax) / length, 0.0) * reach
+        for sign in (1.0, -1.0):
+            px, py, qx, qy = ax + sign * nx, ay + sign * ny, bx + sign * nx, by + sign * ny
+            u = (x - px) / (qx - px)
+            meets = (u >= 0) & (u <= 1) & (qx != px)
+            y = py + u * (qy - py)
+            lo = np.where(meets, np.minimum(lo, y), lo)
+            hi = np.where(meets, np.maximum(hi, y), hi)
+    return lo, hi
 
 
 def _near_in_band(samples, rows, table, parts, grid, chosen, reach, band):

@@ -2,9 +2,11 @@
 
 import json
 
+import numpy as np
 import pytest
 
 import navcell
+from navcell.check import _capsule_points, _Grid, _point_segment
 from navcell.cli import main
 from navcell.picture import storeys
 from navcell.scenes import SceneBuilder
@@ -171,3 +173,28 @@ def test_a_courtyard_with_galleries_no_stair_reaches(avatar):
     report = navcell.check(covered, (12, -1, 0), avatar)
     galleries = [r for r in report.unreachable if 3 < r.level < 4]
     assert sum(r.area for r in galleries) > 0.8 * (4 * 12 * 2 - 4 * 4)
+
+
+def test_the_grid_points_paired_with_a_segment_hold_every_one_within_reach():
+    rng = np.random.default_rng(5)
+    grid = _Grid((0.3819, -0.618), 0.2)
+    reach = 0.39
+    ends = rng.uniform(-2, 2, (300, 4))
+    ends[:40, 2:] = ends[:40, :2]                       # points
+    ends[40:80, 2] = ends[40:80, 0]                     # along y
+    ends[80:120, 3] = ends[80:120, 1]                   # along x
+    x0, y0, x1, y1 = ends.T
+    i0 = np.floor((np.minimum(x0, x1) - reach - grid.x0) / grid.s).astype(np.int64)
+    i1 = np.ceil((np.maximum(x0, x1) + reach - grid.x0) / grid.s).astype(np.int64)
+    j0 = np.floor((np.minimum(y0, y1) - reach - grid.y0) / grid.s).astype(np.int64)
+    j1 = np.ceil((np.maximum(y0, y1) + reach - grid.y0) / grid.s).astype(np.int64)
+    part, i, j = _capsule_points(np.arange(300), i0, i1 - i0 + 1, j0, j1, x0, y0, x1, y1,
+                                 grid, reach)
+    found = set(zip(part.tolist(), i.tolist(), j.tolist()))
+    box_fraction = len(found) / int(((i1 - i0 + 1) * (j1 - j0 + 1)).sum())
+    for k in range(300):
+        ii, jj = np.meshgrid(np.arange(i0[k], i1[k] + 1), np.arange(j0[k], j1[k] + 1))
+        d = _point_segment(grid.x(ii), grid.y(jj), x0[k], y0[k], x1[k], y1[k])
+        within = set(zip(ii[d <= reach].tolist(), jj[d <= reach].tolist()))
+        assert within <= {(a, b) for p, a, b in found if p == k}
+    assert box_fraction < 0.8        # fewer than the boxes' points
