@@ -44,7 +44,7 @@ NEAR_SQUARE = (0.5, 1.0, 2.0)           # radii: the squares near lists are kept
 NEAR_SLICE = 1.0      # world units: the height slices of the floor near lists are kept for
 MAX_SLIDES = 4
 FREE, OTHER = "free", "other"   # what _narrow found at its last free time
-CROWDED = 64          # facets near q beyond which a safe disk is not widened
+CROWDED = 64          # facets a wider near list would meet: the safe disk is not widened
 
 
 class Stop:
@@ -869,7 +869,9 @@ class Walker:
         more of q and may matter to a body coming from a floor at height z, from the index,
         kept per square of the walk and slice of heights so that neighbouring samples
         share it (as tuples of plain values, which the garbage collector soon stops looking
-        at: a walk's caches do not lengthen its pauses)."""
+        at: a walk's caches do not lengthen its pauses). A wider list (``level`` > 0, for
+        the safe disk alone) that would meet more than CROWDED facets is None: it is not
+        made, whatever it costs to make."""
         r = self._radius
         size = r * NEAR_SQUARE[level]
         key = self._near_key(qx, qy, z, level)
@@ -887,15 +889,19 @@ class Walker:
             lo = key[3] * NEAR_SLICE + self._knee - self._tilt
             hi = (key[3] + 1) * NEAR_SLICE + 2.0 * self._step + self._clear + self._tilt
             facet = self.cells.facet
+            around = self.cells.index().around(cx, cy, reach)
+            if level and len(around) > CROWDED:
+                self._near_cache[key] = False
+                return None
             found = []
-            for fid, parts in self.cells.index().around(cx, cy, reach).items():
+            for fid, parts in around.items():
                 f = facet(fid)
                 if (f.zmax <= lo or f.zmin >= hi) and not self._is_floor(f):
                     continue
                 found.append((f, _near_segments(f, parts), -1 in parts and not f.vertical))
             found.sort(key=lambda e: (e[0].face, e[0].index))
             found = self._near_cache[key] = tuple(zip(*found)) if found else ((), (), ())
-        return found
+        return found or None
 
     def _near_key(self, qx, qy, z, level):
         size = self._radius * NEAR_SQUARE[level]
@@ -1133,14 +1139,14 @@ class Walker:
                 return
             reach = NEAR_REACH[level] * self._radius
             near = self._near(qx, qy, sample.z, level)
+            if near is None:
+                return          # crowded: the disk stays as small as it is
             room = self._room(qx, qy, sample, reach, near)
             if room < reach:
                 if room >= reach / 4:
                     self._safe = (self._cell, sample.floor, qx, qy, room * 0.999)
                 return
             self._safe = (self._cell, sample.floor, qx, qy, room * 0.999)
-            if len(near[0]) > CROWDED:
-                return          # a wider look would meet thousands: keep the disk small
 
     def _room(self, qx, qy, sample, reach, near):
         """How far (up to ``reach``) the body may go from q before a facet could come
