@@ -130,14 +130,17 @@ class _Sample:
     """The body's state at a point (body mode): the floor and its height there, the free
     height over the body, the _Stop if it may not be there, the facets still holding it
     (rule 6), and whether it got there by teleporting; ``first``, where the rules were
-    looked at again from a new floor, the sample from the old one."""
+    looked at again from a new floor, the sample from the old one; ``base_r``, rule 4's
+    b_r there (None where the rules were not looked at)."""
 
-    __slots__ = ("z", "floor", "free", "stop", "held", "teleported", "first", "settled")
+    __slots__ = ("z", "floor", "free", "stop", "held", "teleported", "first", "settled",
+                 "base_r")
 
     def __init__(self, z, floor, free, stop, held, teleported=False):
         self.z, self.floor, self.free, self.stop, self.held = z, floor, free, stop, held
         self.teleported = teleported
         self.first = None
+        self.base_r = None
         # what a body standing there would find as its start sample: looked at
         # everything from its own height, nothing inside its radius (_body_sample)
         self.settled = False
@@ -164,6 +167,7 @@ class Walker:
         self._min_nz = avatar.min_walkable_nz
         # how far the band over the widest safe disk may tilt on the steepest floor
         steepest = math.sqrt(max(1.0 - self._min_nz ** 2, 0.0)) / max(self._min_nz, 1e-9)
+        self._steepest = steepest
         self._tilt = steepest * avatar.radius * (1.0 + SAFE_REACH)
         self._use_grid(cells.grid)
         self._gx = self._gy = 0.0
@@ -175,6 +179,7 @@ class Walker:
         self._floor = None
         self._safe = None        # (cell, floor, x, y, radius): where nothing near matters
         self._held = None        # (where, the body's sample there: see _start_sample_from)
+        self._base_r = None      # (where, rule 4's b_r there), from the sample it stands at
         self._calm = {}
         self._near_cache = {}
         self._lists_made = 0     # near lists this move had to make (see _remember_safe)
@@ -682,6 +687,8 @@ class Walker:
                 (self._held[1].held or self._held[0] == self._standing()):
             start = self._start_sample_from(mark)
             held = start.held
+        base_r = start.base_r if start is not None else \
+            self._base_r[1] if self._base_r and self._base_r[0] == self._standing() else None
         for i in range(1, count + 1):
             t = i / count
             qx, qy = px + t * dx, py + t * dy
@@ -704,6 +711,19 @@ class Walker:
             if sample.stop is not None:
                 return self._pin(px, py, dx, dy, t_prev, t, mark, z, floor, held, sample.stop,
                                  run, start if t_prev == 0.0 else None, sample)
+            if base_r is not None and sample.base_r is not None and \
+                    abs(sample.base_r - base_r) > self._rise_bound((t - t_prev) * length):
+                if t_prev == 0.0 and start is None and self._floor is not None:
+                    start = self._start_sample_from(mark)
+                    held = start.held or held
+                jumped = self._across_jump(px, py, dx, dy, t_prev, t, mark, z, floor, held,
+                                           base_r, length)
+                if jumped is not None:
+                    t_stop, stopped = jumped
+                    return self._pin(px, py, dx, dy, t_prev, t_stop, mark, z, floor, held,
+                                     None if stopped is None else stopped.stop, run,
+                                     start if t_prev == 0.0 else None, stopped)
+            base_r = sample.base_r
             self._body_events(floor, sample, qx, qy, run)
             z, floor, held = sample.z, sample.floor, sample.held
             t_prev = t
@@ -713,6 +733,44 @@ class Walker:
         self._eye = self._eye_for(sample.free)
         self._remember_safe(tx, ty, sample)
         return None
+
+    def _rise_bound(self, distance):
+        """The most rule 4's b_r changes over ``distance`` (grid units) on floors that go
+        on: by the steepest walkable slope. More is a jump: a higher floor came within the
+        radius or left it, or the foot stepped up or dropped."""
+        return self._steepest * distance / self._scale + EQUAL_H
+
+    def _across_jump(self, px, py, dx, dy, ta, tb, mark, z, floor, held, base_r, length):
+        """Between free samples at ``ta`` (rule 4's b_r there ``base_r``) and ``tb``, b_r
+        jumped: the band on one side of the jump may have met what stopped the body for a
+        stretch shorter than the samples' spacing (a slab edge the next tread's rise lifts
+        the band over, a sill beside where it landed). RULES.md stops a move at the first
+        point that stops it: bisects toward the jump, to the precision of a stop, looking
+        at the body on the way. (time, sample) of the first stopped sample met (the sample
+        None where the cells end), or None."""
+        precision = self._precision(floor)
+        ahead = (self._cell, self._faces, self._objects)
+        found = None
+        while (tb - ta) * length > precision:
+            mid = (ta + tb) / 2
+            self._cell, self._faces, self._objects = mark
+            qx, qy = px + mid * dx, py + mid * dy
+            if self._walk_to(px + ta * dx, py + ta * dy, qx, qy) is None:
+                found = (mid, None)
+                break
+            sample = self._arrive(qx, qy, z, floor, held)
+            if sample.stop is not None:
+                found = (mid, sample)
+                break
+            if sample.base_r is None:
+                break
+            if abs(sample.base_r - base_r) > self._rise_bound((mid - ta) * length):
+                tb = mid
+            else:
+                ta, base_r = mid, sample.base_r
+                mark = (self._cell, self._faces, self._objects)
+        self._cell, self._faces, self._objects = ahead
+        return found
 
     def _start_sample_from(self, mark):
         """The body's sample where it stands, its cells ``mark``, nothing stopping it
@@ -736,6 +794,7 @@ class Walker:
         is the start sample the next move would look for there (the same parts, floor,
         height and hint), so it is kept as that."""
         self._z, self._floor = sample.z, sample.floor
+        self._base_r = (self._standing(), sample.base_r)
         if sample.settled:
             self._held = (self._standing(), sample)
 
@@ -1055,6 +1114,7 @@ class Walker:
             parts = [part for part in parts if part[0] in only]
         free, stop, still = self._free_height(qx, qy, base, base_r, parts, held)
         sample = _Sample(z, floor, free, stop, still, teleported)
+        sample.base_r = base_r
         sample.settled = only is None and not held and not still and stop is None and \
             z == z_prev and not teleported and floor is self._floor
         return sample

@@ -283,6 +283,33 @@ def test_start_inside_the_radius_of_a_wall_cannot_move_closer():
     assert step.event == "blocked" and step.x == pytest.approx(-0.1)
 
 
+# The body is looked at every quarter radius of a move; where rule 4's b_r jumps between
+# two looks (a higher floor comes within the radius, the body lands below), what stops it
+# on one side of the jump may do so for a shorter stretch, and the move stops there.
+def test_a_low_sill_stops_the_body_beside_where_it_lands():
+    # from a slab 2.5 m up (no sides) onto the floor, beside a sill 0.5-0.9 m high that
+    # is within the radius only for the first 5 cm after landing; the looks are at 4.5
+    # cm (on the slab) and 10.75 cm past its edge (the sill out of reach)
+    b = SceneBuilder().floor(-5, -5, 1, 5, 0.0).floor(0, -2, 4, 2, 2.5)
+    b.wall(-0.07, 0.248, -0.06, 0.248, 0.5, 0.9)
+    w = walker_on(b, (2.0175, 0, 2.5))
+    step = w.move(-0.9825, 0, slide=False)
+    assert step.event == "blocked" and step.blocked_by == 2
+    assert step.x == pytest.approx(-0.05, abs=0.01) and step.z == pytest.approx(0.0)
+
+
+def test_an_obstacle_the_next_floor_lifts_the_band_over_stops_the_body_before():
+    # a ledge 0.35-0.45 m high beside the path is above the knee until the radius reaches
+    # the curb 0.25 m up at x = 1, which lifts b_r over it: it stops the body for the
+    # last 6 cm before that, between two looks
+    b = SceneBuilder().floor(-5, -5, 1, 5, 0.0).floor(1, -5, 5, 5, 0.25)
+    b.wall(1, -5, 1, 5, 0, 0.25).wall(0.74, 0.245, 0.80, 0.245, 0.35, 0.45)
+    w = walker_on(b, (-1.81, 0))
+    step = w.move(1.19, 0, slide=False)
+    assert step.event == "blocked" and step.blocked_by == 3
+    assert step.x == pytest.approx(0.69, abs=0.01) and step.z == pytest.approx(0.0)
+
+
 def test_a_move_stopped_where_it_starts_leaves_the_feet_where_they_were():
     # on a ramp the foot reaches 5 cm uphill, higher than the floor under the axis: a
     # move that cannot start must not lift the feet to it
