@@ -184,6 +184,9 @@ class Walker:
         self._near_cache = {}
         self._lists_made = 0     # near lists this move had to make (see _remember_safe)
         self._placed = False
+        # placed, the feet are at the height under the axis (RULES.md's place); the foot
+        # may reach another floor there, which the body stands on as soon as it moves
+        self._from_place = False
         self._version = cells.version
         cells.facet_table()      # made now rather than in the first move that needs them
         if avatar.radius > 0:
@@ -252,6 +255,7 @@ class Walker:
             self._z = 0.0 if z is None else float(z)
             event = "outside"
         self._placed = True
+        self._from_place = True
         self._eye = self._eye_here()
         return self._result(event, None, 0)
 
@@ -687,6 +691,15 @@ class Walker:
                 (self._held[1].held or self._held[0] == self._standing()):
             start = self._start_sample_from(mark)
             held = start.held
+        if self._from_place:
+            self._from_place = False
+            if self._floor is not None and start is None:
+                start = self._start_sample_from(mark)
+                held = start.held
+            if start is not None and start.floor is not None and \
+                    start.floor.piece != floor.piece:
+                self._body_events(floor, start, px, py, run)
+                z, floor = start.z, start.floor
         base_r = start.base_r if start is not None else \
             self._base_r[1] if self._base_r and self._base_r[0] == self._standing() else None
         for i in range(1, count + 1):

@@ -310,6 +310,17 @@ def test_an_obstacle_the_next_floor_lifts_the_band_over_stops_the_body_before():
     assert step.x == pytest.approx(0.69, abs=0.01) and step.z == pytest.approx(0.0)
 
 
+def test_placed_beside_a_curb_the_foot_is_on_it_as_soon_as_the_body_moves():
+    # placed 3 cm from a 15 cm curb, the feet are on the floor under the axis; the foot
+    # (5 cm) reaches the curb, so the body is up on it at once and comes down again
+    # where the foot no longer reaches it: a fall, in a move of one look
+    b = ground().box(-2, 0, 2, 2, 0, 0.15)
+    w = walker_on(b, (0, -0.03))
+    assert w.position[2] == pytest.approx(0.0)
+    step = w.move(0.02, -0.06, slide=False)
+    assert step.event == "fell" and step.z == pytest.approx(0.0)
+
+
 def test_a_move_stopped_where_it_starts_leaves_the_feet_where_they_were():
     # on a ramp the foot reaches 5 cm uphill, higher than the floor under the axis: a
     # move that cannot start must not lift the feet to it
