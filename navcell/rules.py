@@ -16,7 +16,7 @@ clearance. One minimum over the parts near the body answers all three rules.
 import math
 
 from . import shapes
-from .shapes import crossings, point_segment
+from .shapes import crossings, point_segment, segment_segment
 
 INF = math.inf
 # grid units: a disk that touches an outline meets it. The walker looks at exactly such
@@ -274,6 +274,18 @@ def distance(f, qx, qy, inside, segments):
     if inside:
         return 0.0
     return min((point_segment(qx, qy, *s)[0] for s in segments), default=INF)
+
+
+def path_distance(f, ax, ay, qx, qy, inside, segments):
+    """Least horizontal distance from facet f to the path a-q (0 where it passes over it).
+    ``inside``: whether q is over f; ``segments``: f's outline parts near q, among which
+    are all the path crosses or passes nearest when it is shorter than their reach."""
+    if inside:
+        return 0.0
+    if f.vertical:
+        return segment_segment(ax, ay, qx, qy, f.x0 + f.ux * f.smin, f.y0 + f.uy * f.smin,
+                               f.x0 + f.ux * f.smax, f.y0 + f.uy * f.smax)
+    return min((segment_segment(ax, ay, qx, qy, *s) for s in segments), default=INF)
 
 
 def away(f, qx, qy, segments=None, cover=INF):

@@ -275,6 +275,19 @@ def point_segment(qx, qy, ax, ay, bx, by):
     return math.hypot(qx - cx, qy - cy), cx, cy
 
 
+def segment_segment(ax, ay, bx, by, cx, cy, dx, dy):
+    """Distance between the segments a-b and c-d (0 where they cross or touch)."""
+    ex, ey, fx, fy = bx - ax, by - ay, dx - cx, dy - cy
+    den = ex * fy - ey * fx
+    if den != 0:
+        t = ((cx - ax) * fy - (cy - ay) * fx) / den
+        u = ((cx - ax) * ey - (cy - ay) * ex) / den
+        if 0 <= t <= 1 and 0 <= u <= 1:
+            return 0.0
+    return min(point_segment(ax, ay, cx, cy, dx, dy)[0], point_segment(bx, by, cx, cy, dx, dy)[0],
+               point_segment(cx, cy, ax, ay, bx, by)[0], point_segment(dx, dy, ax, ay, bx, by)[0])
+
+
 def distance_to(segments, x, y):
     """Distance from a point to an outline (0 inside is not implied: see ``inside``)."""
     return min(point_segment(x, y, *s)[0] for s in segments) if segments else math.inf

@@ -714,13 +714,14 @@ class Walker:
                 return self._pin(px, py, dx, dy, t_prev, t, mark, z, floor, held, None, run,
                                  start if t_prev == 0.0 else None, None)
             run.crossed += crossed
-            sample = self._arrive(qx, qy, z, floor, held)
+            since = (px + t_prev * dx, py + t_prev * dy)
+            sample = self._arrive(qx, qy, z, floor, held, since=since)
             if sample.stop is not None and t_prev == 0.0 and start is None and \
                     self._floor is not None:
                 start = self._start_sample_from(mark)
                 if start.held:
                     held = start.held
-                    sample = self._arrive(qx, qy, z, floor, held)
+                    sample = self._arrive(qx, qy, z, floor, held, since=since)
             if sample.stop is not None:
                 return self._pin(px, py, dx, dy, t_prev, t, mark, z, floor, held, sample.stop,
                                  run, start if t_prev == 0.0 else None, sample)
@@ -763,6 +764,7 @@ class Walker:
         None where the cells end), or None."""
         precision = self._precision(floor)
         ahead = (self._cell, self._faces, self._objects)
+        since = (px + ta * dx, py + ta * dy)
         found = None
         while (tb - ta) * length > precision:
             mid = (ta + tb) / 2
@@ -771,7 +773,7 @@ class Walker:
             if self._walk_to(px + ta * dx, py + ta * dy, qx, qy) is None:
                 found = (mid, None)
                 break
-            sample = self._arrive(qx, qy, z, floor, held)
+            sample = self._arrive(qx, qy, z, floor, held, since=since)
             if sample.stop is not None:
                 found = (mid, sample)
                 break
@@ -811,16 +813,16 @@ class Walker:
         if sample.settled:
             self._held = (self._standing(), sample)
 
-    def _arrive(self, qx, qy, z, floor, held, only=None):
+    def _arrive(self, qx, qy, z, floor, held, only=None, since=None):
         """The body's sample at q, coming from floor ``floor`` at height ``z``. Where the
         floor changed on the way (a step, a fall), the rules at q see the new floor as the
         floor "just before q" (RULES.md): a body that dropped off a ledge stands on the
         floor below, and what is beside it there counts."""
-        sample = self._body_sample(qx, qy, z, held, only)
+        sample = self._body_sample(qx, qy, z, held, only, since)
         new = sample.floor
         if sample.stop is None and new is not None and floor is not None and \
                 new.piece != floor.piece and abs(sample.z - z) > EQUAL_H:
-            again = self._body_sample(qx, qy, sample.z, held, only)
+            again = self._body_sample(qx, qy, sample.z, held, only, since)
             if again.stop is not None or again.floor is not None:
                 again.teleported = sample.teleported
                 again.first = sample
@@ -882,9 +884,10 @@ class Walker:
             qx, qy = px + t * dx, py + t * dy
             if self._walk_to(px + ta * dx, py + ta * dy, qx, qy) is None:
                 return None
+            since = (px + ta * dx, py + ta * dy)
             if single:
-                return self._body_sample(qx, qy, z, held, only)
-            return self._arrive(qx, qy, z, floor, held, only)
+                return self._body_sample(qx, qy, z, held, only, since)
+            return self._arrive(qx, qy, z, floor, held, only, since)
 
         # what stopped the body is looked for alone (the floor's rules are always looked
         # at); the stop found is checked against everything
@@ -1097,12 +1100,13 @@ class Walker:
             times += rules.touch_times(floor, px, py, dx, dy, ta, tb, self._foot)
         return sorted(t for t in times if ta < t < tb)
 
-    def _body_sample(self, qx, qy, z_prev, held, only=None):
+    def _body_sample(self, qx, qy, z_prev, held, only=None, since=None):
         """The rules at one point of a body's move, coming from floor height ``z_prev``:
         a _Sample with the floor there, the free height, and a _Stop if the body may not be
         there; ``held`` ({facet: distance}) are the facets it is inside from its start
         (None: find them, at the start of a move). ``only``: look for a stop by these
-        facets alone (pinning a stop down), besides the floor's."""
+        facets alone (pinning a stop down), besides the floor's. ``since``: the point the
+        body came straight from (see _free_height)."""
         r, foot = self._radius, self._foot
         kept = held or {}
         parts = self._body_parts(qx, qy, z_prev)
@@ -1125,17 +1129,19 @@ class Walker:
         base_r = base if top is None or top < base else top
         if only is not None:
             parts = [part for part in parts if part[0] in only]
-        free, stop, still = self._free_height(qx, qy, base, base_r, parts, held)
+        free, stop, still = self._free_height(qx, qy, base, base_r, parts, held, since)
         sample = _Sample(z, floor, free, stop, still, teleported)
         sample.base_r = base_r
         sample.settled = only is None and not held and not still and stop is None and \
             z == z_prev and not teleported and floor is self._floor
         return sample
 
-    def _free_height(self, qx, qy, base, base_r, parts, held):
+    def _free_height(self, qx, qy, base, base_r, parts, held, since=None):
         """(least free height, the _Stop of the first facet in scene order that blocks or
         None, the facets the body is inside: {facet: distance}, those of ``held`` keeping
-        their distance from the start) at q. ``held`` None: nothing holds the body yet."""
+        their distance from the start) at q. ``held`` None: nothing holds the body yet.
+        ``since``: the point the body came straight from, free (None: q alone); a facet
+        of ``held`` may come no nearer on the way from there either."""
         r, scale, knee = self._radius, self._scale, self._knee
         low = base_r + knee
         high = base_r + self._clear
@@ -1170,8 +1176,11 @@ class Walker:
             start = held.get(f.index)
             if start is not None:
                 inside_of[f.index] = start
-                if d >= start - 1e-9 * scale:
-                    continue                            # rule 6: not nearer than at the start
+                # rule 6: not nearer than at the start, here or on the way (a wall the
+                # body stood within millimetres of is passed through between two looks)
+                if d >= start - 1e-9 * scale and (since is None or rules.path_distance(
+                        f, *since, qx, qy, inside, segments) >= start - 1e-9 * scale):
+                    continue
             # parts come in scene-face order: the first that blocks is the one reported,
             # and a blocked body needs no free height
             blocker = (f, segments, inside, g, start)

@@ -283,6 +283,18 @@ def test_start_inside_the_radius_of_a_wall_cannot_move_closer():
     assert step.event == "blocked" and step.x == pytest.approx(-0.1)
 
 
+@pytest.mark.parametrize("gap", [0.01, 0.001])
+def test_a_body_placed_millimetres_from_a_wall_does_not_pass_through_it(gap):
+    # the body is looked at every quarter radius: the first look is already on the far
+    # side of the wall, farther from it than the body started
+    b = ground().wall(0, -5, 0, 5, 0, 3)
+    w = walker_on(b, (-gap, 0))
+    step = w.move(0.5, 0.1, slide=False)
+    assert step.event == "blocked" and step.x == pytest.approx(-gap)
+    step = w.move(0.5, 0.1)
+    assert step.x <= -gap + 1e-9
+
+
 # The body is looked at every quarter radius of a move; where rule 4's b_r jumps between
 # two looks (a higher floor comes within the radius, the body lands below), what stops it
 # on one side of the jump may do so for a shorter stretch, and the move stops there.
