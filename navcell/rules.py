@@ -93,7 +93,7 @@ def _clip_to_disk(ax, ay, bx, by, qx, qy, rr):
 def height_bounds(f, qx, qy, rad):
     """(lowest, highest) heights a planar facet may have within the disk: its plane's
     over the whole disk, inside the heights it reaches."""
-    h = f.z0 + f.gx * (qx - f.x0) + f.gy * (qy - f.y0)
+    h = f.plane(qx, qy)
     spread = f.slope * rad
     return max(h - spread, f.zmin), min(h + spread, f.zmax)
 
@@ -159,8 +159,9 @@ def flat_free(f, qx, qy, r, scale, base, knee, segments, inside):
         s_w = slope * scale                            # world rise per world unit
         # where the plane touches the head's sphere, and the lowest point of the rim
         touch = r * s_w / math.sqrt(1.0 + s_w * s_w)
-        # where the plane crosses the knee, along the steepest way
-        knee_at = (low - f.height(qx, qy)) / slope
+        # where the plane crosses the knee, along the steepest way (from the plane's
+        # height at q: off the facet, a steep one's is far past the heights it reaches)
+        knee_at = (low - f.plane(qx, qy)) / slope
         points = [(-touch, None), (-r, None)]
         if abs(knee_at) <= r:
             points.append((knee_at, low))

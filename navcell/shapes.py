@@ -27,8 +27,12 @@ class Facet:
                  "slope", "zmin", "zmax", "segments", "box")
 
     def height(self, x, y):
-        z = self.z0 + self.gx * (x - self.x0) + self.gy * (y - self.y0)
+        z = self.plane(x, y)
         return self.zmin if z < self.zmin else (self.zmax if z > self.zmax else z)
+
+    def plane(self, x, y):
+        """The plane's height, unclamped (off the facet it runs on past its heights)."""
+        return self.z0 + self.gx * (x - self.x0) + self.gy * (y - self.y0)
 
     def contains(self, x, y):
         return inside(self.segments, x, y)

@@ -566,7 +566,7 @@ class Walker:
         if floor is None:
             f0, fd, fgx, fgy = self._z, 0.0, 0.0, 0.0
         else:
-            f0 = floor.z0 + floor.gx * (px - floor.x0) + floor.gy * (py - floor.y0)
+            f0 = floor.plane(px, py)
             fd = floor.gx * dx + floor.gy * dy
             fgx, fgy = floor.gx, floor.gy
         knee, block, clear = self._knee, self._block, self._clear
@@ -574,7 +574,7 @@ class Walker:
         for f in over:
             if f is floor or f.vertical:
                 continue
-            h0 = f.z0 + f.gx * (px - f.x0) + f.gy * (py - f.y0)
+            h0 = f.plane(px, py)
             hd = f.gx * dx + f.gy * dy
             limit = tb if best is None else best[0]
             if f.index not in held:

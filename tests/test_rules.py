@@ -333,6 +333,19 @@ def test_placed_beside_a_curb_the_foot_is_on_it_as_soon_as_the_body_moves():
     assert step.event == "fell" and step.z == pytest.approx(0.0)
 
 
+def test_a_wall_a_degree_off_vertical_blocks_only_where_it_is_in_the_band():
+    # a triangle leaning 1 degree, rising from the ground at y = -1 to 4 m at y = 1, beside
+    # a slab 1 m up: within the radius of the walk from y = -0.9 to -0.7 it stays under the
+    # knee (its plane, run on past the triangle, crosses the knee beside the body: no stop)
+    b = SceneBuilder().floor(0, -5, 5, 5, 1.0)
+    b.face((0, -1, 0), (0, 1, 0), (-4 / 56.8, 1, 4.0))
+    w = walker_on(b, (0.018, -0.9, 1.0))
+    step = w.move(0.018, -0.7, slide=False)
+    assert step.event == "moved" and step.y == pytest.approx(-0.7)
+    step = w.move(0.018, -0.3, slide=False)     # where it rises into the band it stops
+    assert step.event == "blocked" and step.blocked_by == 1
+
+
 def test_a_move_stopped_where_it_starts_leaves_the_feet_where_they_were():
     # on a ramp the foot reaches 5 cm uphill, higher than the floor under the axis: a
     # move that cannot start must not lift the feet to it
