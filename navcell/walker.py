@@ -738,7 +738,17 @@ class Walker:
                                      None if stopped is None else stopped.stop, run,
                                      start if t_prev == 0.0 else None, stopped)
             base_r = sample.base_r
-            self._body_events(floor, sample, qx, qy, run)
+            if self._change_unsure(floor, sample, qx, qy, (t - t_prev) * length):
+                self._body_events(sample.floor, sample, qx, qy, run)
+                stopped = self._settle_change(px, py, dx, dy, t_prev, t, mark, z, floor, held,
+                                              since, sample, run)
+                if stopped is not None:
+                    t_stop, look = stopped
+                    return self._pin(px, py, dx, dy, t_prev, t_stop, mark, z, floor, held,
+                                     None if look is None else look.stop, run,
+                                     start if t_prev == 0.0 else None, look)
+            else:
+                self._body_events(floor, sample, qx, qy, run)
             z, floor, held = sample.z, sample.floor, sample.held
             t_prev = t
             mark = (self._cell, self._faces, self._objects)
@@ -839,11 +849,70 @@ class Walker:
         new = sample.floor
         if new is None or floor is None or new.piece == floor.piece:
             return
-        # the old floor's height here: under the foot if still over it, else at its edge
+        self._note_change(self._floor_was(floor, qx, qy), sample.z, run)
+
+    def _floor_was(self, floor, qx, qy):
+        """The old floor's height at q: under the foot if still over it, else at its edge."""
         was = floor.height(qx, qy)
         if floor.contains(qx, qy):
             was = min(was + floor.slope * self._foot, floor.zmax)
-        self._note_change(was, sample.z, run)
+        return was
+
+    def _change_unsure(self, floor, sample, qx, qy, distance):
+        """Whether the floor piece changed between two looks ``distance`` (grid units)
+        apart with a jump the two floors' slopes could make over that distance: a crease
+        (the floor going on at another slope) or a small step or fall, which looks nearer
+        together tell apart."""
+        new = sample.floor
+        if new is None or floor is None or new.piece == floor.piece:
+            return False
+        jump = abs(sample.z - self._floor_was(floor, qx, qy))
+        return EQUAL_H < jump <= EQUAL_H + (floor.slope + new.slope) * distance
+
+    def _settle_change(self, px, py, dx, dy, ta, tb, mark, z, floor, held, since, sample,
+                       run):
+        """Between looks at ``ta`` (on ``floor``) and ``tb`` (``sample``, on another
+        piece), where the jump is unsure (_change_unsure): looks between them toward
+        where the piece changes, to the precision of a stop, and notes a step or a fall
+        on ``run`` if the floor jumps there (RULES.md rule 1) by more than its slopes
+        make of the looks' distance. (time, sample) of a look on the way that is stopped
+        (the sample None where the cells end), else None."""
+        length = math.hypot(dx, dy)
+        precision = self._precision(floor)
+        ahead = (self._cell, self._faces, self._objects)
+        start, old, new = ta, floor, sample
+        ex, ey = qx, qy = px + tb * dx, py + tb * dy
+        found = None
+        while (tb - ta) * length > precision:
+            mid = (ta + tb) / 2
+            self._cell, self._faces, self._objects = mark
+            mx, my = px + mid * dx, py + mid * dy
+            if self._walk_to(px + start * dx, py + start * dy, mx, my) is None:
+                found = (mid, None)
+                break
+            look = self._arrive(mx, my, z, floor, held, since=since)
+            if look.stop is not None:
+                found = (mid, look)
+                break
+            if look.floor is None:
+                break
+            if look.floor.piece == floor.piece:
+                ta, old = mid, look.floor
+            else:
+                tb, new, qx, qy = mid, look, mx, my
+        self._cell, self._faces, self._objects = ahead
+        if found is None:
+            # off the old floor, the foot last stood on it at its outline's nearest point
+            if old.contains(qx, qy):
+                was = self._floor_was(old, qx, qy)
+            else:
+                _, cx, cy = min(point_segment(qx, qy, *s) for s in old.segments)
+                was = old.height(cx, cy)
+            if abs(new.z - was) > EQUAL_H + (old.slope + new.floor.slope) * (tb - ta) * length:
+                self._note_change(was, new.z, run)
+            if new.floor.piece != sample.floor.piece:
+                self._body_events(new.floor, sample, ex, ey, run)
+        return found
 
     def _walk_to(self, ax, ay, bx, by):
         """Move the walker's cell along the segment a-b, toggling pieces at each edge

@@ -346,6 +346,18 @@ def test_a_wall_a_degree_off_vertical_blocks_only_where_it_is_in_the_band():
     assert step.event == "blocked" and step.blocked_by == 1
 
 
+@pytest.mark.parametrize("rise", [0.4, 0.8, 1.2])
+def test_walking_from_the_floor_onto_a_ramp_is_no_step(rise):
+    # the floor goes on at another slope: the foot's floor has no jump (rule 1), however
+    # far apart the looks at the body on either side of the crease
+    b = ground().ramp(0, -1, 4, 1, 0.0, rise)
+    w = walker_on(b, (-1, 0))
+    step = w.move(2, 0, slide=False)
+    assert step.event == "moved" and step.z == pytest.approx(rise / 2 + rise / 4 * 0.05, abs=1e-4)
+    w = walker_on(b, (-1, 0))
+    assert {s.event for s in frames(w, (2, 0))} == {"moved"}
+
+
 def test_a_move_stopped_where_it_starts_leaves_the_feet_where_they_were():
     # on a ramp the foot reaches 5 cm uphill, higher than the floor under the axis: a
     # move that cannot start must not lift the feet to it
