@@ -725,30 +725,27 @@ class Walker:
             if sample.stop is not None:
                 return self._pin(px, py, dx, dy, t_prev, t, mark, z, floor, held, sample.stop,
                                  run, start if t_prev == 0.0 else None, sample)
+            # between two free looks: a stop the looks passed over, and the floor's events
+            leg = (px, py, dx, dy, t_prev, t, mark, z, floor)
+            stopped = None
             if base_r is not None and sample.base_r is not None and \
                     abs(sample.base_r - base_r) > self._rise_bound((t - t_prev) * length):
                 if t_prev == 0.0 and start is None and self._floor is not None:
                     start = self._start_sample_from(mark)
                     held = start.held or held
-                jumped = self._across_jump(px, py, dx, dy, t_prev, t, mark, z, floor, held,
-                                           base_r, length)
-                if jumped is not None:
-                    t_stop, stopped = jumped
-                    return self._pin(px, py, dx, dy, t_prev, t_stop, mark, z, floor, held,
-                                     None if stopped is None else stopped.stop, run,
-                                     start if t_prev == 0.0 else None, stopped)
-            base_r = sample.base_r
-            if self._change_unsure(floor, sample, qx, qy, (t - t_prev) * length):
+                stopped = self._across_jump(leg, held, since, base_r)
+            if stopped is None and self._change_unsure(floor, sample, qx, qy,
+                                                       (t - t_prev) * length):
                 self._body_events(sample.floor, sample, qx, qy, run)
-                stopped = self._settle_change(px, py, dx, dy, t_prev, t, mark, z, floor, held,
-                                              since, sample, run)
-                if stopped is not None:
-                    t_stop, look = stopped
-                    return self._pin(px, py, dx, dy, t_prev, t_stop, mark, z, floor, held,
-                                     None if look is None else look.stop, run,
-                                     start if t_prev == 0.0 else None, look)
-            else:
+                stopped = self._settle_change(leg, held, since, sample, run)
+            elif stopped is None:
                 self._body_events(floor, sample, qx, qy, run)
+            if stopped is not None:
+                t_stop, look = stopped
+                return self._pin(px, py, dx, dy, t_prev, t_stop, mark, z, floor, held,
+                                 None if look is None else look.stop, run,
+                                 start if t_prev == 0.0 else None, look)
+            base_r = sample.base_r
             z, floor, held = sample.z, sample.floor, sample.held
             t_prev = t
             mark = (self._cell, self._faces, self._objects)
@@ -764,38 +761,61 @@ class Walker:
         radius or left it, or the foot stepped up or dropped."""
         return self._steepest * distance / self._scale + EQUAL_H
 
-    def _across_jump(self, px, py, dx, dy, ta, tb, mark, z, floor, held, base_r, length):
-        """Between free samples at ``ta`` (rule 4's b_r there ``base_r``) and ``tb``, b_r
-        jumped: the band on one side of the jump may have met what stopped the body for a
-        stretch shorter than the samples' spacing (a slab edge the next tread's rise lifts
-        the band over, a sill beside where it landed). RULES.md stops a move at the first
-        point that stops it: bisects toward the jump, to the precision of a stop, looking
-        at the body on the way. (time, sample) of the first stopped sample met (the sample
-        None where the cells end), or None."""
+    def _look_between(self, leg, t, held, since):
+        """The body's sample at time t of ``leg`` (px, py, dx, dy, ta, tb, mark, z, floor:
+        free looks at ta, on ``floor`` at height z, with cells ``mark``, and at tb), its
+        cells walked there from ta's; None where the cells end. The cells are left at
+        t: the caller puts back its own."""
+        px, py, dx, dy, ta, _, mark, z, floor = leg
+        self._cell, self._faces, self._objects = mark
+        qx, qy = px + t * dx, py + t * dy
+        if self._walk_to(px + ta * dx, py + ta * dy, qx, qy) is None:
+            return None
+        return self._arrive(qx, qy, z, floor, held, since=since)
+
+    def _bisect(self, leg, held, since, after):
+        """Looks between the free looks of ``leg`` (see _look_between), halving the span
+        toward a change, to the precision of a stop: ``after(look, ta, t)`` says whether
+        the change is past t (True), before it (False), or cannot be told (None: no more
+        looks). ((time, sample) of a look that is stopped, the sample None where the cells
+        end, or None; and the span left)."""
+        px, py, dx, dy, ta, tb, _, _, floor = leg
+        length = math.hypot(dx, dy)
         precision = self._precision(floor)
         ahead = (self._cell, self._faces, self._objects)
-        since = (px + ta * dx, py + ta * dy)
         found = None
         while (tb - ta) * length > precision:
             mid = (ta + tb) / 2
-            self._cell, self._faces, self._objects = mark
-            qx, qy = px + mid * dx, py + mid * dy
-            if self._walk_to(px + ta * dx, py + ta * dy, qx, qy) is None:
-                found = (mid, None)
+            look = self._look_between(leg, mid, held, since)
+            if look is None or look.stop is not None:
+                found = (mid, look)
                 break
-            sample = self._arrive(qx, qy, z, floor, held, since=since)
-            if sample.stop is not None:
-                found = (mid, sample)
+            side = after(look, ta, mid)
+            if side is None:
                 break
-            if sample.base_r is None:
-                break
-            if abs(sample.base_r - base_r) > self._rise_bound((mid - ta) * length):
-                tb = mid
-            else:
-                ta, base_r = mid, sample.base_r
-                mark = (self._cell, self._faces, self._objects)
+            ta, tb = (mid, tb) if side else (ta, mid)
         self._cell, self._faces, self._objects = ahead
-        return found
+        return found, ta, tb
+
+    def _across_jump(self, leg, held, since, base_r):
+        """Between the free looks of ``leg`` (see _look_between), rule 4's b_r jumped from
+        ``base_r``: the band on one side of the jump may have met what stopped the body
+        for a stretch shorter than the looks' spacing (a slab edge the next tread's rise
+        lifts the band over, a sill beside where it landed). RULES.md stops a move at the
+        first point that stops it: looks toward the jump. (time, sample) of the first
+        stopped look met (the sample None where the cells end), or None."""
+        length = math.hypot(leg[2], leg[3])
+
+        def after(look, ta, t):
+            nonlocal base_r
+            if look.base_r is None:
+                return None
+            if abs(look.base_r - base_r) > self._rise_bound((t - ta) * length):
+                return False
+            base_r = look.base_r
+            return True
+
+        return self._bisect(leg, held, since, after)[0]
 
     def _start_sample_from(self, mark):
         """The body's sample where it stands, its cells ``mark``, nothing stopping it
@@ -869,38 +889,28 @@ class Walker:
         jump = abs(sample.z - self._floor_was(floor, qx, qy))
         return EQUAL_H < jump <= EQUAL_H + (floor.slope + new.slope) * distance
 
-    def _settle_change(self, px, py, dx, dy, ta, tb, mark, z, floor, held, since, sample,
-                       run):
-        """Between looks at ``ta`` (on ``floor``) and ``tb`` (``sample``, on another
-        piece), where the jump is unsure (_change_unsure): looks between them toward
-        where the piece changes, to the precision of a stop, and notes a step or a fall
-        on ``run`` if the floor jumps there (RULES.md rule 1) by more than its slopes
-        make of the looks' distance. (time, sample) of a look on the way that is stopped
-        (the sample None where the cells end), else None."""
-        length = math.hypot(dx, dy)
-        precision = self._precision(floor)
-        ahead = (self._cell, self._faces, self._objects)
-        start, old, new = ta, floor, sample
-        ex, ey = qx, qy = px + tb * dx, py + tb * dy
-        found = None
-        while (tb - ta) * length > precision:
-            mid = (ta + tb) / 2
-            self._cell, self._faces, self._objects = mark
-            mx, my = px + mid * dx, py + mid * dy
-            if self._walk_to(px + start * dx, py + start * dy, mx, my) is None:
-                found = (mid, None)
-                break
-            look = self._arrive(mx, my, z, floor, held, since=since)
-            if look.stop is not None:
-                found = (mid, look)
-                break
+    def _settle_change(self, leg, held, since, sample, run):
+        """Between the free looks of ``leg`` (see _look_between), on its floor and then on
+        another piece (``sample``), where the jump is unsure (_change_unsure): looks
+        toward where the piece changes, and notes a step or a fall on ``run`` if the floor
+        jumps there (RULES.md rule 1) by more than its slopes make of the looks' distance.
+        (time, sample) of a look on the way that is stopped (the sample None where the
+        cells end), else None."""
+        px, py, dx, dy, _, tb, _, _, floor = leg
+        old, new = floor, sample
+        qx, qy = px + tb * dx, py + tb * dy
+
+        def after(look, ta, t):
+            nonlocal old, new, qx, qy
             if look.floor is None:
-                break
+                return None
             if look.floor.piece == floor.piece:
-                ta, old = mid, look.floor
-            else:
-                tb, new, qx, qy = mid, look, mx, my
-        self._cell, self._faces, self._objects = ahead
+                old = look.floor
+                return True
+            new, qx, qy = look, px + t * dx, py + t * dy
+            return False
+
+        found, ta, tb = self._bisect(leg, held, since, after)
         if found is None:
             # off the old floor, the foot last stood on it at its outline's nearest point
             if old.contains(qx, qy):
@@ -908,10 +918,11 @@ class Walker:
             else:
                 _, cx, cy = min(point_segment(qx, qy, *s) for s in old.segments)
                 was = old.height(cx, cy)
-            if abs(new.z - was) > EQUAL_H + (old.slope + new.floor.slope) * (tb - ta) * length:
+            slack = (old.slope + new.floor.slope) * (tb - ta) * math.hypot(dx, dy)
+            if abs(new.z - was) > EQUAL_H + slack:
                 self._note_change(was, new.z, run)
             if new.floor.piece != sample.floor.piece:
-                self._body_events(new.floor, sample, ex, ey, run)
+                self._body_events(new.floor, sample, px + leg[5] * dx, py + leg[5] * dy, run)
         return found
 
     def _walk_to(self, ax, ay, bx, by):
