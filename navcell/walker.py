@@ -263,11 +263,11 @@ class Walker:
         """The walker's whole state, for ``restore``: a search can try several moves from
         one place without placing the walker again."""
         return (self._gx, self._gy, self._z, self._cell, self._faces, self._objects,
-                self._floor, self._eye)
+                self._floor, self._eye, self._from_place)
 
     def restore(self, state):
         (self._gx, self._gy, self._z, self._cell, self._faces, self._objects, self._floor,
-         self._eye) = state
+         self._eye, self._from_place) = state
         self._safe = None
 
     def move(self, x, y, slide=True):

@@ -329,8 +329,11 @@ def test_placed_beside_a_curb_the_foot_is_on_it_as_soon_as_the_body_moves():
     b = ground().box(-2, 0, 2, 2, 0, 0.15)
     w = walker_on(b, (0, -0.03))
     assert w.position[2] == pytest.approx(0.0)
+    placed = w.snapshot()
     step = w.move(0.02, -0.06, slide=False)
     assert step.event == "fell" and step.z == pytest.approx(0.0)
+    w.restore(placed)           # the same move from the same state: the same answer
+    assert w.move(0.02, -0.06, slide=False).event == "fell"
 
 
 def test_a_wall_a_degree_off_vertical_blocks_only_where_it_is_in_the_band():
