@@ -497,7 +497,14 @@ class Walker:
 
     def _scan_point(self, px, py, dx, dy, ta, tb, held, run):
         """Rules 1, 3 and 7 continuously for t in [ta, tb] inside the current cell."""
-        for t0, t1, over in self._spans(px, py, dx, dy, ta, tb):
+        spans = self._spans(px, py, dx, dy, ta, tb)
+        unit = 1.0 / math.hypot(dx, dy)
+        for t0, t1, over in spans:
+            if t1 - t0 < unit and len(spans) > 1:
+                # a span shorter than a grid unit lies on a facet's outline, where the
+                # facet taken for it need not be over it (nor its plane right there): its
+                # ends are looked at by the spans either side
+                continue
             mx, my = px + (t0 + t1) / 2 * dx, py + (t0 + t1) / 2 * dy
             if self._floor is not None:
                 floor = self.cells.piece(self._floor.piece).facet_at(mx, my)

@@ -275,3 +275,16 @@ def test_cli_bakes_the_duplex_and_the_file_walks_through_its_door(duplex, tmp_pa
     walker.place(*LIVING_ROOM)
     walk_legs(walker, TO_THE_TERRACE)
     assert math.dist(walker.position[:2], TO_THE_TERRACE[-1]) < 0.01
+
+
+def test_the_paper_point_crosses_the_roof_parapet_chamfer_without_a_false_stop(duplex):
+    # the roof parapet's top has a chamfer 5 mm wide, cut into facets whose outlines the
+    # point's spans end on: a span of no length there took a facet not under it, and
+    # its plane, far off there, stopped the point for a "step" of 0.43 m over the roof
+    walker = navcell.Walker(navcell.build(duplex, navcell.Avatar.preset("paper")))
+    (x0, y0), (x1, y1) = (5.8963, -5.3946), (6.9932, -7.5851)
+    for t in (0.85, 0.9):
+        walker.place(x0, y0, 6.457)
+        target = (x0 + t * (x1 - x0), y0 + t * (y1 - y0))
+        step = walker.move(*target, slide=False)
+        assert step.event == "fell" and (step.x, step.y) == pytest.approx(target, abs=1e-6)
