@@ -743,7 +743,7 @@ class Walker:
                 stopped = self._across_jump(leg, held, since, base_r)
             if stopped is None and self._change_unsure(floor, sample, qx, qy,
                                                        (t - t_prev) * length):
-                self._body_events(sample.floor, sample, qx, qy, run)
+                self._body_events(sample.floor, sample, qx, qy, run)   # its flags alone
                 stopped = self._settle_change(leg, held, since, sample, run)
             elif stopped is None:
                 self._body_events(floor, sample, qx, qy, run)
