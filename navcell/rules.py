@@ -274,7 +274,7 @@ def distance(f, qx, qy, inside, segments):
         return f.distance(qx, qy)
     if inside:
         return 0.0
-    return min((point_segment(qx, qy, *s)[0] for s in segments), default=INF)
+    return shapes.distance_to(segments, qx, qy)
 
 
 def path_distance(f, ax, ay, qx, qy, inside, segments):

@@ -23,7 +23,7 @@ import math
 
 from . import rules
 from .arguments import walker_move, walker_place
-from .shapes import point_segment
+from .shapes import distance_to, point_segment
 from .traverse import MAX_CROSSINGS, UNRESOLVED, contains, crossing, exit_of
 
 EPS_H = 1e-9          # height noise: a face must rise more than this to take over the floor
@@ -741,12 +741,13 @@ class Walker:
                     start = self._start_sample_from(mark)
                     held = start.held or held
                 stopped = self._across_jump(leg, held, since, base_r)
-            if stopped is None and self._change_unsure(floor, sample, qx, qy,
-                                                       (t - t_prev) * length):
-                self._body_events(sample.floor, sample, qx, qy, run)   # its flags alone
-                stopped = self._settle_change(leg, held, since, sample, run)
-            elif stopped is None:
-                self._body_events(floor, sample, qx, qy, run)
+            if stopped is None:
+                self._body_flags(sample, run)
+                change = self._floor_change(floor, sample, qx, qy, (t - t_prev) * length)
+                if change is not None and change[1]:
+                    stopped = self._settle_change(leg, held, since, sample, run)
+                elif change is not None:
+                    self._note_change(change[0], sample.z, run)
             if stopped is not None:
                 t_stop, look = stopped
                 return self._pin(px, py, dx, dy, t_prev, t_stop, mark, z, floor, held,
@@ -869,14 +870,18 @@ class Walker:
     def _body_events(self, floor, sample, qx, qy, run):
         """Events of reaching a sample: crouching; a step or a fall where the following
         piece changes with a jump (walking a ramp, or across a patch, is neither)."""
-        if self._crouch and sample.free < self._clear:
-            run.flags.add("crouched")
-        if sample.teleported:
-            run.flags.add("teleported")
+        self._body_flags(sample, run)
         new = sample.floor
         if new is None or floor is None or new.piece == floor.piece:
             return
         self._note_change(self._floor_was(floor, qx, qy), sample.z, run)
+
+    def _body_flags(self, sample, run):
+        """The events a sample says of itself: crouching, teleporting."""
+        if self._crouch and sample.free < self._clear:
+            run.flags.add("crouched")
+        if sample.teleported:
+            run.flags.add("teleported")
 
     def _floor_was(self, floor, qx, qy):
         """The old floor's height at q: under the foot if still over it, else at its edge."""
@@ -885,20 +890,22 @@ class Walker:
             was = min(was + floor.slope * self._foot, floor.zmax)
         return was
 
-    def _change_unsure(self, floor, sample, qx, qy, distance):
-        """Whether the floor piece changed between two looks ``distance`` (grid units)
-        apart with a jump the two floors' slopes could make over that distance: a crease
-        (the floor going on at another slope) or a small step or fall, which looks nearer
-        together tell apart."""
+    def _floor_change(self, floor, sample, qx, qy, distance):
+        """None where the floor piece is the same at two looks ``distance`` (grid units)
+        apart; else (the old floor's height at q, whether the jump is unsure): within what
+        the two floors' slopes could make over that distance, a crease (the floor going on
+        at another slope) or a small step or fall, which looks nearer together tell
+        apart."""
         new = sample.floor
         if new is None or floor is None or new.piece == floor.piece:
-            return False
-        jump = abs(sample.z - self._floor_was(floor, qx, qy))
-        return EQUAL_H < jump <= EQUAL_H + (floor.slope + new.slope) * distance
+            return None
+        was = self._floor_was(floor, qx, qy)
+        jump = abs(sample.z - was)
+        return was, EQUAL_H < jump <= EQUAL_H + (floor.slope + new.slope) * distance
 
     def _settle_change(self, leg, held, since, sample, run):
         """Between the free looks of ``leg`` (see _look_between), on its floor and then on
-        another piece (``sample``), where the jump is unsure (_change_unsure): looks
+        another piece (``sample``), where the jump is unsure (_floor_change): looks
         toward where the piece changes, and notes a step or a fall on ``run`` if the floor
         jumps there (RULES.md rule 1) by more than its slopes make of the looks' distance.
         (time, sample) of a look on the way that is stopped (the sample None where the
@@ -1341,7 +1348,7 @@ class Walker:
             if max(x0 - qx, qx - x1, y0 - qy, qy - y1) - r >= room:
                 continue                       # too far to matter, whatever it is
             if f is floor:
-                room = min(room, _outline_gap(segments, qx, qy) - foot)
+                room = min(room, distance_to(segments, qx, qy) - foot)
                 continue
             if f.vertical:
                 low, high = f.zmin, f.zmax
@@ -1406,16 +1413,12 @@ def _near_segments(f, registered):
     return tuple(f.segments[k] for k in registered)
 
 
-def _outline_gap(segments, qx, qy):
-    return min((point_segment(qx, qy, *s)[0] for s in segments), default=math.inf)
-
-
 def _part_gap(f, segments, by_box, qx, qy):
     if f.vertical:
         return f.distance(qx, qy)
     if by_box and f.contains(qx, qy):
         return 0.0
-    return _outline_gap(segments, qx, qy)
+    return distance_to(segments, qx, qy)
 
 
 def _first_in_band(h0, hd, zmin, zmax, f0, fd, knee, clear, ta, tb):
