@@ -176,7 +176,7 @@ class CellsBase:
         """The NearIndex of every facet (made on first use)."""
         if self._index is None:
             size = max(2.0 * self.avatar.radius, INDEX_BUCKET) * self.grid.scale
-            self._index = NearIndex(self.pieces, size, self.facet)
+            self._index = NearIndex(self.pieces, size, self.facet_table().heights())
         return self._index
 
     def steep_over(self, cell):

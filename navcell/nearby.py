@@ -19,22 +19,29 @@ class NearIndex:
     the segment's position in the facet's ``segments``, or -1 for a vertical facet's
     footprint and for a steep facet whose box covers the bucket. Each entry keeps its
     segment (a box for a steep facet's), so a question is answered by exact distances,
-    over arrays."""
+    over arrays. ``heights``: per facet, the least and greatest height it reaches and
+    its floor slope (|n_z| of a walkable facet, else -1), so that a question for a band
+    of heights leaves the others out before it looks at their distances."""
 
-    def __init__(self, pieces, size, facet):
+    def __init__(self, pieces, size, heights):
         self.size = float(size)
-        self._facet = facet           # facet id -> record
         # bucket (i, j) -> (start, end) of its entries, which are sorted by bucket
         self.buckets, self._facets, self._parts, self._shape, self._by_box = \
             _bucket(pieces, self.size)
+        self._zmin, self._zmax, self._floor_nz = (v[self._facets] for v in heights)
         self._part_span = int(self._parts.max()) + 2 if len(self._parts) else 1
 
-    def around(self, qx, qy, reach):
+    def around(self, qx, qy, reach, lo=-math.inf, hi=math.inf, min_nz=math.inf):
         """{facet index: its parts (as registered), ascending} of the parts that lie
-        within ``reach`` of q (a steep facet's box: within reach along x and y)."""
+        within ``reach`` of q (a steep facet's box: within reach along x and y), of the
+        facets that reach into the heights (lo, hi) or are floors at least as level as
+        ``min_nz``."""
         rows = self._rows_near(qx, qy, reach)
         if len(rows) == 0:
             return {}
+        wanted = ((self._zmax[rows] > lo) & (self._zmin[rows] < hi)) | \
+            (self._floor_nz[rows] >= min_nz)
+        rows = rows[wanted]
         ax, ay, ex, ey, inverse = self._shape[rows].T
         dx, dy = qx - ax, qy - ay
         u = np.minimum(np.maximum((dx * ex + dy * ey) * inverse, 0.0), 1.0)

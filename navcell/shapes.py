@@ -213,6 +213,16 @@ class FacetTable:
         self.wall_segments = list(map(tuple, np.column_stack([
             along[:, 0], z[:, 0], along[:, 1], z[:, 1]]).tolist()))
 
+    def heights(self):
+        """Per facet as numpy arrays, as its record has them: the least and greatest
+        height it reaches, and |n_z| for a walkable facet (-1 for the others)."""
+        kind = np.frombuffer(self.kind, dtype=np.int64)
+        vertical = kind == VERTICAL
+        zmin, zmax = (np.where(vertical, np.frombuffer(wall), np.frombuffer(flat))
+                      for wall, flat in ((self.wall_zmin, self.zmin),
+                                         (self.wall_zmax, self.zmax)))
+        return zmin, zmax, np.where(kind == WALKABLE, np.frombuffer(self.nz), -1.0)
+
     def record(self, f):
         """The record of facet f."""
         first, end = self.start[f], self.start[f + 1]

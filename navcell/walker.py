@@ -1058,15 +1058,13 @@ class Walker:
             lo = key[3] * NEAR_SLICE + self._knee - self._tilt
             hi = (key[3] + 1) * NEAR_SLICE + 2.0 * self._step + self._clear + self._tilt
             facet = self.cells.facet
-            around = self.cells.index().around(cx, cy, reach)
+            around = self.cells.index().around(cx, cy, reach, lo, hi, self._min_nz)
             if level and len(around) > CROWDED:
                 self._near_cache[key] = False
                 return None
             found = []
             for fid, parts in around.items():
                 f = facet(fid)
-                if (f.zmax <= lo or f.zmin >= hi) and not self._is_floor(f):
-                    continue
                 found.append((f, _near_segments(f, parts), -1 in parts and not f.vertical))
             found.sort(key=lambda e: (e[0].face, e[0].index))
             found = self._near_cache[key] = tuple(zip(*found)) if found else ((), (), ())
