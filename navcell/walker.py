@@ -704,8 +704,13 @@ class Walker:
                 start = self._start_sample_from(mark)
                 held = start.held
             if start is not None and start.floor is not None and \
-                    start.floor.piece != floor.piece:
-                self._body_events(floor, start, px, py, run)
+                    start.floor.index != floor.index:
+                # place stood the feet on the facet under the axis, a move stands them on
+                # what the foot reaches (rule 5): where that is another facet, even of the
+                # same piece (two slopes meeting under the foot), a step or a fall from
+                # the old facet's own height under the foot
+                self._body_flags(start, run)
+                self._note_change(self._foot_height(floor, px, py, z), start.z, run)
                 z, floor = start.z, start.floor
         base_r = start.base_r if start is not None else \
             self._base_r[1] if self._base_r and self._base_r[0] == self._standing() else None
@@ -889,6 +894,16 @@ class Walker:
         if floor.contains(qx, qy):
             was = min(was + floor.slope * self._foot, floor.zmax)
         return was
+
+    def _foot_height(self, floor, qx, qy, z):
+        """The highest that ``floor`` reaches under the foot at q, coming from height z
+        (rule 5), or z where it reaches nothing there."""
+        for f, segments, inside in self._body_parts(qx, qy, z):
+            if f is floor:
+                heights = rules.flat_range(f, qx, qy, self._foot, segments, inside)
+                if heights is not None:
+                    return min(heights[1], z + self._step)
+        return z
 
     def _floor_change(self, floor, sample, qx, qy, distance):
         """None where the floor piece is the same at two looks ``distance`` (grid units)

@@ -336,6 +336,18 @@ def test_placed_beside_a_curb_the_foot_is_on_it_as_soon_as_the_body_moves():
     assert w.move(0.02, -0.06, slide=False).event == "fell"
 
 
+def test_placed_beside_a_crease_the_foot_steps_up_the_slope_as_soon_as_the_body_moves():
+    # placed 3 cm short of where a floor goes on up a 1:2 ramp, the feet are on the floor
+    # under the axis; the foot (5 cm) reaches 2 cm up the ramp, 1 cm higher, so the body
+    # steps up as it moves, as beside a curb, though floor and ramp are one surface
+    b = SceneBuilder().floor(-5, -2, 0, 2)
+    b.face((0, -2, 0), (2, -2, 1), (2, 2, 1), (0, 2, 0))
+    w = walker_on(b, (-0.03, 0))
+    assert w.position[2] == pytest.approx(0.0)
+    step = w.move(-0.03, 0.02, slide=False)
+    assert step.event == "stepped" and step.z == pytest.approx(0.01, abs=1e-4)
+
+
 def test_a_wall_a_degree_off_vertical_blocks_only_where_it_is_in_the_band():
     # a triangle leaning 1 degree, rising from the ground at y = -1 to 4 m at y = 1, beside
     # a slab 1 m up: within the radius of the walk from y = -0.9 to -0.7 it stays under the
