@@ -732,7 +732,7 @@ def _judge_samples(samples, parts, avatar, grid):
         # the floors that may raise the band, where something may be in it
         near = np.zeros(len(samples), dtype=bool)
         near[pairs.sample] = True
-        floors = np.flatnonzero(raising & ~obstacle)
+        floors = np.flatnonzero(raising)
         rise = float(parts.rise(grid.s)[floors].max()) if len(floors) else 0.0
         raised = _pairs(samples, parts, grid, r, floors, near,
                         (1e-6, avatar.step_height + rise))

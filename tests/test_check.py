@@ -137,6 +137,25 @@ def test_bad_check_arguments_say_what():
         navcell.check(cells, (0, 0, 0), headroom=-1)
 
 
+def test_the_next_tread_within_the_radius_lifts_the_band_into_a_low_slab():
+    # a slab 1.75 m over tread 5 reaches down over tread 4: a body on tread 4 within its
+    # radius of tread 5 has its band from there (rule 4's b_r), and its head in the slab,
+    # though tread 5 is in the band of a body on the ground (a part both in the way of
+    # some samples and lifting the band of others): the flight is closed above tread 4
+    b = ground().stairs(0, -0.6, 1.2, 10, 0.17, 0.28)
+    b.box(0.84, -1, 1.12, 1, 0.85 + 1.75, 2.8, bottom=True)
+    cells = navcell.build(b.mesh())
+    walker = navcell.Walker(cells)
+    walker.place(-1, 0, 0)
+    assert walker.move(2.7, 0, slide=False).event == "blocked"
+    assert walker.position[2] == pytest.approx(0.68)
+    reach = navcell.reachable(cells, (-1, 0, 0), ADULT, spacing=0.05)
+    x, _, z = reach.positions().T
+    on_tread_4 = np.abs(z - 0.68) < 1e-6
+    assert on_tread_4.any() and x[on_tread_4].max() <= 1.12 - ADULT.radius + 1e-6
+    assert not (z > 0.7).any()
+
+
 def courtyard(roof=False):
     """Rooms round a courtyard, and galleries over its edge that no stair reaches; if
     asked, all of it under a roof."""
