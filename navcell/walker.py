@@ -1368,9 +1368,14 @@ class Walker:
             else:
                 low, high = rules.height_bounds(f, qx, qy, r + reach)
             if high > band_lo and low < band_hi:
-                room = min(room, _part_gap(f, segments, by_box, qx, qy) - r)
+                gap = r
             elif self._is_floor(f) and high > floor_lo and low < band_hi:
-                room = min(room, _part_gap(f, segments, by_box, qx, qy) - foot)
+                gap = foot
+            else:
+                continue
+            # a steep facet registered by its box may have q over it
+            inside = by_box and f.contains(qx, qy)
+            room = min(room, rules.distance(f, qx, qy, inside, segments) - gap)
             if room <= 0:
                 return 0.0
         return room
@@ -1424,14 +1429,6 @@ def _near_segments(f, registered):
     if -1 in registered:
         return f.segments
     return tuple(f.segments[k] for k in registered)
-
-
-def _part_gap(f, segments, by_box, qx, qy):
-    if f.vertical:
-        return f.distance(qx, qy)
-    if by_box and f.contains(qx, qy):
-        return 0.0
-    return distance_to(segments, qx, qy)
 
 
 def _first_in_band(h0, hd, zmin, zmax, f0, fd, knee, clear, ta, tb):
