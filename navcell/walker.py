@@ -291,6 +291,10 @@ class Walker:
             return fast
         run = _Run()
         leg = (self._gx, self._gy, tx, ty)
+        # crouched where it stands (rule 7), the body is crouched on the first stretch of
+        # any move from there, before the next look
+        crouched = self._eye < self.avatar.eye_height
+        start = (self._gx, self._gy)
         stop = self._advance(tx, ty, run)
         first = stop
         slides = 0
@@ -323,6 +327,8 @@ class Walker:
             slides += 1
         if first is not None:
             return self._result("blocked", first.facet, run.crossed, first.why)
+        if crouched and (self._gx, self._gy) != start:
+            run.flags.add("crouched")
         for event in ("crouched", "teleported", "fell", "stepped"):
             if event in run.flags:
                 return self._result(event, None, run.crossed)

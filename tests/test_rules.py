@@ -348,6 +348,17 @@ def test_placed_beside_a_crease_the_foot_steps_up_the_slope_as_soon_as_the_body_
     assert step.event == "stepped" and step.z == pytest.approx(0.01, abs=1e-4)
 
 
+def test_a_move_out_from_under_a_beam_edge_is_crouched_from_its_start():
+    # 15 cm from the edge of a beam 1.7 m up the adult's rounded head is under it, 5 cm
+    # lower than its clearance (rule 7): a move out crouches on its first 5 cm, before
+    # the body is looked at again, and ends upright
+    b = ground().box(-1, -1, 0, 1, 1.7, 1.9, bottom=True)
+    w = walker_on(b, (0.15, 0), avatar=navcell.Avatar.preset("adult"))
+    assert w.place(0.15, 0).eye == pytest.approx(1.6 - 0.05, abs=1e-6)
+    step = w.move(0.27, 0, slide=False)
+    assert step.event == "crouched" and step.eye == 1.6
+
+
 def test_a_wall_a_degree_off_vertical_blocks_only_where_it_is_in_the_band():
     # a triangle leaning 1 degree, rising from the ground at y = -1 to 4 m at y = 1, beside
     # a slab 1 m up: within the radius of the walk from y = -0.9 to -0.7 it stays under the
