@@ -35,6 +35,9 @@ class Facet:
         return self.z0 + self.gx * (x - self.x0) + self.gy * (y - self.y0)
 
     def contains(self, x, y):
+        x0, y0, x1, y1 = self.box       # off its box a point is off the outline
+        if x < x0 or x > x1 or y < y0 or y > y1:
+            return False
         return inside(self.segments, x, y)
 
 

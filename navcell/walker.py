@@ -1260,6 +1260,12 @@ class Walker:
         high = base_r + self._clear
         free, blocker, inside_of = math.inf, None, {}
         for f, segments, inside in parts:
+            # every height a facet leaves is at least its lowest over b_r: one that cannot
+            # lower the least free height found, nor block, needs no look (the railing on
+            # the slab over a stair, above the slab's edge that crouches the body)
+            least = f.zmin - base_r
+            if least >= free and least >= self._block:
+                continue
             g = math.inf
             if f.vertical:
                 reaches = f.zmax > low and f.zmin < high
