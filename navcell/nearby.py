@@ -25,7 +25,7 @@ class NearIndex:
 
     def __init__(self, pieces, size, heights):
         self.size = float(size)
-        # bucket (i, j) -> (start, end) of its entries, which are sorted by bucket
+        # the buckets, and the entries of each (sorted by bucket)
         self.buckets, self._facets, self._parts, self._shape, self._by_box = \
             _bucket(pieces, self.size)
         self._zmin, self._zmax, self._floor_nz = (v[self._facets] for v in heights)
@@ -68,37 +68,56 @@ class NearIndex:
         """The entries of the buckets that may hold a part within ``reach`` of q."""
         size = self.size
         pad = reach + size / 2          # registration samples lie up to size/2 apart
-        j0, j1 = math.floor((qy - pad) / size), math.floor((qy + pad) / size)
-        buckets = self.buckets
-        ranges = []
-        for i in range(math.floor((qx - pad) / size), math.floor((qx + pad) / size) + 1):
-            # buckets are sorted by (i, j): one run of entries per column of buckets
-            spans = [span for span in (buckets.get((i, j)) for j in range(j0, j1 + 1))
-                     if span is not None]
-            if spans:
-                ranges.append(np.arange(spans[0][0], spans[-1][1]))
-        return np.concatenate(ranges) if ranges else np.zeros(0, dtype=np.int64)
+        runs = self.buckets.column_runs(
+            math.floor((qx - pad) / size), math.floor((qx + pad) / size),
+            math.floor((qy - pad) / size), math.floor((qy + pad) / size))
+        if not runs:
+            return np.zeros(0, dtype=np.int64)
+        return np.concatenate([np.arange(a, b) for a, b in runs])
 
     def facets_in_box(self, x0, y0, x1, y1):
         """Indices of the facets registered in the buckets a box meets."""
         size = self.size
-        i0, i1 = math.floor(x0 / size), math.floor(x1 / size)
-        j0, j1 = math.floor(y0 / size), math.floor(y1 / size)
         found = set()
-        if (i1 - i0 + 1) * (j1 - j0 + 1) > len(self.buckets):
-            # a box bigger than the scene (the empty margin's cells): look at every bucket
-            spans = [span for (i, j), span in self.buckets.items()
-                     if i0 <= i <= i1 and j0 <= j <= j1]
-        else:
-            spans = [span for span in (self.buckets.get((i, j)) for i in range(i0, i1 + 1)
-                                       for j in range(j0, j1 + 1)) if span is not None]
-        for a, b in spans:
+        for a, b in self.buckets.column_runs(math.floor(x0 / size), math.floor(x1 / size),
+                                             math.floor(y0 / size), math.floor(y1 / size)):
             found.update(self._facets[a:b].tolist())
         return found
 
 
+class Buckets:
+    """The buckets (i, j) that hold entries, sorted by (i, j), with the run of entries of
+    each (``starts``, ``ends``): one int64 key per bucket, found by binary search, so that
+    a scene of millions of buckets makes no Python object per bucket."""
+
+    def __init__(self, i, j, starts, ends):
+        self.i0 = int(i.min()) if len(i) else 0
+        self.i1 = int(i.max()) if len(i) else -1
+        self.j0 = int(j.min()) if len(j) else 0
+        self.j1 = int(j.max()) if len(j) else -1
+        self.span = self.j1 - self.j0 + 1
+        self.key = (i - self.i0) * self.span + (j - self.j0)     # ascending, as (i, j)
+        self.starts, self.ends = starts, ends
+
+    def __len__(self):
+        return len(self.key)
+
+    def column_runs(self, i_lo, i_hi, j_lo, j_hi):
+        """[(start, end)] of the entries of the buckets i_lo..i_hi x j_lo..j_hi: one run
+        per column of buckets that holds any (entries are sorted by bucket)."""
+        i_lo, i_hi = max(i_lo, self.i0), min(i_hi, self.i1)
+        j_lo, j_hi = max(j_lo, self.j0), min(j_hi, self.j1)
+        if i_lo > i_hi or j_lo > j_hi:
+            return []
+        column = (np.arange(i_lo, i_hi + 1) - self.i0) * self.span
+        lo = np.searchsorted(self.key, column + (j_lo - self.j0), side="left")
+        hi = np.searchsorted(self.key, column + (j_hi - self.j0), side="right")
+        met = hi > lo
+        return list(zip(self.starts[lo[met]].tolist(), self.ends[hi[met] - 1].tolist()))
+
+
 def _bucket(pieces, size):
-    """({(i, j): (start, end)}, facets, parts): the entries of each bucket, facet and
+    """(Buckets, facets, parts): the entries of each bucket, facet and
     part (segment position in the facet, or -1), as arrays of ints."""
     facet = pieces.edge_facet()
     a, b = pieces.vertex_xy[pieces.edge[:, 0]], pieces.vertex_xy[pieces.edge[:, 1]]
@@ -154,7 +173,6 @@ def _bucket(pieces, size):
         if len(table) else np.zeros(0, bool)
     starts = np.flatnonzero(cell)
     ends = np.append(starts[1:], len(table))
-    keys = zip(table[starts, 0].tolist(), table[starts, 1].tolist())
-    buckets = dict(zip(keys, zip(starts.tolist(), ends.tolist())))
+    buckets = Buckets(table[starts, 0], table[starts, 1], starts, ends)
     entry = table[:, 2]
     return buckets, facet[entry], rows[entry], shape[entry], by_box[entry]
