@@ -1098,9 +1098,11 @@ def regions_of(reach, rows, values=None, fold=None):
         a.append(owner[ok])
         b.append(member[cand[ok]])
     label = _components(len(rows), np.concatenate(a), np.concatenate(b))
+    # each patch's rows, ascending, in the order of its label: one sort, not a pass a patch
+    order = np.argsort(label, kind="stable")
+    bounds = np.flatnonzero(np.diff(label[order])) + 1
     found = []
-    for lab in np.unique(label).tolist():
-        mine = rows[label == lab]
+    for mine in np.split(rows[order], bounds):
         faces = sorted(set(reach.cells.pieces.face[
             reach.cells.pieces.face_start[np.unique(s.facet[mine])]].tolist()))
         value = math.nan if fold is None else float(fold(values[mine]))
