@@ -99,9 +99,6 @@ class Buckets:
         self.key = (i - self.i0) * self.span + (j - self.j0)     # ascending, as (i, j)
         self.starts, self.ends = starts, ends
 
-    def __len__(self):
-        return len(self.key)
-
     def column_runs(self, i_lo, i_hi, j_lo, j_hi):
         """[(start, end)] of the entries of the buckets i_lo..i_hi x j_lo..j_hi: one run
         per column of buckets that holds any (entries are sorted by bucket)."""
