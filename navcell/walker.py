@@ -716,7 +716,7 @@ class Walker:
                 # same piece (two slopes meeting under the foot), a step or a fall from
                 # the old facet's own height under the foot
                 self._body_flags(start, run)
-                self._note_change(self._foot_height(floor, px, py, z), start.z, run)
+                self._note_change(self._floor_was(floor, px, py), start.z, run)
                 z, floor = start.z, start.floor
         base_r = start.base_r if start is not None else \
             self._base_r[1] if self._base_r and self._base_r[0] == self._standing() else None
@@ -895,21 +895,14 @@ class Walker:
             run.flags.add("teleported")
 
     def _floor_was(self, floor, qx, qy):
-        """The old floor's height at q: under the foot if still over it, else at its edge."""
+        """The old floor's height at q: the highest it reaches under the foot (rule 5), or
+        with the foot past its edge its plane's there (held to the heights it has)."""
         was = floor.height(qx, qy)
-        if floor.contains(qx, qy):
-            was = min(was + floor.slope * self._foot, floor.zmax)
-        return was
-
-    def _foot_height(self, floor, qx, qy, z):
-        """The highest that ``floor`` reaches under the foot at q, coming from height z
-        (rule 5), or z where it reaches nothing there."""
-        for f, segments, inside in self._body_parts(qx, qy, z):
+        for f, segments, inside in self._body_parts(qx, qy, was):
             if f is floor:
                 heights = rules.flat_range(f, qx, qy, self._foot, segments, inside)
-                if heights is not None:
-                    return min(heights[1], z + self._step)
-        return z
+                return was if heights is None else heights[1]
+        return was
 
     def _floor_change(self, floor, sample, qx, qy, distance):
         """None where the floor piece is the same at two looks ``distance`` (grid units)
