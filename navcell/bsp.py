@@ -108,6 +108,7 @@ class Partition:
         """Split every leaf until no piece waits (the full build), then bound cell sizes."""
         self.descend(*self.take(), choose=self.choose_full, progress=progress)
         bound_cell_lines(self.lines, self.tree, self.tree.leaves())
+        self.tree.trim()
 
     def choose_full(self, seg, u0, u1, node):
         return choose_splitters(self.lines.abc, self.seg_line, self.seg_p, self.seg_q, seg,
@@ -375,6 +376,10 @@ class Growing:
     def data(self):
         return self._data[:self.size]
 
+    def trim(self):
+        """Let go of the room kept for growing (up to as much again as it holds)."""
+        self._data = self._data[:self.size].copy()
+
 
 class BspTree:
     """The BSP tree: per node a split line and children, and the node's convex CCW
@@ -391,6 +396,12 @@ class BspTree:
         self.y = Growing(np.float64, ys)
         self.edge_line = Growing(np.int64, lines)
         self.bound = Growing(bool, [False])        # split by the cell-size bound, not a face
+
+    def trim(self):
+        """Keep no room for growing: a full tree grows again only by edits."""
+        for store in (self.line, self.positive, self.negative, self.start, self.count,
+                      self.x, self.y, self.edge_line, self.bound):
+            store.trim()
 
     def polygons(self, nodes):
         """(counts, x, y, edge lines) of the nodes' polygons, concatenated."""
