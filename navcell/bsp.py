@@ -271,9 +271,10 @@ def grouped_running_max(values, group_id):
 
 def face_edges(pieces, ids=None):
     """The snapped outline segments of walkable pieces, and one segment for each vertical
-    piece, of the pieces ``ids`` (default all); steep pieces have none (pieces.py)."""
+    piece, of the pieces ``ids`` (default all); steep and loose pieces have none
+    (pieces.py)."""
     ids = np.arange(len(pieces)) if ids is None else np.asarray(ids, dtype=np.int64)
-    piece, a, b = pieces.outline(ids[pieces.walkable[ids]])
+    piece, a, b = pieces.outline(ids[pieces.in_cells[ids]])
     snapped = pieces.vertex_snapped
     vp, vq, vpiece = vertical_segments(pieces, ids[pieces.vertical[ids]])
     p = np.concatenate([snapped[a], vp])

@@ -16,7 +16,7 @@ from .bsp import Partition
 from .geometry import ROOT_MARGIN, float_array, int_array
 from .halfedge import Topology, face_edge_refs
 from .nearby import NearIndex
-from .pieces import STEEP, WALKABLE
+from .pieces import WALKABLE
 from .shapes import FacetTable, distance_to, inside, make_piece
 from .traverse import crossing, faces_over
 
@@ -89,7 +89,7 @@ class CellsBase:
         self._piece_objects = {}
         self._facet_objects = {}
         self._facet_table = None
-        self._steep = {}
+        self._indexed = {}
         self._index = None
 
     def record(self, cell):
@@ -179,23 +179,23 @@ class CellsBase:
             self._index = NearIndex(self.pieces, size, self.facet_table().heights())
         return self._index
 
-    def steep_over(self, cell):
-        """The steep facets whose outlines meet the cell's box (they are not in the cells:
-        pieces.py), in scene-face order."""
-        found = self._steep.get(cell)
+    def indexed_over(self, cell):
+        """The facets out of the cells (steep ones, and loose walkable ones: pieces.py)
+        whose boxes meet the cell's box, in scene-face order."""
+        found = self._indexed.get(cell)
         if found is None:
             outline = self.outline(cell)
             x0, x1 = min(outline.xs), max(outline.xs)
             y0, y1 = min(outline.ys), max(outline.ys)
-            steep = self.pieces.kind == STEEP
+            indexed = self.pieces.indexed
             found = []
             for f in self.index().facets_in_box(x0, y0, x1, y1):
-                if steep[f]:
+                if indexed[f]:
                     rec = self.facet(f)
                     bx0, by0, bx1, by1 = rec.box
                     if bx0 <= x1 and bx1 >= x0 and by0 <= y1 and by1 >= y0:
                         found.append(rec)
-            found = self._steep[cell] = tuple(sorted(found, key=_face_order))
+            found = self._indexed[cell] = tuple(sorted(found, key=_face_order))
         return found
 
     def face_at(self, facet, gx, gy):
@@ -209,10 +209,12 @@ class CellsBase:
     def surfaces_at(self, x, y):
         """[(face_index, z), ...] of walkable faces over (x, y), z ascending."""
         gx, gy = self.grid.to_grid(float(x), float(y))
-        _, over = self.faces_at(gx, gy)
+        cell, over = self.faces_at(gx, gy)
+        facets = [self.piece(p).facet_at(gx, gy) for p in over]
+        if cell >= 0:
+            facets += [f for f in self.indexed_over(cell) if f.contains(gx, gy)]
         found = {}
-        for p in over:
-            facet = self.piece(p).facet_at(gx, gy)
+        for facet in facets:
             if facet.walkable:
                 z = facet.height(gx, gy)
                 face = self.face_at(facet.index, gx, gy)

@@ -88,6 +88,8 @@ FIELDS = {
     "facet_edge": Field("int32", "facet_edges", (2,), index_of="vertices", since=2),
     "facet_plane": Field("float64", "facets", (4,), since=2),
     "facet_kind": Field("int8", "facets", since=2),
+    # version 3: small walkable pieces may stay out of the cells
+    "piece_loose": Field("bool", "pieces", since=3),
     "halfedge_origin": Field("int32", "halfedges", index_of="cell_vertices"),
     "halfedge_twin": Field("int32", "halfedges", index_of="halfedges", nullable=True),
     "halfedge_edge": Field("int32", "halfedges", index_of="edges"),
@@ -335,6 +337,15 @@ def _facets_are_planes_of_one_kind_per_piece(r):
         raise Invalid("facet_kind", "mixes kinds in one piece")
     if ((np.diff(starts) > 1) & (first != WALKABLE)).any():
         raise Invalid("piece_facet_start", "joins facets that are not walkable")
+
+
+@check(since=3)
+def _loose_pieces_are_walkable_and_in_no_cell(r):
+    loose = r.a["piece_loose"]
+    if (loose & (r.a["facet_kind"][r.a["piece_facet_start"][:-1]] != WALKABLE)).any():
+        raise Invalid("piece_loose", "marks a piece that is not walkable loose")
+    if loose[r.a["edge_refs"]].any():
+        raise Invalid("edge_refs", "names a loose piece, which no cell edge carries")
 
 
 def _newell(starts, corners):

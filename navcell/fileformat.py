@@ -29,7 +29,7 @@ from .pieces import STEEP, VERTICAL, WALKABLE, Pieces
 from .scene import Avatar, SceneMesh, checked_objects
 
 FORMAT = "navcell"
-VERSION = 2
+VERSION = 3
 SUFFIXES = {".navcell.npz": "npz", ".navcell.json": "json"}
 MAX_META = 1 << 26       # bytes of the meta JSON in an .npz
 # the arrays of an .npz may take at most this many times the file's size: numpy's deflate
@@ -151,7 +151,7 @@ def _to_record(cells):
         "piece_facet_start": pieces.piece_start, "facet_face_start": pieces.face_start,
         "facet_face": pieces.face, "facet_edge_start": pieces.edge_start,
         "facet_edge": new_index[pieces.edge], "facet_plane": pieces.plane,
-        "facet_kind": pieces.kind,
+        "facet_kind": pieces.kind, "piece_loose": pieces.loose,
         "halfedge_origin": topo.origin, "halfedge_twin": topo.twin,
         "halfedge_edge": topo.edge,
         "cell_start": topo.cell_start, "edge_line": topo.edge_line,
@@ -342,7 +342,9 @@ def _structure(settings, version, arrays, counts):
     a = arrays
     scene = SceneMesh._checked_parts(a["vertices"], a["polygon_start"], a["polygon_vertex"],
                                      a["object_ids"], settings.objects)
-    pieces = (_pieces_v2 if version >= 2 else _pieces_v1)(a, scene.vertices, grid)
+    # before version 3 every walkable piece was in the cells
+    loose = a["piece_loose"] if version >= 3 else np.zeros(counts["pieces"], dtype=bool)
+    pieces = (_pieces_v2 if version >= 2 else _pieces_v1)(a, scene.vertices, grid, loose)
     topology = Topology(origin=a["halfedge_origin"], twin=a["halfedge_twin"],
                         edge=a["halfedge_edge"], cell_start=a["cell_start"],
                         edge_line=a["edge_line"], vertex_xy=a["vertex_xy"])
@@ -354,14 +356,14 @@ def _structure(settings, version, arrays, counts):
                          build_seconds=settings.build_seconds)
 
 
-def _pieces_v2(a, vertices, grid):
-    """The Pieces of a version 2 file: facets grouped into pieces (docs/FORMAT.md)."""
+def _pieces_v2(a, vertices, grid, loose):
+    """The Pieces of a version 2 or 3 file: facets grouped into pieces (docs/FORMAT.md)."""
     return Pieces(*(a[name].astype(np.int64) for name in (
         "piece_facet_start", "facet_face_start", "facet_face", "facet_edge_start",
-        "facet_edge")), a["facet_plane"], a["facet_kind"], vertices, grid)
+        "facet_edge")), a["facet_plane"], a["facet_kind"], vertices, grid, loose)
 
 
-def _pieces_v1(a, vertices, grid):
+def _pieces_v1(a, vertices, grid, loose):
     """The Pieces of a version 1 file: every piece one planar ring, one facet. Its
     structure's cells also toggle steep pieces, which walk as they did then."""
     starts = a["piece_start"].astype(np.int64)
@@ -383,4 +385,4 @@ def _pieces_v1(a, vertices, grid):
     plane = np.column_stack([normal, (normal * centre).sum(axis=1)])
     ones = np.arange(count + 1, dtype=np.int64)
     return Pieces(ones, ones, a["piece_face"].astype(np.int64), starts,
-                  np.column_stack([ring, ring[nxt]]), plane, kind, vertices, grid)
+                  np.column_stack([ring, ring[nxt]]), plane, kind, vertices, grid, loose)

@@ -334,10 +334,10 @@ class IncrementalCells(CellsBase):
         return cell, frozenset(found)
 
     def _boxes(self):
-        """Bounding boxes of the walkable pieces (lo, hi, piece ids), snapped."""
+        """Bounding boxes of the walkable pieces in the cells (lo, hi, piece ids), snapped."""
         if self._flat_boxes is None:
             pieces = self.pieces
-            ids = np.flatnonzero(pieces.walkable)
+            ids = np.flatnonzero(pieces.in_cells)
             piece, a, b = pieces.outline(ids)
             snapped = pieces.vertex_snapped
             lo = np.full((len(pieces), 2), np.inf)

@@ -2,8 +2,8 @@
 
 The cell structure says which pieces lie over a point; the body also needs what lies
 within its radius. Every facet's outline (a vertical facet's segment) is bucketed on a grid
-of squares, and every steep facet's whole box (steep facets are not in the cells), so a
-question about a disk looks at the few facets around it, whatever the scene's size.
+of squares, and the whole box of every facet the cells leave out (steep and loose ones), so
+a question about a disk looks at the few facets around it, whatever the scene's size.
 """
 
 import math
@@ -11,14 +11,14 @@ import math
 import numpy as np
 
 from .geometry import lex_order
-from .pieces import STEEP, VERTICAL
+from .pieces import VERTICAL
 
 
 class NearIndex:
     """Buckets ``size`` grid units across, each listing (facet, part) entries: the part is
     the segment's position in the facet's ``segments``, or -1 for a vertical facet's
-    footprint and for a steep facet whose box covers the bucket. Each entry keeps its
-    segment (a box for a steep facet's), so a question is answered by exact distances,
+    footprint and for a facet out of the cells whose box covers the bucket. Each entry keeps its
+    segment (a box for a facet out of the cells), so a question is answered by exact distances,
     over arrays. ``heights``: per facet, the least and greatest height it reaches and
     its floor slope (|n_z| of a walkable facet, else -1), so that a question for a band
     of heights leaves the others out before it looks at their distances."""
@@ -33,7 +33,7 @@ class NearIndex:
 
     def around(self, qx, qy, reach, lo=-math.inf, hi=math.inf, min_nz=math.inf):
         """{facet index: its parts (as registered), ascending} of the parts that lie
-        within ``reach`` of q (a steep facet's box: within reach along x and y), of the
+        within ``reach`` of q (a boxed facet's box: within reach along x and y), of the
         facets that reach into the heights (lo, hi) or are floors at least as level as
         ``min_nz``."""
         rows = self._rows_near(qx, qy, reach)
@@ -144,22 +144,23 @@ def _bucket(pieces, size):
     inverse = np.divide(1.0, length2, out=np.zeros(len(length2)), where=length2 > 0)
     shape = np.column_stack([a, along, inverse])
     by_box = np.zeros(len(facet), dtype=bool)
-    # steep facets: every bucket of the box too (the walker tests whether q is inside)
-    steep = np.flatnonzero(pieces.kind == STEEP)
-    if len(steep):
-        lo, hi = pieces.facet_boxes(steep)
+    # facets out of the cells: every bucket of the box too (the walker tests whether q is
+    # inside)
+    boxed = np.flatnonzero(pieces.indexed)
+    if len(boxed):
+        lo, hi = pieces.facet_boxes(boxed)
         c0, c1 = np.floor(lo / size).astype(np.int64), np.floor(hi / size).astype(np.int64)
         span = (c1 - c0 + 1)
         count = span.prod(axis=1)
-        which = np.repeat(np.arange(len(steep)), count)
+        which = np.repeat(np.arange(len(boxed)), count)
         r = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
         cx = c0[which, 0] + r % span[which, 0]
         cy = c0[which, 1] + r // span[which, 0]
         entries.append(np.column_stack([cx, cy, len(facet) + which]))
-        facet = np.concatenate([facet, steep])
-        rows = np.concatenate([rows, np.full(len(steep), -1)])
-        shape = np.concatenate([shape, np.column_stack([lo, hi, np.zeros(len(steep))])])
-        by_box = np.concatenate([by_box, np.ones(len(steep), dtype=bool)])
+        facet = np.concatenate([facet, boxed])
+        rows = np.concatenate([rows, np.full(len(boxed), -1)])
+        shape = np.concatenate([shape, np.column_stack([lo, hi, np.zeros(len(boxed))])])
+        by_box = np.concatenate([by_box, np.ones(len(boxed), dtype=bool)])
     table = np.concatenate(entries)
     order = lex_order(table)
     table = table[order]

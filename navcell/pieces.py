@@ -19,7 +19,11 @@ Two merges, so that a triangulated floor, wall or terrain adds no lines inside i
 Every facet is of one kind, and so is every piece:
 
 - *walkable* (``|n_z| >= cos(max_slope)``): the piece's outline goes into the BSP, and
-  crossing it toggles the piece in the candidate set (§3.3);
+  crossing it toggles the piece in the candidate set (§3.3). Except for a *loose* one,
+  whose box is under LOOSE_SIZE along x and y (a post's top, a tread, a sill, a shelf):
+  its outline would cut every cell of the storeys above and below it, for a few square
+  decimetres of floor, so it stays out of the BSP and the walker finds it in the index,
+  like a steep piece, and tests it where the move crosses its outline as at a cell edge;
 - *vertical* (``n_z == 0``, or no area once snapped): it projects to a segment, which goes
   into the BSP; the walker tests it where it crosses the segment;
 - *steep* (everything else: walls a few degrees off vertical, roofs, the sides of sloped
@@ -35,6 +39,10 @@ from .geometry import lex_order, ranks, row_dot, unique_rows
 MERGE_TOLERANCE = 5e-4   # scene units: how far off its facet's plane a merged vertex may be
 VERTICAL_NZ = 1e-9       # |n_z| below this (unit normal) is a vertical face
 MERGE_ROUNDS = 8         # times a facet that drifted off its plane is split again
+# scene units: a walkable piece whose box is smaller along x and y is loose (not in the
+# BSP); on the real buildings the small pieces cut half their cells: the recast4j house
+# 3.8 -> 1.4 cells per face, the IFC duplex 0.27 -> 0.22
+LOOSE_SIZE = 1.5
 WALKABLE, STEEP, VERTICAL = 0, 1, 2
 
 
@@ -45,11 +53,12 @@ class Pieces:
     ``piece_start[i + 1]``. Per facet: its scene faces (CSR ``face_start``, ``face``; the
     largest first), its outline as segments between scene vertices (CSR ``edge_start``,
     ``edge`` of shape (E, 2)), its plane (``plane``: unit normal and offset, n . p = d, in
-    world units) and its kind (``kind``: WALKABLE, STEEP or VERTICAL).
+    world units) and its kind (``kind``: WALKABLE, STEEP or VERTICAL). Per piece:
+    ``loose``, a walkable piece the cells leave out (default: those under LOOSE_SIZE).
     """
 
     def __init__(self, piece_start, face_start, face, edge_start, edge, plane, kind, vertices,
-                 grid):
+                 grid, loose=None):
         self.piece_start = piece_start
         self.face_start = face_start
         self.face = face
@@ -63,6 +72,7 @@ class Pieces:
         self.vertex_snapped = np.rint(self.vertex_xy)
         self.vertex_z = vertices[:, 2]
         self._welded = None
+        self.loose = self._small_walkable() if loose is None else np.asarray(loose, bool)
 
     def __len__(self):
         return len(self.piece_start) - 1
@@ -80,12 +90,28 @@ class Pieces:
         return self.piece_kind == WALKABLE
 
     @property
+    def in_cells(self):
+        """The walkable pieces whose outlines are in the cells."""
+        return self.walkable & ~self.loose
+
+    @property
     def vertical(self):
         return self.piece_kind == VERTICAL
 
     @property
     def steep(self):
         return self.piece_kind == STEEP
+
+    @property
+    def indexed(self):
+        """Per facet: is it out of the cells, found by the box (steep, or loose)?"""
+        return (self.kind == STEEP) | self.loose[self.facet_piece()]
+
+    def _small_walkable(self):
+        if len(self) == 0:
+            return np.zeros(0, bool)
+        lo, hi = self.bounds()
+        return self.walkable & ((hi - lo).max(axis=1) < LOOSE_SIZE * self.grid.scale)
 
     def facet_piece(self):
         """The piece of every facet."""

@@ -23,8 +23,8 @@ class Facet:
 
     vertical = False
 
-    __slots__ = ("index", "piece", "face", "walkable", "nz", "x0", "y0", "z0", "gx", "gy",
-                 "slope", "zmin", "zmax", "segments", "box")
+    __slots__ = ("index", "piece", "face", "walkable", "loose", "nz", "x0", "y0", "z0", "gx",
+                 "gy", "slope", "zmin", "zmax", "segments", "box")
 
     def height(self, x, y):
         z = self.plane(x, y)
@@ -47,6 +47,7 @@ class VerticalFacet:
 
     vertical = True
     walkable = False
+    loose = False
 
     __slots__ = ("index", "piece", "face", "x0", "y0", "ux", "uy", "segments", "zmin", "zmax",
                  "smin", "smax", "box")
@@ -67,8 +68,8 @@ class VerticalFacet:
 class Piece:
     """One facet, or a walkable patch of facets (see pieces.py)."""
 
-    __slots__ = ("index", "face", "walkable", "vertical", "facets", "box", "_buckets",
-                 "_size")
+    __slots__ = ("index", "face", "walkable", "vertical", "loose", "facets", "box",
+                 "_buckets", "_size")
 
     def facet_at(self, x, y):
         """The facet over (x, y) (a point of the piece; the nearest facet off it)."""
@@ -132,6 +133,7 @@ def make_piece(pieces, i, facet):
     p.face = int(pieces.face[pieces.face_start[pieces.piece_start[i]]])
     kind = int(pieces.kind[pieces.piece_start[i]])
     p.walkable, p.vertical = kind == WALKABLE, kind == VERTICAL
+    p.loose = bool(pieces.loose[i])
     # small facets first: facet_at tests all but the last
     p.facets = tuple(sorted((facet(f) for f in pieces.facets_of(i)),
                             key=lambda f: len(f.segments)))
@@ -153,6 +155,7 @@ class FacetTable:
         self.kind = int_array(pieces.kind)
         self.face = int_array(pieces.face[pieces.face_start[:-1]])
         self.piece = int_array(pieces.facet_piece())
+        self.loose = int_array(pieces.loose[pieces.facet_piece()])
         self.start = int_array(pieces.edge_start)
         counts = np.diff(pieces.edge_start)
         owner = pieces.edge_facet()
@@ -238,6 +241,7 @@ class FacetTable:
         else:
             r = Facet()
             r.walkable = self.kind[f] == WALKABLE
+            r.loose = self.loose[f] == 1
             r.x0, r.y0, r.z0, r.gx, r.gy = self.x0[f], self.y0[f], self.z0[f], self.gx[f], \
                 self.gy[f]
             r.slope, r.nz, r.zmin, r.zmax = self.slope[f], self.nz[f], self.zmin[f], \

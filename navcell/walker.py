@@ -6,7 +6,8 @@ Two ways of moving, by the avatar's radius:
   linear function of the move's parameter (per facet of a patch), so the body band
   (rule 3), crouching (rule 7) and a face rising through the floor are found exactly by
   solving for t; at a cell edge the vertical facets on it are tested at the crossing and
-  the walkable pieces toggle (exclusive-or);
+  the walkable pieces toggle (exclusive-or), and where the move crosses the outline of a
+  loose piece (one the cells leave out: pieces.py) the point lands as at a cell edge;
 - radius > 0, the body: a capsule standing on the disk of its foot (rules 4 and 5). The
   move is looked at in samples a quarter of the radius apart; at each the facets near the
   body come from the NearIndex, and rules 3, 4 and 7 are one free-height minimum
@@ -114,6 +115,7 @@ class _Stop(Exception):
     def __init__(self, t, facet, nx, ny, why, kept=None):
         self.t, self.facet, self.nx, self.ny, self.why = t, facet, nx, ny, why
         self.kept = kept
+        self.before = None      # the point path's cell state before the edge it stopped at
 
 
 class _Run:
@@ -354,10 +356,10 @@ class Walker:
 
     def _facets_over(self, gx, gy):
         """The facets over a point of the current cell: its pieces' facets there and the
-        steep facets it lies in."""
+        facets out of the cells it lies in."""
         over = [p.facet_at(gx, gy) for p in self._objects]
         if self._cell >= 0:
-            over += [f for f in self.cells.steep_over(self._cell) if f.contains(gx, gy)]
+            over += [f for f in self.cells.indexed_over(self._cell) if f.contains(gx, gy)]
         return over
 
     def _eye_here(self):
@@ -412,9 +414,12 @@ class Walker:
     def _cell_is_calm(self, rec, floor):
         """True when, over the whole cell, nothing can rise through the floor or reach into
         the body's band (or crouch it), and the floor piece is walkable throughout: taken
-        conservatively, from the heights every facet reaches."""
+        conservatively, from the heights every facet reaches. A loose floor does not cover
+        the cell."""
         box = (min(rec.xs), min(rec.ys), max(rec.xs), max(rec.ys))
         floor_piece = self.cells.piece(floor.piece)
+        if floor_piece.loose:
+            return False
         floors = [f for f in floor_piece.facets if _boxes_meet(f.box, box)]
         if any(not self._is_floor(f) for f in floors):
             return False
@@ -428,7 +433,7 @@ class Walker:
                 if _boxes_meet(f.box, box) and f.zmax > lo - EPS_H and f.zmin < band_hi:
                     return False
         return not any(f.zmax > lo and f.zmin < band_hi
-                       for f in self.cells.steep_over(self._cell))
+                       for f in self.cells.indexed_over(self._cell))
 
     def _fast_body(self, tx, ty):
         safe = self._safe
@@ -457,6 +462,11 @@ class Walker:
         length = math.hypot(dx, dy)
         backoff = BACKOFF * self._scale / length if length > 0 else 0.0
         held = self._point_held(px, py)
+        # the loose facets over the point (their outlines are crossed in _scan_point), and
+        # the cell edge just crossed, where the point lands on what lies past it
+        loose = _loose(self._facets_over(px, py))
+        entry = None
+        t_before = t
         for _ in range(MAX_CROSSINGS):
             if self._cell < 0:
                 return _Stop(0.0, None, dx, dy, Stop("edge"))
@@ -466,7 +476,8 @@ class Walker:
                 t_exit = t + (1.0 - t) * t_exit
             t_end = 1.0 if line < 0 else t_exit
             try:
-                self._scan_point(px, py, dx, dy, t, t_end, held, run)
+                loose = self._scan_point(px, py, dx, dy, t, t_end, held, loose, entry, run)
+                entry = None
                 if line < 0:
                     self._settle(tx, ty)
                     self._eye = self._eye_here()
@@ -474,8 +485,12 @@ class Walker:
                 qx, qy = px + t_exit * dx, py + t_exit * dy
                 edge, other = crossing(rec, line, qx, qy)
                 a, b = rec.lines[line][0], rec.lines[line][1]
-                self._cross_point(edge, other, qx, qy, t_exit, a, b, held, run)
+                entry = self._cross_point(edge, other, qx, qy, t_exit, a, b)
             except _Stop as stop:
+                if stop.before is not None:     # stopped at the edge: in the cell before
+                    self._cell, self._faces, self._objects = stop.before
+                    t = t_before
+                    run.crossed -= 1
                 # stand a hair short of the stop, so a slide along it starts in free space,
                 # but never back across the edge into the cell before
                 t_stop = max(stop.t - backoff, t)
@@ -483,7 +498,7 @@ class Walker:
                 self._eye = self._eye_here()
                 return stop
             run.crossed += 1
-            t = t_exit
+            t_before, t = t, t_exit
         raise RuntimeError("move crossed too many cells")
 
     def _point_held(self, gx, gy):
@@ -501,10 +516,12 @@ class Walker:
         return min((h - z for h in (f.height(gx, gy) for f in self._facets_over(gx, gy))
                     if h > low), default=math.inf)
 
-    def _scan_point(self, px, py, dx, dy, ta, tb, held, run):
-        """Rules 1, 3 and 7 continuously for t in [ta, tb] inside the current cell."""
+    def _scan_point(self, px, py, dx, dy, ta, tb, held, loose, entry, run):
+        """Rules 1, 3 and 7 continuously for t in [ta, tb] inside the current cell, coming
+        over the ``loose`` facets, and across the cell edge ``entry`` (_cross_point) at ta;
+        the loose facets over the point at tb."""
         spans = self._spans(px, py, dx, dy, ta, tb)
-        unit = 1.0 / math.hypot(dx, dy)
+        unit = 1.0 / math.hypot(dx, dy) if dx or dy else math.inf     # a move on the spot
         for t0, t1, over in spans:
             if t1 - t0 < unit and len(spans) > 1:
                 # a span shorter than a grid unit lies on a facet's outline, where the
@@ -512,6 +529,21 @@ class Walker:
                 # ends are looked at by the spans either side
                 continue
             mx, my = px + (t0 + t1) / 2 * dx, py + (t0 + t1) / 2 * dy
+            now = _loose(over)
+            qx, qy = px + t0 * dx, py + t0 * dy
+            if entry is not None:
+                verticals, a, b, before = entry
+                try:
+                    self._change_floor(over, verticals, qx, qy, t0, a, b, held, run)
+                except _Stop as stop:
+                    stop.before = before
+                    raise
+                entry = None
+            elif now != loose:
+                # onto or off a loose piece: its outline is a cell edge the cells left out
+                a, b = _outline_normal(now ^ loose, qx, qy)
+                self._change_floor(over, (), qx, qy, t0, a, b, held, run)
+            loose = now
             if self._floor is not None:
                 floor = self.cells.piece(self._floor.piece).facet_at(mx, my)
                 if floor is not self._floor:
@@ -531,6 +563,7 @@ class Walker:
             z = self._floor.height(ex, ey) if self._floor is not None else self._z
             held.intersection_update(f.index for f in over if z + self._knee <
                                      f.height(ex, ey) < z + self._block)
+        return loose
 
     def _floor_changes(self, floor, over, qx, qy, t, dx, dy, run):
         """The floor piece's facet changes inside a cell (a patch): it carries on if this
@@ -545,32 +578,33 @@ class Walker:
 
     def _spans(self, px, py, dx, dy, ta, tb):
         """(t0, t1, facets over the point) for the parts of [ta, tb] over which the facets
-        over the point stay the same: split where a patch's facet or a steep facet begins
-        or ends."""
+        over the point stay the same: split where a patch's facet or a facet out of the
+        cells begins or ends."""
         cuts = [ta, tb]
         ax, ay, bx, by = px + ta * dx, py + ta * dy, px + tb * dx, py + tb * dy
-        steep = self.cells.steep_over(self._cell) if self._cell >= 0 else ()
+        indexed = self.cells.indexed_over(self._cell) if self._cell >= 0 else ()
         for p in self._objects:
             if len(p.facets) > 1:
                 for f in p.facets_along(ax, ay, bx, by):
                     cuts += _cuts(f.segments, px, py, dx, dy, ta, tb)
-        for f in steep:
+        for f in indexed:
             if _boxes_meet(f.box, (min(ax, bx), min(ay, by), max(ax, bx), max(ay, by))):
                 cuts += _cuts(f.segments, px, py, dx, dy, ta, tb)
         if len(cuts) == 2:
             mx, my = (ax + bx) / 2, (ay + by) / 2
-            return [(ta, tb, self._facets_at(mx, my, steep))]
+            return [(ta, tb, self._facets_at(mx, my, indexed))]
         cuts = sorted(set(cuts))
         spans = []
         for t0, t1 in zip(cuts, cuts[1:]):
             if t1 > t0:
                 tm = (t0 + t1) / 2
-                spans.append((t0, t1, self._facets_at(px + tm * dx, py + tm * dy, steep)))
-        return spans or [(ta, tb, self._facets_at(ax, ay, steep))]
+                spans.append((t0, t1, self._facets_at(px + tm * dx, py + tm * dy,
+                                                      indexed)))
+        return spans or [(ta, tb, self._facets_at(ax, ay, indexed))]
 
-    def _facets_at(self, x, y, steep):
+    def _facets_at(self, x, y, indexed):
         return [p.facet_at(x, y) for p in self._objects] + \
-            [f for f in steep if f.contains(x, y)]
+            [f for f in indexed if f.contains(x, y)]
 
     def _first_event(self, px, py, dx, dy, ta, tb, over, held, run):
         """The first (t, facet, nx, ny, why) in [ta, tb]: a band entry (why a Stop), or a
@@ -614,18 +648,22 @@ class Walker:
             return Stop("step", rise)
         return Stop("wall")
 
-    def _cross_point(self, edge, other, qx, qy, t, a, b, held, run):
+    def _cross_point(self, edge, other, qx, qy, t, a, b):
+        """Into the cell past ``edge``: (its vertical facets, the edge's line normal, the
+        cell state before), for the landing just past it (_scan_point)."""
         cells = self.cells
         if other < 0:
             if other != UNRESOLVED:
                 raise _Stop(t, None, a, b, Stop("edge"))   # the root cell's border
             other = cells.resolve(edge, qx, qy)
-        faces = self._faces ^ cells.edge_toggles(edge)
-        verticals = cells.edge_verticals(edge)
-        piece = cells.piece
-        over = [piece(p).facet_at(qx, qy) for p in sorted(faces)] + \
-            [f for f in cells.steep_over(other) if f.contains(qx, qy)]
-        over.sort(key=lambda f: (f.face, f.index))
+        before = (self._cell, self._faces, self._objects)
+        self._set_cell(other, self._faces ^ cells.edge_toggles(edge))
+        return cells.edge_verticals(edge), a, b, before
+
+    def _change_floor(self, over, verticals, qx, qy, t, a, b, held, run):
+        """Where the facets over the point change (a cell edge, a loose piece's outline):
+        the floor it lands on (rule 1), the band there (rule 3), and up again while a floor
+        is a step above the new one."""
         walkable = [(f.height(qx, qy), f) for f in over if self._is_floor(f)]
         z0 = self._floor.height(qx, qy) if self._floor is not None else self._z
         floor, z = self._landing(walkable, z0, t, a, b, run)
@@ -640,7 +678,6 @@ class Walker:
                 break
             z, floor = max(higher, key=lambda hf: hf[0])
             base = z
-        self._set_cell(other, faces)
         self._floor = floor
         self._z = z
         self._note_change(z0, z, run)
@@ -1424,6 +1461,22 @@ def _cuts(segments, px, py, dx, dy, ta, tb):
         if ta < t < tb and 0 <= u <= 1:
             found.append(t)
     return found
+
+
+def _loose(facets):
+    """The facets of loose pieces among ``facets``."""
+    return frozenset(f for f in facets if f.loose)
+
+
+def _outline_normal(facets, qx, qy):
+    """(a, b): a normal of the outline segment of ``facets`` nearest q."""
+    best, normal = math.inf, (0.0, 0.0)
+    for f in facets:
+        for sx, sy, ex, ey in f.segments:
+            d = point_segment(qx, qy, sx, sy, ex, ey)[0]
+            if d < best:
+                best, normal = d, (ey - sy, sx - ex)
+    return normal
 
 
 def _near_segments(f, registered):

@@ -269,7 +269,7 @@ def semantic_edit(rng, base):
 
 
 META_EDITS = [
-    ("version", [0, 3, "2", True, 1.5, -1, None]),
+    ("version", [0, 4, "3", True, 1.5, -1, None]),
     ("format", ["navcel", None, 1]),
     ("grid", [None, [], {"origin_x": 0, "origin_y": 0}, {"origin_x": 1e308, "origin_y": 0,
                                                        "scale": 1.0},

@@ -30,3 +30,26 @@ def random_course(rng, size=12.0):
         else:
             b.box(x, y, x + w, y + d, 0, float(rng.uniform(0.05, 0.35)))
     return b.mesh()
+
+
+def loose_course(rng, size=8.0, sides=True):
+    """Ground plus small plates in the air or low down, with steep sides to the ground
+    (frusta) on about half of them if ``sides``, and stairs: walkable pieces under
+    pieces.LOOSE_SIZE whose outlines no cell edge follows."""
+    b = SceneBuilder().floor(0, 0, size, size)
+    for _ in range(14):
+        x, y = rng.uniform(0.5, size - 1.5, 2)
+        w, d = rng.uniform(0.15, 1.3, 2)
+        z = float(rng.choice([rng.uniform(0.05, 0.35), rng.uniform(0.3, 2.2)]))
+        top = [(x, y, z), (x + w, y, z), (x + w, y + d, z), (x, y + d, z)]
+        b.face(*top)
+        if rng.random() < 0.5 and sides:
+            e = z * rng.uniform(0.2, 0.6)      # sides steeper than the avatars walk
+            foot = [(x - e, y - e, 0.0), (x + w + e, y - e, 0.0),
+                    (x + w + e, y + d + e, 0.0), (x - e, y + d + e, 0.0)]
+            for i in range(4):
+                j = (i + 1) % 4
+                b.face(foot[i], foot[j], top[j], top[i])
+    x, y = rng.uniform(0.5, size - 3, 2)
+    b.stairs(float(x), float(y), 1.0, 6, 0.17, 0.28)
+    return b.mesh()

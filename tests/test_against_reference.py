@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from meshes import RECAST, random_course, read_obj
+from meshes import RECAST, loose_course, random_course, read_obj
 from reference import Reference
 
 import navcell
@@ -37,6 +37,23 @@ def test_random_courses_radius_zero(seed):
     mesh = random_course(rng)
     starts = rng.uniform(0.2, 11.8, (12, 2))
     wrong = judge(mesh, navcell.Avatar(radius=0), starts, rng)
+    assert not wrong
+
+
+@pytest.mark.parametrize("avatar", [navcell.Avatar(radius=0), navcell.Avatar()],
+                         ids=["radius 0", "radius 0.25"])
+@pytest.mark.parametrize("seed", range(3))
+def test_loose_platforms(seed, avatar):
+    """Onto, off and under small pieces that are in no cell: the point meets their outlines
+    inside cells, the body finds them in the index."""
+    rng = np.random.default_rng(300 + seed)
+    # (a body starting inside the radius of a steep side is held by the whole facet's
+    # distance, the reference by its part in the band: a known difference, left out)
+    mesh = loose_course(rng, sides=avatar.radius == 0)
+    pieces = navcell.build(mesh, avatar).pieces
+    assert pieces.loose.sum() >= 10
+    starts = rng.uniform(0.2, 7.8, (16, 2))
+    wrong = judge(mesh, avatar, starts, rng, tol_xy=0.01 if avatar.radius == 0 else 0.03)
     assert not wrong
 
 

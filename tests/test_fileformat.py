@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import navcell
+from navcell import pieces
 from navcell.filecheck import fields_of
 from navcell.scenes import demo_building
 
@@ -48,13 +49,32 @@ def test_round_trip_gives_the_same_moves(cells, tmp_path, ext):
     assert loaded.surfaces_at(15, 0.8) == cells.surfaces_at(15, 0.8)
 
 
+def test_version_2_files_walk_as_they_did(cells, tmp_path, monkeypatch):
+    """A version 2 file has every walkable piece in its cells and no piece_loose; it walks
+    as the structure it was made from, and as one with loose pieces (moves without the
+    cells crossed, which differ)."""
+    monkeypatch.setattr(pieces, "LOOSE_SIZE", 0.0)
+    old = navcell.build(demo_building())
+    assert not old.pieces.loose.any() and cells.pieces.loose.any()
+    path = tmp_path / "old.navcell.json"
+    navcell.save(old, path)
+    record = json.loads(path.read_text())
+    record["version"] = 2
+    del record["arrays"]["piece_loose"]
+    path.write_text(json.dumps(record))
+    loaded = navcell.load(path)
+    assert not loaded.pieces.loose.any()
+    assert moves(loaded) == moves(old)
+    assert [m[:-1] for m in moves(loaded)] == [m[:-1] for m in moves(cells)]
+
+
 def test_json_is_readable(cells, tmp_path):
     path = tmp_path / "demo.navcell.json"
     navcell.save(cells, path)
     record = json.loads(path.read_text())
-    assert record["format"] == "navcell" and record["version"] == 2
+    assert record["format"] == "navcell" and record["version"] == 3
     assert record["avatar"]["eye_height"] == 1.6
-    assert set(record["arrays"]) == set(fields_of(2))
+    assert set(record["arrays"]) == set(fields_of(3))
 
 
 def test_bad_names_and_missing_files(cells, tmp_path):
@@ -106,7 +126,7 @@ def _meta(arrays, **changes):
 
 
 CORRUPTIONS = {
-    "future version": (lambda a: _meta(a, version=3), "'version' is 3, newer"),
+    "future version": (lambda a: _meta(a, version=4), "'version' is 4, newer"),
     "not navcell": (lambda a: _meta(a, format="other"), "'format'"),
     "bad avatar": (lambda a: _meta(a, avatar={"eye_height": 3.0}), "'avatar'"),
     "bad grid": (lambda a: _meta(a, grid={"origin_x": 0, "origin_y": 0, "scale": -1}),

@@ -246,7 +246,8 @@ def test_far_from_the_origin(offset):
 
 
 def test_candidate_sets_match_point_in_polygon(tmp_path):
-    """The exclusive-or traversal gives exactly the faces over each cell."""
+    """The exclusive-or traversal gives exactly the pieces in the cells over each cell, and
+    surfaces_at the loose ones too."""
     rng = np.random.default_rng(3)
     b = ground(6)
     for _ in range(25):
@@ -256,15 +257,23 @@ def test_candidate_sets_match_point_in_polygon(tmp_path):
     mesh = b.mesh()
     cells = navcell.build(mesh, navcell.Avatar(radius=0))
     topo = cells.topology
+    pieces = cells.pieces
+    assert pieces.loose.any() and pieces.in_cells.any()
+    met_loose = False
     for cell in range(0, topo.cell_count, 7):
         rec = cells.record(cell)
         cx, cy = sum(rec.xs) / len(rec.xs), sum(rec.ys) / len(rec.ys)
         found_cell, faces = faces_over(cells, cx, cy)
         assert found_cell == cell
         # the walkable pieces over the point, by point in polygon on their own facets
-        expected = {p for p in range(len(cells.pieces)) if cells.pieces.walkable[p]
-                    and any(_inside(f.segments, cx, cy) for f in cells.piece(p).facets)}
-        assert set(faces) == expected
+        over = {p for p in range(len(pieces)) if pieces.walkable[p]
+                and any(_inside(f.segments, cx, cy) for f in cells.piece(p).facets)}
+        assert set(faces) == {p for p in over if pieces.in_cells[p]}
+        x, y = cells.grid.to_world(cx, cy)
+        assert {face for face, _ in cells.surfaces_at(x, y)} == \
+            {int(f) for p in over for f in pieces.faces_of(p)}
+        met_loose |= any(pieces.loose[p] for p in over)
+    assert met_loose
 
 
 def _inside(segments, x, y):

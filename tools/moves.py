@@ -1,6 +1,7 @@
 """``./dev moves``: the same moves made by two versions of the core, compared move by move.
 
-    ./dev moves record OUT.npz        every move of the fixed set, by the core of this checkout
+    ./dev moves record OUT.npz [PRESET]   every move of the fixed set, by the core of this
+                                          checkout, for Avatar() or Avatar.preset(PRESET)
     ./dev moves compare A.npz B.npz   a table: per scene, how many moves differ and by how much
 
 A change that should not change walking (a restructuring) records before and after and
@@ -59,10 +60,11 @@ def moves_of(cells, scene, rng):
     return pairs
 
 
-def record(out):
+def record(out, preset=None):
+    avatar = Avatar.preset(preset) if preset else Avatar()
     results = {}
     for name, scene in scenes():
-        cells = build(scene, Avatar())
+        cells = build(scene, avatar)
         pairs = moves_of(cells, scene, np.random.default_rng(7))
         walker = Walker(cells)
         for slide in (False, True):
@@ -97,8 +99,8 @@ def compare(a_path, b_path):
 
 
 def main(argv):
-    if len(argv) == 2 and argv[0] == "record":
-        return record(argv[1])
+    if len(argv) in (2, 3) and argv[0] == "record":
+        return record(*argv[1:])
     if len(argv) == 3 and argv[0] == "compare":
         return compare(argv[1], argv[2])
     print(__doc__, file=sys.stderr)
