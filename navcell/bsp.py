@@ -32,11 +32,14 @@ class Partition:
 
     A full build refines every leaf; an incremental one only the leaves the walker needs.
     Objects can be added (their pieces filtered down the tree) and removed (subtrees that
-    no longer need their split collapse and are split again).
+    no longer need their split collapse and are split again). ``every_edge``: the paper's
+    structure, with the outlines of loose pieces and the segments of vertical ones too
+    (its §5 tables are of that structure); the walker needs neither.
     """
 
-    def __init__(self, scene, avatar, grid=None):
+    def __init__(self, scene, avatar, grid=None, every_edge=False):
         self.avatar = avatar
+        self.every_edge = every_edge
         self.grid = grid or Grid.fitting(scene)
         self.lines = None
         self._use_scene(scene)
@@ -56,7 +59,9 @@ class Partition:
         """Pieces and face edges of ``scene``, their lines added to the line table."""
         self.scene = scene
         self.pieces = scene_pieces(scene, self.grid, self.avatar.min_walkable_nz)
-        self.edges = face_edges(self.pieces)
+        if self.every_edge:
+            self.pieces.loose[:] = False
+        self.edges = face_edges(self.pieces, walls=self.every_edge)
         if self.lines is None:
             self.lines = LineTable(self.edges.unique_lines)
         else:
@@ -153,7 +158,7 @@ class Partition:
         reach (``refine_all`` or the walker inserts them)."""
         scene = self.scene.with_object(object_id, vertices, polygons)
         if not self._fits(scene.vertices[len(self.scene.vertices):]):
-            self.__init__(scene, self.avatar)     # outside the root cell: a new grid
+            self.__init__(scene, self.avatar, every_edge=self.every_edge)   # a new grid
             return
         old_pieces = len(self.pieces)
         self._use_scene(scene)
@@ -269,17 +274,17 @@ def grouped_running_max(values, group_id):
     return np.maximum.accumulate(shifted) - group_id * span * 2.0
 
 
-def face_edges(pieces, ids=None):
-    """The snapped outline segments of walkable pieces, and one segment for each vertical
-    piece, of the pieces ``ids`` (default all); steep and loose pieces have none
-    (pieces.py)."""
+def face_edges(pieces, ids=None, walls=False):
+    """The snapped outline segments of the walkable pieces in the cells, of the pieces
+    ``ids`` (default all); steep, vertical and loose pieces have none (pieces.py), but
+    with ``walls`` each vertical piece has its segment."""
     ids = np.arange(len(pieces)) if ids is None else np.asarray(ids, dtype=np.int64)
     piece, a, b = pieces.outline(ids[pieces.in_cells[ids]])
-    snapped = pieces.vertex_snapped
-    vp, vq, vpiece = vertical_segments(pieces, ids[pieces.vertical[ids]])
-    p = np.concatenate([snapped[a], vp])
-    q = np.concatenate([snapped[b], vq])
-    piece = np.concatenate([piece, vpiece])
+    p, q = pieces.vertex_snapped[a], pieces.vertex_snapped[b]
+    if walls:
+        vp, vq, vpiece = vertical_segments(pieces, ids[pieces.vertical[ids]])
+        p, q = np.concatenate([p, vp]), np.concatenate([q, vq])
+        piece = np.concatenate([piece, vpiece])
     keep = (p != q).any(axis=1)
     return FaceEdges(piece[keep], p[keep].astype(np.int64), q[keep].astype(np.int64),
                      pieces.grid)

@@ -16,7 +16,7 @@ from .bsp import Partition
 from .geometry import ROOT_MARGIN, float_array, int_array
 from .halfedge import Topology, face_edge_refs
 from .nearby import NearIndex
-from .pieces import WALKABLE
+from .pieces import VERTICAL, WALKABLE
 from .shapes import FacetTable, distance_to, inside, make_piece
 from .traverse import crossing, faces_over
 
@@ -89,7 +89,8 @@ class CellsBase:
         self._piece_objects = {}
         self._facet_objects = {}
         self._facet_table = None
-        self._indexed = {}
+        self._indexed = {}      # index bucket: its facets out of the cells
+        self._out = None
         self._index = None
 
     def record(self, cell):
@@ -136,22 +137,13 @@ class CellsBase:
         return a * x + b * y + c == 0
 
     def edge_toggles(self, edge):
-        """The walkable pieces whose outlines cover ``edge``: crossing it toggles them."""
-        return self._edge_refs(edge)[0]
-
-    def edge_verticals(self, edge):
-        """The facets of the vertical pieces standing on ``edge``: tested where the walker
-        crosses."""
-        return self._edge_refs(edge)[1]
-
-    def _edge_refs(self, edge):
+        """The walkable pieces whose outlines cover ``edge``: crossing it toggles them (the
+        vertical pieces a file of version 2 also names there are found in the index)."""
         refs = self._refs_cache.get(edge)
         if refs is None:
-            ids = self._edge_piece_ids(edge)
             vertical = self.pieces.vertical
-            walls = [f for p in ids if vertical[p] for f in self.piece(p).facets]
-            refs = self._refs_cache[edge] = (frozenset(p for p in ids if not vertical[p]),
-                                              tuple(sorted(walls, key=_face_order)))
+            refs = self._refs_cache[edge] = frozenset(
+                p for p in self._edge_piece_ids(edge) if not vertical[p])
         return refs
 
     def piece(self, i):
@@ -179,24 +171,39 @@ class CellsBase:
             self._index = NearIndex(self.pieces, size, self.facet_table().heights())
         return self._index
 
-    def indexed_over(self, cell):
-        """The facets out of the cells (steep ones, and loose walkable ones: pieces.py)
-        whose boxes meet the cell's box, in scene-face order."""
-        found = self._indexed.get(cell)
+    def indexed_near(self, x0, y0, x1, y1):
+        """The facets out of the cells (steep, vertical and loose walkable ones: pieces.py)
+        that may meet the box, from the index's buckets round it, in scene-face order:
+        what the point tests beside its cell's pieces, however big the cell."""
+        index = self.index()
+        size = index.size
+        pad = size / 2          # a wall's footprint is registered at samples size/2 apart
+        i0, i1 = math.floor((x0 - pad) / size), math.floor((x1 + pad) / size)
+        j0, j1 = math.floor((y0 - pad) / size), math.floor((y1 + pad) / size)
+        if i0 == i1 and j0 == j1:
+            return self._indexed_bucket(i0, j0)
+        found = {}
+        for i in range(i0, i1 + 1):
+            for j in range(j0, j1 + 1):
+                for f in self._indexed_bucket(i, j):
+                    found[f.index] = f
+        return tuple(sorted(found.values(), key=_face_order))
+
+    def _indexed_bucket(self, i, j):
+        found = self._indexed.get((i, j))
         if found is None:
-            outline = self.outline(cell)
-            x0, x1 = min(outline.xs), max(outline.xs)
-            y0, y1 = min(outline.ys), max(outline.ys)
-            indexed = self.pieces.indexed
-            found = []
-            for f in self.index().facets_in_box(x0, y0, x1, y1):
-                if indexed[f]:
-                    rec = self.facet(f)
-                    bx0, by0, bx1, by1 = rec.box
-                    if bx0 <= x1 and bx1 >= x0 and by0 <= y1 and by1 >= y0:
-                        found.append(rec)
-            found = self._indexed[cell] = tuple(sorted(found, key=_face_order))
+            size = self.index().size
+            x, y = (i + 0.5) * size, (j + 0.5) * size
+            indexed = self._out_of_cells()
+            found = self._indexed[(i, j)] = tuple(sorted(
+                (self.facet(f) for f in self.index().facets_in_box(x, y, x, y) if indexed[f]),
+                key=_face_order))
         return found
+
+    def _out_of_cells(self):
+        if self._out is None:
+            self._out = self.pieces.boxed | (self.pieces.kind == VERTICAL)
+        return self._out
 
     def face_at(self, facet, gx, gy):
         """The scene face of ``facet`` over (or nearest) the grid point."""
@@ -209,10 +216,9 @@ class CellsBase:
     def surfaces_at(self, x, y):
         """[(face_index, z), ...] of walkable faces over (x, y), z ascending."""
         gx, gy = self.grid.to_grid(float(x), float(y))
-        cell, over = self.faces_at(gx, gy)
-        facets = [self.piece(p).facet_at(gx, gy) for p in over]
-        if cell >= 0:
-            facets += [f for f in self.indexed_over(cell) if f.contains(gx, gy)]
+        _, over = self.faces_at(gx, gy)
+        facets = [self.piece(p).facet_at(gx, gy) for p in over] + \
+            [f for f in self.indexed_near(gx, gy, gx, gy) if f.walkable and f.contains(gx, gy)]
         found = {}
         for facet in facets:
             if facet.walkable:
@@ -289,10 +295,11 @@ class CellStructure(CellsBase):
         self._partition = None
 
     @classmethod
-    def built(cls, scene, avatar, progress=None):
-        """The full structure of ``scene``: its BSP refined everywhere (§3.2)."""
+    def built(cls, scene, avatar, progress=None, every_edge=False):
+        """The full structure of ``scene``: its BSP refined everywhere (§3.2); with
+        ``every_edge``, the paper's (bsp.Partition)."""
         started = time.perf_counter()
-        partition = Partition(scene, avatar)
+        partition = Partition(scene, avatar, every_edge=every_edge)
         partition.refine_all(progress)
         return cls.from_partition(partition, time.perf_counter() - started)
 

@@ -200,46 +200,38 @@ def _vertices(on, other, cluster, clusters):
 def face_edge_refs(topology, edge_spans, edges, pieces):
     """CSR of the pieces referenced by each cell edge (§3.2).
 
-    A flat piece is referenced where one of its edges covers the cell edge, counted
-    modulo 2 so that edges of a piece folding back on itself cancel. A vertical piece is
-    referenced wherever its segment overlaps the cell edge at all: it may cover only part
-    of it, and the walker tests the crossing point against its extent.
+    A walkable piece is referenced where one of its edges covers the cell edge, counted
+    modulo 2 so that edges of a piece folding back on itself cancel; a vertical piece
+    (in the paper's structure: bsp.Partition) is not, the walker finds it in the index.
     """
     abc = edges.abc.astype(np.float64)
     norm = np.hypot(abc[:, 0], abc[:, 1])
     t0, t1 = edges.t0 / norm, edges.t1 / norm
     e_line, (e0, e1) = topology.edge_line, edge_spans
     # edges sort by (line, t): edge ids were assigned in that order
-    vertical = pieces.vertical[edges.piece]
     mid = (e0 + e1) / 2
-    lo = np.empty(len(vertical), dtype=np.int64)
-    hi = np.empty(len(vertical), dtype=np.int64)
-    flat = ~vertical
-    line = edges.line
-    lo[flat] = _count_below(e_line, mid, line[flat], t0[flat], False)
-    hi[flat] = _count_below(e_line, mid, line[flat], t1[flat], False)
-    lo[vertical] = _count_below(e_line, e1, line[vertical], t0[vertical], True)
-    hi[vertical] = _count_below(e_line, e0, line[vertical], t1[vertical], False)
+    lo = _count_below(e_line, mid, edges.line, t0)
+    hi = _count_below(e_line, mid, edges.line, t1)
     span = np.maximum(hi - lo, 0)
     owner = np.repeat(np.arange(len(span)), span)
     which = ranks(span) + lo[owner]
     piece = edges.piece[owner]
     key, count = np.unique(which * len(pieces) + piece, return_counts=True)
     edge_id, piece_id = key // len(pieces), key % len(pieces)
-    keep = pieces.vertical[piece_id] | (count % 2 == 1)
+    keep = (count % 2 == 1) & ~pieces.vertical[piece_id]
     edge_id, piece_id = edge_id[keep], piece_id[keep]
     ref_start = np.concatenate([[0], np.cumsum(np.bincount(edge_id, minlength=len(e_line)))])
     return ref_start.astype(np.int32), piece_id.astype(np.int32)
 
 
-def _count_below(key_line, key_t, q_line, q_t, inclusive):
+def _count_below(key_line, key_t, q_line, q_t):
     """For each query, how many keys sort before it by (line, t); keys are sorted.
 
     (line, t) is packed into one int64 with t in fixed point (QUANTUM grid units), so one
-    searchsorted does it. With ``inclusive`` a key equal to the query counts too.
+    searchsorted does it.
     """
     keys = packed(key_line, key_t)
-    return np.searchsorted(keys, packed(q_line, q_t), side="right" if inclusive else "left")
+    return np.searchsorted(keys, packed(q_line, q_t), side="left")
 
 
 QUANTUM = 2.0 ** -12     # grid units: t resolution of the packed keys (cf. MERGE)

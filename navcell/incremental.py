@@ -40,31 +40,30 @@ MERGE = 1e-4          # grid units: face-edge ends closer than this to a corner 
 class LazyPartition(Partition):
     """A ``Partition`` refined only where asked, with the face edges found by line."""
 
-    def __init__(self, scene, avatar):
-        super().__init__(scene, avatar)
+    def __init__(self, scene, avatar, every_edge=False):
+        super().__init__(scene, avatar, every_edge=every_edge)
         edges = self.edges
         norm = np.hypot(*edges.abc[:, :2].T.astype(np.float64))
         order = np.argsort(edges.line, kind="stable")
         bounds = np.flatnonzero(np.diff(edges.line[order])) + 1
-        vertical = self.pieces.vertical[edges.piece]
         self._by_line = {}
         for rows in np.split(order, bounds):
             if len(rows):
                 self._by_line[int(edges.line[rows[0]])] = (
                     edges.t0[rows] / norm[rows], edges.t1[rows] / norm[rows],
-                    edges.piece[rows], vertical[rows])
+                    edges.piece[rows])
 
     def edges_on(self, line):
-        """(t0, t1, piece, vertical) of the face edges on ``line``, or None."""
+        """(t0, t1, piece) of the face edges on ``line``, or None."""
         return self._by_line.get(line)
 
 
 class IncrementalCells(CellsBase):
     """A cell structure that builds itself as it is walked (see ``navcell.build``)."""
 
-    def __init__(self, scene, avatar):
+    def __init__(self, scene, avatar, every_edge=False):
         started = time.perf_counter()
-        self._partition = partition = LazyPartition(scene, avatar)
+        self._partition = partition = LazyPartition(scene, avatar, every_edge=every_edge)
         super().__init__(avatar, partition.grid)
         self.build_seconds = time.perf_counter() - started
         self._flat_boxes = None
@@ -307,17 +306,16 @@ class IncrementalCells(CellsBase):
 
     def _edge_piece_ids(self, edge):
         """The pieces a cell edge refers to, found among the face edges on its line, with
-        the rules of ``halfedge.face_edge_refs``: walkable pieces covering its middle an
-        odd number of times, vertical pieces overlapping it at all."""
+        the rules of ``halfedge.face_edge_refs``: the pieces covering its middle an odd
+        number of times."""
         line, t0, t1, _ = self._edges[edge]
         on_line = self._partition.edges_on(line)
         if on_line is None:
             return []
-        lo, hi, piece, vertical = on_line
+        lo, hi, piece = on_line
         mid = (t0 + t1) / 2
-        ids, count = np.unique(piece[~vertical & (lo <= mid) & (hi > mid)], return_counts=True)
-        walls = np.unique(piece[vertical & (hi > t0) & (lo < t1)])
-        return ids[count % 2 == 1].tolist() + walls.tolist()
+        ids, count = np.unique(piece[(lo <= mid) & (hi > mid)], return_counts=True)
+        return ids[count % 2 == 1].tolist()
 
     # ----- the pieces over a point ------------------------------------------------------------
     def faces_at(self, gx, gy):
@@ -378,7 +376,8 @@ class IncrementalCells(CellsBase):
 
     def completed(self):
         """The full structure of the same scene (for saving, say)."""
-        return CellStructure.built(self.scene, self.avatar)
+        return CellStructure.built(self.scene, self.avatar,
+                                   every_edge=self._partition.every_edge)
 
     def add_object(self, object_id, vertices, polygons):
         """Add an object's faces. The structure starts again on the edited scene, as
@@ -391,7 +390,7 @@ class IncrementalCells(CellsBase):
 
     def _restart(self, scene):
         version = self.version
-        self.__init__(scene, self.avatar)
+        self.__init__(scene, self.avatar, self._partition.every_edge)
         self.version = version + 1
 
     # ----- reports -----------------------------------------------------------------------

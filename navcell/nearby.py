@@ -146,7 +146,7 @@ def _bucket(pieces, size):
     by_box = np.zeros(len(facet), dtype=bool)
     # facets out of the cells: every bucket of the box too (the walker tests whether q is
     # inside)
-    boxed = np.flatnonzero(pieces.indexed)
+    boxed = np.flatnonzero(pieces.boxed)
     if len(boxed):
         lo, hi = pieces.facet_boxes(boxed)
         c0, c1 = np.floor(lo / size).astype(np.int64), np.floor(hi / size).astype(np.int64)

@@ -3,14 +3,17 @@
 Table 1 (cells and cell crossings per frame on five random-box worlds), Figure 7 (cell
 sizes), Figure 8 (cells against faces, cell edges against face edges, with linear fits)
 and §5.4 (lines an incremental build inserts on one circuit of a spiral staircase).
-Numbers depend on the random worlds, not on the machine.
+Numbers depend on the random worlds, not on the machine. The structures are the paper's:
+every walkable outline and vertical segment in the BSP (``every_edge``), where ours
+leaves out the small pieces and the walls (pieces.py).
 """
 
 import math
 
 import numpy as np
 
-from .build import build
+from .cells import CellStructure
+from .incremental import IncrementalCells
 from .scene import Avatar
 from .scenes import SceneBuilder, random_boxes
 from .walker import Walker
@@ -61,7 +64,7 @@ def table_1(rng):
     rows, built = [], []
     for n, paper_cells, paper_crossing in zip(SIZES, PAPER_CELLS, PAPER_CROSSINGS):
         scene = random_boxes(n, seed=int(rng.integers(1 << 30)), extent=EXTENT)
-        cells = build(scene, Avatar.preset("paper"))
+        cells = CellStructure.built(scene, Avatar.preset("paper"), every_edge=True)
         stats = cells.stats()
         per_frame = obstacle_tour(Walker(cells), scene, rng)
         built.append((scene, cells, stats))
@@ -115,7 +118,7 @@ def spiral_scene():
 def spiral_walk():
     """An incremental build walked up the spiral, every step once, floor to top: (lines
     inserted at each quarter of the walk, all lines, where the walk ended)."""
-    cells = build(spiral_scene(), Avatar.preset("paper"), incremental=True)
+    cells = IncrementalCells(spiral_scene(), Avatar.preset("paper"), every_edge=True)
     walker = Walker(cells)
     radius = 1.8
     walker.place(radius, -0.05, 0.0)

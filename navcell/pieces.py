@@ -24,8 +24,9 @@ Every facet is of one kind, and so is every piece:
   its outline would cut every cell of the storeys above and below it, for a few square
   decimetres of floor, so it stays out of the BSP and the walker finds it in the index,
   like a steep piece, and tests it where the move crosses its outline as at a cell edge;
-- *vertical* (``n_z == 0``, or no area once snapped): it projects to a segment, which goes
-  into the BSP; the walker tests it where it crosses the segment;
+- *vertical* (``n_z == 0``, or no area once snapped): it projects to a segment, which the
+  walker finds in the index and tests where it crosses the segment; it stays out of the
+  BSP, where its segment's line would cut every cell it passes;
 - *steep* (everything else: walls a few degrees off vertical, roofs, the sides of sloped
   things): it never carries the body, so it does not go into the BSP, where its thin
   projection would cut slivers into every cell around it; the walker finds steep
@@ -103,8 +104,8 @@ class Pieces:
         return self.piece_kind == STEEP
 
     @property
-    def indexed(self):
-        """Per facet: is it out of the cells, found by the box (steep, or loose)?"""
+    def boxed(self):
+        """Per facet: is it found in the index by its box (steep, or loose)?"""
         return (self.kind == STEEP) | self.loose[self.facet_piece()]
 
     def _small_walkable(self):

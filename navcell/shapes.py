@@ -50,7 +50,7 @@ class VerticalFacet:
     loose = False
 
     __slots__ = ("index", "piece", "face", "x0", "y0", "ux", "uy", "segments", "zmin", "zmax",
-                 "smin", "smax", "box")
+                 "smin", "smax", "box", "foot")
 
     def along(self, x, y):
         return (x - self.x0) * self.ux + (y - self.y0) * self.uy
@@ -194,7 +194,9 @@ class FacetTable:
 
     def _vertical(self, pieces, counts, owner, starts):
         """Along each vertical facet from its first corner toward the one furthest from it:
-        (s, z) segments, the s and z it spans, its box."""
+        (s, z) segments, the s and z it spans, its box; and its footprint between its
+        extreme corners snapped to the grid, the segment the walkable outlines ending on it
+        share (the point's crossings are of that)."""
         xy = pieces.vertex_xy[pieces.edge]                           # (E, 2 ends, 2)
         z = pieces.vertex_z[pieces.edge]
         first = xy[starts, 0]
@@ -207,6 +209,11 @@ class FacetTable:
         along = rel[:, :, 0] * ux[owner, None] + rel[:, :, 1] * uy[owner, None]
         smin = np.minimum.reduceat(along.min(axis=1), starts)
         smax = np.maximum.reduceat(along.max(axis=1), starts)
+        ends = np.repeat(owner, 2)
+        snapped = pieces.vertex_snapped[pieces.edge].reshape(-1, 2)
+        lo_end = snapped[first_least(along.ravel(), ends, len(counts))]
+        hi_end = snapped[first_least(-along.ravel(), ends, len(counts))]
+        self.wall_foot = float_array(np.column_stack([lo_end, hi_end]))
         ends_x = first[:, 0, None] + ux[:, None] * np.column_stack([smin, smax])
         ends_y = first[:, 1, None] + uy[:, None] * np.column_stack([smin, smax])
         self.wall_x0, self.wall_y0 = float_array(first[:, 0]), float_array(first[:, 1])
@@ -238,6 +245,7 @@ class FacetTable:
             r.segments = tuple(self.wall_segments[first:end])
             r.zmin, r.zmax = self.wall_zmin[f], self.wall_zmax[f]
             r.smin, r.smax, r.box = self.smin[f], self.smax[f], _four(self.wall_box, f)
+            r.foot = _four(self.wall_foot, f)
         else:
             r = Facet()
             r.walkable = self.kind[f] == WALKABLE

@@ -5,9 +5,9 @@ Two ways of moving, by the avatar's radius:
 - radius 0, the paper's point: inside one cell every height along a straight move is a
   linear function of the move's parameter (per facet of a patch), so the body band
   (rule 3), crouching (rule 7) and a face rising through the floor are found exactly by
-  solving for t; at a cell edge the vertical facets on it are tested at the crossing and
-  the walkable pieces toggle (exclusive-or), and where the move crosses the outline of a
-  loose piece (one the cells leave out: pieces.py) the point lands as at a cell edge;
+  solving for t; at a cell edge the walkable pieces toggle (exclusive-or), and where the
+  move crosses the outline of a loose piece or the segment of a vertical one (which the
+  cells leave out: pieces.py) the point lands, and meets walls, as at a cell edge;
 - radius > 0, the body: a capsule standing on the disk of its foot (rules 4 and 5). The
   move is looked at in samples a quarter of the radius apart; at each the facets near the
   body come from the NearIndex, and rules 3, 4 and 7 are one free-height minimum
@@ -24,6 +24,7 @@ import math
 
 from . import rules
 from .arguments import walker_move, walker_place
+from .geometry import LINE_MAX, LINE_UNITS
 from .shapes import distance_to, point_segment
 from .traverse import MAX_CROSSINGS, UNRESOLVED, contains, crossing, exit_of
 
@@ -39,12 +40,15 @@ REFINE_LEAST = 1e-3
 BACKOFF = 1e-6        # world units: a stopped body stands this far short of the stop
 SAMPLE = 0.25         # radii between the samples of a body's move
 SAFE_REACH = 2.0      # radii: the most a safe disk may span
+CLEAR_REACH = 0.5     # world units: the most the point's clear disk may span
+CLEAR_MOVES = 8       # moves: how far round the point a clear disk is looked for
 NEAR_CACHE = 4096     # squares of near facets a walker keeps
 NEAR_REACH = (0.125, 0.5, SAFE_REACH)   # radii beyond the radius each near list covers
 NEAR_SQUARE = (0.5, 1.0, 2.0)           # radii: the squares near lists are kept for
 NEAR_SLICE = 1.0      # world units: the height slices of the floor near lists are kept for
 MAX_SLIDES = 4
 FREE, OTHER = "free", "other"   # what _narrow found at its last free time
+EXIT = "exit"         # _walls_at: the edge a cell is left by
 CROWDED = 64          # facets a wider near list would meet: the safe disk is not widened
 
 
@@ -183,6 +187,7 @@ class Walker:
         self._held = None        # (where, the body's sample there: see _start_sample_from)
         self._base_r = None      # (where, rule 4's b_r there), from the sample it stands at
         self._calm = {}
+        self._clear_disk = None  # (cell, floor piece, x, y, radius): see _point_clear
         self._near_cache = {}
         self._lists_made = 0     # near lists this move had to make (see _remember_safe)
         self._placed = False
@@ -202,6 +207,7 @@ class Walker:
         # the foot's disk is closed, and snapping moves an outline by up to half a unit:
         # it reaches what comes within a unit of its rim
         self._foot = min(self.avatar.radius, 0.05) * grid.scale + 1.0
+        self._line_tolerance = min(LINE_UNITS, LINE_MAX * grid.scale)
 
     # ----- public API -------------------------------------------------------------------
     @property
@@ -239,6 +245,7 @@ class Walker:
             self._near_cache.clear()
         self._version = self.cells.version
         self._calm.clear()
+        self._clear_disk = None
         self._safe = None
         self._set_cell(cell, faces)
         self._gx, self._gy = gx, gy
@@ -357,10 +364,9 @@ class Walker:
     def _facets_over(self, gx, gy):
         """The facets over a point of the current cell: its pieces' facets there and the
         facets out of the cells it lies in."""
-        over = [p.facet_at(gx, gy) for p in self._objects]
-        if self._cell >= 0:
-            over += [f for f in self.cells.indexed_over(self._cell) if f.contains(gx, gy)]
-        return over
+        return [p.facet_at(gx, gy) for p in self._objects] + \
+            [f for f in self.cells.indexed_near(gx, gy, gx, gy)
+             if not f.vertical and f.contains(gx, gy)]
 
     def _eye_here(self):
         """Rule 7: the eye lowered by the shortfall of the free height where the body
@@ -391,8 +397,8 @@ class Walker:
 
     # ----- the fast path ----------------------------------------------------------------
     def _fast_move(self, tx, ty):
-        """A move needing no rule at all: inside a calm cell (the point), or a safe disk
-        (the body). None when the full path must decide."""
+        """A move needing no rule at all: inside a calm cell and a clear disk (the point),
+        or a safe disk (the body). None when the full path must decide."""
         if self._cell < 0 or self._floor is None:
             return None
         if self._radius > 0:
@@ -402,38 +408,69 @@ class Walker:
             return None
         floor = self._floor
         key = (self._cell, floor.piece)
-        calm = self._calm.get(key)
-        if calm is None:
-            calm = self._calm[key] = self._cell_is_calm(rec, floor)
-        if not calm:
+        if key not in self._calm:
+            self._calm[key] = self._cell_is_calm(rec, floor)
+        calm = self._calm[key]
+        if calm is None or not self._point_clear(key, tx, ty, *calm):
             return None
         self._floor = self.cells.piece(floor.piece).facet_at(tx, ty)
         self._settle(tx, ty)
         return self._result("moved", None, 0)
 
     def _cell_is_calm(self, rec, floor):
-        """True when, over the whole cell, nothing can rise through the floor or reach into
-        the body's band (or crouch it), and the floor piece is walkable throughout: taken
-        conservatively, from the heights every facet reaches. A loose floor does not cover
-        the cell."""
-        box = (min(rec.xs), min(rec.ys), max(rec.xs), max(rec.ys))
+        """Whether, over the whole cell, nothing in the cells can rise through the floor or
+        reach into the body's band (or crouch it), and the floor piece is walkable
+        throughout: taken conservatively, from the heights every facet reaches over the
+        cell. If so, (the least floor height, the top of the band, a loose floor's
+        outline) for _point_clear, else None."""
+        xs, ys = rec.xs, rec.ys
+        box = (min(xs), min(ys), max(xs), max(ys))
         floor_piece = self.cells.piece(floor.piece)
-        if floor_piece.loose:
-            return False
         floors = [f for f in floor_piece.facets if _boxes_meet(f.box, box)]
         if any(not self._is_floor(f) for f in floors):
-            return False
-        lo = min(f.zmin for f in floors)
-        hi = max(f.zmax for f in floors)
-        band_hi = hi + self._clear
+            return None
+        spans = [_heights_over(f, xs, ys) for f in floors]
+        lo = min(h[0] for h in spans)
+        band_hi = max(h[1] for h in spans) + self._clear
         for p in self._objects:
             if p is floor_piece:
                 continue
             for f in p.facets:
-                if _boxes_meet(f.box, box) and f.zmax > lo - EPS_H and f.zmin < band_hi:
-                    return False
-        return not any(f.zmax > lo and f.zmin < band_hi
-                       for f in self.cells.indexed_over(self._cell))
+                if _boxes_meet(f.box, box):
+                    f_lo, f_hi = _heights_over(f, xs, ys)
+                    if f_hi > lo - EPS_H and f_lo < band_hi:
+                        return None
+        outline = tuple(s for f in floor_piece.facets for s in f.segments) \
+            if floor_piece.loose else ()
+        return lo, band_hi, outline
+
+    def _point_clear(self, key, tx, ty, lo, band_hi, outline):
+        """Whether the move to t stays in a disk round where the point stands (kept while
+        it does) that meets no facet out of the cells in the heights (lo, band_hi) and
+        stays on a loose floor's ``outline``: a grid unit short, since the walls' crossings
+        are of their snapped footprints. The disk is looked for out to CLEAR_MOVES times
+        the move, CLEAR_REACH at most: in a crowded place a small look costs little."""
+        gx, gy = self._gx, self._gy
+        move = math.hypot(tx - gx, ty - gy)
+        clear = self._clear_disk
+        if clear is not None and clear[0] == key:
+            _, cx, cy, r = clear
+            off = math.hypot(gx - cx, gy - cy)
+            if off < r and math.hypot(tx - cx, ty - cy) < r:
+                return True
+            if r + off <= move:     # what was that near is still too near
+                return False
+        reach = min(CLEAR_REACH * self._scale, CLEAR_MOVES * move)
+        xs = (gx - reach, gx + reach, gx + reach, gx - reach)
+        ys = (gy - reach, gy - reach, gy + reach, gy + reach)
+        r = min(reach, distance_to(outline, gx, gy))
+        for f in self.cells.indexed_near(xs[0], ys[0], xs[1], ys[2]):
+            if f.piece != key[1]:
+                f_lo, f_hi = _heights_over(f, xs, ys)
+                if f_hi > lo and f_lo < band_hi:
+                    r = min(r, _box_distance(f.box, gx, gy))
+        self._clear_disk = (key, gx, gy, r - 1.0)
+        return move < r - 1.0
 
     def _fast_body(self, tx, ty):
         safe = self._safe
@@ -462,9 +499,11 @@ class Walker:
         length = math.hypot(dx, dy)
         backoff = BACKOFF * self._scale / length if length > 0 else 0.0
         held = self._point_held(px, py)
-        # the loose facets over the point (their outlines are crossed in _scan_point), and
+        # the loose facets over the point (their outlines are crossed in _scan_point), the
+        # walls looked at so far (each once, though found from two cells at an edge), and
         # the cell edge just crossed, where the point lands on what lies past it
         loose = _loose(self._facets_over(px, py))
+        tested = set()
         entry = None
         t_before = t
         for _ in range(MAX_CROSSINGS):
@@ -476,7 +515,8 @@ class Walker:
                 t_exit = t + (1.0 - t) * t_exit
             t_end = 1.0 if line < 0 else t_exit
             try:
-                loose = self._scan_point(px, py, dx, dy, t, t_end, held, loose, entry, run)
+                loose, ahead = self._scan_point(px, py, dx, dy, t, t_end, line >= 0, held,
+                                                loose, tested, entry, run)
                 entry = None
                 if line < 0:
                     self._settle(tx, ty)
@@ -485,7 +525,7 @@ class Walker:
                 qx, qy = px + t_exit * dx, py + t_exit * dy
                 edge, other = crossing(rec, line, qx, qy)
                 a, b = rec.lines[line][0], rec.lines[line][1]
-                entry = self._cross_point(edge, other, qx, qy, t_exit, a, b)
+                entry = self._cross_point(edge, other, qx, qy, t_exit, a, b, ahead)
             except _Stop as stop:
                 if stop.before is not None:     # stopped at the edge: in the cell before
                     self._cell, self._faces, self._objects = stop.before
@@ -516,33 +556,38 @@ class Walker:
         return min((h - z for h in (f.height(gx, gy) for f in self._facets_over(gx, gy))
                     if h > low), default=math.inf)
 
-    def _scan_point(self, px, py, dx, dy, ta, tb, held, loose, entry, run):
+    def _scan_point(self, px, py, dx, dy, ta, tb, exits, held, loose, tested, entry, run):
         """Rules 1, 3 and 7 continuously for t in [ta, tb] inside the current cell, coming
         over the ``loose`` facets, and across the cell edge ``entry`` (_cross_point) at ta;
-        the loose facets over the point at tb."""
-        spans = self._spans(px, py, dx, dy, ta, tb)
+        the walls (vertical facets) crossed are tested where they are (_walls_at), each
+        once (``tested`` holds their indices). Returns the loose facets over the point at
+        tb, and the walls to test at the edge it ``exits`` by there."""
         unit = 1.0 / math.hypot(dx, dy) if dx or dy else math.inf     # a move on the spot
-        for t0, t1, over in spans:
-            if t1 - t0 < unit and len(spans) > 1:
-                # a span shorter than a grid unit lies on a facet's outline, where the
-                # facet taken for it need not be over it (nor its plane right there): its
-                # ends are looked at by the spans either side
-                continue
+        spans, walls = self._spans(px, py, dx, dy, ta, tb, unit, tested)
+        # a span shorter than a grid unit lies on a facet's outline, where the facet taken
+        # for it need not be over it (nor its plane right there): its ends are looked at by
+        # the spans either side (by the last, where all are that short)
+        spans = [span for span in spans if span[1] - span[0] >= unit] or spans[-1:]
+        at, ahead = self._walls_at(spans, walls, loose, entry, tb, exits, dx, dy, unit)
+        tested.update(f.index for _, f in walls)
+        for i, (t0, t1, over) in enumerate(spans):
             mx, my = px + (t0 + t1) / 2 * dx, py + (t0 + t1) / 2 * dy
             now = _loose(over)
             qx, qy = px + t0 * dx, py + t0 * dy
+            here = at.get(i, [])
             if entry is not None:
-                verticals, a, b, before = entry
+                at_edge, a, b, before = entry
                 try:
-                    self._change_floor(over, verticals, qx, qy, t0, a, b, held, run)
+                    self._change_floor(over, at_edge + here, qx, qy, t0, a, b, held, run)
                 except _Stop as stop:
                     stop.before = before
                     raise
                 entry = None
-            elif now != loose:
-                # onto or off a loose piece: its outline is a cell edge the cells left out
-                a, b = _outline_normal(now ^ loose, qx, qy)
-                self._change_floor(over, (), qx, qy, t0, a, b, held, run)
+            elif now != loose or here:
+                # onto or off a loose piece (its outline is a cell edge the cells left
+                # out), or across a wall
+                a, b = _wall_normal(here[0]) if here else _outline_normal(now ^ loose, qx, qy)
+                self._change_floor(over, here, qx, qy, t0, a, b, held, run)
             loose = now
             if self._floor is not None:
                 floor = self.cells.piece(self._floor.piece).facet_at(mx, my)
@@ -563,7 +608,39 @@ class Walker:
             z = self._floor.height(ex, ey) if self._floor is not None else self._z
             held.intersection_update(f.index for f in over if z + self._knee <
                                      f.height(ex, ey) < z + self._block)
-        return loose
+        return loose, ahead
+
+    def _walls_at(self, spans, walls, loose, entry, tb, exits, dx, dy, unit):
+        """({span index: walls}, walls for the exit at tb): a wall is tested where the
+        floor changes (the cell edge entered, a loose outline, the edge it exits by) if it
+        is crossed within LINE tolerance of there, as it would be were its line merged with
+        that outline's (geometry.merged_lines: a ledge's side, a parapet on a slab's edge);
+        else at the first span from where it is crossed."""
+        if not walls:
+            return {}, []
+        changes = []
+        before = loose
+        for i, (t0, _, over) in enumerate(spans):
+            now = _loose(over)
+            if (i == 0 and entry is not None) or now != before:
+                changes.append((t0, i))
+            before = now
+        if exits:
+            changes.append((tb, EXIT))
+        tolerance = self._line_tolerance
+        at = {}
+        for t, f in walls:
+            ax, ay, bx, by = f.foot
+            across = abs(dx * (by - ay) - dy * (bx - ax)) / math.hypot(bx - ax, by - ay)
+            window = max(unit, tolerance / across)
+            near = [(abs(t - tc), key) for tc, key in changes if abs(t - tc) <= window]
+            if near:
+                key = min(near)[1]
+            else:
+                key = next((i for i, span in enumerate(spans) if t <= span[0] + unit),
+                           EXIT if exits else None)
+            at.setdefault(key, []).append(f)
+        return at, at.pop(EXIT, [])
 
     def _floor_changes(self, floor, over, qx, qy, t, dx, dy, run):
         """The floor piece's facet changes inside a cell (a patch): it carries on if this
@@ -576,23 +653,36 @@ class Walker:
         floor, z = self._landing(walkable, z0, t, dx, dy, run)
         self._floor, self._z = floor, z
 
-    def _spans(self, px, py, dx, dy, ta, tb):
+    def _spans(self, px, py, dx, dy, ta, tb, unit, tested):
         """(t0, t1, facets over the point) for the parts of [ta, tb] over which the facets
         over the point stay the same: split where a patch's facet or a facet out of the
-        cells begins or ends."""
+        cells begins or ends, or the move crosses a wall; and [(t, wall)] of the walls
+        not ``tested`` it crosses in (ta, tb], or within a grid unit past tb, by t (one
+        crossed at ta was found in the cell before)."""
         cuts = [ta, tb]
+        walls = []
         ax, ay, bx, by = px + ta * dx, py + ta * dy, px + tb * dx, py + tb * dy
-        indexed = self.cells.indexed_over(self._cell) if self._cell >= 0 else ()
+        box = (min(ax, bx) - 1.0, min(ay, by) - 1.0, max(ax, bx) + 1.0, max(ay, by) + 1.0)
+        indexed = self.cells.indexed_near(*box)
         for p in self._objects:
             if len(p.facets) > 1:
                 for f in p.facets_along(ax, ay, bx, by):
                     cuts += _cuts(f.segments, px, py, dx, dy, ta, tb)
         for f in indexed:
-            if _boxes_meet(f.box, (min(ax, bx), min(ay, by), max(ax, bx), max(ay, by))):
+            if not _boxes_meet(f.box, box):
+                continue
+            if not f.vertical:
                 cuts += _cuts(f.segments, px, py, dx, dy, ta, tb)
+            elif f.index not in tested:
+                t = _crossing_of(f, px, py, dx, dy)
+                if t is not None and ta < t <= tb + unit:
+                    walls.append((t, f))
+                    if ta < t < tb:
+                        cuts.append(t)
+        walls.sort(key=lambda tf: (tf[0], tf[1].face, tf[1].index))
         if len(cuts) == 2:
             mx, my = (ax + bx) / 2, (ay + by) / 2
-            return [(ta, tb, self._facets_at(mx, my, indexed))]
+            return [(ta, tb, self._facets_at(mx, my, indexed))], walls
         cuts = sorted(set(cuts))
         spans = []
         for t0, t1 in zip(cuts, cuts[1:]):
@@ -600,11 +690,11 @@ class Walker:
                 tm = (t0 + t1) / 2
                 spans.append((t0, t1, self._facets_at(px + tm * dx, py + tm * dy,
                                                       indexed)))
-        return spans or [(ta, tb, self._facets_at(ax, ay, indexed))]
+        return spans or [(ta, tb, self._facets_at(ax, ay, indexed))], walls
 
     def _facets_at(self, x, y, indexed):
         return [p.facet_at(x, y) for p in self._objects] + \
-            [f for f in indexed if f.contains(x, y)]
+            [f for f in indexed if not f.vertical and f.contains(x, y)]
 
     def _first_event(self, px, py, dx, dy, ta, tb, over, held, run):
         """The first (t, facet, nx, ny, why) in [ta, tb]: a band entry (why a Stop), or a
@@ -648,9 +738,9 @@ class Walker:
             return Stop("step", rise)
         return Stop("wall")
 
-    def _cross_point(self, edge, other, qx, qy, t, a, b):
-        """Into the cell past ``edge``: (its vertical facets, the edge's line normal, the
-        cell state before), for the landing just past it (_scan_point)."""
+    def _cross_point(self, edge, other, qx, qy, t, a, b, walls):
+        """Into the cell past ``edge``: (the ``walls`` crossed there, the edge's line
+        normal, the cell state before), for the landing just past it (_scan_point)."""
         cells = self.cells
         if other < 0:
             if other != UNRESOLVED:
@@ -658,12 +748,12 @@ class Walker:
             other = cells.resolve(edge, qx, qy)
         before = (self._cell, self._faces, self._objects)
         self._set_cell(other, self._faces ^ cells.edge_toggles(edge))
-        return cells.edge_verticals(edge), a, b, before
+        return walls, a, b, before
 
     def _change_floor(self, over, verticals, qx, qy, t, a, b, held, run):
-        """Where the facets over the point change (a cell edge, a loose piece's outline):
-        the floor it lands on (rule 1), the band there (rule 3), and up again while a floor
-        is a step above the new one."""
+        """Where the facets over the point change (a cell edge, a loose piece's outline)
+        or it crosses ``verticals`` (walls): the floor it lands on (rule 1), the band there
+        (rule 3), and up again while a floor is a step above the new one."""
         walkable = [(f.height(qx, qy), f) for f in over if self._is_floor(f)]
         z0 = self._floor.height(qx, qy) if self._floor is not None else self._z
         floor, z = self._landing(walkable, z0, t, a, b, run)
@@ -1444,6 +1534,20 @@ def _along(rx, ry, nx, ny):
     return rx - k * nx, ry - k * ny
 
 
+def _heights_over(f, xs, ys):
+    """(least, greatest) height facet f can have over the polygon of corners xs, ys: its
+    plane's extremes there (at corners) within the heights it reaches."""
+    if f.vertical:
+        return f.zmin, f.zmax
+    planes = [f.plane(x, y) for x, y in zip(xs, ys)]
+    return min(max(min(planes), f.zmin), f.zmax), max(min(max(planes), f.zmax), f.zmin)
+
+
+def _box_distance(box, x, y):
+    x0, y0, x1, y1 = box
+    return math.hypot(max(x0 - x, 0.0, x - x1), max(y0 - y, 0.0, y - y1))
+
+
 def _boxes_meet(a, b):
     return a[0] <= b[2] and a[2] >= b[0] and a[1] <= b[3] and a[3] >= b[1]
 
@@ -1461,6 +1565,18 @@ def _cuts(segments, px, py, dx, dy, ta, tb):
         if ta < t < tb and 0 <= u <= 1:
             found.append(t)
     return found
+
+
+def _crossing_of(wall, px, py, dx, dy):
+    """The t at which the line p + t d crosses the wall's (snapped) footprint, or None."""
+    found = _cuts((wall.foot,), px, py, dx, dy, -math.inf, math.inf)
+    return found[0] if found else None
+
+
+def _wall_normal(wall):
+    """A normal of the wall's snapped footprint (the line a cell edge on it would have)."""
+    ax, ay, bx, by = wall.foot
+    return ay - by, bx - ax
 
 
 def _loose(facets):

@@ -1,6 +1,7 @@
 """Test meshes: the Recast levels and real buildings kept in tests/data (each folder's
 SOURCE.md says where they come from and under which licence), and random obstacle scenes."""
 
+import math
 from pathlib import Path
 
 from navcell.objfile import read_obj  # noqa: F401  (tests import it from here)
@@ -29,6 +30,27 @@ def random_course(rng, size=12.0):
             b.wall(x, y, x + w, y + rng.uniform(-1, 1), 0, float(rng.uniform(0.2, 2.5)))
         else:
             b.box(x, y, x + w, y + d, 0, float(rng.uniform(0.05, 0.35)))
+    return b.mesh()
+
+
+def wall_course(rng, size=8.0):
+    """Ground plus walls out of the cells: freestanding ones at any angle, low and high,
+    some hung in the air, and slabs bigger than pieces.LOOSE_SIZE with a parapet on one
+    edge (its wall on the slab's outline)."""
+    b = SceneBuilder().floor(0, 0, size, size)
+    for _ in range(16):
+        x, y = rng.uniform(0.5, size - 0.5, 2)
+        angle = float(rng.choice([0.0, math.pi / 2, rng.uniform(0, math.pi)]))
+        length = rng.uniform(0.2, 3)
+        z0 = float(rng.choice([0.0, 0.0, rng.uniform(0.2, 1.5)]))
+        z1 = z0 + float(rng.choice([rng.uniform(0.05, 0.4), rng.uniform(0.4, 2.5)]))
+        b.wall(x, y, x + length * math.cos(angle), y + length * math.sin(angle), z0, z1)
+    for _ in range(4):
+        x, y = rng.uniform(0.5, size - 3.5, 2)
+        w, d = rng.uniform(1.6, 3, 2)
+        z = float(rng.uniform(0.1, 0.3))
+        b.box(x, y, x + w, y + d, 0, z)
+        b.wall(x, y, x + w, y, z, z + float(rng.uniform(0.1, 1.1)))
     return b.mesh()
 
 

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from meshes import RECAST, loose_course, random_course, read_obj
+from meshes import RECAST, loose_course, random_course, read_obj, wall_course
 from reference import Reference
 
 import navcell
@@ -53,6 +53,19 @@ def test_loose_platforms(seed, avatar):
     pieces = navcell.build(mesh, avatar).pieces
     assert pieces.loose.sum() >= 10
     starts = rng.uniform(0.2, 7.8, (16, 2))
+    wrong = judge(mesh, avatar, starts, rng, tol_xy=0.01 if avatar.radius == 0 else 0.03)
+    assert not wrong
+
+
+@pytest.mark.parametrize("avatar", [navcell.Avatar(radius=0), navcell.Avatar()],
+                         ids=["radius 0", "radius 0.25"])
+@pytest.mark.parametrize("seed", range(4))
+def test_walls_out_of_the_cells(seed, avatar):
+    """Walls are in no cell: the point meets them where its move crosses their segments,
+    on a slab's edge as on the edge itself, and from one cell into the next."""
+    rng = np.random.default_rng(400 + seed)
+    mesh = wall_course(rng)
+    starts = rng.uniform(0.2, 7.8, (24, 2))
     wrong = judge(mesh, avatar, starts, rng, tol_xy=0.01 if avatar.radius == 0 else 0.03)
     assert not wrong
 

@@ -200,13 +200,14 @@ def test_points_exactly_on_cell_edges_and_vertices():
     assert step.x == pytest.approx(1.0) and step.y == pytest.approx(0.0)
 
 
-LOCATED = (((0, 0), "vertex"), ((1, 1), "vertex"), ((2, 0), "vertex"), ((1, 0.5), "edge"),
-           ((0.5, 0), "edge"), ((0, 0.25), "edge"), ((0.5, 0.5), "cell"), ((1.5, 0.75), "cell"),
+LOCATED = (((0, 0), "vertex"), ((2, 2), "vertex"), ((4, 0), "vertex"), ((2, 1), "edge"),
+           ((1, 0), "edge"), ((0, 0.5), "edge"), ((1, 1), "cell"), ((3, 1.5), "cell"),
            ((-3, 7), "cell"))
 
 
 def test_locate_tells_vertices_edges_and_cells():
-    b = ground().box(0, 0, 1, 1, 0, 0.2).box(1, 0, 2, 1, 0, 0.1)
+    # blocks bigger than pieces.LOOSE_SIZE: their tops are in the cells
+    b = ground().box(0, 0, 2, 2, 0, 0.2).box(2, 0, 4, 2, 0, 0.1)
     full = navcell.build(b.mesh(), navcell.Avatar(radius=0))
     lazy = navcell.build(b.mesh(), navcell.Avatar(radius=0), incremental=True)
 

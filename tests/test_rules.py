@@ -39,6 +39,16 @@ def test_stairs_down_fall_one_step_at_a_time():
     assert any(s.event == "fell" for s in steps)
 
 
+def test_a_ledge_side_a_hair_past_its_edge_lets_the_point_drop():
+    """A ledge's side 40 micrometres (10 grid units) past the floor's edge, as exports
+    leave them: the point falls off the edge, and the side, met at once from down there,
+    does not stop it (it is the edge's own wall, as if on the edge's line)."""
+    b = ground().floor(0, -1, 3, 1, z=0.5).wall(3 + 4e-5, -1, 3 + 4e-5, 1, 0, 0.5)
+    w = walker_on(b, (2, 0, 0.5), avatar=AVATARS["paper"])
+    step = w.move(3.5, 0, slide=False)
+    assert (step.event, step.x, step.z) == ("fell", pytest.approx(3.5), pytest.approx(0.0))
+
+
 def test_riser_higher_than_step_blocks():
     b = ground().box(0, -1, 2, 1, 0, 0.4)
     w = walker_on(b, (-2, 0), radius=0)

@@ -155,8 +155,8 @@ op.modal(ctx, event("ESC"))
 storage = sys.modules[MODULE + ".state.storage"]
 big = scenes.SceneBuilder().floor(0, 20, 60, 80)
 rng = np.random.default_rng(3)
-for x, y in rng.uniform((0, 20), (59, 79), size=(500, 2)):
-    big.box(x, y, x + 0.6, y + 0.6, 0, float(rng.uniform(0.1, 2.5)))
+for x, y in rng.uniform((0, 20), (59, 79), size=(500, 2)):     # tops bigger than loose
+    big.box(x, y, x + 1.6, y + 1.6, 0, float(rng.uniform(0.1, 2.5)))
 bpy.context.scene.cursor.location = (-4, 0, 0)
 
 
