@@ -15,7 +15,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .files import write_atomically
-from .pieces import WALKABLE
+from .pieces import VERTICAL, WALKABLE
 
 BACKGROUND = (250, 250, 248)
 EDGE = (150, 150, 160)
@@ -23,6 +23,8 @@ FACE_EDGE = (40, 40, 60)
 PATH = (220, 40, 30)
 PAPER = (255, 255, 255)
 INK = (40, 40, 48)
+WALL = (120, 60, 40)
+LOOSE = (150, 185, 140)
 
 # 5 x 7 glyphs and a row for descenders: eight rows, top first, two hex digits each;
 # bit 4 is the leftmost column
@@ -95,13 +97,15 @@ def render_storeys(cells, path=None, width=900):
     panels = []
     for k, ((lo, hi), level, shown) in enumerate(zip(bands, levels, counts), 1):
         legs = None if path is None else [(x, y) if lo <= z < hi else None for x, y, z in path]
-        raster = render_map(cells, legs, width=width, region=region, counts=shown, top=top)
+        raster = render_map(cells, legs, width=width, region=region, counts=shown, top=top,
+                            storey=(lo, hi, level))
         panels.append(Panel(f"Storey {k}", level, raster, (x0, y1 - len(raster) * pixel),
                             pixel))
     legend = [(f"{n} face{'s' if n > 1 else ''} over a cell", tuple(_shades([n], top)[0]))
               for n in sorted({1, *(round(top * q) for q in (0.25, 0.5, 0.75)), top} - {0})]
     legend += [("no face over it", BACKGROUND), ("cell edge", EDGE),
-               ("cell edge carrying faces", FACE_EDGE)]
+               ("cell edge carrying faces", FACE_EDGE),
+               ("small floor, in no cell (a tread, a post's top)", LOOSE), ("wall", WALL)]
     if path is not None:
         legend.append(("walked path", PATH))
     return compose_map(panels, legend), bands
@@ -179,11 +183,14 @@ def map_size(cells, width=900):
     return per_row * (width + 120 + GAP), rows * (height + 120 + GAP) + 200
 
 
-def render_map(cells, path=None, width=900, region=None, counts=None, top=None):
+def render_map(cells, path=None, width=900, region=None, counts=None, top=None,
+               storey=None):
     """An (H, W, 3) uint8 image of the cells over ``region`` (x0, y0, x1, y1 in world
     units; default: ``scene_region``), shaded by ``counts`` per cell (default: the number
     of faces over it) from white to the deepest shade at ``top`` (default: the largest
-    count), with an optional walked ``path`` of (x, y) points (None entries break it)."""
+    count); over them the loose floors and the walls of the ``storey`` (lo, hi, floor
+    height: its band of heights; default: all), none of which are in the cells; and an
+    optional walked ``path`` of (x, y) points (None entries break it)."""
     grid = cells.grid
     x0, y0, x1, y1 = scene_region(cells) if region is None else region
     scale = width / (x1 - x0)
@@ -207,11 +214,62 @@ def render_map(cells, path=None, width=900, region=None, counts=None, top=None):
         for i, edge in enumerate(rec.edges):
             colour = FACE_EDGE if referenced[edge] else EDGE
             _line(image, px[i], py[i], px[(i + 1) % n], py[(i + 1) % n], colour)
+    loose, walls = _out_of_cells(cells, *(storey or (-np.inf, np.inf, None)))
+
+    def to_image(gx, gy):
+        wx, wy = grid.to_world(np.asarray(gx), np.asarray(gy))
+        return (wx - x0) * scale, (y1 - wy) * scale
+
+    for segments in loose:
+        ax, ay = to_image(segments[:, 0], segments[:, 1])
+        bx, by = to_image(segments[:, 2], segments[:, 3])
+        _fill_outline(image, ax, ay, bx, by, LOOSE)
+        for i in range(len(ax)):
+            _line(image, ax[i], ay[i], bx[i], by[i], FACE_EDGE)
+    for ax, ay, bx, by in walls:
+        (pax, pbx), (pay, pby) = to_image([ax, bx], [ay, by])
+        _line(image, pax, pay, pbx, pby, WALL, thick=True)
     for a, b in zip(path or [], (path or [])[1:]):
         if a is not None and b is not None:
             _line(image, (a[0] - x0) * scale, (y1 - a[1]) * scale, (b[0] - x0) * scale,
                   (y1 - b[1]) * scale, PATH, thick=True)
     return image
+
+
+def _out_of_cells(cells, lo, hi, level):
+    """The outlines (arrays of segments, grid units) of the loose floors whose middle
+    height is in [lo, hi), and the snapped footprints of the walls standing on the floor
+    at ``level`` (from below a step over it to above that; None: every wall)."""
+    pieces = cells.pieces
+    step = cells.avatar.step_height
+    loose, walls = [], []
+    for f in np.flatnonzero(pieces.loose[pieces.facet_piece()]).tolist():
+        rec = cells.facet(f)
+        if lo <= (rec.zmin + rec.zmax) / 2 < hi:
+            loose.append(np.array(rec.segments, dtype=np.float64))
+    for f in np.flatnonzero(pieces.kind == VERTICAL).tolist():
+        rec = cells.facet(f)
+        if level is None or rec.zmin < level + step < rec.zmax:
+            walls.append(rec.foot)
+    return loose, walls
+
+
+def _fill_outline(image, ax, ay, bx, by, colour):
+    """Fill the even-odd inside of an outline of segments a-b (image coordinates)."""
+    h, w = image.shape[:2]
+    lo_y = int(max(np.floor(min(ay.min(), by.min())), 0))
+    hi_y = int(min(np.ceil(max(ay.max(), by.max())), h - 1))
+    for row in range(lo_y, hi_y + 1):
+        y = row + 0.5
+        cross = (ay > y) != (by > y)
+        if not cross.any():
+            continue
+        xs = np.sort(ax[cross] + (y - ay[cross]) * (bx[cross] - ax[cross]) /
+                     (by[cross] - ay[cross]))
+        for left, right in zip(xs[::2], xs[1::2]):
+            c0, c1 = max(int(np.ceil(left - 0.5)), 0), min(int(np.floor(right - 0.5)), w - 1)
+            if c0 <= c1:
+                image[row, c0:c1 + 1] = colour
 
 
 def _shades(counts, top=None):

@@ -6,7 +6,7 @@ import pytest
 import navcell
 from navcell import picture
 from navcell.picture import INK, PAPER, Panel, compose_map, render_storeys
-from navcell.scenes import demo_building
+from navcell.scenes import SceneBuilder, demo_building
 
 
 def contains(image, part):
@@ -90,6 +90,21 @@ def test_cell_map_has_a_titled_panel_per_storey():
     assert len(bands) == 2
     for title in ("Storey 1, floor at z = 0.00", "Storey 2, floor at z = 3.20"):
         assert contains(image, title_image(title)) is not None, title
+
+
+def test_walls_and_small_floors_are_drawn_though_in_no_cell():
+    # a wall standing on the ground, one hung above it, and a tread: only the standing
+    # wall and the tread appear (the cells have neither)
+    b = SceneBuilder().floor(0, 0, 10, 10).wall(2, 1, 2, 9, 0, 2.5).wall(8, 1, 8, 9, 2.2, 3)
+    b.box(4, 4, 5, 4.3, 0, 0.17)
+    cells = navcell.build(b.mesh(), navcell.Avatar())
+    raster = picture.render_map(cells, width=300, storey=(-np.inf, np.inf, 0.0))
+    pixel = 10.6 / 300                  # the region: the scene and 3% of it all round
+    wall = np.all(raster == picture.WALL, axis=2)
+    columns = np.flatnonzero(wall.any(axis=0)) * pixel - 0.3
+    assert wall.any() and abs(columns.mean() - 2) < 0.1      # the standing wall only
+    row, column = int((10.3 - 4.15) / pixel), int((4.5 + 0.3) / pixel)
+    assert tuple(raster[row, column]) == picture.LOOSE
 
 
 def test_shades_depend_on_the_count_and_the_scale_only():
