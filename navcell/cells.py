@@ -189,6 +189,26 @@ class CellsBase:
                     found[f.index] = f
         return tuple(sorted(found.values(), key=_face_order))
 
+    def indexed_along(self, ax, ay, bx, by):
+        """``indexed_near`` for the segment a-b: the buckets round it, not round its box
+        (a long move across open ground looks at a strip, not a square)."""
+        size = self.index().size
+        steps = int(max(abs(bx - ax), abs(by - ay)) / (size / 2)) + 1
+        if steps <= 2:
+            return self.indexed_near(min(ax, bx), min(ay, by), max(ax, bx), max(ay, by))
+        keys = set()
+        pad = size / 2          # as indexed_near: a footprint's samples are size/2 apart
+        for k in range(steps + 1):
+            x, y = ax + (bx - ax) * k / steps, ay + (by - ay) * k / steps
+            for i in range(math.floor((x - pad) / size), math.floor((x + pad) / size) + 1):
+                for j in range(math.floor((y - pad) / size), math.floor((y + pad) / size) + 1):
+                    keys.add((i, j))
+        found = {}
+        for i, j in keys:
+            for f in self._indexed_bucket(i, j):
+                found[f.index] = f
+        return tuple(sorted(found.values(), key=_face_order))
+
     def _indexed_bucket(self, i, j):
         found = self._indexed.get((i, j))
         if found is None:

@@ -663,7 +663,7 @@ class Walker:
         walls = []
         ax, ay, bx, by = px + ta * dx, py + ta * dy, px + tb * dx, py + tb * dy
         box = (min(ax, bx) - 1.0, min(ay, by) - 1.0, max(ax, bx) + 1.0, max(ay, by) + 1.0)
-        indexed = self.cells.indexed_near(*box)
+        indexed = self.cells.indexed_along(ax, ay, bx, by)
         for p in self._objects:
             if len(p.facets) > 1:
                 for f in p.facets_along(ax, ay, bx, by):
