@@ -175,37 +175,31 @@ class CellsBase:
         """The facets out of the cells (steep, vertical and loose walkable ones: pieces.py)
         that may meet the box, from the index's buckets round it, in scene-face order:
         what the point tests beside its cell's pieces, however big the cell."""
-        index = self.index()
-        size = index.size
-        pad = size / 2          # a wall's footprint is registered at samples size/2 apart
-        i0, i1 = math.floor((x0 - pad) / size), math.floor((x1 + pad) / size)
-        j0, j1 = math.floor((y0 - pad) / size), math.floor((y1 + pad) / size)
-        if i0 == i1 and j0 == j1:
-            return self._indexed_bucket(i0, j0)
-        found = {}
-        for i in range(i0, i1 + 1):
-            for j in range(j0, j1 + 1):
-                for f in self._indexed_bucket(i, j):
-                    found[f.index] = f
-        return tuple(sorted(found.values(), key=_face_order))
+        size = self.index().size
+        i0, i1, j0, j1 = _buckets_round(x0, y0, x1, y1, size)
+        return self._indexed_in([(i, j) for i in range(i0, i1 + 1) for j in range(j0, j1 + 1)])
 
     def indexed_along(self, ax, ay, bx, by):
         """``indexed_near`` for the segment a-b: the buckets round it, not round its box
         (a long move across open ground looks at a strip, not a square)."""
         size = self.index().size
         steps = int(max(abs(bx - ax), abs(by - ay)) / (size / 2)) + 1
-        if steps <= 2:
+        if steps <= 2:          # a short move: its box is as narrow as a strip
             return self.indexed_near(min(ax, bx), min(ay, by), max(ax, bx), max(ay, by))
         keys = set()
-        pad = size / 2          # as indexed_near: a footprint's samples are size/2 apart
         for k in range(steps + 1):
             x, y = ax + (bx - ax) * k / steps, ay + (by - ay) * k / steps
-            for i in range(math.floor((x - pad) / size), math.floor((x + pad) / size) + 1):
-                for j in range(math.floor((y - pad) / size), math.floor((y + pad) / size) + 1):
-                    keys.add((i, j))
+            i0, i1, j0, j1 = _buckets_round(x, y, x, y, size)
+            keys.update((i, j) for i in range(i0, i1 + 1) for j in range(j0, j1 + 1))
+        return self._indexed_in(keys)
+
+    def _indexed_in(self, keys):
+        keys = list(keys)
+        if len(keys) == 1:
+            return self._indexed_bucket(*keys[0])
         found = {}
-        for i, j in keys:
-            for f in self._indexed_bucket(i, j):
+        for key in keys:
+            for f in self._indexed_bucket(*key):
                 found[f.index] = f
         return tuple(sorted(found.values(), key=_face_order))
 
@@ -270,6 +264,14 @@ class CellsBase:
         version = self.version + 1
         self.__dict__.update(fresh.__dict__)
         self.version = version
+
+
+def _buckets_round(x0, y0, x1, y1, size):
+    """(i0, i1, j0, j1): the index buckets that may hold a facet meeting the box; half a
+    bucket wider all round, as a wall's footprint is registered at samples size/2 apart."""
+    pad = size / 2
+    return (math.floor((x0 - pad) / size), math.floor((x1 + pad) / size),
+            math.floor((y0 - pad) / size), math.floor((y1 + pad) / size))
 
 
 def _face_order(facet):
