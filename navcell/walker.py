@@ -364,9 +364,7 @@ class Walker:
     def _facets_over(self, gx, gy):
         """The facets over a point of the current cell: its pieces' facets there and the
         facets out of the cells it lies in."""
-        return [p.facet_at(gx, gy) for p in self._objects] + \
-            [f for f in self.cells.indexed_near(gx, gy, gx, gy)
-             if not f.vertical and f.contains(gx, gy)]
+        return self._facets_at(gx, gy, self.cells.indexed_near(gx, gy, gx, gy))
 
     def _eye_here(self):
         """Rule 7: the eye lowered by the shortfall of the free height where the body
@@ -586,7 +584,9 @@ class Walker:
             elif now != loose or here:
                 # onto or off a loose piece (its outline is a cell edge the cells left
                 # out), or across a wall
-                a, b = _wall_normal(here[0]) if here else _outline_normal(now ^ loose, qx, qy)
+                # (a wall's snapped footprint: the line a cell edge on it would have)
+                a, b = _segment_normal(here[0].foot) if here else \
+                    _outline_normal(now ^ loose, qx, qy)
                 self._change_floor(over, here, qx, qy, t0, a, b, held, run)
             loose = now
             if self._floor is not None:
@@ -1573,10 +1573,10 @@ def _crossing_of(wall, px, py, dx, dy):
     return found[0] if found else None
 
 
-def _wall_normal(wall):
-    """A normal of the wall's snapped footprint (the line a cell edge on it would have)."""
-    ax, ay, bx, by = wall.foot
-    return ay - by, bx - ax
+def _segment_normal(segment):
+    """(a, b): a normal of the segment (ax, ay, bx, by)."""
+    ax, ay, bx, by = segment
+    return by - ay, ax - bx
 
 
 def _loose(facets):
@@ -1586,13 +1586,10 @@ def _loose(facets):
 
 def _outline_normal(facets, qx, qy):
     """(a, b): a normal of the outline segment of ``facets`` nearest q."""
-    best, normal = math.inf, (0.0, 0.0)
-    for f in facets:
-        for sx, sy, ex, ey in f.segments:
-            d = point_segment(qx, qy, sx, sy, ex, ey)[0]
-            if d < best:
-                best, normal = d, (ey - sy, sx - ex)
-    return normal
+    segments = [s for f in facets for s in f.segments]
+    if not segments:
+        return 0.0, 0.0
+    return _segment_normal(min(segments, key=lambda s: point_segment(qx, qy, *s)[0]))
 
 
 def _near_segments(f, registered):
