@@ -209,11 +209,14 @@ class FacetTable:
         along = rel[:, :, 0] * ux[owner, None] + rel[:, :, 1] * uy[owner, None]
         smin = np.minimum.reduceat(along.min(axis=1), starts)
         smax = np.maximum.reduceat(along.max(axis=1), starts)
-        ends = np.repeat(owner, 2)
-        snapped = pieces.vertex_snapped[pieces.edge].reshape(-1, 2)
-        lo_end = snapped[first_least(along.ravel(), ends, len(counts))]
-        hi_end = snapped[first_least(-along.ravel(), ends, len(counts))]
-        self.wall_foot = float_array(np.column_stack([lo_end, hi_end]))
+        # the footprint: the segment bsp.vertical_segments gives the paper's structure
+        walls = np.flatnonzero(pieces.kind == VERTICAL)
+        foot = np.zeros((len(counts), 4))
+        if len(walls):
+            lo_end, hi_end = pieces.vertical_extremes(walls)
+            foot[walls] = np.column_stack([pieces.vertex_snapped[lo_end],
+                                           pieces.vertex_snapped[hi_end]])
+        self.wall_foot = float_array(foot)
         ends_x = first[:, 0, None] + ux[:, None] * np.column_stack([smin, smax])
         ends_y = first[:, 1, None] + uy[:, None] * np.column_stack([smin, smax])
         self.wall_x0, self.wall_y0 = float_array(first[:, 0]), float_array(first[:, 1])
