@@ -99,7 +99,8 @@ def start_walk(then, shot_name):
         trail = state["trail"]
         settled = len(trail) > 20 and abs(trail[-1][1] - trail[-15][1]) < 1e-4
         if not state["released"] and (trail[-1][1] > THROUGH or settled or len(trail) > 400):
-            state["released"] = True
+            state["released"] = ("through" if trail[-1][1] > THROUGH else
+                                 "settled" if settled else "timeout")
             op = gui.modal("NAVCELL_OT_walk")
             header = op.controller.status() if hasattr(op, "controller") else "unavailable"
             gui.report(f"HEADER {header}")
@@ -116,7 +117,7 @@ def walk_open():
 
 
 def close_doors():
-    gui.report(f"OPEN past {past_door():.2f}")
+    gui.report(f"OPEN past {past_door():.3f} released {state['released']}")
     scene = bpy.context.scene
     scene.navcell.pass_through_doors = False
     stale = gui.module("state.stale")
@@ -128,7 +129,7 @@ def close_doors():
 
 
 def check():
-    gui.report(f"CLOSED past {past_door():.2f}")
+    gui.report(f"CLOSED past {past_door():.3f} released {state['released']}")
     x, y, z = state["start"]
     bpy.context.scene.cursor.location = (x, y, z)
     slow_checks()

@@ -120,8 +120,9 @@ def test_real_gui_door_passes_then_blocks_and_check_cancels(extension_zip, house
                             NAVCELL_HOUSE=str(house))
     lines = gui_lines(result)
     assert "DONE" in result and "Traceback" not in log, result + log
-    assert float(lines["OPEN"].split()[1]) > 0.5, result
-    assert float(lines["CLOSED"].split()[1]) < 0, result
+    opened, closed = lines["OPEN"].split(), lines["CLOSED"].split()
+    assert opened[2:] == ["released", "through"] and float(opened[1]) >= 0.5, result
+    assert closed[2:] == ["released", "settled"] and float(closed[1]) < 0, result
     stale = lines["STALE"].split()
     assert int(stale[0]) == 14 and "new" in lines["STALE"], result   # the 14 doors go in
     assert f"stopped by {lines['DOOR']} (wall)" in result, result
