@@ -64,10 +64,14 @@ NEARER = 1e-9     # how much nearer a held face must come to stop the move (rule
 EVENTS = ("crouched", "teleported", "fell", "stepped")
 
 
-PLANAR = 5e-4     # world units a polygon's vertices may stray from its plane
+PLANAR = 5e-4     # world units a polygon's vertices may stray in height from its plane
+VERTICAL = 1e-9   # |n_z| under this: a vertical polygon, whose vertices may stray PLANAR
 
 
 def _planar(pts):
+    """Whether a polygon is one plane: its vertices' heights within PLANAR of the plane's
+    there (off the plane by d is d / |n_z| in height, so a face a little off vertical and
+    a little bent is fanned: its plane's heights would be metres off its corners')."""
     q = np.roll(pts, -1, axis=0)
     n = np.array([((pts[:, 1] - q[:, 1]) * (pts[:, 2] + q[:, 2])).sum(),
                   ((pts[:, 2] - q[:, 2]) * (pts[:, 0] + q[:, 0])).sum(),
@@ -75,7 +79,9 @@ def _planar(pts):
     length = np.linalg.norm(n)
     if length == 0:
         return True
-    return np.abs((pts - pts.mean(axis=0)) @ (n / length)).max() <= PLANAR
+    nz = abs(n[2]) / length
+    off = np.abs((pts - pts.mean(axis=0)) @ (n / length)).max()
+    return off <= PLANAR * (nz if nz >= VERTICAL else 1.0)
 
 
 class Move(NamedTuple):

@@ -64,6 +64,23 @@ def test_a_ledge_is_left_a_foot_past_its_edge():
     assert (point.x, point.z, point.event) == pytest.approx((5, 0, "fell"))
 
 
+def test_a_bent_side_a_little_off_vertical_has_its_corners_heights():
+    """A ledge's side 0.03 degrees off vertical with one corner 1 mm out of the others'
+    plane (0.25 mm from their Newell plane): that plane is 0.5 m over a top corner, so
+    the face is fanned (as the walker does) and a body beside that corner walks to the
+    edge and drops."""
+    ledge = ground().floor(-1, -1, 4, 1, 2.0)
+    ledge.face((4, -1, 2), (4.0005, -1, 0), (4.0015, 1, 0), (4, 1, 2))
+    ref = judge(ledge)
+    got = walk(ref, (0, 0.7), (6, 0.7))
+    assert got.event == "blocked" and got.z == 0 and got.x == pytest.approx(4.05, abs=0.005)
+    cells = navcell.build(ledge.mesh(), navcell.Avatar())
+    walker = navcell.Walker(cells)
+    walker.place(0, 0.7)
+    step = walker.move(6, 0.7, slide=False)
+    assert (step.event, step.z) == ("blocked", 0) and step.x == pytest.approx(got.x, abs=0.01)
+
+
 def test_the_model_ends_a_foot_past_its_last_face():
     slab = SceneBuilder().floor(-2, -1, 3, 1)
     got = walk(judge(slab), (0, 0), (5, 0))
