@@ -25,6 +25,7 @@ INF = math.inf
 # way) could disagree there by a rounding, and the foot stand on the lower alone. A
 # thousandth of a grid unit is a million times those roundings and changes no height
 TOUCHING = 1e-3
+BAND_NUDGE = 1e-7   # world units: a point on the open band's boundary is looked at this far in
 
 
 # ----- heights of a planar facet over a disk (rules 1, 4, 5) --------------------------------
@@ -275,6 +276,172 @@ def distance(f, qx, qy, inside, segments):
     if inside:
         return 0.0
     return shapes.distance_to(segments, qx, qy)
+
+
+def band_distance(f, qx, qy, r, scale, base, base_r, knee, top, segments, inside):
+    """Rule 6's measure of what holds the body: the horizontal distance from q to the
+    nearest point of facet f that breaks rule 3 (over q, band from ``base``) or rule 4
+    (within r, band from ``base_r`` under the rounded head) for the clearance ``top``, or
+    INF. A roof over the head is held by where it comes down into the band, not by being
+    overhead. The nearest point lies where a boundary of that part is nearest q (the
+    knee's line and the head's, the outline) or where two of them meet: each such point,
+    a hair (BAND_NUDGE) into the open band, is looked at."""
+    if f.vertical:
+        return _wall_band_distance(f, qx, qy, r, scale, base_r + knee,
+                                   base_r + top - r / scale)
+    return _flat_band_distance(f, qx, qy, r, scale, base, base_r, knee, top, segments, inside)
+
+
+def _flat_band_distance(f, qx, qy, r, scale, base, base_r, knee, top, segments, inside):
+    low, r_w = base_r + knee, r / scale
+    head = base_r + top - r_w          # the head's top at distance d: head + sqrt(r^2 - d^2)
+    eps = BAND_NUDGE * scale
+    if inside:
+        h = f.height(qx, qy)
+        if base + knee < h < base + top or low < h < head + r_w:
+            return 0.0
+    reach = r + 2 * eps
+    clips = [(s, c) for s, c in ((s, _clip_to_disk(*s, qx, qy, reach * reach))
+                                 for s in segments) if c is not None]
+    met = [s for s, _ in clips]
+
+    def in_band(px, py, on_outline):
+        d = math.hypot(px - qx, py - qy)
+        if d > reach or not (on_outline or _inside_from(met, inside, qx, qy, px, py)):
+            return INF
+        h = f.height(px, py)
+        return d if low < h < head + math.sqrt(max(r_w * r_w - (d / scale) ** 2, 0.0)) \
+            else INF
+
+    best = INF
+    if f.slope > 0:
+        ux, uy = f.gx / f.slope, f.gy / f.slope            # unit, uphill
+        h_q = f.plane(qx, qy)
+        knee_at = (low - h_q) / f.slope
+        # a hair in height: on a face a hair off vertical, a hair across is metres up
+        rise = min(eps, BAND_NUDGE / f.slope)
+        points = [(t + e, 0.0) for t in _plane_head_times(f.slope, head - h_q, r_w, scale) +
+                  [knee_at] for e in (-rise, rise)]
+        meet = low - head               # the knee's height over where the head is r below
+        if 0 <= meet <= r_w:
+            across2 = (r_w * r_w - meet * meet) * scale * scale - knee_at * knee_at
+            if across2 >= 0:
+                w = math.sqrt(across2)
+                points += [(knee_at + a, side * w + c) for side in (1, -1)
+                           for a, c in ((rise, 0), (-rise, 0), (0, eps), (0, -eps))]
+        for along, across in points:
+            best = min(best, in_band(qx + along * ux - across * uy,
+                                     qy + along * uy + across * ux, False))
+    for (ax, ay, bx, by), (u0, u1) in clips:
+        ex, ey = bx - ax, by - ay
+        length = math.hypot(ex, ey)
+        ha = f.height(ax, ay)
+        dh = f.height(bx, by) - ha
+        step = min(eps / length, BAND_NUDGE / abs(dh) if dh else 1.0) if length > 0 else 0.0
+        us = [u0, u1]
+        if length > 0:
+            us.append(((qx - ax) * ex + (qy - ay) * ey) / (length * length))
+            if dh:
+                us.append((low - ha) / dh)
+            rise = ha - head
+            fx, fy = (ax - qx) / scale, (ay - qy) / scale
+            us += _roots(dh * dh + (length / scale) ** 2, rise * dh + (fx * ex + fy * ey) / scale,
+                         rise * rise + fx * fx + fy * fy - r_w * r_w)
+        for u in us:
+            for v in (u - step, u, u + step):
+                if u0 <= v <= u1:
+                    best = min(best, in_band(ax + v * ex, ay + v * ey, True))
+    return best
+
+
+def _plane_head_times(slope, c, r_w, scale):
+    """The t (grid units along the steepest way, uphill) where a plane rising ``slope``
+    per grid unit from c under the head's level meets the rounded head: slope t - c =
+    sqrt(r^2 - (t / scale)^2)."""
+    return [t for t in _roots(slope * slope + 1.0 / (scale * scale), -slope * c, c * c - r_w * r_w)
+            if slope * t - c >= 0]
+
+
+def _roots(a, b, c):
+    """The real roots of a t^2 + 2 b t + c = 0."""
+    disc = b * b - a * c
+    if a == 0 or disc < 0:
+        return []
+    root = math.sqrt(disc)
+    return [(-b - root) / a, (-b + root) / a]
+
+
+def _wall_band_distance(f, qx, qy, r, scale, low, head):
+    """band_distance of a vertical facet: at s along it, its vertical extent there (the
+    outline's crossings, paired) against (low, head + sqrt(r^2 - d^2))."""
+    e = f.across(qx, qy)
+    if abs(e) > r:
+        return INF
+    sq = f.along(qx, qy)
+    r_w = r / scale
+    eps = BAND_NUDGE * scale
+    ss = [sq]
+    for sa, za, sb, zb in f.segments:
+        ss.append(sa)
+        ds, dz = sb - sa, zb - za
+        if ds == 0:
+            continue
+        ts = _roots(dz * dz + (ds / scale) ** 2,
+                    (za - head) * dz + (sa - sq) * ds / (scale * scale),
+                    (za - head) ** 2 + (e * e + (sa - sq) ** 2) / (scale * scale) - r_w * r_w)
+        if dz:
+            ts.append((low - za) / dz)
+        ss += [sa + t * ds for t in ts if 0 <= t <= 1]
+    meet = low - head
+    if 0 <= meet <= r_w:
+        half2 = (r_w * r_w - meet * meet) * scale * scale - e * e
+        if half2 >= 0:
+            ss += [sq + math.sqrt(half2), sq - math.sqrt(half2)]
+    best = INF
+    for s0 in ss:
+        for s in (s0 - eps, s0, s0 + eps):
+            d = math.hypot(e, s - sq)
+            if d < best and d <= r + 2 * eps:
+                top = head + math.sqrt(max(r_w * r_w - (d / scale) ** 2, 0.0))
+                if any(lo < top and hi > low for lo, hi in _extent(f.segments, s)):
+                    best = d
+    return best
+
+
+def _extent(segments, s):
+    """The intervals of z a vertical facet's outline ((s, z) segments) covers at s."""
+    zs = sorted(za + (s - sa) * (zb - za) / (sb - sa) for sa, za, sb, zb in segments
+                if (sa <= s) != (sb <= s))
+    return list(zip(zs[0::2], zs[1::2]))
+
+
+def nearest_on_path(f, ax, ay, qx, qy, segments):
+    """Where (0 <= t <= 1) on the path a + t (q - a) it comes nearest facet f's outline (a
+    vertical one's segment), of its parts ``segments`` near q: where it crosses it, or
+    else nearest."""
+    if f.vertical:
+        segments = [(f.x0 + f.ux * f.smin, f.y0 + f.uy * f.smin,
+                     f.x0 + f.ux * f.smax, f.y0 + f.uy * f.smax)]
+    best, where = INF, 1.0
+    ex, ey = qx - ax, qy - ay
+    ee = ex * ex + ey * ey
+    for cx, cy, dx, dy in segments:
+        fx, fy = dx - cx, dy - cy
+        den = ex * fy - ey * fx
+        if den != 0:
+            t = ((cx - ax) * fy - (cy - ay) * fx) / den
+            u = ((cx - ax) * ey - (cy - ay) * ex) / den
+            if 0 <= t <= 1 and 0 <= u <= 1:
+                return t
+        ts = [0.0, 1.0]
+        if ee > 0:
+            ts += [min(max(((px - ax) * ex + (py - ay) * ey) / ee, 0.0), 1.0)
+                   for px, py in ((cx, cy), (dx, dy))]
+        for t in ts:
+            d = point_segment(ax + t * ex, ay + t * ey, cx, cy, dx, dy)[0]
+            if d < best:
+                best, where = d, t
+    return where
 
 
 def path_distance(f, ax, ay, qx, qy, inside, segments):

@@ -15,9 +15,9 @@ Two ways of moving, by the avatar's radius:
   touches what stopped it, or by bisection.
 
 A body already touching something is not held by it (rule 6): what it is inside at the
-start of a move stops it only where the move brings it nearer. A *safe disk* (a region
-round a point where nothing near can matter) lets most frames skip all of this: the cells
-along the way, and a height.
+start of a move stops it only where the move brings its part in the band nearer. A *safe
+disk* (a region round a point where nothing near can matter) lets most frames skip all of
+this: the cells along the way, and a height.
 """
 
 import math
@@ -38,6 +38,10 @@ REFINE = 3e-3
 REFINE_RISE = 5e-4
 REFINE_LEAST = 1e-3
 BACKOFF = 1e-6        # world units: a stopped body stands this far short of the stop
+# world units: what holds a body must come this much nearer to stop it (rule 6); its part
+# in the band is found to a tenth of this (rules.BAND_NUDGE)
+NEARER = 1e-6
+PROBE = 4e-3          # world units: how far into a look's way rule 6 looks again
 SAMPLE = 0.25         # radii between the samples of a body's move
 SAFE_REACH = 2.0      # radii: the most a safe disk may span
 CLEAR_REACH = 0.5     # world units: the most the point's clear disk may span
@@ -1407,18 +1411,14 @@ class Walker:
             free = min(free, g)
             if g >= self._block:
                 continue
-            # within the radius: its nearest outline part is among those near q
-            d = rules.distance(f, qx, qy, inside, segments)
             if held is None:
-                inside_of[f.index] = d
+                inside_of[f.index] = self._held_distance(f, qx, qy, base, base_r, segments,
+                                                         inside)
                 continue
             start = held.get(f.index)
             if start is not None:
                 inside_of[f.index] = start
-                # rule 6: not nearer than at the start, here or on the way (a wall the
-                # body stood within millimetres of is passed through between two looks)
-                if d >= start - 1e-9 * scale and (since is None or rules.path_distance(
-                        f, *since, qx, qy, inside, segments) >= start - 1e-9 * scale):
+                if not self._nearer(f, qx, qy, base, base_r, segments, inside, since, start):
                     continue
             # parts come in scene-face order: the first that blocks is the one reported,
             # and a blocked body needs no free height
@@ -1434,6 +1434,43 @@ class Walker:
             lowest = f.zmin if f.vertical else rules.height_bounds(f, qx, qy, r)[0]
             stop = _Stop(0.0, f, nx, ny, self._why(f, max(lowest, low) - base), kept)
         return free, stop, inside_of
+
+    def _band_distance(self, f, qx, qy, base, base_r, segments, inside):
+        """Rule 6: how near q the part of f that breaks rule 3 or 4 is (rules.band_distance)."""
+        return rules.band_distance(f, qx, qy, self._radius, self._scale, base, base_r,
+                                   self._knee, self._block, segments, inside)
+
+    def _held_distance(self, f, qx, qy, base, base_r, segments, inside):
+        """_band_distance of a facet the free height has in the band; where the look
+        misses its part there by a rounding, how near the facet is."""
+        d = self._band_distance(f, qx, qy, base, base_r, segments, inside)
+        return d if d < math.inf else rules.distance(f, qx, qy, inside, segments)
+
+    def _nearer(self, f, qx, qy, base, base_r, segments, inside, since, start):
+        """Rule 6: whether the part of f that holds the body (and is in the band at q) is
+        nearer than ``start`` at q, or was on the way from ``since``, where the way came
+        nearest f (a wall the body stood within millimetres of is passed through between
+        two looks)."""
+        least = start - NEARER * self._scale
+        if self._held_distance(f, qx, qy, base, base_r, segments, inside) < least:
+            return True
+        if since is None:
+            return False
+        ax, ay = since
+        length = math.hypot(qx - ax, qy - ay)
+        # the way's ends are looks of their own, each against its own band; between them,
+        # where it comes nearest f, and just past its start (a part a move first nears,
+        # then leaves, stops it at once)
+        ts = [PROBE * self._scale / length] if length > PROBE * self._scale else []
+        if rules.path_distance(f, ax, ay, qx, qy, inside, segments) < least:
+            ts.append(rules.nearest_on_path(f, ax, ay, qx, qy, segments))
+        for t in ts:
+            if 0 < t < 1:
+                px, py = ax + t * (qx - ax), ay + t * (qy - ay)
+                over = not f.vertical and f.contains(px, py)
+                if self._band_distance(f, px, py, base, base_r, f.segments, over) < least:
+                    return True
+        return False
 
     def _edge_stop(self, qx, qy, rule, walk):
         """The _Stop of leaving the floor at q, away from its outline; ``walk``: the

@@ -47,9 +47,7 @@ def test_loose_platforms(seed, avatar):
     """Onto, off and under small pieces that are in no cell: the point meets their outlines
     inside cells, the body finds them in the index."""
     rng = np.random.default_rng(300 + seed)
-    # (a body starting inside the radius of a steep side is held by the whole facet's
-    # distance, the reference by its part in the band: a known difference, left out)
-    mesh = loose_course(rng, sides=avatar.radius == 0)
+    mesh = loose_course(rng, sides=True)
     pieces = navcell.build(mesh, avatar).pieces
     assert pieces.loose.sum() >= 10
     starts = rng.uniform(0.2, 7.8, (16, 2))

@@ -182,6 +182,20 @@ def test_sloped_ceiling_with_radius_stops_where_the_rounded_head_touches():
     assert w.position[0] > 2.4 - 0.25 + 0.1
 
 
+def test_a_body_under_a_steep_ceiling_is_held_by_where_it_comes_down():
+    """Rule 6 holds a body by the part in its band: a ceiling z = 1.8 + 1.2 (x - 5), too
+    steep to walk, clears the head over the axis at x = 5.1 (1.92) but comes down into the
+    rounded head about 0.2 toward -x. The body walks uphill, away from it, but not a
+    millimetre downhill (by the whole face's distance, 0 over it, it walked on under it)."""
+    ceiling = ground().face((3.6, -5, 0.12), (3.6, 5, 0.12), (9, 5, 6.6), (9, -5, 6.6))
+    cells = navcell.build(ceiling.mesh(), navcell.Avatar())
+    for target, event, x in (((5.6, 0), "moved", 5.6), ((5.099, 0), "blocked", 5.1)):
+        walker = navcell.Walker(cells)
+        walker.place(5.1, 0)
+        step = walker.move(*target, slide=False)
+        assert (step.event, step.z) == (event, 0) and step.x == pytest.approx(x, abs=1e-5)
+
+
 def test_balustrade_keeps_the_walker_on_the_landing():
     b = ground().box(0, 0, 4, 4, 0, 1.0).wall(4, 0, 4, 4, 1.0, 2.0)
     w = walker_on(b, (2, 2, 1.0))
