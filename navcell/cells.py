@@ -17,7 +17,7 @@ from .geometry import ROOT_MARGIN, float_array, int_array
 from .halfedge import Topology, face_edge_refs
 from .nearby import NearIndex
 from .pieces import VERTICAL, WALKABLE
-from .shapes import FacetTable, distance_to, inside, make_piece
+from .shapes import FacetTable, distance_to, face_view, inside, make_piece
 from .traverse import crossing, faces_over
 
 INDEX_BUCKET = 0.25   # scene units: the NearIndex buckets are at least this big
@@ -89,6 +89,8 @@ class CellsBase:
         self._piece_objects = {}
         self._facet_objects = {}
         self._facet_table = None
+        self._face_views = {}
+        self._fanned_faces = None
         self._indexed = {}      # index bucket: its facets out of the cells
         self._out = None
         self._index = None
@@ -157,6 +159,32 @@ class CellsBase:
         if obj is None:
             obj = self._facet_objects[f] = self.facet_table().record(f)
         return obj
+
+    def face_views(self, f):
+        """((scene face, its view: facet f's record cut down to that face), ...) of a facet
+        of several faces, each its own polygon (rule 6 holds a body per face); () for one
+        of a single face, or one with a fanned polygon, whose triangles stay together."""
+        views = self._face_views.get(f)
+        if views is None:
+            pieces = self.pieces
+            faces = pieces.face[pieces.face_start[f]:pieces.face_start[f + 1]].tolist()
+            views = ()
+            if len(faces) > 1 and not self._fanned()[faces].any():
+                record = self.facet(f)
+                snapped = pieces.vertex_snapped if record.walkable else pieces.vertex_xy
+                views = tuple((face, face_view(record, face, snapped[ring].tolist(),
+                                               pieces.vertex_z[ring].tolist()))
+                              for face, ring in ((face, self.scene.polygons[face])
+                                                 for face in faces))
+            self._face_views[f] = views
+        return views
+
+    def _fanned(self):
+        """Per scene face: whether its polygon is in the pieces as more than one unit."""
+        if self._fanned_faces is None:
+            self._fanned_faces = np.bincount(self.pieces.face,
+                                             minlength=self.scene.face_count) > 1
+        return self._fanned_faces
 
     def facet_table(self):
         """The FacetTable the facet records are made from (made on first use)."""

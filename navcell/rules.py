@@ -303,11 +303,12 @@ def _flat_band_distance(f, qx, qy, r, scale, base, base_r, knee, top, segments, 
     reach = r + 2 * eps
     clips = [(s, c) for s, c in ((s, _clip_to_disk(*s, qx, qy, reach * reach))
                                  for s in segments) if c is not None]
-    met = [s for s, _ in clips]
 
     def in_band(px, py, on_outline):
+        # over the facet by its own outline: q may lie on it (a look where the way
+        # crosses it), where no count of crossings from q can tell
         d = math.hypot(px - qx, py - qy)
-        if d > reach or not (on_outline or _inside_from(met, inside, qx, qy, px, py)):
+        if d > reach or not (on_outline or f.contains(px, py)):
             return INF
         h = f.height(px, py)
         return d if low < h < head + math.sqrt(max(r_w * r_w - (d / scale) ** 2, 0.0)) \

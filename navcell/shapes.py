@@ -22,6 +22,7 @@ class Facet:
     ``segments`` its outline (ax, ay, bx, by), ``box`` (x0, y0, x1, y1)."""
 
     vertical = False
+    one_face = False        # one scene face of the facet (FacetFace), or the whole facet
 
     __slots__ = ("index", "piece", "face", "walkable", "loose", "nz", "x0", "y0", "z0", "gx",
                  "gy", "slope", "zmin", "zmax", "segments", "box")
@@ -48,6 +49,7 @@ class VerticalFacet:
     vertical = True
     walkable = False
     loose = False
+    one_face = False
 
     __slots__ = ("index", "piece", "face", "x0", "y0", "ux", "uy", "segments", "zmin", "zmax",
                  "smin", "smax", "box", "foot")
@@ -63,6 +65,21 @@ class VerticalFacet:
         s = self.along(x, y)
         s = self.smin if s < self.smin else (self.smax if s > self.smax else s)
         return math.hypot(x - self.x0 - self.ux * s, y - self.y0 - self.uy * s)
+
+
+class FacetFace(Facet):
+    """One scene face of a facet of several, its own outline on the facet's plane: rule 6
+    holds a body by each face (cells.face_views)."""
+
+    __slots__ = ()
+    one_face = True
+
+
+class WallFace(VerticalFacet):
+    """One scene face of a vertical facet of several (see FacetFace)."""
+
+    __slots__ = ()
+    one_face = True
 
 
 class Piece:
@@ -261,6 +278,32 @@ class FacetTable:
             r.box = _four(self.box, f)
         r.index, r.piece, r.face = f, self.piece[f], self.face[f]
         return r
+
+
+def face_view(record, face, xy, z):
+    """Facet ``record`` cut down to its scene face ``face``: the same plane (or wall line),
+    the face's ring (grid x, y and world heights of its corners) for outline."""
+    n = len(xy)
+    if record.vertical:
+        view = WallFace()
+        view.x0, view.y0, view.ux, view.uy = record.x0, record.y0, record.ux, record.uy
+        s = [view.along(x, y) for x, y in xy]
+        view.segments = tuple((s[i], z[i], s[(i + 1) % n], z[(i + 1) % n]) for i in range(n))
+        view.zmin, view.zmax, view.smin, view.smax = min(z), max(z), min(s), max(s)
+        ends = [(view.x0 + view.ux * t, view.y0 + view.uy * t) for t in (view.smin, view.smax)]
+        view.foot = record.foot
+    else:
+        view = FacetFace()
+        for name in ("walkable", "loose", "nz", "x0", "y0", "z0", "gx", "gy", "slope"):
+            setattr(view, name, getattr(record, name))
+        view.segments = tuple((*xy[i], *xy[(i + 1) % n]) for i in range(n))
+        heights = [view.plane(x, y) for x, y in xy]
+        view.zmin, view.zmax = min(heights), max(heights)
+        ends = xy
+    xs, ys = [x for x, _ in ends], [y for _, y in ends]
+    view.box = (min(xs), min(ys), max(xs), max(ys))
+    view.index, view.piece, view.face = record.index, record.piece, face
+    return view
 
 
 def _four(flat, row):

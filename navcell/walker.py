@@ -105,8 +105,9 @@ class Step:
         if self.event != "blocked":
             return None
         if self._blocked_by is None:
-            self._blocked_by = -1 if self._blocker is None else \
-                self._cells.face_at(self._blocker.index, self._gx, self._gy)
+            blocker = self._blocker
+            self._blocked_by = -1 if blocker is None else blocker.face if blocker.one_face \
+                else self._cells.face_at(blocker.index, self._gx, self._gy)
         return self._blocked_by
 
     def __repr__(self):
@@ -1365,7 +1366,8 @@ class Walker:
         top = rules.reach_top(walk, qx, qy, r, base + self._step, floor)[0]
         base_r = base if top is None or top < base else top
         if only is not None:
-            parts = [part for part in parts if part[0] in only]
+            ids = {f.index for f in only}       # a facet, or one face of it (a face view)
+            parts = [part for part in parts if part[0].index in ids]
         free, stop, still = self._free_height(qx, qy, base, base_r, parts, held, since)
         sample = _Sample(z, floor, free, stop, still, teleported)
         sample.base_r = base_r
@@ -1414,15 +1416,22 @@ class Walker:
             if held is None:
                 inside_of[f.index] = self._held_distance(f, qx, qy, base, base_r, segments,
                                                          inside)
+                inside_of.update(self._face_distances(f, qx, qy, base, base_r))
                 continue
             start = held.get(f.index)
-            if start is not None:
-                inside_of[f.index] = start
-                if not self._nearer(f, qx, qy, base, base_r, segments, inside, since, start):
-                    continue
             # parts come in scene-face order: the first that blocks is the one reported,
             # and a blocked body needs no free height
             blocker = (f, segments, inside, g, start)
+            if start is not None:
+                inside_of[f.index] = start
+                kept, face = self._faces_kept(f, qx, qy, base, base_r, held, since, inside_of)
+                if kept or (kept is None and not self._nearer(f, qx, qy, base, base_r,
+                                                              segments, inside, since, start)):
+                    blocker = None
+                    continue
+                if face is not None:            # that face stops it
+                    view, inside, start = face
+                    blocker = (view, view.segments, inside, g, start)
             break
         stop = None
         if blocker is not None:
@@ -1446,31 +1455,74 @@ class Walker:
         d = self._band_distance(f, qx, qy, base, base_r, segments, inside)
         return d if d < math.inf else rules.distance(f, qx, qy, inside, segments)
 
-    def _nearer(self, f, qx, qy, base, base_r, segments, inside, since, start):
+    def _face_distances(self, f, qx, qy, base, base_r):
+        """{(facet, scene face): _band_distance} of the faces of a facet of several (see
+        cells.face_views) whose part in the band is within the radius of q: rule 6 holds
+        the body by each face."""
+        reach = self._radius + rules.TOUCHING
+        found = {}
+        for face, view in self.cells.face_views(f.index):
+            x0, y0, x1, y1 = view.box
+            if x0 - reach <= qx <= x1 + reach and y0 - reach <= qy <= y1 + reach:
+                d = self._band_distance(view, qx, qy, base, base_r, view.segments,
+                                        not view.vertical and view.contains(qx, qy))
+                if d < math.inf:
+                    found[(f.index, face)] = d
+        return found
+
+    def _faces_kept(self, f, qx, qy, base, base_r, held, since, inside_of):
+        """Rule 6 face by face, for a held facet of several faces: (True, None) where each
+        face in the band at q held the body at its start and is no nearer (those go on
+        holding it, into ``inside_of``); (False, (view, q over it, its start distance or
+        None)) of the first that does not (a face of a wall coming within the radius stops
+        a body walking along the face next to it); (None, None) where the facet is of one
+        face, or the look finds none of its faces in the band (a rounding)."""
+        found = self._face_distances(f, qx, qy, base, base_r)
+        if not found:
+            return None, None
+        views = dict(self.cells.face_views(f.index))
+        for key, here in found.items():
+            start = held.get(key)
+            view = views[key[1]]
+            inside = not view.vertical and view.contains(qx, qy)
+            if start is None or self._nearer(view, qx, qy, base, base_r, view.segments,
+                                             inside, since, start, here):
+                return False, (view, inside, start)
+            inside_of[key] = start
+        return True, None
+
+    def _nearer(self, f, qx, qy, base, base_r, segments, inside, since, start, here=None):
         """Rule 6: whether the part of f that holds the body (and is in the band at q) is
-        nearer than ``start`` at q, or was on the way from ``since``, where the way came
-        nearest f (a wall the body stood within millimetres of is passed through between
-        two looks)."""
+        nearer than ``start`` at q (``here``, when known), or was on the way from ``since``,
+        where the way came nearest f (a wall the body stood within millimetres of is
+        passed through between two looks)."""
         least = start - NEARER * self._scale
-        if self._held_distance(f, qx, qy, base, base_r, segments, inside) < least:
+        if here is None:
+            here = self._held_distance(f, qx, qy, base, base_r, segments, inside)
+        if here < least:
             return True
         if since is None:
             return False
         ax, ay = since
         length = math.hypot(qx - ax, qy - ay)
+
+        def on_the_way(t):
+            px, py = ax + t * (qx - ax), ay + t * (qy - ay)
+            over = not f.vertical and f.contains(px, py)
+            return self._band_distance(f, px, py, base, base_r, f.segments, over)
+
         # the way's ends are looks of their own, each against its own band; between them,
-        # where it comes nearest f, and just past its start (a part a move first nears,
-        # then leaves, stops it at once)
-        ts = [PROBE * self._scale / length] if length > PROBE * self._scale else []
-        if rules.path_distance(f, ax, ay, qx, qy, inside, segments) < least:
-            ts.append(rules.nearest_on_path(f, ax, ay, qx, qy, segments))
-        for t in ts:
-            if 0 < t < 1:
-                px, py = ax + t * (qx - ax), ay + t * (qy - ay)
-                over = not f.vertical and f.contains(px, py)
-                if self._band_distance(f, px, py, base, base_r, f.segments, over) < least:
-                    return True
-        return False
+        # where it comes nearest f (q's band there), and just past its start: a part the
+        # move first nears, then leaves, stops it at once (that it nears is seen in one
+        # band, q's, at both points: a floor's rise between the looks moves the part)
+        if length > PROBE * self._scale:
+            probe = on_the_way(PROBE * self._scale / length)
+            if probe < least and probe < on_the_way(0.0) - NEARER * self._scale:
+                return True
+        if rules.path_distance(f, ax, ay, qx, qy, inside, segments) >= least:
+            return False
+        t = rules.nearest_on_path(f, ax, ay, qx, qy, segments)
+        return 0 < t < 1 and on_the_way(t) < least
 
     def _edge_stop(self, qx, qy, rule, walk):
         """The _Stop of leaving the floor at q, away from its outline; ``walk``: the

@@ -196,6 +196,27 @@ def test_a_body_under_a_steep_ceiling_is_held_by_where_it_comes_down():
         assert (step.event, step.z) == (event, 0) and step.x == pytest.approx(x, abs=1e-5)
 
 
+@pytest.mark.parametrize("faces", [1, 2])
+def test_a_body_inside_a_walls_radius_is_held_face_by_face(faces):
+    """Rule 6 holds by face parts: 0.1 from a wall (y = 1) made of one face, a body walks
+    along it; made of two (x < 2, x > 2), the second stops it where it comes within the
+    radius (x = 2 - sqrt(0.25^2 - 0.1^2)). It walks away from either."""
+    b = ground()
+    for x0, x1 in ((0, 4),) if faces == 1 else ((0, 2), (2, 4)):
+        b.face((x0, 1, 0), (x1, 1, 0), (x1, 1, 3), (x0, 1, 3))
+    cells = navcell.build(b.mesh(), navcell.Avatar())
+    walker = navcell.Walker(cells)
+    walker.place(1, 0.9)
+    along = walker.move(3.5, 0.9, slide=False)
+    if faces == 1:
+        assert (along.event, along.x) == ("moved", 3.5)
+    else:
+        assert along.event == "blocked" and along.blocked_by == 2   # the second face
+        assert along.x == pytest.approx(2 - math.sqrt(0.25 ** 2 - 0.1 ** 2), abs=REFINE)
+    away = walker.move(along.x, 0, slide=False)
+    assert (away.event, away.y) == ("moved", 0)
+
+
 def test_balustrade_keeps_the_walker_on_the_landing():
     b = ground().box(0, 0, 4, 4, 0, 1.0).wall(4, 0, 4, 4, 1.0, 2.0)
     w = walker_on(b, (2, 2, 1.0))
