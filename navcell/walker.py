@@ -190,6 +190,7 @@ class Walker:
         self._floor = None
         self._safe = None        # (cell, floor, x, y, radius): where nothing near matters
         self._held = None        # (where, the body's sample there: see _start_sample_from)
+        self._held_faces = {}     # the point's held facets: the face it started over
         self._base_r = None      # (where, rule 4's b_r there), from the sample it stands at
         self._calm = {}
         self._clear_disk = None  # (cell, floor piece, x, y, radius): see _point_clear
@@ -502,6 +503,8 @@ class Walker:
         length = math.hypot(dx, dy)
         backoff = BACKOFF * self._scale / length if length > 0 else 0.0
         held = self._point_held(px, py)
+        self._held_faces = {f: view for f in held for view in [self._face_over(f, px, py)]
+                            if view is not None}
         # the loose facets over the point (their outlines are crossed in _scan_point), the
         # walls looked at so far (each once, though found from two cells at an edge), and
         # the cell edge just crossed, where the point lands on what lies past it
@@ -721,9 +724,12 @@ class Walker:
             limit = tb if best is None else best[0]
             if f.index not in held:
                 t = _first_in_band(h0, hd, f.zmin, f.zmax, f0, fd, knee, block, ta, limit)
-                if t is not None and (best is None or t < best[0]):
-                    rise = f.height(px + t * dx, py + t * dy) - (f0 + fd * t)
-                    best = (t, f, f.gx - fgx, f.gy - fgy, self._why(f, rise))
+                by = f
+            else:
+                t, by = self._off_held_face(f, h0, hd, f0, fd, px, py, dx, dy, ta, limit)
+            if t is not None and (best is None or t < best[0]):
+                rise = f.height(px + t * dx, py + t * dy) - (f0 + fd * t)
+                best = (t, by, f.gx - fgx, f.gy - fgy, self._why(f, rise))
             if self._crouch and "crouched" not in run.flags and \
                     _first_in_band(h0, hd, f.zmin, f.zmax, f0, fd, knee, clear, ta,
                                    limit) is not None:
@@ -733,6 +739,26 @@ class Walker:
                 if t is not None and (best is None or t < best[0]):
                     best = (t, f, None, None, None)
         return best
+
+    def _off_held_face(self, f, h0, hd, f0, fd, px, py, dx, dy, ta, tb):
+        """Rule 6 face by face for the point: (t, the face) where, in [ta, tb], the point
+        leaves the face of held facet f it started over (self._held_faces) and is over
+        another of its faces in the band; (None, f) where it does not."""
+        view = self._held_faces.get(f.index)
+        cuts = _cuts(view.segments, px, py, dx, dy, ta, tb) if view is not None else ()
+        if not cuts:
+            return None, f
+        t = _first_in_band(h0, hd, f.zmin, f.zmax, f0, fd, self._knee, self._block,
+                           min(cuts), tb)
+        if t is None:
+            return None, f
+        past = t + (tb - t) * 1e-6
+        return t, self._face_over(f.index, px + past * dx, py + past * dy) or f
+
+    def _face_over(self, facet, x, y):
+        """The face view (cells.face_views) of ``facet`` over the grid point, or None."""
+        return next((view for _, view in self.cells.face_views(facet)
+                     if view.contains(x, y)), None)
 
     def _why(self, f, rise):
         """The Stop of a face part ``rise`` above the feet: a step too high for a walkable

@@ -217,6 +217,28 @@ def test_a_body_inside_a_walls_radius_is_held_face_by_face(faces):
     assert (away.event, away.y) == ("moved", 0)
 
 
+@pytest.mark.parametrize("faces", [1, 2])
+def test_the_point_under_a_steep_face_is_held_face_by_face(faces):
+    """The point (radius 0) under a face too steep to walk, z = 0.5 + 1.2 x, reaching
+    into its band: it walks on under a face of one piece, but from one face onto the next
+    (x < 0.5, x > 0.5) it is stopped where it comes under the second."""
+    b = ground()
+    for x0, x1 in ((0, 1),) if faces == 1 else ((0, 0.5), (0.5, 1)):
+        b.face((x0, -1, 0.5 + 1.2 * x0), (x1, -1, 0.5 + 1.2 * x1), (x1, 1, 0.5 + 1.2 * x1),
+               (x0, 1, 0.5 + 1.2 * x0))
+    cells = navcell.build(b.mesh(), navcell.Avatar(radius=0))
+    walker = navcell.Walker(cells)
+    walker.place(0.2, 0)
+    along = walker.move(0.9, 0, slide=False)
+    if faces == 1:
+        assert (along.event, along.x) == ("moved", pytest.approx(0.9))
+    else:
+        assert (along.event, along.blocked_by) == ("blocked", 2)
+        assert along.x == pytest.approx(0.5, abs=1e-5)
+    away = walker.move(-0.5, 0, slide=False)
+    assert (away.event, away.x) == ("moved", pytest.approx(-0.5))
+
+
 def test_balustrade_keeps_the_walker_on_the_landing():
     b = ground().box(0, 0, 4, 4, 0, 1.0).wall(4, 0, 4, 4, 1.0, 2.0)
     w = walker_on(b, (2, 2, 1.0))
