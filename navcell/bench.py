@@ -59,6 +59,7 @@ RECAST_EDGE = 12.0              # RecastDemo's longest contour edge (m)
 RECAST_TIMEOUT = 600            # seconds for one scene's node run
 VOXEL_SLACK = 1e-9              # so that 0.3 m over 0.1 m voxels is 3, not 2.999...
 CHECK_TIMES_BUILD = 5           # "a check within a few times the build"
+BUILD_RUNS = 3                  # builds (and BVH builds) timed per scene: the best counts
 PROFILED = ("IFC duplex", "recast4j house")   # where the time goes, on the real meshes
 PROFILE_LINES = 8               # functions listed per profile
 SLOWEST = 30                    # frames of the tours profiled, the slowest
@@ -150,16 +151,26 @@ def peak_build_memory(scene):
 
 
 def bvh_build_seconds(scene):
-    """Seconds of mathutils' ``BVHTree.FromPolygons`` on the scene, None without bpy."""
+    """Seconds of mathutils' ``BVHTree.FromPolygons`` on the scene (the best of
+    BUILD_RUNS, as the build's), None without bpy."""
     try:
         import bpy  # noqa: F401 (mathutils needs bpy imported first)
         from mathutils.bvhtree import BVHTree
     except ImportError:
         return None
     verts, polys = scene.vertices.tolist(), scene.polygons.tolist()
-    started = time.perf_counter()
-    BVHTree.FromPolygons(verts, polys)
-    return time.perf_counter() - started
+    return best_seconds(lambda: BVHTree.FromPolygons(verts, polys))
+
+
+def best_seconds(run):
+    """The least seconds of BUILD_RUNS calls of ``run``: a first call pays for warming
+    caches, and a slow one for the machine's other work."""
+    times = []
+    for _ in range(BUILD_RUNS):
+        started = time.perf_counter()
+        run()
+        times.append(time.perf_counter() - started)
+    return min(times)
 
 
 def probe(cells, start):
@@ -209,7 +220,8 @@ def measure_build(subject):
             subject.starts.append(start)
             subject.seeds.append(seed)
     m = subject.measured
-    m.update(faces=stats["faces"], cells=stats["cells"], build=stats["build_seconds"],
+    m.update(faces=stats["faces"], cells=stats["cells"],
+             build=min(stats["build_seconds"], best_seconds(lambda: build(scene, Avatar()))),
              bvh=bvh_build_seconds(scene), nbytes=stats["nbytes"])
     m["memory"] = peak_build_memory(scene) / scene_bytes(scene)
     m["nbytes/scene"] = stats["nbytes"] / scene_bytes(scene)

@@ -5,6 +5,7 @@ records of plain Python floats, made the first time a cell is entered and kept, 
 per-frame path never touches numpy scalars.
 """
 
+import gc
 import math
 import time
 from fractions import Fraction
@@ -91,6 +92,7 @@ class CellsBase:
         self._facet_table = None
         self._face_views = {}
         self._fanned_faces = None
+        self._collected = False
         self._indexed = {}      # index bucket: its facets out of the cells
         self._out = None
         self._index = None
@@ -159,6 +161,14 @@ class CellsBase:
         if obj is None:
             obj = self._facet_objects[f] = self.facet_table().record(f)
         return obj
+
+    def collect_garbage(self):
+        """A full pass of Python's garbage collector, once per structure (its first
+        walker): a build leaves it much to look at, and its pass (tens of milliseconds
+        with bpy imported) would otherwise fall in a frame of the first walk."""
+        if not self._collected:
+            gc.collect()
+            self._collected = True
 
     def face_views(self, f):
         """((scene face, its view: facet f's record cut down to that face), ...) of a facet

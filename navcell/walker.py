@@ -204,6 +204,7 @@ class Walker:
         cells.facet_table()      # made now rather than in the first move that needs them
         if avatar.radius > 0:
             cells.index()
+        cells.collect_garbage()
         self.rises = []          # (from, to) of each step up the last move took
 
     def _use_grid(self, grid):

@@ -68,3 +68,26 @@ def test_tour_frame_by_frame(avatar):
                 break
     assert frames > 1500 and blocked >= 4
     assert walker.position[:2] == pytest.approx((27, 0.9))
+
+
+def test_the_first_walker_on_a_structure_collects_the_builds_garbage():
+    """A build leaves the garbage collector much to look at; its full pass (tens of
+    milliseconds with bpy imported) is run by the first walker on the structure, so that
+    it does not fall in a frame of the walk. Later walkers run none."""
+    import gc
+
+    cells = navcell.build(obstacle_course(), navcell.Avatar())
+    full = []
+
+    def note(phase, info):
+        if phase == "start" and info["generation"] == 2:
+            full.append(info)
+
+    gc.callbacks.append(note)
+    try:
+        navcell.Walker(cells)
+        first = len(full)
+        navcell.Walker(cells)
+    finally:
+        gc.callbacks.remove(note)
+    assert first >= 1 and len(full) == first
