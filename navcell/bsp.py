@@ -23,6 +23,8 @@ from .pieces import scene_pieces
 MAX_CELL_LINES = 8      # §4.3 footnote: bound on a cell's non-collinear boundary lines
 CANDIDATES = 12         # §4.2: splitters tried per cell
 SCORE_SAMPLE = 96       # pieces of a cell the candidates are scored on
+CUT_WEIGHT = 4          # pieces of imbalance a cut is worth in a candidate's score: the
+                        # house 35 -> 27 passes, the dungeon 56 -> 25, cells within 5%
 ON_LINE = 1e-6          # grid units: a segment end this close to a line is on it
 
 
@@ -478,10 +480,11 @@ class BspTree:
 
 
 def choose_splitters(abc, seg_line, seg_p, seg_q, piece_seg, u0, u1, node, rng):
-    """Per cell, the line of the candidate (§4.2) that cuts the fewest face edges.
+    """Per cell, the line of the candidate (§4.2) that cuts few face edges and splits the
+    others evenly (CUT_WEIGHT).
 
-    Up to CANDIDATES pieces per cell are tried, all cells at once; ties go to the more
-    even split. Returns (cells, chosen lines).
+    Up to CANDIDATES pieces per cell are tried, all cells at once. Returns (cells, chosen
+    lines).
     """
     # a piece cut at both ends spans its cell: splitting along it extends no line past
     # face edges (a free cut), so those are sampled first and win
@@ -524,8 +527,11 @@ def choose_splitters(abc, seg_line, seg_p, seg_q, piece_seg, u0, u1, node, rng):
         starts = np.flatnonzero(np.concatenate([[True], node_index[1:] != node_index[:-1]]))
         cuts[node_index[starts]] = np.add.reduceat(cut, starts, axis=0)
         balance[node_index[starts]] = np.abs(np.add.reduceat(side, starts, axis=0))
-    # fewest cuts first, then the most even split (a balance is at most the sample's size)
-    scores = np.where(cand >= 0, cuts * (len(sample) + 1) + balance, np.inf)
+    # few cuts and an even split: a cut costs CUT_WEIGHT pieces of imbalance. Fewest cuts
+    # first would peel a cell's outline a segment a pass (a line that cuts nothing often
+    # leaves all else on one side): as many passes again, each a fixed fraction of a
+    # millisecond, for a few per cent fewer cells
+    scores = np.where(cand >= 0, cuts * CUT_WEIGHT + balance, np.inf)
     best = np.where(scored, np.argmin(scores, axis=1), 0)
     return nodes, cand[np.arange(len(nodes)), best]
 
