@@ -90,6 +90,7 @@ class CellsBase:
         self._piece_objects = {}
         self._facet_objects = {}
         self._facet_table = None
+        self._facet_faces = {}
         self._face_views = {}
         self._fanned_faces = None
         self._collected = False
@@ -170,24 +171,38 @@ class CellsBase:
             gc.collect()
             self._collected = True
 
-    def face_views(self, f):
-        """((scene face, its view: facet f's record cut down to that face), ...) of a facet
-        of several faces, each its own polygon (rule 6 holds a body per face); () for one
-        of a single face, or one with a fanned polygon, whose triangles stay together."""
-        views = self._face_views.get(f)
-        if views is None:
+    def face_views(self, f, x0, y0, x1, y1):
+        """((scene face, its view), ...) of the faces of facet f whose boxes meet the grid
+        box: a face's view is the facet's record cut down to that face (rule 6 holds a
+        body per face). () for a facet of one face, or with a fanned polygon, whose
+        triangles stay together."""
+        faces = self._facet_faces.get(f)
+        if faces is None:
             pieces = self.pieces
-            faces = pieces.face[pieces.face_start[f]:pieces.face_start[f + 1]].tolist()
-            views = ()
-            if len(faces) > 1 and not self._fanned()[faces].any():
-                record = self.facet(f)
-                snapped = pieces.vertex_snapped if record.walkable else pieces.vertex_xy
-                views = tuple((face, face_view(record, face, snapped[ring].tolist(),
-                                               pieces.vertex_z[ring].tolist()))
-                              for face, ring in ((face, self.scene.polygons[face])
-                                                 for face in faces))
-            self._face_views[f] = views
-        return views
+            faces = pieces.face[pieces.face_start[f]:pieces.face_start[f + 1]]
+            if len(faces) < 2 or self._fanned()[faces].any():
+                faces = faces[:0]
+            self._facet_faces[f] = faces
+        if not len(faces):
+            return ()
+        # a grid unit wider: a walkable face's view is of its corners snapped to the grid
+        (wx0, wx1), (wy0, wy1) = self.grid.to_world(np.array([x0 - 1.0, x1 + 1.0]),
+                                                    np.array([y0 - 1.0, y1 + 1.0]))
+        lo, hi = self.scene.face_lo[faces], self.scene.face_hi[faces]
+        near = faces[(lo[:, 0] <= wx1) & (hi[:, 0] >= wx0) & (lo[:, 1] <= wy1) &
+                     (hi[:, 1] >= wy0)]
+        return tuple((face, self.face_view(f, face)) for face in near.tolist())
+
+    def face_view(self, f, face):
+        """The view of scene face ``face`` of facet f (see face_views)."""
+        view = self._face_views.get(face)
+        if view is None:
+            record, pieces = self.facet(f), self.pieces
+            corners = pieces.vertex_snapped if record.walkable else pieces.vertex_xy
+            ring = self.scene.polygons[face]
+            view = self._face_views[face] = face_view(record, face, corners[ring].tolist(),
+                                                      pieces.vertex_z[ring].tolist())
+        return view
 
     def _fanned(self):
         """Per scene face: whether its polygon is in the pieces as more than one unit."""

@@ -758,7 +758,7 @@ class Walker:
 
     def _face_over(self, facet, x, y):
         """The face view (cells.face_views) of ``facet`` over the grid point, or None."""
-        return next((view for _, view in self.cells.face_views(facet)
+        return next((view for _, view in self.cells.face_views(facet, x, y, x, y)
                      if view.contains(x, y)), None)
 
     def _why(self, f, rise):
@@ -1488,7 +1488,8 @@ class Walker:
         the body by each face."""
         reach = self._radius + rules.TOUCHING
         found = {}
-        for face, view in self.cells.face_views(f.index):
+        for face, view in self.cells.face_views(f.index, qx - reach, qy - reach, qx + reach,
+                                                qy + reach):
             x0, y0, x1, y1 = view.box
             if x0 - reach <= qx <= x1 + reach and y0 - reach <= qy <= y1 + reach:
                 d = self._band_distance(view, qx, qy, base, base_r, view.segments,
@@ -1507,10 +1508,9 @@ class Walker:
         found = self._face_distances(f, qx, qy, base, base_r)
         if not found:
             return None, None
-        views = dict(self.cells.face_views(f.index))
         for key, here in found.items():
             start = held.get(key)
-            view = views[key[1]]
+            view = self.cells.face_view(*key)
             inside = not view.vertical and view.contains(qx, qy)
             if start is None or self._nearer(view, qx, qy, base, base_r, view.segments,
                                              inside, since, start, here):
