@@ -1441,9 +1441,13 @@ class Walker:
             if g >= self._block:
                 continue
             if held is None:
-                inside_of[f.index] = self._held_distance(f, qx, qy, base, base_r, segments,
-                                                         inside)
-                inside_of.update(self._face_distances(f, qx, qy, base, base_r))
+                # a facet of several faces holds by each (and is as near as the nearest):
+                # only one of a single face, or whose faces the look misses, is looked
+                # at whole (which, a big slab's, costs its whole outline)
+                faces = self._face_distances(f, qx, qy, base, base_r)
+                inside_of.update(faces)
+                inside_of[f.index] = min(faces.values()) if faces else \
+                    self._held_distance(f, qx, qy, base, base_r, segments, inside)
                 continue
             start = held.get(f.index)
             # parts come in scene-face order: the first that blocks is the one reported,
@@ -1490,12 +1494,10 @@ class Walker:
         found = {}
         for face, view in self.cells.face_views(f.index, qx - reach, qy - reach, qx + reach,
                                                 qy + reach):
-            x0, y0, x1, y1 = view.box
-            if x0 - reach <= qx <= x1 + reach and y0 - reach <= qy <= y1 + reach:
-                d = self._band_distance(view, qx, qy, base, base_r, view.segments,
-                                        not view.vertical and view.contains(qx, qy))
-                if d < math.inf:
-                    found[(f.index, face)] = d
+            d = self._band_distance(view, qx, qy, base, base_r, view.segments,
+                                    not view.vertical and view.contains(qx, qy))
+            if d < math.inf:
+                found[(f.index, face)] = d
         return found
 
     def _faces_kept(self, f, qx, qy, base, base_r, held, since, inside_of):
