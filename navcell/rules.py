@@ -416,13 +416,23 @@ def _extent(segments, s):
     return list(zip(zs[0::2], zs[1::2]))
 
 
+def wall_segment(f):
+    """A vertical facet's segment seen from above, (ax, ay, bx, by)."""
+    return (f.x0 + f.ux * f.smin, f.y0 + f.uy * f.smin, f.x0 + f.ux * f.smax,
+            f.y0 + f.uy * f.smax)
+
+
+def over(f, x, y):
+    """Whether the point lies over facet f (never over a vertical one)."""
+    return not f.vertical and f.contains(x, y)
+
+
 def nearest_on_path(f, ax, ay, qx, qy, segments):
     """Where (0 <= t <= 1) on the path a + t (q - a) it comes nearest facet f's outline (a
     vertical one's segment), of its parts ``segments`` near q: where it crosses it, or
     else nearest."""
     if f.vertical:
-        segments = [(f.x0 + f.ux * f.smin, f.y0 + f.uy * f.smin,
-                     f.x0 + f.ux * f.smax, f.y0 + f.uy * f.smax)]
+        segments = [wall_segment(f)]
     best, where = INF, 1.0
     ex, ey = qx - ax, qy - ay
     ee = ex * ex + ey * ey
@@ -452,8 +462,7 @@ def path_distance(f, ax, ay, qx, qy, inside, segments):
     if inside:
         return 0.0
     if f.vertical:
-        return segment_segment(ax, ay, qx, qy, f.x0 + f.ux * f.smin, f.y0 + f.uy * f.smin,
-                               f.x0 + f.ux * f.smax, f.y0 + f.uy * f.smax)
+        return segment_segment(ax, ay, qx, qy, *wall_segment(f))
     return min((segment_segment(ax, ay, qx, qy, *s) for s in segments), default=INF)
 
 
@@ -489,8 +498,7 @@ def touch_times(f, px, py, dx, dy, ta, tb, r):
     """The times t in [ta, tb] at which the circle of radius r around p + t d touches
     facet f's outline seen from above (a vertical facet: its segment), going in or out."""
     if f.vertical:
-        segments = [(f.x0 + f.ux * f.smin, f.y0 + f.uy * f.smin,
-                     f.x0 + f.ux * f.smax, f.y0 + f.uy * f.smax)]
+        segments = [wall_segment(f)]
     else:
         ax, bx = px + ta * dx, px + tb * dx
         ay, by = py + ta * dy, py + tb * dy

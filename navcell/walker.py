@@ -1495,7 +1495,7 @@ class Walker:
         for face, view in self.cells.face_views(f.index, qx - reach, qy - reach, qx + reach,
                                                 qy + reach):
             d = self._band_distance(view, qx, qy, base, base_r, view.segments,
-                                    not view.vertical and view.contains(qx, qy))
+                                    rules.over(view, qx, qy))
             if d < math.inf:
                 found[(f.index, face)] = d
         return found
@@ -1513,7 +1513,7 @@ class Walker:
         for key, here in found.items():
             start = held.get(key)
             view = self.cells.face_view(*key)
-            inside = not view.vertical and view.contains(qx, qy)
+            inside = rules.over(view, qx, qy)
             if start is None or self._nearer(view, qx, qy, base, base_r, view.segments,
                                              inside, since, start, here):
                 return False, (view, inside, start)
@@ -1537,8 +1537,8 @@ class Walker:
 
         def on_the_way(t):
             px, py = ax + t * (qx - ax), ay + t * (qy - ay)
-            over = not f.vertical and f.contains(px, py)
-            return self._band_distance(f, px, py, base, base_r, f.segments, over)
+            return self._band_distance(f, px, py, base, base_r, f.segments,
+                                       rules.over(f, px, py))
 
         # the way's ends are looks of their own, each against its own band; between them,
         # where it comes nearest f (q's band there), and just past its start: a part the
