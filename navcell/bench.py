@@ -221,7 +221,7 @@ def measure_build(subject):
             subject.seeds.append(seed)
     m = subject.measured
     m.update(faces=stats["faces"], cells=stats["cells"],
-             build=min(stats["build_seconds"], best_seconds(lambda: build(scene, Avatar()))),
+             build=best_seconds(lambda: build(scene, Avatar())),
              bvh=bvh_build_seconds(scene), nbytes=stats["nbytes"])
     m["memory"] = peak_build_memory(scene) / scene_bytes(scene)
     m["nbytes/scene"] = stats["nbytes"] / scene_bytes(scene)
