@@ -242,9 +242,10 @@ def reachable(cells, start, avatar=None, spacing=SPACING, progress=None):
     pairs = _judge_samples(samples, parts, avatar, grid)
     report(0.7)
     first = _start_sample(cells, avatar, samples, grid, start)
-    src, dst, slot = _links(samples, parts, pairs, grid, avatar, first)
+    patches = _OpenFloor(samples, avatar, grid)
+    src, dst, slot = _links(samples, parts, pairs, grid, avatar, first, patches.interior)
     report(0.8)
-    reached = _spread(len(samples), src, dst, slot, first)
+    reached = _spread(len(samples), src, dst, slot, first, patches)
     rise = samples.z[dst] - samples.z[src]
     taken = reached[src] & (rise > 1e-6) & (samples.piece[dst] != samples.piece[src])
     report(1.0)
@@ -489,34 +490,36 @@ def _segment_segment(ax, ay, bx, by, cx, cy, dx, dy):
 
 
 # ----- the rules at the samples ---------------------------------------------------------------
-def _relevant_parts(samples, parts, grid, reach, avatar, wanted):
-    """Which parts might stop a body on some ``wanted`` floor within ``reach`` (between
-    the lowest floor's knee and the highest floor's head there: floors per grid point,
-    spread by the reach and a part's half length), and which might raise its band (a
-    floor above the lowest, within a step of the highest)."""
+def _relevant_parts(samples, parts, grid, reach, avatar, wanted, among):
+    """Which of the parts ``among`` might stop a body on some ``wanted`` floor within
+    ``reach`` (between the lowest floor's knee and the highest floor's head there: floors
+    per grid point, spread by the reach and a part's half length), and which might raise
+    its band (a floor above the lowest, within a step of the highest): two index arrays."""
     table = samples.table
     lo = np.full(table.shape, np.inf)
     hi = np.full(table.shape, -np.inf)
     a, b, _ = table.cell(samples.i[wanted], samples.j[wanted])
     np.minimum.at(lo, (a, b), samples.z[wanted])
     np.maximum.at(hi, (a, b), samples.z[wanted])
-    ci, cj, inside = table.cell(np.rint((parts.x - grid.x0) / grid.s).astype(np.int64),
-                                np.rint((parts.y - grid.y0) / grid.s).astype(np.int64))
-    half = np.hypot(parts.hx, parts.hy)
-    floor_lo, floor_hi = np.empty(len(parts.x)), np.empty(len(parts.x))
+    ci, cj, inside = table.cell(
+        np.rint((parts.x[among] - grid.x0) / grid.s).astype(np.int64),
+        np.rint((parts.y[among] - grid.y0) / grid.s).astype(np.int64))
+    half = np.hypot(parts.hx[among], parts.hy[among])
+    floor_lo, floor_hi = np.empty(len(among)), np.empty(len(among))
     for point in (half == 0, half > 0):
         most = float(half[point].max()) if point.any() else 0.0
         spread_lo, spread_hi = _spread_table(lo, hi, (reach + most) / grid.s)
         floor_lo[point] = spread_lo[ci[point], cj[point]]
         floor_hi[point] = spread_hi[ci[point], cj[point]]
     top = floor_hi + avatar.step_height + avatar.clearance
-    raising = parts.floors(avatar) & (parts.lo > floor_lo + 1e-3) & \
-        (parts.lo - parts.rise(grid.s) <= floor_hi + avatar.step_height)
+    lo, hi = parts.lo[among], parts.hi[among]
+    raising = parts.floors(avatar)[among] & (lo > floor_lo + 1e-3) & \
+        (lo - parts.rise(grid.s)[among] <= floor_hi + avatar.step_height)
     # the inside of a sloped floor rises into the band of a body within the radius only
     # where it is steeper than 2 * step / radius (steeper than walkable for the presets):
     # its outline is enough
-    stops = (parts.hi > floor_lo + avatar.knee) & (parts.lo < top) & ~parts.sloped_floor
-    return inside & stops, inside & raising
+    stops = (hi > floor_lo + avatar.knee) & (lo < top) & ~parts.sloped_floor[among]
+    return among[inside & stops], among[inside & raising]
 
 
 def _spread_table(lo, hi, steps):
@@ -570,12 +573,16 @@ def _pairs(samples, parts, grid, reach, chosen, wanted, band):
     the grid points of its box grown by the reach, a bounded batch of parts at a time."""
     rows = np.flatnonzero(wanted)              # by point, as the samples are
     table = PointTable(samples.i[rows], samples.j[rows])
-    chosen = chosen[_near_in_band(samples, rows, table, parts, grid, chosen, reach, band)]
+    slices = _Slices(samples, rows, table)
+    bits = slices.of_parts(parts, chosen, band)
+    keep = _near_in_band(slices, table, parts, grid, chosen, bits, reach)
+    chosen, bits = chosen[keep], bits[keep]
     level = chosen[parts.level[chosen]]
     first, count = table.at(parts.i[level], parts.j[level])
     found = [_in_band(samples, parts, band, rows[np.repeat(first, count) + ranks(count)],
                       np.repeat(level, count), np.zeros(int(count.sum())))]
-    chosen = chosen[~parts.level[chosen]]
+    other = ~parts.level[chosen]
+    chosen, bits = chosen[other], bits[other]
     x0, y0, x1, y1 = parts.ends(chosen)
     i0 = np.floor((np.minimum(x0, x1) - reach - grid.x0) / grid.s).astype(np.int64)
     i1 = np.ceil((np.maximum(x0, x1) + reach - grid.x0) / grid.s).astype(np.int64)
@@ -589,6 +596,10 @@ def _pairs(samples, parts, grid, reach, chosen, wanted, band):
         batch = np.arange(done, min(max(end, done + 1), len(chosen)))
         done = int(batch[-1]) + 1
         owner, pi, pj = _capsule_points(batch, i0, ni, j0, j1, x0, y0, x1, y1, grid, reach)
+        # only the grid points with samples in the part's slices: most have none
+        a, b, inside = table.cell(pi, pj)
+        maybe = np.flatnonzero(inside & (slices.at_point[a, b] & bits[owner] != 0))
+        owner, pi, pj = owner[maybe], pi[maybe], pj[maybe]
         d = _point_segment(grid.x(pi), grid.y(pj), x0[owner], y0[owner], x1[owner], y1[owner])
         near = np.flatnonzero(d <= reach)
         first, count = table.at(pi[near], pj[near])
@@ -640,29 +651,42 @@ def _capsule_span(x, ax, ay, bx, by, reach):
     return lo, hi
 
 
-def _near_in_band(samples, rows, table, parts, grid, chosen, reach, band):
-    """Which of the ``chosen`` parts have a sample of ``rows`` (the points of ``table``)
-    within ``reach`` (and a grid step) that they may reach into the ``band`` of: per grid
-    point, which of HEIGHT_BINS slices of heights its samples are in, spread like the
-    points (on several storeys, the walls of one are near the floors of all)."""
-    if len(rows) == 0 or len(chosen) == 0:
+class _Slices:
+    """The heights of samples ``rows`` (the points of ``table``) in HEIGHT_BINS slices:
+    per grid point, the slices its samples are in, as the bits of a uint64 (on several
+    storeys, the walls of one are near the floors of all: a part is looked at only
+    where there are samples at heights whose band it may reach into)."""
+
+    def __init__(self, samples, rows, table):
+        z = samples.z[rows]
+        self.bottom = float(z.min()) if len(z) else 0.0
+        self.size = max((float(z.max()) - self.bottom) / HEIGHT_BINS, 1e-9) if len(z) else 1.0
+        bins = np.minimum(np.floor((z - self.bottom) / self.size).astype(np.int64),
+                          HEIGHT_BINS - 1)
+        self.at_point = np.zeros(table.shape, dtype=np.uint64)
+        a, b, _ = table.cell(samples.i[rows], samples.j[rows])
+        np.bitwise_or.at(self.at_point, (a, b),
+                         np.left_shift(np.uint64(1), bins.astype(np.uint64)))
+
+    def of_parts(self, parts, chosen, band):
+        """Per ``chosen`` part, the slices of the heights z with lo < z + band[1] and
+        hi > z + band[0], a slice wider either way for the roundings."""
+        first = np.floor((parts.lo[chosen] - band[1] - self.bottom) / self.size) - 1
+        last = np.floor((parts.hi[chosen] - band[0] - self.bottom) / self.size) + 1
+        return _bit_span(first, last)
+
+
+def _near_in_band(slices, table, parts, grid, chosen, bits, reach):
+    """Which of the ``chosen`` parts (``bits``: the slices they may reach into) have a
+    sample within ``reach`` (and a grid step) in those slices: the slices of the grid
+    points spread like the points."""
+    if not table.occupied().any() or len(chosen) == 0:
         return np.zeros(len(chosen), dtype=bool)
-    z = samples.z[rows]
-    bottom = float(z.min())
-    size = max((float(z.max()) - bottom) / HEIGHT_BINS, 1e-9)
-    bins = np.minimum(np.floor((z - bottom) / size).astype(np.int64), HEIGHT_BINS - 1)
-    heights = np.zeros(table.shape, dtype=np.uint64)
-    a, b, _ = table.cell(samples.i[rows], samples.j[rows])
-    np.bitwise_or.at(heights, (a, b), np.left_shift(np.uint64(1), bins.astype(np.uint64)))
     half = float(np.hypot(parts.hx[chosen], parts.hy[chosen]).max())
-    near = _disk_spread(heights, (reach + half) / grid.s, np.bitwise_or)
-    # the slices of the heights z with lo < z + band[1] and hi > z + band[0], a slice
-    # wider either way for the roundings
-    first = np.floor((parts.lo[chosen] - band[1] - bottom) / size) - 1
-    last = np.floor((parts.hi[chosen] - band[0] - bottom) / size) + 1
+    near = _disk_spread(slices.at_point, (reach + half) / grid.s, np.bitwise_or)
     ci, cj, inside = table.cell(np.rint((parts.x[chosen] - grid.x0) / grid.s).astype(np.int64),
                                 np.rint((parts.y[chosen] - grid.y0) / grid.s).astype(np.int64))
-    return inside & (near[ci, cj] & _bit_span(first, last) != 0)
+    return inside & (near[ci, cj] & bits != 0)
 
 
 def _bit_span(first, last):
@@ -711,6 +735,13 @@ def _judge_samples(samples, parts, avatar, grid):
     part = np.repeat(np.arange(len(parts.i)), count)
     over = (parts.facet[part] != samples.facet[sample]) & \
         (parts.lo[part] > samples.z[sample] + 1e-6)
+    # a level facet's grid part is looked at only by its own point's other samples: on
+    # open floor, where that point has its one sample, it is nothing to anybody
+    only = np.flatnonzero(count == 1)
+    alone = count == 0
+    alone[only] = samples.facet[first[only]] == parts.facet[only]
+    alone &= parts.level[:len(parts.i)]
+    among = np.concatenate([np.flatnonzero(~alone), np.arange(len(parts.i), len(parts.x))])
     above = np.full(len(samples), np.inf)
     np.minimum.at(above, sample[over], parts.lo[part[over]] - samples.z[sample[over]])
     samples.free = above
@@ -723,16 +754,15 @@ def _judge_samples(samples, parts, avatar, grid):
     hopeless = dominated | ((samples.free > avatar.knee) &
                             (samples.free < (avatar.crouch_clearance or avatar.clearance)))
     reach = r + HALF_DIAGONAL * grid.s
-    obstacle, raising = _relevant_parts(samples, parts, grid, reach, avatar, ~hopeless)
+    obstacle, floors = _relevant_parts(samples, parts, grid, reach, avatar, ~hopeless, among)
     # a part in the band of a body on the floor here or a step higher
-    pairs = _pairs(samples, parts, grid, reach, np.flatnonzero(obstacle), ~hopeless,
+    pairs = _pairs(samples, parts, grid, reach, obstacle, ~hopeless,
                    (avatar.knee, avatar.step_height + avatar.clearance))
     samples.base = samples.z.copy()
     if r > 0:
         # the floors that may raise the band, where something may be in it
         near = np.zeros(len(samples), dtype=bool)
         near[pairs.sample] = True
-        floors = np.flatnonzero(raising)
         rise = float(parts.rise(grid.s)[floors].max()) if len(floors) else 0.0
         raised = _pairs(samples, parts, grid, r, floors, near,
                         (1e-6, avatar.step_height + rise))
@@ -790,16 +820,16 @@ def _raised_floors(samples, parts, avatar, grid, sample, part):
     return raised
 
 
-def _links(samples, parts, pairs, grid, avatar, start):
+def _links(samples, parts, pairs, grid, avatar, start, interior):
     """(from, to, which of NEIGHBOURS) samples: a body on ``from`` (standable, or the
     ``start`` sample, where it may be held) stepping to the neighbouring point takes ``to``
     as its floor (rule 1, and 2's drop), may stand there, and nothing stops it on the
-    way."""
+    way. An ``interior`` sample of open floor has none: its patch stands for them."""
     src, dst, slot = [], [], []
     from_here = samples.standable.copy()
     if start is not None:
         from_here[start] = True
-    rows = np.flatnonzero(from_here)
+    rows = np.flatnonzero(from_here & ~interior)
     limit = samples.z[rows] + avatar.step_height
     beside = samples.table.beside(samples.i[rows], samples.j[rows], NEIGHBOURS)
     for k, (first, count) in enumerate(beside):
@@ -814,6 +844,86 @@ def _links(samples, parts, pairs, grid, avatar, start):
     src, dst, slot = np.concatenate(src), np.concatenate(dst), np.concatenate(slot)
     clear = _clear_on_the_way(samples, parts, pairs, grid, avatar, src, dst)
     return src[clear], dst[clear], slot[clear]
+
+
+class _OpenFloor:
+    """Patches of open floor: samples alone at their grid point, standable and not near
+    being stopped (not narrow). Between two of them of one piece at neighbouring points
+    ``_links`` goes both ways (the one floor there is of the same piece and may be stood
+    on; the way is looked at only from a narrow end), so a patch joined so is reached as
+    a whole, and a sample whose eight neighbours are all of its patch (``interior``)
+    needs no links of its own: on open ground, most. ``patch`` per sample (-1: none)."""
+
+    def __init__(self, samples, avatar, grid):
+        self.patch = np.full(len(samples), -1, dtype=np.int64)
+        self.interior = np.zeros(len(samples), dtype=bool)
+        self.count = 0
+        self._order, self._start = np.zeros(0, dtype=np.int64), np.zeros(1, dtype=np.int64)
+        if len(samples):
+            self._find(samples, avatar, grid)
+
+    def _find(self, samples, avatar, grid):
+        table = samples.table
+        first = table._first
+        fit = samples.standable & (samples.margin >= LONGEST_LINK * grid.s / 2)
+        open_ = (table._count == 1) & fit[first]
+        piece = np.where(open_, samples.piece[first], -1)
+        joins = np.zeros(table.shape, dtype=np.int8)
+        joined = {}
+        for da, db in ((0, 1), (1, -1), (1, 0), (1, 1)):
+            here, there = _shifted(table.shape, da, db)
+            same = (piece[here] >= 0) & (piece[here] == piece[there])
+            if avatar.max_drop is not None:
+                z = samples.z[first]
+                same &= np.abs(z[here] - z[there]) <= avatar.max_drop
+            joins[here] += same
+            joins[there] += same
+            joined[da, db] = same
+        run = self._runs(open_, joined)
+        patch = np.full(table.shape, -1, dtype=np.int64)
+        patch[open_] = run
+        self.patch[first[open_]] = patch[open_]
+        self.interior[first[open_ & (joins == len(NEIGHBOURS))]] = True
+        self.count = int(patch.max()) + 1
+        members = np.flatnonzero(self.patch >= 0)
+        self._order = members[np.argsort(self.patch[members], kind="stable")]
+        self._start = np.searchsorted(self.patch[self._order], np.arange(self.count + 1))
+
+    @staticmethod
+    def _runs(open_, joined):
+        """The patch of each open point (row-major order): runs of joined points along
+        the table's rows, joined across rows (once per run and neighbouring run in a row
+        of joins) into connected patches, numbered 0 ..."""
+        shape = open_.shape
+        along = np.zeros(shape, dtype=bool)
+        along[:, 1:] = joined[0, 1]
+        starts = open_ & ~along
+        run = np.cumsum(starts.ravel()).reshape(shape) - 1
+        a, b = [], []
+        for da, db in ((1, -1), (1, 0), (1, 1)):
+            here, there = _shifted(shape, da, db)
+            same = joined[da, db]
+            ra, rb = run[here][same], run[there][same]
+            fresh = np.concatenate([[True], (ra[1:] != ra[:-1]) | (rb[1:] != rb[:-1])]) \
+                if len(ra) else np.zeros(0, dtype=bool)
+            a.append(ra[fresh])
+            b.append(rb[fresh])
+        label = _components(int(starts.sum()), np.concatenate(a), np.concatenate(b))
+        return np.unique(label, return_inverse=True)[1].ravel()[run[open_]]
+
+    def members(self, patches):
+        """The samples of ``patches``."""
+        count = self._start[patches + 1] - self._start[patches]
+        return self._order[np.repeat(self._start[patches], count) + ranks(count)]
+
+
+def _shifted(shape, da, db):
+    """The slices (here, there) of a table of ``shape`` that pair each point with its
+    neighbour (da, db) (da >= 0), where both are in it."""
+    rows, cols = shape
+    here = (slice(0, rows - da), slice(max(0, -db), cols - max(0, db)))
+    there = (slice(da, rows), slice(max(0, db), cols - max(0, -db)))
+    return here, there
 
 
 def _next_floor(samples, rows, limit, first, count):
@@ -890,21 +1000,27 @@ def _start_sample(cells, avatar, samples, grid, start):
     return int(rows[np.argmin(gap)])
 
 
-def _spread(n, src, dst, slot, first):
-    """Which samples the links lead to from ``first`` (breadth first, all at once). A
-    sample links to at most one sample at each neighbouring point (``slot``: which): the
-    links are a table of a row per sample, a column per neighbour."""
+def _spread(n, src, dst, slot, first, patches):
+    """Which samples the links lead to from ``first`` (breadth first, all at once), a
+    patch of open floor (``_OpenFloor``) all at once when one of its samples is reached.
+    A sample links to at most one sample at each neighbouring point (``slot``: which):
+    the links are a table of a row per sample, a column per neighbour."""
     reached = np.zeros(n, dtype=bool)
     if first is None:
         return reached
     to = np.full((n, len(NEIGHBOURS)), -1, dtype=np.int64)
     to[src, slot] = dst
     stamp = np.zeros(n, dtype=np.int64)
+    patch_reached = np.zeros(patches.count, dtype=bool)
     reached[first] = True
     frontier = np.array([first])
     while len(frontier):
         nxt = to[frontier].ravel()
-        nxt = nxt[nxt >= 0]
+        fresh = np.unique(patches.patch[frontier])
+        fresh = fresh[fresh >= 0]
+        fresh = fresh[~patch_reached[fresh]]
+        patch_reached[fresh] = True
+        nxt = np.concatenate([nxt[nxt >= 0], patches.members(fresh)])
         nxt = nxt[~reached[nxt]]
         # each once: the last of its copies writes its position
         stamp[nxt] = np.arange(len(nxt))

@@ -1,5 +1,6 @@
 """The architect's checks: reachability by the walking rules, and the report's findings."""
 
+import importlib
 import json
 
 import numpy as np
@@ -11,6 +12,7 @@ from navcell.cli import main
 from navcell.picture import storeys
 from navcell.scenes import SceneBuilder
 
+check_module = importlib.import_module("navcell.check")   # navcell.check is the function
 ADULT = navcell.Avatar()
 WHEELCHAIR = navcell.Avatar.preset("wheelchair")
 
@@ -217,3 +219,28 @@ def test_the_grid_points_paired_with_a_segment_hold_every_one_within_reach():
         within = set(zip(ii[d <= reach].tolist(), jj[d <= reach].tolist()))
         assert within <= {(a, b) for p, a, b in found if p == k}
     assert box_fraction < 0.8        # fewer than the boxes' points
+
+
+class _NoPatches(check_module._OpenFloor):
+    def _find(self, samples, avatar, grid):
+        pass
+
+
+@pytest.mark.parametrize("avatar", [ADULT, WHEELCHAIR, navcell.Avatar.preset("paper"),
+                                    navcell.Avatar(max_drop=0.1)],
+                         ids=["adult", "wheelchair", "paper", "max_drop"])
+def test_open_floor_reached_as_patches_is_what_the_links_reach(avatar, monkeypatch):
+    # a patch of open floor stands for its interior samples' links: the same floor is
+    # reached without it, on a floor with stairs, a ramp, a box and a wall, and on a
+    # courtyard with a door and galleries
+    b = ground(size=22).stairs(15, 2, 1.2, 8, 0.17, 0.3).ramp(0, 15, 6, 16.2, 0, 0.6)
+    b.box(5, 5, 6, 6, 0, 1).wall(10, 0, 10, 8, 0, 3)
+    for mesh in (b.mesh(), courtyard()):
+        scene, start = navcell.build(mesh, ADULT), (12, -1, 0)
+        patched = navcell.reachable(scene, start, avatar)
+        assert patched.reached_mask.sum() > 1000
+        with monkeypatch.context() as m:
+            m.setattr(check_module, "_OpenFloor", _NoPatches)
+            linked = navcell.reachable(scene, start, avatar)
+        assert np.array_equal(patched.reached_mask, linked.reached_mask)
+        assert [r.tolist() for r in patched.rises] == [r.tolist() for r in linked.rises]
