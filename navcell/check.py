@@ -54,6 +54,7 @@ OFFSET = (0.381966, 0.618034)   # of the spacing: where the grid sits off the st
 HALF_DIAGONAL = math.sqrt(0.5)  # of the spacing: half the longest link between samples
 LONGEST_LINK = 2 * math.sqrt(2)  # of the spacing: a diagonal link with both ends nudged
 LEVEL_NZ = 1 - 1e-9      # |n_z| of a level facet
+LONGEST_PART = 4         # spacings: a level outline's parts, a wall's of one height
 HEIGHT_BINS = 64         # slices of the samples' heights a part's band is looked for in
 NUDGES = 5               # per side of a grid square: where a sample may move to stand
 PAIR_BATCH = 2_000_000   # (part, grid point) candidates looked at in one go
@@ -398,7 +399,8 @@ def _parts(cells, grid):
     owner, ax, ay, bx, by = _outlines(cells, flat, ~crease)
     # along a level facet's outline the height does not change: cut only to keep the
     # pairing stencil small
-    most = np.where(np.abs(pieces.plane[owner, 2]) >= LEVEL_NZ, 4 * grid.s, grid.s / 2)
+    most = np.where(np.abs(pieces.plane[owner, 2]) >= LEVEL_NZ, LONGEST_PART * grid.s,
+                    grid.s / 2)
     t0, t1, seg = _pieces_along(np.hypot(bx - ax, by - ay), most)
     owner = owner[seg]
     x0, y0 = ax[seg] + t0 * (bx - ax)[seg], ay[seg] + t0 * (by - ay)[seg]
@@ -427,7 +429,8 @@ def _pieces_along(length, most):
 def _vertical_parts(cells, grid):
     """(x, y, hx, hy, lo, hi, facet) of the vertical facets' segments in pieces of at most
     half a spacing: the height intervals their outlines cover on the vertical line through
-    each piece's centre (even-odd)."""
+    each piece's centre (even-odd), pieces next to each other with the same heights
+    joined."""
     pieces = cells.pieces
     ids = np.flatnonzero(pieces.vertical)
     facets = pieces.piece_start[ids]               # a vertical piece is one facet
@@ -443,7 +446,6 @@ def _vertical_parts(cells, grid):
     sb = (bx - ax0[index]) * ux[index] + (by - ay0[index]) * uy[index]
     t0, t1, which = _pieces_along(length, np.full(len(length), grid.s / 2))
     s_at = (t0 + t1) / 2 * length[which]
-    half = (t1 - t0) / 2 * length[which]
     # the outline segments of each piece's facet that the vertical line there crosses
     seg_start = np.searchsorted(index, np.arange(len(ids)))
     seg_count = np.bincount(index, minlength=len(ids))
@@ -462,10 +464,31 @@ def _vertical_parts(cells, grid):
     opens = np.flatnonzero(rank % 2 == 0)
     opens = opens[opens + 1 < len(point)]
     opens = opens[point[opens + 1] == point[opens]]
-    p = point[opens]
-    f = which[p]
-    return (ax0[f] + ux[f] * s_at[p], ay0[f] + uy[f] * s_at[p], ux[f] * half[p],
-            uy[f] * half[p], zc[opens], zc[opens + 1], facets[f])
+    first, last, lo, hi = _same_heights(point[opens], which, zc[opens], zc[opens + 1])
+    f = which[first]
+    centre = (t0[first] + t1[last]) / 2 * length[f]
+    reach = (t1[last] - t0[first]) / 2 * length[f]
+    return (ax0[f] + ux[f] * centre, ay0[f] + uy[f] * centre, ux[f] * reach, uy[f] * reach,
+            lo, hi, facets[f])
+
+
+def _same_heights(piece, which, lo, hi):
+    """Runs of pieces of a segment next to each other that cover the same heights [lo,
+    hi] (a wall's pieces under its level top, most of them), of at most LONGEST_PART
+    spacings: (first piece, last piece, lo, hi) of each. One part for a run is the same
+    as its pieces, nearest where the nearest of them is, a few times fewer to look at."""
+    if not len(piece):
+        return piece, piece, lo, hi
+    order = np.lexsort((piece, hi, lo))
+    piece, lo, hi = piece[order], lo[order], hi[order]
+    goes_on = np.zeros(len(piece), dtype=bool)
+    goes_on[1:] = (piece[1:] == piece[:-1] + 1) & (which[piece[1:]] == which[piece[:-1]]) & \
+        (lo[1:] == lo[:-1]) & (hi[1:] == hi[:-1])
+    run_first = np.flatnonzero(~goes_on)
+    rank = np.arange(len(piece)) - run_first[np.cumsum(~goes_on) - 1]
+    first = np.flatnonzero(~goes_on | (rank % (2 * LONGEST_PART) == 0))   # pieces of s / 2
+    last = np.append(first[1:], len(piece)) - 1
+    return piece[first], piece[last], lo[first], hi[first]
 
 
 def _point_segment(px, py, x0, y0, x1, y1):
