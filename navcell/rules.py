@@ -507,6 +507,11 @@ def touch_times(f, px, py, dx, dy, ta, tb, r):
         segments = [s for s in f.segments if max(s[0], s[2]) >= lo_x and
                     min(s[0], s[2]) <= hi_x and max(s[1], s[3]) >= lo_y and
                     min(s[1], s[3]) <= hi_y]
+    return segments_touch_times(segments, px, py, dx, dy, ta, tb, r)
+
+
+def segments_touch_times(segments, px, py, dx, dy, ta, tb, r):
+    """``touch_times`` of outline ``segments`` (ax, ay, bx, by)."""
     times = []
     for segment in segments:
         times += _segment_touch_times(segment, px, py, dx, dy, r)

@@ -142,16 +142,18 @@ class _Sample:
     height over the body, the _Stop if it may not be there, the facets still holding it
     (rule 6), and whether it got there by teleporting; ``first``, where the rules were
     looked at again from a new floor, the sample from the old one; ``base_r``, rule 4's
-    b_r there (None where the rules were not looked at)."""
+    b_r there (None where the rules were not looked at); ``over``, whether the axis is
+    over its floor (not only the foot), and ``outline`` the floor's outline segments near
+    (both None where not looked at)."""
 
     __slots__ = ("z", "floor", "free", "stop", "held", "teleported", "first", "settled",
-                 "base_r")
+                 "base_r", "over", "outline")
 
     def __init__(self, z, floor, free, stop, held, teleported=False):
         self.z, self.floor, self.free, self.stop, self.held = z, floor, free, stop, held
         self.teleported = teleported
         self.first = None
-        self.base_r = None
+        self.base_r = self.over = self.outline = None
         # what a body standing there would find as its start sample: looked at
         # everything from its own height, nothing inside its radius (_body_sample)
         self.settled = False
@@ -192,6 +194,7 @@ class Walker:
         self._held = None        # (where, the body's sample there: see _start_sample_from)
         self._held_faces = {}     # the point's held facets: the face it started over
         self._base_r = None      # (where, rule 4's b_r there), from the sample it stands at
+        self._over = None        # (where, the sample's over and outline there), too
         self._calm = {}
         self._clear_disk = None  # (cell, floor piece, x, y, radius): see _point_clear
         self._near_cache = {}
@@ -879,8 +882,10 @@ class Walker:
                 z, floor = start.z, start.floor
         base_r = start.base_r if start is not None else \
             self._base_r[1] if self._base_r and self._base_r[0] == self._standing() else None
-        for i in range(1, count + 1):
-            t = i / count
+        last = self._over[1] if self._over and self._over[0] == self._standing() else None
+        i, t_gap = 1, None
+        while i <= count:
+            t = i / count if t_gap is None else t_gap
             qx, qy = px + t * dx, py + t * dy
             crossed = self._walk_to(px + t_prev * dx, py + t_prev * dy, qx, qy)
             if crossed is None:
@@ -902,15 +907,21 @@ class Walker:
             if sample.stop is not None:
                 return self._pin(px, py, dx, dy, t_prev, t, mark, z, floor, held, sample.stop,
                                  run, start if t_prev == 0.0 else None, sample)
-            # between two free looks: a stop the looks passed over, and the floor's events
+            # between two free looks: a gap the foot crossed (look there first), a stop the
+            # looks passed over, and the floor's events
             leg = (px, py, dx, dy, t_prev, t, mark, z, floor)
+            t_gap = self._foot_gap(leg, last, sample)
+            if t_gap is not None:
+                self._cell, self._faces, self._objects = mark
+                run.crossed -= crossed
+                continue
             stopped = None
             if base_r is not None and sample.base_r is not None and \
                     abs(sample.base_r - base_r) > self._rise_bound((t - t_prev) * length):
                 if t_prev == 0.0 and start is None and self._floor is not None:
                     start = self._start_sample_from(mark)
                     held = start.held or held
-                stopped = self._across_jump(leg, held, since, base_r)
+                stopped = self._across_jump(leg, held, since, base_r, sample.base_r)
             if stopped is None:
                 self._body_flags(sample, run)
                 change = self._floor_change(floor, sample, qx, qy, (t - t_prev) * length)
@@ -923,14 +934,49 @@ class Walker:
                 return self._pin(px, py, dx, dy, t_prev, t_stop, mark, z, floor, held,
                                  None if look is None else look.stop, run,
                                  start if t_prev == 0.0 else None, look)
-            base_r = sample.base_r
+            base_r, last = sample.base_r, sample
             z, floor, held = sample.z, sample.floor, sample.held
+            i += t == i / count
             t_prev = t
             mark = (self._cell, self._faces, self._objects)
         self._gx, self._gy = tx, ty
         self._stand(sample)
         self._eye = self._eye_for(sample.free)
         self._remember_safe(tx, ty, sample)
+        return None
+
+    def _foot_gap(self, leg, last, sample):
+        """A time in (ta, tb) of ``leg`` (see _look_between) where the foot's disk reaches
+        neither the floor of the look at ta (``last``, its sample, if at hand) nor that of
+        ``sample``, the look at tb; or None. Looks a quarter radius apart can pass over a
+        gap a little wider than the foot (rule 5: the body drops into it) that has those
+        floors on both sides, cutting across a stairwell's corner: between the times the
+        foot's circle touches their outlines it reaches them all along or nowhere, and a
+        point of each span tells. Where both looks have the axis over the floor, a gap
+        between them is longer than their distance if that is under two feet."""
+        px, py, dx, dy, ta, tb, _, z, floor = leg
+        if floor is None or sample.floor is None:
+            return None
+        if last is None or last.floor is not floor:
+            facets, segments, _ = self._near(px + ta * dx, py + ta * dy, z)
+            before, over = segments[facets.index(floor)] if floor in facets else (), None
+        else:
+            before, over = last.outline, last.over
+        if over and sample.over and (tb - ta) * math.hypot(dx, dy) <= 2 * self._foot:
+            return None
+        near = {floor: set(before)}
+        near.setdefault(sample.floor, set()).update(sample.outline)
+        rad = self._foot + rules.TOUCHING
+        times = sorted(set(rules.segments_touch_times(
+            [s for mine in near.values() for s in mine], px, py, dx, dy, ta, tb, rad)))
+        bounds = [ta] + [t for t in times if ta < t < tb] + [tb]
+        # the first and the last span hold looks, where the foot is on the floor
+        for t0, t1 in zip(bounds[1:-2], bounds[2:-1]):
+            t = (t0 + t1) / 2
+            qx, qy = px + t * dx, py + t * dy
+            if not any(distance_to(mine, qx, qy) <= rad or f.contains(qx, qy)
+                       for f, mine in near.items()):
+                return t
         return None
 
     def _rise_bound(self, distance):
@@ -975,25 +1021,35 @@ class Walker:
         self._cell, self._faces, self._objects = ahead
         return found, ta, tb
 
-    def _across_jump(self, leg, held, since, base_r):
+    def _across_jump(self, leg, held, since, base_r, end_base_r):
         """Between the free looks of ``leg`` (see _look_between), rule 4's b_r jumped from
-        ``base_r``: the band on one side of the jump may have met what stopped the body
-        for a stretch shorter than the looks' spacing (a slab edge the next tread's rise
-        lifts the band over, a sill beside where it landed). RULES.md stops a move at the
-        first point that stops it: looks toward the jump. (time, sample) of the first
-        stopped look met (the sample None where the cells end), or None."""
+        ``base_r`` to ``end_base_r``: the band on one side of a jump may have met what
+        stopped the body for a stretch shorter than the looks' spacing (a slab edge the
+        next tread's rise lifts the band over, a sill beside where it landed). RULES.md
+        stops a move at the first point that stops it: looks toward each jump, the first
+        first, halving every span whose ends differ by more than the slopes make of it
+        (the rim of the radius sweeping along a ramp's edge changes b_r faster than its
+        slope, and is no jump: a span of only that narrows to nothing). (time, sample) of
+        the first stopped look met (the sample None where the cells end), or None."""
         length = math.hypot(leg[2], leg[3])
-
-        def after(look, ta, t):
-            nonlocal base_r
-            if look.base_r is None:
-                return None
-            if abs(look.base_r - base_r) > self._rise_bound((t - ta) * length):
-                return False
-            base_r = look.base_r
-            return True
-
-        return self._bisect(leg, held, since, after)[0]
+        precision = self._precision(leg[8])
+        ahead = (self._cell, self._faces, self._objects)
+        spans = [(leg[4], base_r, leg[5], end_base_r)]        # the first span last
+        found = None
+        while spans:
+            ta, b_a, tb, b_b = spans.pop()
+            span = (tb - ta) * length
+            if span <= precision or abs(b_b - b_a) <= self._rise_bound(span):
+                continue
+            mid = (ta + tb) / 2
+            look = self._look_between(leg, mid, held, since)
+            if look is None or look.stop is not None:
+                found = (mid, look)
+                break
+            if look.base_r is not None:
+                spans += [(mid, look.base_r, tb, b_b), (ta, b_a, mid, look.base_r)]
+        self._cell, self._faces, self._objects = ahead
+        return found
 
     def _start_sample_from(self, mark):
         """The body's sample where it stands, its cells ``mark``, nothing stopping it
@@ -1018,6 +1074,7 @@ class Walker:
         height and hint), so it is kept as that."""
         self._z, self._floor = sample.z, sample.floor
         self._base_r = (self._standing(), sample.base_r)
+        self._over = (self._standing(), sample)
         if sample.settled:
             self._held = (self._standing(), sample)
 
@@ -1398,6 +1455,10 @@ class Walker:
         free, stop, still = self._free_height(qx, qy, base, base_r, parts, held, since)
         sample = _Sample(z, floor, free, stop, still, teleported)
         sample.base_r = base_r
+        for f, segments, inside in walk:
+            if f is floor:
+                sample.over = inside or f.contains(qx, qy)
+                sample.outline = segments
         sample.settled = only is None and not held and not still and stop is None and \
             z == z_prev and not teleported and floor is self._floor
         return sample
@@ -1464,6 +1525,8 @@ class Walker:
                     view, inside, start = face
                     blocker = (view, view.segments, inside, g, start)
             break
+        if blocker is None and held and since is not None:
+            blocker = self._left_nearer(qx, qy, base, base_r, held, since, inside_of)
         stop = None
         if blocker is not None:
             f, segments, inside, g, kept = blocker
@@ -1474,6 +1537,22 @@ class Walker:
             lowest = f.zmin if f.vertical else rules.height_bounds(f, qx, qy, r)[0]
             stop = _Stop(0.0, f, nx, ny, self._why(f, max(lowest, low) - base), kept)
         return free, stop, inside_of
+
+    def _left_nearer(self, qx, qy, base, base_r, held, since, kept):
+        """Rule 6 for what held the body at its start and is out of its band or radius at
+        q (not ``kept``): it may not have come nearer on the way from ``since`` either (a
+        column's face the body nears for a few millimetres, then leaves). The blocker
+        (see _free_height) of the first that did, or None."""
+        faced = {key[0] for key in held if isinstance(key, tuple)}
+        for key, start in held.items():
+            if key in kept or key in faced:
+                continue
+            f = self.cells.face_view(*key) if isinstance(key, tuple) else self.cells.facet(key)
+            inside = rules.over(f, qx, qy)
+            if self._nearer(f, qx, qy, base, base_r, f.segments, inside, since, start,
+                            math.inf):
+                return f, f.segments, inside, math.inf, start
+        return None
 
     def _band_distance(self, f, qx, qy, base, base_r, segments, inside):
         """Rule 6: how near q the part of f that breaks rule 3 or 4 is (rules.band_distance)."""

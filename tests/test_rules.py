@@ -481,3 +481,58 @@ def test_a_walker_with_another_avatar_uses_its_own_limits():
     child.place(0, 4)
     frames(child, (0, 0))
     assert child.position[1] == pytest.approx(0.0)   # under the beam: 1.3 > 1.2
+
+
+@pytest.mark.parametrize("gap, falls", [(0.09, False), (0.11, True), (0.12, True)])
+def test_a_gap_a_little_wider_than_two_feet_is_fallen_into_wherever_the_looks_fall(gap, falls):
+    # rule 5: the foot (5 cm) spans a gap under 10 cm, not one of 11 or 12, where nothing
+    # is under it for only 1 or 2 cm of the way: less than the body's looks apart (a
+    # quarter of its radius), so from some starts no look fell in it
+    b = ground().box(-1, -1, 3, 1, 0, 1).box(3 + gap, -1, 6, 1, 0, 1)
+    for x0 in (0.0, 0.013, 0.031, 0.047):
+        w = walker_on(b, (x0, 0, 1))
+        step = w.move(5, 0, slide=False)
+        if falls:
+            # it drops where its foot has passed the edge, within its radius of the side
+            assert step.z == 0 and step.event == "blocked"
+            assert step.x == pytest.approx(3.05, abs=0.005)
+        else:
+            assert (step.x, step.z, step.event) == pytest.approx((5, 1, "moved"))
+
+
+def test_cutting_across_a_stairwells_corner_the_foot_drops_into_it():
+    # a slab with an opening (x > 0, y > 0 here): a walk from the slab to the slab across
+    # the opening's corner comes 5.5 cm from both its sides, with nothing under the foot
+    # for 1.4 cm of the way: it falls there; 4.5 cm from them it walks on
+    b = ground(4)
+    b.box(-2, -2, 2, 0, 1, 1.2).box(-2, 0, 0, 2, 1, 1.2)
+    for deepest, falls in ((0.045, False), (0.055, True)):
+        for shift in (0.0, 0.01, 0.02, 0.03, 0.04, 0.05):
+            w = walker_on(b, (2 * deepest + 0.5 + shift, -0.5 - shift, 1.2))
+            step = w.move(-0.5, 2 * deepest + 0.5, slide=False)
+            if falls:
+                assert step.z == 0
+                assert math.hypot(step.x - deepest, step.y - deepest) < 0.02
+            else:
+                assert (step.x, step.y, step.z) == pytest.approx((-0.5, 2 * deepest + 0.5, 1.2))
+
+
+@pytest.mark.parametrize("inward, stopped", [(3, True), (-3, False)])
+def test_a_face_the_body_starts_inside_may_not_come_nearer_before_it_leaves_the_radius(
+        inward, stopped):
+    # rule 6: placed 4 mm inside its radius of a box's corner, the body moves nearly along
+    # the circle round it, 3 degrees in: the corner comes 0.3 mm nearer, then leaves the
+    # radius before the move's first look (6 cm on): stopped at once. 3 degrees out it
+    # only recedes, and walks on
+    b = ground().box(0, -1, 1, 0, 0, 2)
+    a, d = math.radians(30), 0.246
+    start = (1 + d * math.cos(a), d * math.sin(a))
+    turn = math.radians(90 + inward) + a
+    target = (start[0] + 0.5 * math.cos(turn), start[1] + 0.5 * math.sin(turn))
+    w = walker_on(b, start)
+    step = w.move(*target, slide=False)
+    if stopped:
+        assert step.event == "blocked" and step.blocked_by >= 1
+        assert math.hypot(step.x - start[0], step.y - start[1]) < 1e-3
+    else:
+        assert (step.x, step.y, step.event) == pytest.approx((*target, "moved"))
