@@ -1035,14 +1035,19 @@ def _spread(n, src, dst, slot, first, patches):
     reached = np.zeros(n, dtype=bool)
     if first is None:
         return reached
-    to = np.full((n, len(NEIGHBOURS)), -1, dtype=np.int64)
-    to[src, slot] = dst
+    # a row for each sample with links (the interior of open floor has none), and a last
+    # row of none for the others
+    row = np.full(n, -1, dtype=np.int64)
+    linked = np.unique(src)
+    row[linked] = np.arange(len(linked))
+    to = np.full((len(linked) + 1, len(NEIGHBOURS)), -1, dtype=np.int64)
+    to[row[src], slot] = dst
     stamp = np.zeros(n, dtype=np.int64)
     patch_reached = np.zeros(patches.count, dtype=bool)
     reached[first] = True
     frontier = np.array([first])
     while len(frontier):
-        nxt = to[frontier].ravel()
+        nxt = to[row[frontier]].ravel()
         fresh = np.unique(patches.patch[frontier])
         fresh = fresh[fresh >= 0]
         fresh = fresh[~patch_reached[fresh]]
