@@ -195,6 +195,7 @@ class Walker:
         self._held_faces = {}     # the point's held facets: the face it started over
         self._base_r = None      # (where, rule 4's b_r there), from the sample it stands at
         self._over = None        # (where, the sample's over and outline there), too
+        self._probed = None      # (where, its bands): the last probe of rule 6 (_nearer)
         self._calm = {}
         self._clear_disk = None  # (cell, floor piece, x, y, radius): see _point_clear
         self._near_cache = {}
@@ -896,7 +897,7 @@ class Walker:
                 return self._pin(px, py, dx, dy, t_prev, t, mark, z, floor, held, None, run,
                                  start if t_prev == 0.0 else None, None)
             run.crossed += crossed
-            since = (px + t_prev * dx, py + t_prev * dy)
+            since = (px + t_prev * dx, py + t_prev * dy, mark)
             sample = self._arrive(qx, qy, z, floor, held, since=since)
             if sample.stop is not None and t_prev == 0.0 and start is None and \
                     self._floor is not None:
@@ -1208,7 +1209,7 @@ class Walker:
             qx, qy = px + t * dx, py + t * dy
             if self._walk_to(px + ta * dx, py + ta * dy, qx, qy) is None:
                 return None
-            since = (px + ta * dx, py + ta * dy)
+            since = (px + ta * dx, py + ta * dy, mark)
             if single:
                 return self._body_sample(qx, qy, z, held, only, since)
             return self._arrive(qx, qy, z, floor, held, only, since)
@@ -1429,7 +1430,7 @@ class Walker:
         (None: find them, at the start of a move). ``only``: look for a stop by these
         facets alone (pinning a stop down), besides the floor's. ``since``: the point the
         body came straight from (see _free_height)."""
-        r, foot = self._radius, self._foot
+        foot = self._foot
         kept = held or {}
         parts = self._body_parts(qx, qy, z_prev)
         walk = [part for part in parts if self._is_floor(part[0])]
@@ -1446,12 +1447,12 @@ class Walker:
             parts = self._body_parts(qx, qy, z)     # its band is up there
         if self._drop is not None and z_prev - z > self._drop:
             return _Sample(z_prev, None, math.inf, self._edge_stop(qx, qy, "drop", walk), kept)
-        base = max(z_prev, z)
-        top = rules.reach_top(walk, qx, qy, r, base + self._step, floor)[0]
-        base_r = base if top is None or top < base else top
+        base, base_r = self._bands(walk, qx, qy, z_prev, z, floor)
         if only is not None:
             ids = {f.index for f in only}       # a facet, or one face of it (a face view)
             parts = [part for part in parts if part[0].index in ids]
+        if since is not None:
+            since = (*since, z_prev)
         free, stop, still = self._free_height(qx, qy, base, base_r, parts, held, since)
         sample = _Sample(z, floor, free, stop, still, teleported)
         sample.base_r = base_r
@@ -1463,12 +1464,27 @@ class Walker:
             z == z_prev and not teleported and floor is self._floor
         return sample
 
+    def _bands(self, walk, qx, qy, z_prev, z, floor):
+        """(b, b_r) of rules 3 and 4 at q, on ``floor`` at height z coming from z_prev;
+        ``walk``: the floors near q (the body's parts)."""
+        base = max(z_prev, z)
+        top = rules.reach_top(walk, qx, qy, self._radius, base + self._step, floor)[0]
+        return base, base if top is None or top < base else top
+
+    def _bands_at(self, qx, qy, z_prev):
+        """_bands at q where the body comes straight from a floor at height z_prev; None
+        where no floor is there."""
+        walk = [part for part in self._body_parts(qx, qy, z_prev) if self._is_floor(part[0])]
+        z, floor = rules.reach_top(walk, qx, qy, self._foot, z_prev + self._step, self._floor)
+        return None if z is None else self._bands(walk, qx, qy, z_prev, z, floor)
+
     def _free_height(self, qx, qy, base, base_r, parts, held, since=None):
         """(least free height, the _Stop of the first facet in scene order that blocks or
         None, the facets the body is inside: {facet: distance}, those of ``held`` keeping
         their distance from the start) at q. ``held`` None: nothing holds the body yet.
-        ``since``: the point the body came straight from, free (None: q alone); a facet
-        of ``held`` may come no nearer on the way from there either."""
+        ``since``: (x, y, cells, floor height) where the body came straight from, free
+        (None: q alone); a facet of ``held`` may come no nearer on the way from there
+        either."""
         r, scale, knee = self._radius, self._scale, self._knee
         low = base_r + knee
         high = base_r + self._clear
@@ -1611,26 +1627,38 @@ class Walker:
             return True
         if since is None:
             return False
-        ax, ay = since
+        ax, ay, mark, az = since
         length = math.hypot(qx - ax, qy - ay)
 
-        def on_the_way(t):
+        def on_the_way(t, bands=(base, base_r)):
             px, py = ax + t * (qx - ax), ay + t * (qy - ay)
-            return self._band_distance(f, px, py, base, base_r, f.segments,
-                                       rules.over(f, px, py))
+            return self._band_distance(f, px, py, *bands, f.segments, rules.over(f, px, py))
 
-        # the way's ends are looks of their own, each against its own band; between them,
-        # where it comes nearest f (q's band there), and just past its start: a part the
-        # move first nears, then leaves, stops it at once (that it nears is seen in one
-        # band, q's, at both points: a floor's rise between the looks moves the part)
+        # the way's ends are looks of their own, each against its own band; just past its
+        # start, too (a part the move first nears, then leaves, stops it at once: in the
+        # band there, as a look would see it), and between them where it comes nearest f
+        # (q's band there)
         if length > PROBE * self._scale:
-            probe = on_the_way(PROBE * self._scale / length)
-            if probe < least and probe < on_the_way(0.0) - NEARER * self._scale:
+            t = PROBE * self._scale / length
+            bands = self._probe_bands(ax + t * (qx - ax), ay + t * (qy - ay), az, mark)
+            if bands is not None and on_the_way(t, bands) < least:
                 return True
         if rules.path_distance(f, ax, ay, qx, qy, inside, segments) >= least:
             return False
         t = rules.nearest_on_path(f, ax, ay, qx, qy, segments)
         return 0 < t < 1 and on_the_way(t) < least
+
+    def _probe_bands(self, px, py, z_prev, mark):
+        """_bands_at the probe of a look's way, a few millimetres past its start, in the
+        cells there (``mark``): the same for every facet that held the body, the last is
+        kept."""
+        key = (px, py, z_prev, mark, self.cells.version)
+        if self._probed is None or self._probed[0] != key:
+            here = (self._cell, self._faces, self._objects)
+            self._cell, self._faces, self._objects = mark
+            self._probed = (key, self._bands_at(px, py, z_prev))
+            self._cell, self._faces, self._objects = here
+        return self._probed[1]
 
     def _edge_stop(self, qx, qy, rule, walk):
         """The _Stop of leaving the floor at q, away from its outline; ``walk``: the

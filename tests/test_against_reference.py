@@ -105,3 +105,19 @@ def test_recast_levels(name):
             starts.append((x, y))
     wrong = judge(mesh, avatar, starts, rng, length=(0.2, 2.0))
     assert len(wrong) <= 1, wrong
+
+
+def test_a_held_part_is_judged_in_the_band_where_the_body_is():
+    # on the dungeon's sloped floor, 5 cm from a steep face's part in the band, walking
+    # down and away: the floor sinks, the band with it, and the face's part in it comes
+    # 0.25 mm nearer in the first 4 mm (then recedes): stopped at once
+    mesh = read_obj(RECAST / "dungeon.obj")
+    start, target = (18.1961, 89.8266), (18.0328, 87.3598)
+    walker = navcell.Walker(navcell.build(mesh))
+    ref = Reference(mesh.vertices, mesh.polygons, navcell.Avatar())
+    walker.place(*start)
+    got = walker.move(*target, slide=False)
+    z, face = ref.place(*start)
+    want = ref.move((*start, z, face), target)
+    assert (got.event, got.blocked_by) == (want.event, want.blocked_by) == ("blocked", 8973)
+    assert math.hypot(got.x - start[0], got.y - start[1]) < 1e-3
