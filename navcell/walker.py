@@ -194,7 +194,7 @@ class Walker:
         self._held = None        # (where, the body's sample there: see _start_sample_from)
         self._held_faces = {}     # the point's held facets: the face it started over
         self._base_r = None      # (where, rule 4's b_r there), from the sample it stands at
-        self._over = None        # (where, the sample's over and outline there), too
+        self._stood = None       # (where, the sample there), for its over and outline too
         self._probed = None      # (where, its bands): the last probe of rule 6 (_nearer)
         self._calm = {}
         self._clear_disk = None  # (cell, floor piece, x, y, radius): see _point_clear
@@ -883,7 +883,7 @@ class Walker:
                 z, floor = start.z, start.floor
         base_r = start.base_r if start is not None else \
             self._base_r[1] if self._base_r and self._base_r[0] == self._standing() else None
-        last = self._over[1] if self._over and self._over[0] == self._standing() else None
+        last = self._stood[1] if self._stood and self._stood[0] == self._standing() else None
         i, t_gap = 1, None
         while i <= count:
             t = i / count if t_gap is None else t_gap
@@ -1075,7 +1075,7 @@ class Walker:
         height and hint), so it is kept as that."""
         self._z, self._floor = sample.z, sample.floor
         self._base_r = (self._standing(), sample.base_r)
-        self._over = (self._standing(), sample)
+        self._stood = (self._standing(), sample)
         if sample.settled:
             self._held = (self._standing(), sample)
 
@@ -1430,17 +1430,14 @@ class Walker:
         (None: find them, at the start of a move). ``only``: look for a stop by these
         facets alone (pinning a stop down), besides the floor's. ``since``: the point the
         body came straight from (see _free_height)."""
-        foot = self._foot
         kept = held or {}
-        parts = self._body_parts(qx, qy, z_prev)
-        walk = [part for part in parts if self._is_floor(part[0])]
-        z, floor = rules.reach_top(walk, qx, qy, foot, z_prev + self._step, self._floor)
+        parts, walk, z, floor = self._floor_at(qx, qy, z_prev)
         teleported = False
         if z is None:
             if not self._leave:
                 return _Sample(z_prev, None, math.inf, self._edge_stop(qx, qy, "edge", walk),
                                kept)
-            z, floor = rules.lowest_above(walk, qx, qy, foot)
+            z, floor = rules.lowest_above(walk, qx, qy, self._foot)
             teleported = floor is not None
             if floor is None:
                 return _Sample(z_prev, None, math.inf, None, kept)
@@ -1471,11 +1468,18 @@ class Walker:
         top = rules.reach_top(walk, qx, qy, self._radius, base + self._step, floor)[0]
         return base, base if top is None or top < base else top
 
+    def _floor_at(self, qx, qy, z_prev):
+        """(the body's parts at q, the floors among them, and rule 5's floor: its height
+        and facet, None where none is) coming from a floor at height z_prev."""
+        parts = self._body_parts(qx, qy, z_prev)
+        walk = [part for part in parts if self._is_floor(part[0])]
+        z, floor = rules.reach_top(walk, qx, qy, self._foot, z_prev + self._step, self._floor)
+        return parts, walk, z, floor
+
     def _bands_at(self, qx, qy, z_prev):
         """_bands at q where the body comes straight from a floor at height z_prev; None
         where no floor is there."""
-        walk = [part for part in self._body_parts(qx, qy, z_prev) if self._is_floor(part[0])]
-        z, floor = rules.reach_top(walk, qx, qy, self._foot, z_prev + self._step, self._floor)
+        _, walk, z, floor = self._floor_at(qx, qy, z_prev)
         return None if z is None else self._bands(walk, qx, qy, z_prev, z, floor)
 
     def _free_height(self, qx, qy, base, base_r, parts, held, since=None):
