@@ -132,6 +132,10 @@ class PointTable:
         """Per point of the table: has it rows?"""
         return self._count > 0
 
+    def sole(self):
+        """Per point of the table: its first row, and whether that is its only one."""
+        return self._first, self._count == 1
+
     def cell(self, i, j):
         """(a, b) of grid points (i, j) in the table (0 outside), and whether inside."""
         a, b = np.asarray(i) - self.i0, np.asarray(j) - self.j0
@@ -891,17 +895,17 @@ class _OpenFloor:
 
     def _find(self, samples, avatar, grid):
         table = samples.table
-        first = table._first
+        first, alone = table.sole()
         fit = samples.standable & (samples.margin >= LONGEST_LINK * grid.s / 2)
-        open_ = (table._count == 1) & fit[first]
+        open_ = alone & fit[first]
         piece = np.where(open_, samples.piece[first], -1)
+        z = samples.z[first]
         joins = np.zeros(table.shape, dtype=np.int8)
         joined = {}
         for da, db in ((0, 1), (1, -1), (1, 0), (1, 1)):
             here, there = _shifted(table.shape, da, db)
             same = (piece[here] >= 0) & (piece[here] == piece[there])
             if avatar.max_drop is not None:
-                z = samples.z[first]
                 same &= np.abs(z[here] - z[there]) <= avatar.max_drop
             joins[here] += same
             joins[there] += same
@@ -1031,7 +1035,7 @@ def _spread(n, src, dst, slot, first, patches):
     """Which samples the links lead to from ``first`` (breadth first, all at once), a
     patch of open floor (``_OpenFloor``) all at once when one of its samples is reached.
     A sample links to at most one sample at each neighbouring point (``slot``: which):
-    the links are a table of a row per sample, a column per neighbour."""
+    the links are a table of a row per sample with links, a column per neighbour."""
     reached = np.zeros(n, dtype=bool)
     if first is None:
         return reached
