@@ -11,8 +11,10 @@ Two ways of moving, by the avatar's radius:
 - radius > 0, the body: a capsule standing on the disk of its foot (rules 4 and 5). The
   move is looked at in samples a quarter of the radius apart; at each the facets near the
   body come from the NearIndex, and rules 3, 4 and 7 are one free-height minimum
-  (navcell.rules). A stop between two samples is pinned where the body's circle first
-  touches what stopped it, or by bisection.
+  (navcell.rules). Between two samples the move also looks where the foot may be over a
+  gap, where the way comes within the radius of something out of the radius of both
+  samples, and toward a jump of rule 4's b_r. A stop between two samples is pinned where
+  the body's circle first touches what stopped it, or by bisection.
 
 A body already touching something is not held by it (rule 6): what it is inside at the
 start of a move stops it only where the move brings its part in the band nearer. A *safe
@@ -199,6 +201,7 @@ class Walker:
         self._calm = {}
         self._clear_disk = None  # (cell, floor piece, x, y, radius): see _point_clear
         self._near_cache = {}
+        self._facts = {}         # near key: its _near_facts
         self._lists_made = 0     # near lists this move had to make (see _remember_safe)
         self._placed = False
         # placed, the feet are at the height under the axis (RULES.md's place); the foot
@@ -254,6 +257,7 @@ class Walker:
         cell, faces = self.cells.faces_at(gx, gy)
         if self._version != self.cells.version:
             self._near_cache.clear()
+            self._facts.clear()
         self._version = self.cells.version
         self._calm.clear()
         self._clear_disk = None
@@ -905,20 +909,21 @@ class Walker:
                 if start.held:
                     held = start.held
                     sample = self._arrive(qx, qy, z, floor, held, since=since)
-            if sample.stop is not None:
-                return self._pin(px, py, dx, dy, t_prev, t, mark, z, floor, held, sample.stop,
-                                 run, start if t_prev == 0.0 else None, sample)
-            # between two free looks: a gap the foot crossed (look there first), a stop the
+            # a gap the foot crossed since the last look (look there first: the body drops
+            # into it before it gets to a floor beyond, stopped there or not), a stop the
             # looks passed over, and the floor's events
             leg = (px, py, dx, dy, t_prev, t, mark, z, floor)
-            t_gap = self._foot_gap(leg, last, sample)
+            t_gap = self._foot_gap(leg, last, sample) if sample.outline is not None else None
+            if sample.stop is not None and t_gap is None:
+                return self._pin(px, py, dx, dy, t_prev, t, mark, z, floor, held, sample.stop,
+                                 run, start if t_prev == 0.0 else None, sample)
             if t_gap is not None:
                 self._cell, self._faces, self._objects = mark
                 run.crossed -= crossed
                 continue
-            stopped = None
-            if base_r is not None and sample.base_r is not None and \
-                    abs(sample.base_r - base_r) > self._rise_bound((t - t_prev) * length):
+            stopped = self._grazed(leg, held, since)
+            if stopped is None and base_r is not None and sample.base_r is not None and \
+                    abs(sample.base_r - base_r) > self._rise_bound(leg, (t - t_prev) * length):
                 if t_prev == 0.0 and start is None and self._floor is not None:
                     start = self._start_sample_from(mark)
                     held = start.held or held
@@ -980,11 +985,42 @@ class Walker:
                 return t
         return None
 
-    def _rise_bound(self, distance):
-        """The most rule 4's b_r changes over ``distance`` (grid units) on floors that go
-        on: by the steepest walkable slope. More is a jump: a higher floor came within the
-        radius or left it, or the foot stepped up or dropped."""
-        return self._steepest * distance / self._scale + EQUAL_H
+    def _rise_bound(self, leg, distance):
+        """The most rule 4's b_r changes over ``distance`` (grid units) of ``leg`` (see
+        _look_between) on floors that go on. Its highest floor within the radius is at
+        most the radius's diameter and the distance away from the last: by the steepest
+        floor that may come within the radius on the way (the floor under it, and those
+        of the near lists of the leg's ends, which cover the way's radius: a floor partly
+        within the radius has its outline there) over that, and (a bound the rim
+        of the radius sweeping along a ramp's edge may break) the steepest walkable slope
+        over the distance. More is a jump: a higher floor came within the radius or left
+        it (a threshold 2 cm high on level floor), or the foot stepped up or dropped."""
+        px, py, dx, dy, ta, tb, _, z, floor = leg
+        slope = max(self._near_facts(px + ta * dx, py + ta * dy, z)[0],
+                    self._near_facts(px + tb * dx, py + tb * dy, z)[0],
+                    0.0 if floor is None else floor.slope)
+        return min(slope * (2 * self._radius + distance),
+                   self._steepest * distance / self._scale) + EQUAL_H
+
+    def _near_facts(self, qx, qy, z):
+        """(the steepest floor, world height per grid unit, that may be rule 4's b_r; the
+        (facet, outline segments near, its outline seen from above, box) of the facets
+        that may stop the body) of the near list at q coming from a floor at height z, in
+        its slice of heights: b_r is at least z and at most two steps over it, and what
+        stays under the knee of every band from there, or over the head, stops nothing."""
+        key = self._near_key(qx, qy, z, 0)
+        found = self._facts.get(key)
+        if found is None:
+            bottom, top = key[3] * NEAR_SLICE, (key[3] + 1) * NEAR_SLICE
+            near = tuple(zip(*self._near(qx, qy, z)))
+            slope = max((f.slope for f, _, _ in near if self._is_floor(f) and
+                         f.zmin <= top + 2 * self._step and f.zmax >= bottom - self._step),
+                        default=0.0)
+            low, high = bottom + self._knee, top + 2.0 * self._step + self._clear
+            found = self._facts[key] = (slope, tuple(
+                (f, segments, (rules.wall_segment(f),) if f.vertical else segments, *f.box)
+                for f, segments, _ in near if f.zmax > low and f.zmin < high))
+        return found
 
     def _look_between(self, leg, t, held, since):
         """The body's sample at time t of ``leg`` (px, py, dx, dy, ta, tb, mark, z, floor:
@@ -1030,27 +1066,71 @@ class Walker:
         stops a move at the first point that stops it: looks toward each jump, the first
         first, halving every span whose ends differ by more than the slopes make of it
         (the rim of the radius sweeping along a ramp's edge changes b_r faster than its
-        slope, and is no jump: a span of only that narrows to nothing). (time, sample) of
-        the first stopped look met (the sample None where the cells end), or None."""
+        slope, and is no jump: a span of only that narrows to nothing). A facet that held
+        the body and is out of its reach at a look (in the band before the jump) holds it
+        no more past there (rule 6: then it is like any other). (time, sample) of the
+        first stopped look met (the sample None where the cells end), or None."""
         length = math.hypot(leg[2], leg[3])
         precision = self._precision(leg[8])
         ahead = (self._cell, self._faces, self._objects)
         spans = [(leg[4], base_r, leg[5], end_base_r)]        # the first span last
         found = None
+        released = {}           # held facet: the first time a look found it out of reach
         while spans:
             ta, b_a, tb, b_b = spans.pop()
             span = (tb - ta) * length
-            if span <= precision or abs(b_b - b_a) <= self._rise_bound(span):
+            if span <= precision or abs(b_b - b_a) <= self._rise_bound(leg, span):
                 continue
             mid = (ta + tb) / 2
-            look = self._look_between(leg, mid, held, since)
+            still = {k: d for k, d in held.items() if released.get(k, math.inf) > mid}
+            look = self._look_between(leg, mid, still, since)
             if look is None or look.stop is not None:
                 found = (mid, look)
                 break
+            for key in still.keys() - look.held.keys():
+                released[key] = min(released.get(key, math.inf), mid)
             if look.base_r is not None:
                 spans += [(mid, look.base_r, tb, b_b), (ta, b_a, mid, look.base_r)]
         self._cell, self._faces, self._objects = ahead
         return found
+
+    def _grazed(self, leg, held, since):
+        """Between the free looks of ``leg`` (see _look_between): the way may come within
+        the radius of what might stop the body, out of the radius of both looks (a box's
+        corner passed 0.3 mm inside the radius: by up to the looks' sagitta, about
+        r / 128): a look where it comes nearest. (time, sample) of that look if it is
+        stopped (the sample None where the cells end), or None."""
+        px, py, dx, dy, ta, tb, _, z, _ = leg
+        ax, ay, bx, by = px + ta * dx, py + ta * dy, px + tb * dx, py + tb * dy
+        mx, my = (ax + bx) / 2, (ay + by) / 2
+        r, half = self._radius, (tb - ta) * math.hypot(dx, dy) / 2
+        if half == 0:
+            return None
+        # a point within r of the way and not of its ends lies in one of two crescents
+        # beside its middle, each as long as the way and as wide as the sagitta: a facet
+        # with such a point has its box meet one of theirs (and is in b's near list: the
+        # crescents are within 1.04 r of b)
+        sagitta = r - math.sqrt(max(r * r - half * half, 0.0))
+        ux, uy = (bx - ax) / (2 * half), (by - ay) / (2 * half)
+        wx = abs(ux) * half + abs(uy) * sagitta / 2
+        wy = abs(uy) * half + abs(ux) * sagitta / 2
+        off = r - sagitta / 2
+        ex, ey = uy * off, -ux * off
+        for f, segments, outline, x0, y0, x1, y1 in self._near_facts(bx, by, z)[1]:
+            if (x1 < mx + ex - wx or x0 > mx + ex + wx or y1 < my + ey - wy or
+                    y0 > my + ey + wy) and (x1 < mx - ex - wx or x0 > mx - ex + wx or
+                                            y1 < my - ey - wy or y0 > my - ey + wy):
+                continue
+            if f.index in held or _within(outline, ax, ay, bx, by, r) or \
+                    rules.path_distance(f, ax, ay, bx, by, False, segments) >= r:
+                continue
+            t = ta + rules.nearest_on_path(f, ax, ay, bx, by, segments) * (tb - ta)
+            ahead = (self._cell, self._faces, self._objects)
+            look = self._look_between(leg, t, held, since)
+            self._cell, self._faces, self._objects = ahead
+            if look is None or look.stop is not None:
+                return t, look
+        return None
 
     def _start_sample_from(self, mark):
         """The body's sample where it stands, its cells ``mark``, nothing stopping it
@@ -1280,6 +1360,7 @@ class Walker:
             self._lists_made += 1
             if len(self._near_cache) > NEAR_CACHE:
                 self._near_cache.clear()
+                self._facts.clear()
             cx, cy = (key[1] + 0.5) * size, (key[2] + 0.5) * size
             reach = r * (1.0 + NEAR_REACH[level]) + size * 0.7072
             # a body coming from a floor in the slice has its band within these heights
@@ -1819,6 +1900,20 @@ def _outline_normal(facets, qx, qy):
     if not segments:
         return 0.0, 0.0
     return _segment_normal(min(segments, key=lambda s: point_segment(qx, qy, *s)[0]))
+
+
+def _within(segments, ax, ay, bx, by, r):
+    """Whether a segment of ``segments`` comes within r of point a or of point b."""
+    rr = r * r
+    for cx, cy, dx, dy in segments:
+        ex, ey = dx - cx, dy - cy
+        ee = ex * ex + ey * ey
+        for qx, qy in ((ax, ay), (bx, by)):
+            u = 0.0 if ee == 0 else min(max(((qx - cx) * ex + (qy - cy) * ey) / ee, 0.0), 1.0)
+            wx, wy = qx - cx - u * ex, qy - cy - u * ey
+            if wx * wx + wy * wy < rr:
+                return True
+    return False
 
 
 def _near_segments(f, registered):

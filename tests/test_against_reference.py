@@ -8,6 +8,7 @@ from meshes import RECAST, loose_course, random_course, read_obj, wall_course
 from reference import Reference
 
 import navcell
+from navcell.scenes import SceneBuilder
 
 
 def judge(mesh, avatar, starts, rng, length=(0.2, 4.0), tol_xy=0.01):
@@ -107,17 +108,57 @@ def test_recast_levels(name):
     assert len(wrong) <= 1, wrong
 
 
+def one_move(mesh, avatar, start, target):
+    """(the walker's step, the reference's move) of one straight move from ``start``."""
+    walker = navcell.Walker(navcell.build(mesh, avatar))
+    ref = Reference(mesh.vertices, mesh.polygons, avatar)
+    walker.place(*start)
+    got = walker.move(*target, slide=False)
+    z, face = ref.place(*start)
+    return got, ref.move((*start, z, face), target)
+
+
 def test_a_held_part_is_judged_in_the_band_where_the_body_is():
     # on the dungeon's sloped floor, 5 cm from a steep face's part in the band, walking
     # down and away: the floor sinks, the band with it, and the face's part in it comes
     # 0.25 mm nearer in the first 4 mm (then recedes): stopped at once
-    mesh = read_obj(RECAST / "dungeon.obj")
-    start, target = (18.1961, 89.8266), (18.0328, 87.3598)
-    walker = navcell.Walker(navcell.build(mesh))
-    ref = Reference(mesh.vertices, mesh.polygons, navcell.Avatar())
-    walker.place(*start)
-    got = walker.move(*target, slide=False)
-    z, face = ref.place(*start)
-    want = ref.move((*start, z, face), target)
+    start = (18.1961, 89.8266)
+    got, want = one_move(read_obj(RECAST / "dungeon.obj"), navcell.Avatar(), start,
+                         (18.0328, 87.3598))
     assert (got.event, got.blocked_by) == (want.event, want.blocked_by) == ("blocked", 8973)
     assert math.hypot(got.x - start[0], got.y - start[1]) < 1e-3
+
+
+def test_a_held_face_meets_the_band_a_threshold_leaving_the_radius_lowers():
+    # beside a door: the body is inside its radius of a wall whose face is two triangles
+    # (cut along the diagonal) and of the door's threshold, 2 cm high; walking away from
+    # the wall, the threshold leaves the radius after 1.7 cm and b_r drops by its height:
+    # the lower triangle's part in the band reaches 2 cm further and comes nearer. The
+    # looks (6 cm apart) saw only b_r's 2 cm change, which level floor cannot make
+    b = SceneBuilder()
+    b.floor(0, 0, 8, 8)
+    b.new_object().box(2.5, 4.9, 3.4, 5.1, 0, 0.02)
+    b.new_object()
+    b.face((3.4, 4.9, 0), (6, 4.9, 0), (6, 4.9, 2.6))
+    b.face((3.4, 4.9, 0), (6, 4.9, 2.6), (3.4, 4.9, 2.6))
+    b.face((3.4, 5.1, 0), (3.4, 4.9, 0), (3.4, 4.9, 2.6), (3.4, 5.1, 2.6))
+    b.face((3.4, 4.9, 2.6), (6, 4.9, 2.6), (6, 5.1, 2.6), (3.4, 5.1, 2.6))
+    got, want = one_move(b.mesh(), navcell.Avatar(), (3.6281, 4.8258), (4.2166, 2.7218))
+    assert (got.event, got.blocked_by) == (want.event, want.blocked_by) == ("blocked", 6)
+    assert math.hypot(got.x - want.x, got.y - want.y) < 0.01
+
+
+def test_a_face_that_held_the_body_and_left_its_reach_stops_it_like_any_other():
+    # beside a stair's foot: a child is inside its radius of the stringer (its lower edge
+    # rising from the floor) and of the first tread, 18 cm high, which raises its band.
+    # Walking away, the stringer leaves the radius (it holds the body no more), then the
+    # tread does, the band drops, and the stringer's lower part is in it within the
+    # radius again: stopped there, 13 cm on, as by any other face
+    b = SceneBuilder()
+    b.floor(-2, 5, 3, 9)
+    b.new_object().box(1.17, 6.6, 1.44, 7.6, 0, 0.1765)
+    b.new_object().face((1.1, 6.55, 0), (5.28, 6.55, 2.7), (5.28, 6.55, 3.05), (1.1, 6.55, 0.35))
+    got, want = one_move(b.mesh(), navcell.Avatar.preset("child"), (1.1063, 6.6710),
+                         (0.6866, 6.7343))
+    assert (got.event, got.blocked_by) == (want.event, want.blocked_by) == ("blocked", 6)
+    assert math.hypot(got.x - want.x, got.y - want.y) < 0.01

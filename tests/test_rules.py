@@ -536,3 +536,40 @@ def test_a_face_the_body_starts_inside_may_not_come_nearer_before_it_leaves_the_
         assert math.hypot(step.x - start[0], step.y - start[1]) < 1e-3
     else:
         assert (step.x, step.y, step.event) == pytest.approx((*target, "moved"))
+
+
+@pytest.mark.parametrize("width", [1.0, 2.0])     # a loose plate, and one in the cells
+def test_a_gap_before_a_floor_the_body_would_be_stopped_on_is_fallen_into(width):
+    # rule 5: off a slab's edge (top 3.0), a plate (top 2.0) begins 12 cm on: the foot
+    # reaches neither for 2 cm, and the body drops to the ground there, then walks on
+    # under the plate. On the plate the slab's edge would have stopped it (in its band
+    # within the radius): the look past the gap, stopped, must not hide the gap
+    b = ground(4).box(-3, -1, 0, 1, 2.8, 3.0, bottom=True)
+    b.box(0.12, -width / 2, 1.5, width / 2, 1.95, 2.0, bottom=True)
+    for x0 in (-0.5, -0.513, -0.531, -0.547):
+        w = walker_on(b, (x0, 0, 3.0))
+        step = w.move(1.0, 0, slide=False)
+        assert (step.x, step.y, step.z, step.event) == pytest.approx((1.0, 0, 0, "fell"))
+
+
+@pytest.mark.parametrize("inside, stopped", [(0.0003, True), (-0.0001, False)])
+def test_a_corner_passed_just_inside_the_radius_stops_the_body_wherever_the_looks_fall(
+        inside, stopped):
+    # rules 3 and 4: a box's corner the way passes 0.3 mm inside the radius comes within
+    # it for 2.4 cm, less than the body's looks apart (a quarter radius): between two
+    # looks, out of the radius of both, the way still stops at it; 0.1 mm outside it
+    # walks by
+    b = ground().box(-2, -2, 0, 0, 0, 2)
+    r = navcell.Avatar().radius
+    for angle in (10, 45, 77):
+        a = math.radians(angle)
+        ux, uy = -math.sin(a), math.cos(a)
+        cx, cy = (r - inside) * math.cos(a), (r - inside) * math.sin(a)
+        for back in (1.0, 1.013, 1.031, 1.047):
+            w = walker_on(b, (cx - back * ux, cy - back * uy))
+            step = w.move(cx + ux, cy + uy, slide=False)
+            if stopped:
+                assert step.event == "blocked"
+                assert math.hypot(step.x - cx, step.y - cy) < 0.03
+            else:
+                assert (step.x, step.y, step.event) == pytest.approx((cx + ux, cy + uy, "moved"))
