@@ -12,9 +12,10 @@ Two ways of moving, by the avatar's radius:
   move is looked at in samples a quarter of the radius apart; at each the facets near the
   body come from the NearIndex, and rules 3, 4 and 7 are one free-height minimum
   (navcell.rules). Between two samples the move also looks where the foot may be over a
-  gap, where the way comes within the radius of something out of the radius of both
-  samples, and toward a jump of rule 4's b_r. A stop between two samples is pinned where
-  the body's circle first touches what stopped it, or by bisection.
+  gap or over another floor, where the way comes within the radius of something out of
+  the radius of both samples, and toward a jump of rule 4's b_r. A stop between two
+  samples is pinned where the body's circle first touches what stopped it, or by
+  bisection.
 
 A body already touching something is not held by it (rule 6): what it is inside at the
 start of a move stops it only where the move brings its part in the band nearer. A *safe
@@ -954,12 +955,15 @@ class Walker:
     def _foot_gap(self, leg, last, sample):
         """A time in (ta, tb) of ``leg`` (see _look_between) where the foot's disk reaches
         neither the floor of the look at ta (``last``, its sample, if at hand) nor that of
-        ``sample``, the look at tb; or None. Looks a quarter radius apart can pass over a
-        gap a little wider than the foot (rule 5: the body drops into it) that has those
-        floors on both sides, cutting across a stairwell's corner: between the times the
-        foot's circle touches their outlines it reaches them all along or nowhere, and a
-        point of each span tells. Where both looks have the axis over the floor, a gap
-        between them is longer than their distance if that is under two feet."""
+        ``sample``, the look at tb, or reaches another floor it may step onto; or None.
+        Looks a quarter radius apart can pass over a gap a little wider than the foot
+        (rule 5: the body drops into it) that has those floors on both sides, cutting
+        across a stairwell's corner, and over a floor the foot reaches only between them
+        (the corner where a stair's winders meet: the body is on it for a few centimetres,
+        its band higher): between the times the foot's circle touches their outlines it
+        reaches each all along or nowhere, and a point of each span tells. Where both
+        looks have the axis over the floor, a gap between them is longer than their
+        distance if that is under two feet."""
         px, py, dx, dy, ta, tb, _, z, floor = leg
         if floor is None or sample.floor is None:
             return None
@@ -968,22 +972,58 @@ class Walker:
             before, over = segments[facets.index(floor)] if floor in facets else (), None
         else:
             before, over = last.outline, last.over
-        if over and sample.over and (tb - ta) * math.hypot(dx, dy) <= 2 * self._foot:
+        rad = self._foot + rules.TOUCHING
+        others = self._floors_on_the_way(leg, sample, rad)
+        if not others and over and sample.over and \
+                (tb - ta) * math.hypot(dx, dy) <= 2 * self._foot:
             return None
         near = {floor: set(before)}
         near.setdefault(sample.floor, set()).update(sample.outline)
-        rad = self._foot + rules.TOUCHING
         times = sorted(set(rules.segments_touch_times(
-            [s for mine in near.values() for s in mine], px, py, dx, dy, ta, tb, rad)))
+            [s for mine in (*near.values(), *others.values()) for s in mine],
+            px, py, dx, dy, ta, tb, rad)))
         bounds = [ta] + [t for t in times if ta < t < tb] + [tb]
-        # the first and the last span hold looks, where the foot is on the floor
-        for t0, t1 in zip(bounds[1:-2], bounds[2:-1]):
+        # the first and the last span hold looks, where the foot is on the floor; the
+        # look at ta may have stepped up, though, so that another floor it reaches is
+        # within a step only now
+        for k, (t0, t1) in enumerate(zip(bounds[:-2], bounds[1:-1])):
             t = (t0 + t1) / 2
             qx, qy = px + t * dx, py + t * dy
-            if not any(distance_to(mine, qx, qy) <= rad or f.contains(qx, qy)
-                       for f, mine in near.items()):
+            if any(self._raises(f, mine, qx, qy, z) for f, mine in others.items()) or \
+                    k > 0 and not any(distance_to(mine, qx, qy) <= rad or f.contains(qx, qy)
+                                      for f, mine in near.items()):
                 return t
         return None
+
+    def _raises(self, f, segments, qx, qy, z):
+        """Whether floor f under the foot at q is higher than z and within a step of it,
+        where its outline ``segments`` are near."""
+        heights = rules.flat_range(f, qx, qy, self._foot, segments, f.contains(qx, qy))
+        return heights is not None and heights[1] > z + EQUAL_H and \
+            heights[0] <= z + self._step
+
+    def _floors_on_the_way(self, leg, sample, rad):
+        """{facet: outline segments near} of the floors other than (and of other pieces
+        than) those of the looks at the ends of ``leg`` and ``sample`` whose outline the
+        foot's circle (radius ``rad``) may meet on the way and that it may step onto:
+        within a step over the floor it comes from, over the lower of the looks' floors."""
+        px, py, dx, dy, ta, tb, _, z, floor = leg
+        ax, ay, bx, by = px + ta * dx, py + ta * dy, px + tb * dx, py + tb * dy
+        lo_x, hi_x = min(ax, bx) - rad, max(ax, bx) + rad
+        lo_y, hi_y = min(ay, by) - rad, max(ay, by) + rad
+        low, high = min(z, sample.z) + EQUAL_H, z + self._step
+        pieces = (floor.piece, sample.floor.piece)
+        # b's near list covers the foot along the way where it is at most 7/8 of the
+        # radius (the way is a quarter radius, the list reaches 1/8 radius beyond it)
+        ends = ((bx, by),) if self._foot <= 0.875 * self._radius else ((ax, ay), (bx, by))
+        found = {}
+        for qx, qy in ends:
+            for f, segments, x0, y0, x1, y1 in self._near_facts(qx, qy, z)[2]:
+                if x1 < lo_x or x0 > hi_x or y1 < lo_y or y0 > hi_y or f.zmax <= low or \
+                        f.zmin > high or f.piece in pieces:
+                    continue
+                found[f] = segments
+        return found
 
     def _rise_bound(self, leg, distance):
         """The most rule 4's b_r changes over ``distance`` (grid units) of ``leg`` (see
@@ -1005,21 +1045,23 @@ class Walker:
     def _near_facts(self, qx, qy, z):
         """(the steepest floor, world height per grid unit, that may be rule 4's b_r; the
         (facet, outline segments near, its outline seen from above, box) of the facets
-        that may stop the body) of the near list at q coming from a floor at height z, in
-        its slice of heights: b_r is at least z and at most two steps over it, and what
-        stays under the knee of every band from there, or over the head, stops nothing."""
+        that may stop the body; the (facet, outline segments near, box) of the floors)
+        of the near list at q coming from a floor at height z, in its slice of heights:
+        b_r is at least z and at most two steps over it, and what stays under the knee
+        of every band from there, or over the head, stops nothing."""
         key = self._near_key(qx, qy, z, 0)
         found = self._facts.get(key)
         if found is None:
             bottom, top = key[3] * NEAR_SLICE, (key[3] + 1) * NEAR_SLICE
             near = tuple(zip(*self._near(qx, qy, z)))
-            slope = max((f.slope for f, _, _ in near if self._is_floor(f) and
-                         f.zmin <= top + 2 * self._step and f.zmax >= bottom - self._step),
-                        default=0.0)
+            floors = tuple((f, segments, *f.box) for f, segments, _ in near
+                           if self._is_floor(f) and f.zmin <= top + 2 * self._step and
+                           f.zmax >= bottom - self._step)
+            slope = max((f.slope for f, *_ in floors), default=0.0)
             low, high = bottom + self._knee, top + 2.0 * self._step + self._clear
             found = self._facts[key] = (slope, tuple(
                 (f, segments, (rules.wall_segment(f),) if f.vertical else segments, *f.box)
-                for f, segments, _ in near if f.zmax > low and f.zmin < high))
+                for f, segments, _ in near if f.zmax > low and f.zmin < high), floors)
         return found
 
     def _look_between(self, leg, t, held, since):

@@ -162,3 +162,24 @@ def test_a_face_that_held_the_body_and_left_its_reach_stops_it_like_any_other():
                          (0.6866, 6.7343))
     assert (got.event, got.blocked_by) == (want.event, want.blocked_by) == ("blocked", 6)
     assert math.hypot(got.x - want.x, got.y - want.y) < 0.01
+
+
+def test_a_floor_the_foot_reaches_only_between_two_looks_is_stood_on():
+    # where a stair's winders meet: the body is on the last straight tread, 7 cm from the
+    # winders' corner, its foot over the first winder (a step up), and from there within
+    # a step of the second, which it reaches for the first 3.6 cm of its way. Up there
+    # the fourth winder is under the knee (it held the body no more); back on the first,
+    # the fourth is in the band within the radius again, and stops the body 4 cm on
+    rise = 3.0 / 16
+    b = SceneBuilder()
+    b.floor(-3, -3, 4, 3)
+    b.new_object().box(0, -0.03, 1.0, 0.26, 12 * rise - 0.04, 12 * rise, bottom=True)
+    for k in range(4):
+        a0, a1 = -math.pi / 2 * k / 4, -math.pi / 2 * (k + 1) / 4
+        corner = [(0, 0), (math.cos(a0), math.sin(a0)), (math.cos(a1), math.sin(a1))]
+        b.new_object()
+        b.face(*[(x, y, (13 + k) * rise) for x, y in corner])
+        b.face(*[(x, y, (13 + k) * rise - 0.04) for x, y in reversed(corner)])
+    got, want = one_move(b.mesh(), navcell.Avatar(), (0.0706, 0.0072), (2.4306, 0.167))
+    assert (got.event, got.blocked_by) == (want.event, want.blocked_by) == ("blocked", 13)
+    assert math.hypot(got.x - want.x, got.y - want.y) < 0.01
