@@ -1018,7 +1018,10 @@ class Walker:
         ends = ((bx, by),) if self._foot <= 0.875 * self._radius else ((ax, ay), (bx, by))
         found = {}
         for qx, qy in ends:
-            for f, segments, x0, y0, x1, y1 in self._near_facts(qx, qy, z)[2]:
+            _, _, floors, floor_pieces = self._near_facts(qx, qy, z)
+            if floor_pieces.issubset(pieces):
+                continue                        # one floor all round: nothing else
+            for f, segments, x0, y0, x1, y1 in floors:
                 if x1 < lo_x or x0 > hi_x or y1 < lo_y or y0 > hi_y or f.zmax <= low or \
                         f.zmin > high or f.piece in pieces:
                     continue
@@ -1045,10 +1048,10 @@ class Walker:
     def _near_facts(self, qx, qy, z):
         """(the steepest floor, world height per grid unit, that may be rule 4's b_r; the
         (facet, outline segments near, its outline seen from above, box) of the facets
-        that may stop the body; the (facet, outline segments near, box) of the floors)
-        of the near list at q coming from a floor at height z, in its slice of heights:
-        b_r is at least z and at most two steps over it, and what stays under the knee
-        of every band from there, or over the head, stops nothing."""
+        that may stop the body; the (facet, outline segments near, box) of the floors, and
+        their pieces) of the near list at q coming from a floor at height z, in its slice
+        of heights: b_r is at least z and at most two steps over it, and what stays under
+        the knee of every band from there, or over the head, stops nothing."""
         key = self._near_key(qx, qy, z, 0)
         found = self._facts.get(key)
         if found is None:
@@ -1061,7 +1064,8 @@ class Walker:
             low, high = bottom + self._knee, top + 2.0 * self._step + self._clear
             found = self._facts[key] = (slope, tuple(
                 (f, segments, (rules.wall_segment(f),) if f.vertical else segments, *f.box)
-                for f, segments, _ in near if f.zmax > low and f.zmin < high), floors)
+                for f, segments, _ in near if f.zmax > low and f.zmin < high), floors,
+                frozenset(f.piece for f, *_ in floors))
         return found
 
     def _look_between(self, leg, t, held, since):
