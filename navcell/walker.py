@@ -890,6 +890,9 @@ class Walker:
             self._base_r[1] if self._base_r and self._base_r[0] == self._standing() else None
         last = self._stood[1] if self._stood and self._stood[0] == self._standing() else None
         i, t_gap = 1, None
+        # the start stepped the feet up onto what the foot reaches (rule 5): a floor within
+        # a step of that may be under the foot from the start of the way (once)
+        stepped = self._z != z
         while i <= count:
             t = i / count if t_gap is None else t_gap
             qx, qy = px + t * dx, py + t * dy
@@ -914,7 +917,9 @@ class Walker:
             # into it before it gets to a floor beyond, stopped there or not), a stop the
             # looks passed over, and the floor's events
             leg = (px, py, dx, dy, t_prev, t, mark, z, floor)
-            t_gap = self._foot_gap(leg, last, sample) if sample.outline is not None else None
+            t_gap = self._foot_gap(leg, last, sample, stepped) \
+                if sample.outline is not None else None
+            stepped = False
             if sample.stop is not None and t_gap is None:
                 return self._pin(px, py, dx, dy, t_prev, t, mark, z, floor, held, sample.stop,
                                  run, start if t_prev == 0.0 else None, sample)
@@ -952,7 +957,7 @@ class Walker:
         self._remember_safe(tx, ty, sample)
         return None
 
-    def _foot_gap(self, leg, last, sample):
+    def _foot_gap(self, leg, last, sample, stepped=False):
         """A time in (ta, tb) of ``leg`` (see _look_between) where the foot's disk reaches
         neither the floor of the look at ta (``last``, its sample, if at hand) nor that of
         ``sample``, the look at tb, or reaches another floor it may step onto; or None.
@@ -961,9 +966,11 @@ class Walker:
         across a stairwell's corner, and over a floor the foot reaches only between them
         (the corner where a stair's winders meet: the body is on it for a few centimetres,
         its band higher): between the times the foot's circle touches their outlines it
-        reaches each all along or nowhere, and a point of each span tells. Where both
-        looks have the axis over the floor, a gap between them is longer than their
-        distance if that is under two feet."""
+        reaches each all along or nowhere, and a point of each span tells (of the first
+        span too where the look at ta ``stepped`` the feet up onto its floor: the foot may
+        be over another within a step of that one from there on). Where both looks have
+        the axis over the floor, a gap between them is longer than their distance if that
+        is under two feet."""
         px, py, dx, dy, ta, tb, _, z, floor = leg
         if floor is None or sample.floor is None:
             return None
@@ -983,11 +990,12 @@ class Walker:
             [s for mine in (*near.values(), *others.values()) for s in mine],
             px, py, dx, dy, ta, tb, rad)))
         bounds = [ta] + [t for t in times if ta < t < tb] + [tb]
-        # the first and the last span hold looks, where the foot is on the floor; the
-        # look at ta may have stepped up, though, so that another floor it reaches is
-        # within a step only now
+        # the first and the last span hold looks, where the foot is on the floor (and on
+        # no other, unless the look at ta stepped)
         for k, (t0, t1) in enumerate(zip(bounds[:-2], bounds[1:-1])):
             t = (t0 + t1) / 2
+            if t <= ta or k == 0 and not stepped:
+                continue
             qx, qy = px + t * dx, py + t * dy
             if any(self._raises(f, mine, qx, qy, z) for f, mine in others.items()) or \
                     k > 0 and not any(distance_to(mine, qx, qy) <= rad or f.contains(qx, qy)
