@@ -981,11 +981,13 @@ class Walker:
             before, over = last.outline, last.over
         rad = self._foot + rules.TOUCHING
         others = self._floors_on_the_way(leg, sample, rad)
-        if not others and over and sample.over and \
-                (tb - ta) * math.hypot(dx, dy) <= 2 * self._foot:
+        # no gap: both axes over the floor, nearer than two feet
+        whole = over and sample.over and (tb - ta) * math.hypot(dx, dy) <= 2 * self._foot
+        if whole and not others:
             return None
-        near = {floor: set(before)}
-        near.setdefault(sample.floor, set()).update(sample.outline)
+        near = {} if whole else {floor: set(before)}
+        if not whole:
+            near.setdefault(sample.floor, set()).update(sample.outline)
         times = sorted(set(rules.segments_touch_times(
             [s for mine in (*near.values(), *others.values()) for s in mine],
             px, py, dx, dy, ta, tb, rad)))
@@ -998,8 +1000,8 @@ class Walker:
                 continue
             qx, qy = px + t * dx, py + t * dy
             if any(self._raises(f, mine, qx, qy, z) for f, mine in others.items()) or \
-                    k > 0 and not any(distance_to(mine, qx, qy) <= rad or f.contains(qx, qy)
-                                      for f, mine in near.items()):
+                    k > 0 and near and not any(distance_to(mine, qx, qy) <= rad or
+                                               f.contains(qx, qy) for f, mine in near.items()):
                 return t
         return None
 
@@ -1016,24 +1018,20 @@ class Walker:
         foot's circle (radius ``rad``) may meet on the way and that it may step onto:
         within a step over the floor it comes from, over the lower of the looks' floors."""
         px, py, dx, dy, ta, tb, _, z, floor = leg
-        ax, ay, bx, by = px + ta * dx, py + ta * dy, px + tb * dx, py + tb * dy
-        lo_x, hi_x = min(ax, bx) - rad, max(ax, bx) + rad
-        lo_y, hi_y = min(ay, by) - rad, max(ay, by) + rad
-        low, high = min(z, sample.z) + EQUAL_H, z + self._step
         pieces = (floor.piece, sample.floor.piece)
+        low, high = min(z, sample.z) + EQUAL_H, z + self._step
         # b's near list covers the foot along the way where it is at most 7/8 of the
         # radius (the way is a quarter radius, the list reaches 1/8 radius beyond it)
-        ends = ((bx, by),) if self._foot <= 0.875 * self._radius else ((ax, ay), (bx, by))
+        ends = (tb,) if self._foot <= 0.875 * self._radius else (ta, tb)
         found = {}
-        for qx, qy in ends:
-            _, _, floors, floor_pieces = self._near_facts(qx, qy, z)
-            if floor_pieces.issubset(pieces):
-                continue                        # one floor all round: nothing else
-            for f, segments, x0, y0, x1, y1 in floors:
-                if x1 < lo_x or x0 > hi_x or y1 < lo_y or y0 > hi_y or f.zmax <= low or \
-                        f.zmin > high or f.piece in pieces:
+        for t in ends:
+            for f, segments, x0, y0, x1, y1 in self._near_facts(px + t * dx, py + t * dy, z)[2]:
+                if f.zmax <= low or f.zmin > high or f.piece in pieces:
                     continue
-                found[f] = segments
+                ax, ay, bx, by = px + ta * dx, py + ta * dy, px + tb * dx, py + tb * dy
+                if x1 >= min(ax, bx) - rad and x0 <= max(ax, bx) + rad and \
+                        y1 >= min(ay, by) - rad and y0 <= max(ay, by) + rad:
+                    found[f] = segments
         return found
 
     def _rise_bound(self, leg, distance):
@@ -1056,10 +1054,10 @@ class Walker:
     def _near_facts(self, qx, qy, z):
         """(the steepest floor, world height per grid unit, that may be rule 4's b_r; the
         (facet, outline segments near, its outline seen from above, box) of the facets
-        that may stop the body; the (facet, outline segments near, box) of the floors, and
-        their pieces) of the near list at q coming from a floor at height z, in its slice
-        of heights: b_r is at least z and at most two steps over it, and what stays under
-        the knee of every band from there, or over the head, stops nothing."""
+        that may stop the body; the (facet, outline segments near, box) of the floors) of
+        the near list at q coming from a floor at height z, in its slice of heights: b_r
+        is at least z and at most two steps over it, and what stays under the knee of
+        every band from there, or over the head, stops nothing."""
         key = self._near_key(qx, qy, z, 0)
         found = self._facts.get(key)
         if found is None:
@@ -1072,8 +1070,7 @@ class Walker:
             low, high = bottom + self._knee, top + 2.0 * self._step + self._clear
             found = self._facts[key] = (slope, tuple(
                 (f, segments, (rules.wall_segment(f),) if f.vertical else segments, *f.box)
-                for f, segments, _ in near if f.zmax > low and f.zmin < high), floors,
-                frozenset(f.piece for f, *_ in floors))
+                for f, segments, _ in near if f.zmax > low and f.zmin < high), floors)
         return found
 
     def _look_between(self, leg, t, held, since):
