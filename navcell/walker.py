@@ -985,8 +985,9 @@ class Walker:
         whole = over and sample.over and (tb - ta) * math.hypot(dx, dy) <= 2 * self._foot
         if whole and not others:
             return None
-        near = {} if whole else {floor: set(before)}
+        near = {}
         if not whole:
+            near = {floor: set(before)}
             near.setdefault(sample.floor, set()).update(sample.outline)
         times = sorted(set(rules.segments_touch_times(
             [s for mine in (*near.values(), *others.values()) for s in mine],
@@ -1023,14 +1024,13 @@ class Walker:
         # b's near list covers the foot along the way where it is at most 7/8 of the
         # radius (the way is a quarter radius, the list reaches 1/8 radius beyond it)
         ends = (tb,) if self._foot <= 0.875 * self._radius else (ta, tb)
+        xs, ys = sorted((px + ta * dx, px + tb * dx)), sorted((py + ta * dy, py + tb * dy))
         found = {}
         for t in ends:
             for f, segments, x0, y0, x1, y1 in self._near_facts(px + t * dx, py + t * dy, z)[2]:
-                if f.zmax <= low or f.zmin > high or f.piece in pieces:
-                    continue
-                ax, ay, bx, by = px + ta * dx, py + ta * dy, px + tb * dx, py + tb * dy
-                if x1 >= min(ax, bx) - rad and x0 <= max(ax, bx) + rad and \
-                        y1 >= min(ay, by) - rad and y0 <= max(ay, by) + rad:
+                if f.zmax > low and f.zmin <= high and f.piece not in pieces and \
+                        x1 >= xs[0] - rad and x0 <= xs[1] + rad and \
+                        y1 >= ys[0] - rad and y0 <= ys[1] + rad:
                     found[f] = segments
         return found
 
@@ -1040,10 +1040,10 @@ class Walker:
         most the radius's diameter and the distance away from the last: by the steepest
         floor that may come within the radius on the way (the floor under it, and those
         of the near lists of the leg's ends, which cover the way's radius: a floor partly
-        within the radius has its outline there) over that, and (a bound the rim
-        of the radius sweeping along a ramp's edge may break) the steepest walkable slope
-        over the distance. More is a jump: a higher floor came within the radius or left
-        it (a threshold 2 cm high on level floor), or the foot stepped up or dropped."""
+        within the radius has its outline there) over that, and (a bound the rim of the
+        radius sweeping along a ramp's edge may break) the steepest walkable slope over
+        the distance. More is a jump: a higher floor came within the radius or left it (a
+        threshold 2 cm high on level floor), or the foot stepped up or dropped."""
         px, py, dx, dy, ta, tb, _, z, floor = leg
         slope = max(self._near_facts(px + ta * dx, py + ta * dy, z)[0],
                     self._near_facts(px + tb * dx, py + tb * dy, z)[0],
@@ -1172,7 +1172,7 @@ class Walker:
                     y0 > my + ey + wy) and (x1 < mx - ex - wx or x0 > mx - ex + wx or
                                             y1 < my - ey - wy or y0 > my - ey + wy):
                 continue
-            if f.index in held or _within(outline, ax, ay, bx, by, r) or \
+            if f.index in held or _within(outline, ((ax, ay), (bx, by)), r) or \
                     rules.path_distance(f, ax, ay, bx, by, False, segments) >= r:
                 continue
             t = ta + rules.nearest_on_path(f, ax, ay, bx, by, segments) * (tb - ta)
@@ -1953,18 +1953,9 @@ def _outline_normal(facets, qx, qy):
     return _segment_normal(min(segments, key=lambda s: point_segment(qx, qy, *s)[0]))
 
 
-def _within(segments, ax, ay, bx, by, r):
-    """Whether a segment of ``segments`` comes within r of point a or of point b."""
-    rr = r * r
-    for cx, cy, dx, dy in segments:
-        ex, ey = dx - cx, dy - cy
-        ee = ex * ex + ey * ey
-        for qx, qy in ((ax, ay), (bx, by)):
-            u = 0.0 if ee == 0 else min(max(((qx - cx) * ex + (qy - cy) * ey) / ee, 0.0), 1.0)
-            wx, wy = qx - cx - u * ex, qy - cy - u * ey
-            if wx * wx + wy * wy < rr:
-                return True
-    return False
+def _within(segments, points, r):
+    """Whether a segment of ``segments`` comes within r of one of ``points``."""
+    return any(point_segment(qx, qy, *s)[0] < r for s in segments for qx, qy in points)
 
 
 def _near_segments(f, registered):
