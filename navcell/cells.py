@@ -163,6 +163,13 @@ class CellsBase:
             obj = self._facet_objects[f] = self.facet_table().record(f)
         return obj
 
+    def facets(self, ids):
+        """The facet records of the facet indices ``ids``, as a tuple."""
+        try:
+            return tuple(map(self._facet_objects.__getitem__, ids))
+        except KeyError:
+            return tuple(map(self.facet, ids))
+
     def collect_garbage(self):
         """A full pass of Python's garbage collector, once per structure (its first
         walker): a build leaves it much to look at, and its pass (tens of milliseconds

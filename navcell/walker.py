@@ -1025,12 +1025,15 @@ class Walker:
         # radius (the way is a quarter radius, the list reaches 1/8 radius beyond it)
         ends = (tb,) if self._foot <= 0.875 * self._radius else (ta, tb)
         xs, ys = sorted((px + ta * dx, px + tb * dx)), sorted((py + ta * dy, py + tb * dy))
-        found = {}
+        found, facet = {}, self.cells.facet
         for t in ends:
-            for f, segments, x0, y0, x1, y1 in self._near_facts(px + t * dx, py + t * dy, z)[2]:
-                if f.zmax > low and f.zmin <= high and f.piece not in pieces and \
-                        x1 >= xs[0] - rad and x0 <= xs[1] + rad and \
-                        y1 >= ys[0] - rad and y0 <= ys[1] + rad:
+            for i, segments, (x0, y0, x1, y1) in zip(
+                    *self._near_facts(px + t * dx, py + t * dy, z)[2]):
+                if x1 < xs[0] - rad or x0 > xs[1] + rad or y1 < ys[0] - rad or \
+                        y0 > ys[1] + rad:
+                    continue
+                f = facet(i)
+                if f.zmax > low and f.zmin <= high and f.piece not in pieces:
                     found[f] = segments
         return found
 
@@ -1053,24 +1056,27 @@ class Walker:
 
     def _near_facts(self, qx, qy, z):
         """(the steepest floor, world height per grid unit, that may be rule 4's b_r; the
-        (facet, outline segments near, its outline seen from above, box) of the facets
-        that may stop the body; the (facet, outline segments near, box) of the floors) of
-        the near list at q coming from a floor at height z, in its slice of heights: b_r
-        is at least z and at most two steps over it, and what stays under the knee of
-        every band from there, or over the head, stops nothing."""
+        facets that may stop the body: their indices, outline segments near, outlines
+        seen from above and boxes; the floors: their indices, outline segments near and
+        boxes) of the near list at q coming from a floor at height z, in its slice of
+        heights: b_r is at least z and at most two steps over it, and what stays under the
+        knee of every band from there, or over the head, stops nothing. Plain values, as
+        the near lists are."""
         key = self._near_key(qx, qy, z, 0)
         found = self._facts.get(key)
         if found is None:
             bottom, top = key[3] * NEAR_SLICE, (key[3] + 1) * NEAR_SLICE
             near = tuple(zip(*self._near(qx, qy, z)))
-            floors = tuple((f, segments, *f.box) for f, segments, _ in near
-                           if self._is_floor(f) and f.zmin <= top + 2 * self._step and
-                           f.zmax >= bottom - self._step)
-            slope = max((f.slope for f, *_ in floors), default=0.0)
+            floors = [(f, segments) for f, segments, _ in near
+                      if self._is_floor(f) and f.zmin <= top + 2 * self._step and
+                      f.zmax >= bottom - self._step]
+            slope = max((f.slope for f, _ in floors), default=0.0)
+            floors = [(f.index, segments, f.box) for f, segments in floors]
             low, high = bottom + self._knee, top + 2.0 * self._step + self._clear
-            found = self._facts[key] = (slope, tuple(
-                (f, segments, (rules.wall_segment(f),) if f.vertical else segments, *f.box)
-                for f, segments, _ in near if f.zmax > low and f.zmin < high), floors)
+            obstacles = [(f.index, segments,
+                          (rules.wall_segment(f),) if f.vertical else segments, f.box)
+                         for f, segments, _ in near if f.zmax > low and f.zmin < high]
+            found = self._facts[key] = (slope, _columns(obstacles, 4), _columns(floors, 3))
         return found
 
     def _look_between(self, leg, t, held, since):
@@ -1167,12 +1173,13 @@ class Walker:
         wy = abs(uy) * half + abs(ux) * sagitta / 2
         off = r - sagitta / 2
         ex, ey = uy * off, -ux * off
-        for f, segments, outline, x0, y0, x1, y1 in self._near_facts(bx, by, z)[1]:
+        for i, segments, outline, (x0, y0, x1, y1) in zip(*self._near_facts(bx, by, z)[1]):
             if (x1 < mx + ex - wx or x0 > mx + ex + wx or y1 < my + ey - wy or
                     y0 > my + ey + wy) and (x1 < mx - ex - wx or x0 > mx - ex + wx or
                                             y1 < my - ey - wy or y0 > my - ey + wy):
                 continue
-            if f.index in held or _within(outline, ((ax, ay), (bx, by)), r) or \
+            f = self.cells.facet(i)
+            if i in held or _within(outline, ((ax, ay), (bx, by)), r) or \
                     rules.path_distance(f, ax, ay, bx, by, False, segments) >= r:
                 continue
             t = ta + rules.nearest_on_path(f, ax, ay, bx, by, segments) * (tb - ta)
@@ -1399,9 +1406,10 @@ class Walker:
         tuples, of the facets that may come within the radius and NEAR_REACH[level] radii
         more of q and may matter to a body coming from a floor at height z, from the index,
         kept per square of the walk and slice of heights so that neighbouring samples
-        share it (as tuples of plain values, which the garbage collector soon stops looking
-        at: a walk's caches do not lengthen its pauses). A wider list (``level`` > 0, for
-        the safe disk alone) that would meet more than CROWDED facets is None: it is not
+        share it (as tuples of plain values, facet indices for the facets, which the
+        garbage collector soon stops looking at: a walk's caches neither lengthen its full
+        passes nor, much, bring them on). A wider list (``level`` > 0, for the safe disk
+        alone) that would meet more than CROWDED facets is None: it is not
         made, whatever it costs to make."""
         r = self._radius
         size = r * NEAR_SQUARE[level]
@@ -1428,10 +1436,14 @@ class Walker:
             found = []
             for fid, parts in around.items():
                 f = facet(fid)
-                found.append((f, _near_segments(f, parts), -1 in parts and not f.vertical))
-            found.sort(key=lambda e: (e[0].face, e[0].index))
-            found = self._near_cache[key] = tuple(zip(*found)) if found else ((), (), ())
-        return found or None
+                found.append((f.face, fid, _near_segments(f, parts),
+                              -1 in parts and not f.vertical))
+            found.sort()
+            found = self._near_cache[key] = _columns(found, 4)[1:]
+        if not found:
+            return None
+        ids, segments, by_box = found
+        return self.cells.facets(ids), segments, by_box
 
     def _near_key(self, qx, qy, z, level):
         size = self._radius * NEAR_SQUARE[level]
@@ -1956,6 +1968,11 @@ def _outline_normal(facets, qx, qy):
 def _within(segments, points, r):
     """Whether a segment of ``segments`` comes within r of one of ``points``."""
     return any(point_segment(qx, qy, *s)[0] < r for s in segments for qx, qy in points)
+
+
+def _columns(rows, width):
+    """``rows`` of ``width`` values as ``width`` tuples, one per column."""
+    return tuple(zip(*rows)) if rows else ((),) * width
 
 
 def _near_segments(f, registered):

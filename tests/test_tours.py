@@ -91,3 +91,37 @@ def test_the_first_walker_on_a_structure_collects_the_builds_garbage():
     finally:
         gc.callbacks.remove(note)
     assert first >= 1 and len(full) == first
+
+
+def test_a_walks_caches_give_the_garbage_collector_nothing_to_look_at():
+    """Python's full collection looks through every container object alive, and comes
+    when the objects that outlived the younger collections since the last one reach a
+    quarter of the rest: a walk whose near lists held facet records (or tuples of them)
+    brought it every few thousand frames on a big mesh, 30 ms in one frame. The caches
+    hold plain values, so a walk over ground whose facet records exist already leaves
+    nothing for it (a few collections untrack the caches' nested tuples, a level each)."""
+    import gc
+
+    cells = navcell.build(obstacle_course(), navcell.Avatar())
+
+    def tour():
+        walker = navcell.Walker(cells)
+        walker.place(*WAYPOINTS[0])
+        for x, y in WAYPOINTS[1:]:
+            for _ in range(400):
+                step = walker.move(x, y)
+                if step.event == "blocked":
+                    break
+        return walker
+
+    def tracked():
+        for _ in range(5):
+            gc.collect()
+        return len(gc.get_objects())
+
+    tour()                      # the facet records of the way are made
+    before = tracked()
+    walker = tour()
+    grown = tracked() - before
+    lists = len(walker._near_cache) + len(walker._facts)
+    assert lists > 50 and grown < lists / 10, (grown, lists)
