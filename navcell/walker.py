@@ -1222,7 +1222,7 @@ class Walker:
         floor changed on the way (a step, a fall), the rules at q see the new floor as the
         floor "just before q" (RULES.md): a body that dropped off a ledge stands on the
         floor below, and what is beside it there counts."""
-        sample = self._body_sample(qx, qy, z, held, only, since)
+        sample = self._body_sample(qx, qy, z, held, only, since, floor)
         new = sample.floor
         if sample.stop is None and new is not None and floor is not None and \
                 new.piece != floor.piece and abs(sample.z - z) > EQUAL_H:
@@ -1567,13 +1567,13 @@ class Walker:
             times += rules.touch_times(floor, px, py, dx, dy, ta, tb, self._foot)
         return sorted(t for t in times if ta < t < tb)
 
-    def _body_sample(self, qx, qy, z_prev, held, only=None, since=None):
-        """The rules at one point of a body's move, coming from floor height ``z_prev``:
-        a _Sample with the floor there, the free height, and a _Stop if the body may not be
-        there; ``held`` ({facet: distance}) are the facets it is inside from its start
-        (None: find them, at the start of a move). ``only``: look for a stop by these
-        facets alone (pinning a stop down), besides the floor's. ``since``: the point the
-        body came straight from (see _free_height)."""
+    def _body_sample(self, qx, qy, z_prev, held, only=None, since=None, came_on=None):
+        """The rules at one point of a body's move, coming from floor height ``z_prev``
+        (on facet ``came_on``, when known): a _Sample with the floor there, the free
+        height, and a _Stop if the body may not be there; ``held`` ({facet: distance}) are
+        the facets it is inside from its start (None: find them, at the start of a move).
+        ``only``: look for a stop by these facets alone (pinning a stop down), besides the
+        floor's. ``since``: the point the body came straight from (see _free_height)."""
         kept = held or {}
         parts, walk, z, floor = self._floor_at(qx, qy, z_prev)
         teleported = False
@@ -1588,12 +1588,12 @@ class Walker:
             parts = self._body_parts(qx, qy, z)     # its band is up there
         if self._drop is not None and z_prev - z > self._drop:
             return _Sample(z_prev, None, math.inf, self._edge_stop(qx, qy, "drop", walk), kept)
-        base, base_r = self._bands(walk, qx, qy, z_prev, z, floor)
+        base, base_r = self._bands(walk, qx, qy, z_prev, z, floor, came_on)
         if only is not None:
             ids = {f.index for f in only}       # a facet, or one face of it (a face view)
             parts = [part for part in parts if part[0].index in ids]
         if since is not None:
-            since = (*since, z_prev)
+            since = (*since, z_prev, came_on)
         free, stop, still = self._free_height(qx, qy, base, base_r, parts, held, since)
         sample = _Sample(z, floor, free, stop, still, teleported)
         sample.base_r = base_r
@@ -1605,10 +1605,14 @@ class Walker:
             z == z_prev and not teleported and floor is self._floor
         return sample
 
-    def _bands(self, walk, qx, qy, z_prev, z, floor):
-        """(b, b_r) of rules 3 and 4 at q, on ``floor`` at height z coming from z_prev;
-        ``walk``: the floors near q (the body's parts)."""
-        base = max(z_prev, z)
+    def _bands(self, walk, qx, qy, z_prev, z, floor, came_on=None):
+        """(b, b_r) of rules 3 and 4 at q, on ``floor`` at height z coming from z_prev (on
+        ``came_on``, when known); ``walk``: the floors near q (the body's parts). b is the
+        higher of the floor at q and the floor just before q: where the floor goes on from
+        the piece the body came on, a surface without a jump, that is the floor at q
+        itself (down a ramp the look before, a quarter radius back, is higher)."""
+        same = came_on is not None and floor is not None and floor.piece == came_on.piece
+        base = z if same else max(z_prev, z)
         top = rules.reach_top(walk, qx, qy, self._radius, base + self._step, floor)[0]
         return base, base if top is None or top < base else top
 
@@ -1620,11 +1624,11 @@ class Walker:
         z, floor = rules.reach_top(walk, qx, qy, self._foot, z_prev + self._step, self._floor)
         return parts, walk, z, floor
 
-    def _bands_at(self, qx, qy, z_prev):
-        """_bands at q where the body comes straight from a floor at height z_prev; None
-        where no floor is there."""
+    def _bands_at(self, qx, qy, z_prev, came_on):
+        """_bands at q where the body comes straight from a floor at height z_prev, on
+        ``came_on``; None where no floor is there."""
         _, walk, z, floor = self._floor_at(qx, qy, z_prev)
-        return None if z is None else self._bands(walk, qx, qy, z_prev, z, floor)
+        return None if z is None else self._bands(walk, qx, qy, z_prev, z, floor, came_on)
 
     def _free_height(self, qx, qy, base, base_r, parts, held, since=None):
         """(least free height, the _Stop of the first facet in scene order that blocks or
@@ -1775,7 +1779,7 @@ class Walker:
             return True
         if since is None:
             return False
-        ax, ay, mark, az = since
+        ax, ay, mark, az, came_on = since
         length = math.hypot(qx - ax, qy - ay)
 
         def on_the_way(t, bands=(base, base_r)):
@@ -1788,7 +1792,8 @@ class Walker:
         # (q's band there)
         if length > PROBE * self._scale:
             t = PROBE * self._scale / length
-            bands = self._probe_bands(ax + t * (qx - ax), ay + t * (qy - ay), az, mark)
+            bands = self._probe_bands(ax + t * (qx - ax), ay + t * (qy - ay), az, came_on,
+                                      mark)
             if bands is not None and on_the_way(t, bands) < least:
                 return True
         if rules.path_distance(f, ax, ay, qx, qy, inside, segments) >= least:
@@ -1796,15 +1801,15 @@ class Walker:
         t = rules.nearest_on_path(f, ax, ay, qx, qy, segments)
         return 0 < t < 1 and on_the_way(t) < least
 
-    def _probe_bands(self, px, py, z_prev, mark):
+    def _probe_bands(self, px, py, z_prev, came_on, mark):
         """_bands_at the probe of a look's way, a few millimetres past its start, in the
         cells there (``mark``): the same for every facet that held the body, the last is
         kept."""
-        key = (px, py, z_prev, mark, self.cells.version)
+        key = (px, py, z_prev, came_on, mark, self.cells.version)
         if self._probed is None or self._probed[0] != key:
             here = (self._cell, self._faces, self._objects)
             self._cell, self._faces, self._objects = mark
-            self._probed = (key, self._bands_at(px, py, z_prev))
+            self._probed = (key, self._bands_at(px, py, z_prev, came_on))
             self._cell, self._faces, self._objects = here
         return self._probed[1]
 

@@ -183,3 +183,17 @@ def test_a_floor_the_foot_reaches_only_between_two_looks_is_stood_on():
     got, want = one_move(b.mesh(), navcell.Avatar(), (0.0706, 0.0072), (2.4306, 0.167))
     assert (got.event, got.blocked_by) == (want.event, want.blocked_by) == ("blocked", 13)
     assert math.hypot(got.x - want.x, got.y - want.y) < 0.01
+
+
+@pytest.mark.parametrize("top", [0.0, 0.006, 0.012, 0.02, 0.026, 0.034, 0.044])
+def test_down_a_ramp_the_band_starts_from_the_floor_where_the_body_is(top):
+    # a wheelchair (a 2 cm step, radius 0.4) rolling down a 1:12 ramp past a block whose
+    # level top is ``top`` over the ramp where the block begins: going down, the top is
+    # ever higher over the floor, and it stops the body where it is over b_r's knee. The
+    # floor just before each point is the floor there: the look a quarter radius back is
+    # 8 mm higher, and taken as the band's base it let the body on by up to 10 cm
+    b = SceneBuilder().ramp(0, -2, 6, 2, 0.5, 0.0)
+    b.new_object().box(3.0, 0.3, 4.5, 0.6, -0.1, 0.25 + top)
+    got, want = one_move(b.mesh(), navcell.Avatar.preset("wheelchair"), (0.5, 0.0), (5.5, 0.0))
+    assert (got.event, got.blocked_by) == (want.event, want.blocked_by) == ("blocked", 1)
+    assert abs(got.x - want.x) < 0.005
