@@ -921,15 +921,18 @@ class Walker:
                 if sample.outline is not None else None
             stepped = False
             if sample.stop is not None and t_gap is None:
-                return self._pin(px, py, dx, dy, t_prev, t, mark, z, floor, held, sample.stop,
-                                 run, start if t_prev == 0.0 else None, sample)
+                # across a jump of b_r on the way, the band may have met something else
+                # first, for less than the looks' spacing
+                t_stop, look = self._jumped(leg, held, since, base_r, sample) or (t, sample)
+                return self._pin(px, py, dx, dy, t_prev, t_stop, mark, z, floor, held,
+                                 None if look is None else look.stop, run,
+                                 start if t_prev == 0.0 else None, look)
             if t_gap is not None:
                 self._cell, self._faces, self._objects = mark
                 run.crossed -= crossed
                 continue
             stopped = self._grazed(leg, held, since)
-            if stopped is None and base_r is not None and sample.base_r is not None and \
-                    abs(sample.base_r - base_r) > self._rise_bound(leg, (t - t_prev) * length):
+            if stopped is None and self._jump_between(leg, base_r, sample):
                 if t_prev == 0.0 and start is None and self._floor is not None:
                     start = self._start_sample_from(mark)
                     held = start.held or held
@@ -1114,6 +1117,25 @@ class Walker:
             ta, tb = (mid, tb) if side else (ta, mid)
         self._cell, self._faces, self._objects = ahead
         return found, ta, tb
+
+    def _jump_between(self, leg, base_r, sample):
+        """Whether rule 4's b_r jumped between the look at the start of ``leg``
+        (``base_r``) and ``sample``, the look at its end (see _rise_bound)."""
+        return base_r is not None and sample.base_r is not None and \
+            abs(sample.base_r - base_r) > self._rise_bound(leg, (leg[5] - leg[4]) *
+                                                           math.hypot(leg[2], leg[3]))
+
+    def _jumped(self, leg, held, since, base_r, sample):
+        """Where b_r jumped on the way to ``sample``, a stopped look, and stopped by
+        something else than it: an earlier stop (see _across_jump). (time, sample) of that
+        look, or None."""
+        if not self._jump_between(leg, base_r, sample):
+            return None
+        found = self._across_jump(leg, held, since, base_r, sample.base_r)
+        if found is not None and found[1] is not None and \
+                found[1].stop.facet is sample.stop.facet:
+            return None         # the same stop, pinned down from the leg's looks alike
+        return found
 
     def _across_jump(self, leg, held, since, base_r, end_base_r):
         """Between the free looks of ``leg`` (see _look_between), rule 4's b_r jumped from

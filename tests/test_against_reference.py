@@ -197,3 +197,21 @@ def test_down_a_ramp_the_band_starts_from_the_floor_where_the_body_is(top):
     got, want = one_move(b.mesh(), navcell.Avatar.preset("wheelchair"), (0.5, 0.0), (5.5, 0.0))
     assert (got.event, got.blocked_by) == (want.event, want.blocked_by) == ("blocked", 1)
     assert abs(got.x - want.x) < 0.005
+
+
+def test_a_stop_across_a_jump_of_b_r_comes_before_the_stop_the_next_look_finds():
+    # a child on a seating row 0.45 high beside an aisle ramping up 1:8 (its edge 0.2 to
+    # 0.25 over the row here), walking onto the aisle under a handrail: the ramp's edge
+    # comes within the radius 2 mm over a step up, in the band for the 1.3 mm before its
+    # part within a step does (b_r jumps to it), and the next look is stopped by the
+    # handrail over the head. The body stops at the ramp's edge, not under the handrail
+    b = SceneBuilder()
+    b.box(4.2, 0.0, 11.8, 4.5, -0.1, 0.45)
+    b.new_object().face((11.8, -3, 0.0), (13.0, -3, 0.0), (13.0, 9, 1.5), (11.8, 9, 1.5))
+    b.new_object()
+    b.face((11.82, 0.0, 0.9), (11.87, 0.0, 0.9), (11.87, 9.0, 2.4))
+    b.face((11.82, 0.0, 0.9), (11.87, 9.0, 2.4), (11.82, 9.0, 2.4))
+    got, want = one_move(b.mesh(), navcell.Avatar.preset("child"), (11.539, 2.1331),
+                         (12.8682, 3.9481))
+    assert (got.event, got.blocked_by) == (want.event, want.blocked_by) == ("blocked", 5)
+    assert math.hypot(got.x - want.x, got.y - want.y) < 0.005
