@@ -1243,11 +1243,12 @@ class Walker:
         """The body's sample at q, coming from floor ``floor`` at height ``z``. Where the
         floor changed on the way (a step, a fall), the rules at q see the new floor as the
         floor "just before q" (RULES.md): a body that dropped off a ledge stands on the
-        floor below, and what is beside it there counts."""
+        floor below, and what is beside it there counts, and what was beside it up there
+        no more (a beam over a roof's eave, in the band of the roof, not of the ground)."""
         sample = self._body_sample(qx, qy, z, held, only, since, floor)
         new = sample.floor
-        if sample.stop is None and new is not None and floor is not None and \
-                new.piece != floor.piece and abs(sample.z - z) > EQUAL_H:
+        if new is not None and floor is not None and new.piece != floor.piece and \
+                abs(sample.z - z) > EQUAL_H:
             again = self._body_sample(qx, qy, sample.z, held, only, since)
             if again.stop is not None or again.floor is not None:
                 again.teleported = sample.teleported

@@ -215,3 +215,19 @@ def test_a_stop_across_a_jump_of_b_r_comes_before_the_stop_the_next_look_finds()
                          (12.8682, 3.9481))
     assert (got.event, got.blocked_by) == (want.event, want.blocked_by) == ("blocked", 5)
     assert math.hypot(got.x - want.x, got.y - want.y) < 0.005
+
+
+@pytest.mark.parametrize("x", [1.0, 2.0, 3.0])
+def test_off_a_roof_the_body_falls_before_a_beam_over_the_ground_comes_near(x):
+    # walking off a roof 5 m up, its edge 31 cm before a beam 5.75 m over the ground: the
+    # foot leaves the roof 1 cm before the beam comes within the radius, so the body is
+    # down on the ground by then, and the beam is far over its head. The first look past
+    # the edge is past both: with the roof's band there, the beam stopped the body at the
+    # edge (found on a loft's eave)
+    b = SceneBuilder()
+    b.floor(-3, -3, 6, 9)
+    b.new_object().box(0, 5.31, 4, 8, 4.9, 5.0)
+    b.new_object().box(-1, 4.9, 5, 5.0, 5.75, 6.0, bottom=True)
+    got, want = one_move(b.mesh(), navcell.Avatar(), (x, 5.6), (x + 0.3, 4.2))
+    assert got.event == want.event == "fell"
+    assert math.hypot(got.x - want.x, got.y - want.y) < 1e-6 and got.z == want.z == 0.0
