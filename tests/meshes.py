@@ -75,3 +75,34 @@ def loose_course(rng, size=8.0, sides=True):
     x, y = rng.uniform(0.5, size - 3, 2)
     b.stairs(float(x), float(y), 1.0, 6, 0.17, 0.28)
     return b.mesh()
+
+
+def auditorium(rows=6, depth=0.9, riser=0.15):
+    """A raked floor: stepped seating rows between two aisles ramping up 1:10 and 1:8,
+    seats (0.45 high, backs 0.85) on the rows, handrails along the aisles, a stage 0.9
+    high with steps, and a balcony whose soffit slopes over the back rows."""
+    b = SceneBuilder().floor(-2, -6, 18, 0)
+    length, top = rows * depth, rows * riser
+    b.floor(-2, length, 18, length + 3, top)
+    aisles = ((3.0, 4.2, 1 / 10), (11.8, 13.0, 1 / 8))
+    for k in range(rows):
+        for xa, xb in ((-2, 3.0), (4.2, 11.8), (13.0, 18)):
+            b.new_object().box(xa, k * depth, xb, (k + 1) * depth, -0.1, (k + 1) * riser)
+            z, y = (k + 1) * riser, k * depth + 0.35
+            for x in [xa + 0.3 + 0.65 * s for s in range(int((xb - xa - 0.6) / 0.65))]:
+                b.box(x, y, x + 0.55, y + 0.45, z + 0.35, z + 0.45, bottom=True)
+                b.box(x, y + 0.45, x + 0.55, y + 0.52, z, z + 0.85)
+    for xa, xb, slope in aisles:
+        start = length - top / slope
+        b.new_object().face((xa, start, 0), (xb, start, 0), (xb, length, top), (xa, length, top))
+        rail = [(xa + 0.02, start, 0.9), (xa + 0.07, start, 0.9), (xa + 0.07, length, top + 0.9),
+                (xa + 0.02, length, top + 0.9)]
+        b.new_object().face(*rail)
+        b.face(*[(x, y, z + 0.05) for x, y, z in reversed(rail)])
+    b.new_object().box(0, -6, 16, -3, -0.1, 0.9)
+    for s in range(5):
+        b.box(7.0, -3, 9.0, -3 + (5 - s) * 0.28, -0.1, 0.15 * (s + 1))
+    front, back = length - 2.0, length + 3
+    low, high = 4 * riser + 2.1, top + 2.7
+    b.new_object().face((-2, front, low), (-2, back, high), (18, back, high), (18, front, low))
+    return b.mesh()

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from meshes import RECAST, loose_course, random_course, read_obj, wall_course
+from meshes import RECAST, auditorium, loose_course, random_course, read_obj, wall_course
 from reference import Reference
 
 import navcell
@@ -87,6 +87,18 @@ def test_random_courses_crouching(seed):
     starts = rng.uniform(0.2, 11.8, (12, 2))
     wrong = judge(mesh, navcell.Avatar.preset("adult"), starts, rng, tol_xy=0.03)
     assert not wrong
+
+
+@pytest.mark.parametrize("preset", ["wheelchair", "child", None])
+@pytest.mark.parametrize("seed", [0, 2])
+def test_a_raked_auditorium(preset, seed):
+    # random moves down the aisles' ramps past the rows' edges and seats, onto the stage's
+    # steps, under the balcony (where b down a slope and the band across a jump of b_r were
+    # found wrong: tests further down pin those down)
+    rng = np.random.default_rng(500 + seed)
+    starts = np.column_stack([rng.uniform(-1.5, 17.5, 30), rng.uniform(-5.5, 8.0, 30)])
+    avatar = navcell.Avatar.preset(preset) if preset else navcell.Avatar()
+    assert not judge(auditorium(), avatar, starts, rng, tol_xy=0.03)
 
 
 @pytest.mark.parametrize("name", ["nav_test.obj", "dungeon.obj", "undulating.obj"])
