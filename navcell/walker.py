@@ -1532,6 +1532,10 @@ class Walker:
         looked at in full and is free, OTHER when something else stops the body at the
         new ``bad``, else None."""
         step = 1.0 / steps
+        # a stopped body stands a hair short of where its circle touches what stops it,
+        # not on the touch (there the part is at the rim, and its free height under the
+        # rounded head would crouch the body, though nothing is within the radius)
+        hair = BACKOFF * self._scale / math.hypot(dx, dy)
         good_sample, start = None, good
 
         def look(t):
@@ -1549,6 +1553,7 @@ class Walker:
         # where the body's circle touches the facet that blocks, or the foot's circle the
         # outline of the floor it leaves: the first such time it is stopped is the stop
         for touch in self._stop_times(stop, floor, px, py, dx, dy, good, bad):
+            touch -= hair
             if touch <= good or touch >= bad:
                 continue
             if look(touch):

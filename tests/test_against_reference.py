@@ -243,3 +243,17 @@ def test_off_a_roof_the_body_falls_before_a_beam_over_the_ground_comes_near(x):
     got, want = one_move(b.mesh(), navcell.Avatar(), (x, 5.6), (x + 0.3, 4.2))
     assert got.event == want.event == "fell"
     assert math.hypot(got.x - want.x, got.y - want.y) < 1e-6 and got.z == want.z == 0.0
+
+
+def test_stopped_at_a_railing_the_body_stands_short_of_it_not_crouched():
+    # an adult (who crouches) walks obliquely into a railing 1.2 m high: stopped where its
+    # circle touches the railing, it stands a hair short of it, where nothing is within
+    # the radius. On the touch itself the railing's top, at the rim, left 1.45 m under the
+    # rounded head and crouched the eye to 1.25
+    b = SceneBuilder().floor(-3, -3, 3, 3)
+    b.new_object().box(-3, 1.0, 3, 1.1, 0.0, 1.2)
+    got, want = one_move(b.mesh(), navcell.Avatar.preset("adult"), (-0.2572, 0.3707),
+                         (-2.4116, 2.6112))
+    assert (got.event, got.blocked_by) == (want.event, want.blocked_by) == ("blocked", 2)
+    assert got.eye == want.eye == 1.6
+    assert 1.0 - 0.25 - 1e-5 < got.y < 1.0 - 0.25

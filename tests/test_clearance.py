@@ -9,6 +9,7 @@ from meshes import random_course
 from reference import Reference
 
 import navcell
+from navcell.scenes import SceneBuilder
 
 
 @pytest.mark.parametrize("seed", range(10))
@@ -44,3 +45,20 @@ def test_moves_end_clear_of_obstacles(seed):
         assert judge.blocked_at(end.x, end.y, end.z, centre=False) is None, (x, y, end)
         checked += 1
     assert checked >= 10
+
+
+def test_sliding_along_a_railing_does_not_crouch():
+    """An adult (who crouches) walks into a railing 1.2 m high at 45 degrees and slides
+    along it, frame by frame: it stands clear of the railing's radius, and its eye stays
+    up (standing on the touch, the railing's top at the rim crouched it to 1.25)."""
+    b = SceneBuilder().floor(-3, -3, 3, 3)
+    b.new_object().box(-3, 1.0, 3, 1.1, 0.0, 1.2)
+    walker = navcell.Walker(navcell.build(b.mesh(), navcell.Avatar.preset("adult")))
+    walker.place(0.0, 0.3)
+    steps = []
+    for _ in range(60):
+        x, y, _ = walker.position
+        steps.append(walker.move(x - 0.016, y + 0.016))
+    assert steps[-1].event == "blocked" and walker.position[0] < -0.5
+    assert 0.75 - 1e-5 < walker.position[1] < 0.75
+    assert all(step.eye == 1.6 for step in steps)
