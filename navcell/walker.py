@@ -1432,8 +1432,8 @@ class Walker:
         share it (as tuples of plain values, facet indices for the facets, which the
         garbage collector soon stops looking at: a walk's caches neither lengthen its full
         passes nor, much, bring them on). A wider list (``level`` > 0, for the safe disk
-        alone) that would meet more than CROWDED facets is None: it is not
-        made, whatever it costs to make."""
+        alone) that would meet more than CROWDED facets is None: it is not made, whatever
+        it costs to make."""
         r = self._radius
         size = r * NEAR_SQUARE[level]
         key = self._near_key(qx, qy, z, level)
