@@ -154,7 +154,8 @@ class CellsBase:
     def piece(self, i):
         obj = self._piece_objects.get(i)
         if obj is None:
-            obj = self._piece_objects[i] = make_piece(self.pieces, i, self.facet)
+            obj = self._piece_objects[i] = make_piece(self.pieces, self.facet_table(), i,
+                                                      self.facet)
         return obj
 
     def facet(self, f):

@@ -29,7 +29,6 @@ from .bsp import (
 from .cells import CellsBase, CellStructure, sided_record
 from .geometry import along
 from .halfedge import Topology, packed
-from .shapes import inside
 from .traverse import UNRESOLVED
 
 BIG_LEAF = 256        # build_ahead splits a leaf with more waiting pieces one line at a time
@@ -327,8 +326,7 @@ class IncrementalCells(CellsBase):
         lo, hi, candidates = self._boxes()
         hits = candidates[(lo[:, 0] <= px) & (hi[:, 0] >= px) & (lo[:, 1] <= py) &
                           (hi[:, 1] >= py)]
-        found = [i for i in hits.tolist() if any(inside(f.segments, px, py)
-                                                 for f in self.piece(i).facets)]
+        found = [i for i in hits.tolist() if self.piece(i).covers(px, py)]
         return cell, frozenset(found)
 
     def _boxes(self):

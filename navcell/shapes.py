@@ -8,6 +8,7 @@ there.
 """
 
 import math
+from itertools import compress
 
 import numpy as np
 
@@ -83,81 +84,158 @@ class WallFace(VerticalFacet):
 
 
 class Piece:
-    """One facet, or a walkable patch of facets (see pieces.py)."""
+    """One facet, or a walkable patch of facets (see pieces.py). A patch's facet records
+    are made as they are met: a scanned courtyard's ground is one patch of ten thousand
+    facets, whose records all at once would stall the frame that first meets it."""
 
-    __slots__ = ("index", "face", "walkable", "vertical", "loose", "facets", "box",
-                 "_buckets", "_size")
+    __slots__ = ("index", "face", "walkable", "vertical", "loose", "box", "_ids", "_boxes",
+                 "_facet", "_facets", "_buckets")
+
+    @property
+    def facet_count(self):
+        return len(self._ids)
+
+    @property
+    def facets(self):
+        """Every facet's record, small facets first (made on first use)."""
+        if self._facets is None:
+            self._facets = tuple(map(self._facet, self._ids))
+        return self._facets
 
     def facet_at(self, x, y):
         """The facet over (x, y) (a point of the piece; the nearest facet off it)."""
-        facets = self.facets
-        if len(facets) == 1:
-            return facets[0]
-        candidates = facets if len(facets) <= LOOKUP_FACETS else self._near_lookup(x, y)
-        # every facet but the last is tested: a point of the piece is in the last if in
-        # no other, and the biggest facets come last
-        for f in candidates[:-1]:
-            x0, y0, x1, y1 = f.box
-            if x0 <= x <= x1 and y0 <= y <= y1 and inside(f.segments, x, y):
-                return f
+        if len(self._ids) == 1:
+            return self._facet(self._ids[0])
+        if len(self._ids) <= LOOKUP_FACETS:
+            return _first_over(self.facets, x, y) or self.facets[-1]
+        if self._buckets is None:
+            self._buckets = _Buckets(self._boxes, self.box)
+        candidates = self._buckets.at(x, y, self._ids, self._facet)
+        if candidates is None:          # no facet's box meets the square: off the piece
+            return self._nearest(x, y)
+        found = _first_over(candidates, x, y)
+        if found is not None:
+            return found
         last = candidates[-1]
-        if len(candidates) < len(facets):
-            x0, y0, x1, y1 = last.box
-            if not (x0 <= x <= x1 and y0 <= y <= y1 and inside(last.segments, x, y)):
-                return min(facets, key=lambda f: distance_to(f.segments, x, y))
-        return last
+        x0, y0, x1, y1 = last.box
+        if len(candidates) == len(self._ids) or \
+                (x0 <= x <= x1 and y0 <= y <= y1 and inside(last.segments, x, y)):
+            return last
+        return self._nearest(x, y)
+
+    def _nearest(self, x, y):
+        """The facet whose outline is nearest (x, y), the first of equals."""
+        b = self._boxes
+        bound = np.hypot(np.maximum(np.maximum(b[:, 0] - x, x - b[:, 2]), 0.0),
+                         np.maximum(np.maximum(b[:, 1] - y, y - b[:, 3]), 0.0))
+        best, best_k = math.inf, -1
+        for k in np.argsort(bound, kind="stable").tolist():
+            if bound[k] > best:
+                break
+            d = distance_to(self._facet(self._ids[k]).segments, x, y)
+            if d < best or (d == best and k < best_k):
+                best, best_k = d, k
+        return self._facet(self._ids[best_k])
+
+    def _meeting(self, x0, y0, x1, y1):
+        """Positions (in facet order) of the facets whose boxes meet the box."""
+        b = self._boxes
+        return np.flatnonzero((b[:, 0] <= x1) & (b[:, 2] >= x0) & (b[:, 1] <= y1) &
+                              (b[:, 3] >= y0)).tolist()
 
     def height(self, x, y):
         return self.facet_at(x, y).height(x, y)
 
-    def _near_lookup(self, x, y):
-        if self._buckets is None:
-            self._buckets, self._size = _bucket_facets(self.facets, self.box)
-        x0, y0, _, _ = self.box
-        size = self._size
-        found = self._buckets.get((int((x - x0) // size), int((y - y0) // size)))
-        return found if found else self.facets
+    def facets_meeting(self, box):
+        """The facets whose boxes meet ``box`` (x0, y0, x1, y1), in facet order."""
+        if len(self._ids) <= LOOKUP_FACETS:
+            x0, y0, x1, y1 = box
+            return [f for f in self.facets if f.box[0] <= x1 and f.box[2] >= x0 and
+                    f.box[1] <= y1 and f.box[3] >= y0]
+        return [self._facet(self._ids[k]) for k in self._meeting(*box)]
+
+    def covers(self, x, y):
+        """Whether (x, y) lies over one of the facets."""
+        return any(inside(f.segments, x, y) for f in self.facets_meeting((x, y, x, y)))
 
     def facets_along(self, ax, ay, bx, by):
-        """The facets whose boxes meet the box of the segment a-b, in lookup order."""
-        lo_x, hi_x = min(ax, bx), max(ax, bx)
-        lo_y, hi_y = min(ay, by), max(ay, by)
-        return [f for f in self.facets if f.box[0] <= hi_x and f.box[2] >= lo_x and
-                f.box[1] <= hi_y and f.box[3] >= lo_y]
+        """The facets whose boxes meet the box of the segment a-b, in facet order."""
+        return self.facets_meeting((min(ax, bx), min(ay, by), max(ax, bx), max(ay, by)))
 
 
-def _bucket_facets(facets, box):
-    """{(i, j): facets whose boxes meet bucket (i, j)}, about a facet a bucket, each list
-    ordered by outline length so that the biggest facet comes last."""
-    x0, y0, x1, y1 = box
-    size = max(math.sqrt(max((x1 - x0) * (y1 - y0), 1.0) / len(facets)) * 2.0, 1.0)
-    buckets = {}
-    for f in facets:
-        fx0, fy0, fx1, fy1 = f.box
-        for i in range(int((fx0 - x0) // size), int((fx1 - x0) // size) + 1):
-            for j in range(int((fy0 - y0) // size), int((fy1 - y0) // size) + 1):
-                buckets.setdefault((i, j), []).append(f)
-    for key, found in buckets.items():
-        buckets[key] = tuple(sorted(found, key=lambda f: len(f.segments)))
-    return buckets, size
+def _first_over(candidates, x, y):
+    """The first of ``candidates`` but the last that is over (x, y), or None: a point of
+    the piece is in the last if in no other (the biggest facets come last)."""
+    for f in candidates[:-1]:
+        x0, y0, x1, y1 = f.box
+        if x0 <= x <= x1 and y0 <= y <= y1 and inside(f.segments, x, y):
+            return f
+    return None
+
+
+class _Buckets:
+    """A patch's facets by square of a grid, about a facet a square: per square the
+    positions (in facet order: small facets first) of the facets whose boxes meet it,
+    from arrays; a square's records are made when it is first looked up (``found``)."""
+
+    def __init__(self, boxes, box):
+        x0, y0, x1, y1 = box
+        n = len(boxes)
+        self.x0, self.y0 = x0, y0
+        self.size = size = max(math.sqrt(max((x1 - x0) * (y1 - y0), 1.0) / n) * 2.0, 1.0)
+        i0 = np.floor_divide(boxes[:, 0] - x0, size).astype(np.int64)
+        i1 = np.floor_divide(boxes[:, 2] - x0, size).astype(np.int64)
+        j0 = np.floor_divide(boxes[:, 1] - y0, size).astype(np.int64)
+        j1 = np.floor_divide(boxes[:, 3] - y0, size).astype(np.int64)
+        ni, nj = i1 - i0 + 1, j1 - j0 + 1
+        count = ni * nj
+        k = np.repeat(np.arange(n), count)
+        rank = np.arange(len(k)) - np.repeat(np.cumsum(count) - count, count)
+        i, j = i0[k] + rank // nj[k], j0[k] + rank % nj[k]
+        self.columns = int(j1.max()) + 2
+        key = i * self.columns + j
+        order = np.lexsort((k, key))
+        self.keys, starts = np.unique(key[order], return_index=True)
+        self.starts = np.append(starts, len(order))
+        self.positions = k[order]
+        self.found = {}
+
+    def at(self, x, y, ids, facet):
+        """The records of the facets whose boxes meet the square at (x, y) (``ids``: the
+        patch's facet indices, ``facet`` makes a record), or None where none does."""
+        square = (int((x - self.x0) // self.size), int((y - self.y0) // self.size))
+        if square in self.found:
+            return self.found[square]
+        i, j = square
+        at = int(np.searchsorted(self.keys, i * self.columns + j))
+        found = None
+        if 0 <= j < self.columns - 1 and at < len(self.keys) and \
+                self.keys[at] == i * self.columns + j:
+            found = tuple(facet(ids[k]) for k in
+                          self.positions[self.starts[at]:self.starts[at + 1]].tolist())
+        self.found[square] = found
+        return found
 
 
 # ----- making the records -------------------------------------------------------------------
-def make_piece(pieces, i, facet):
-    """The record of piece i; ``facet(f)`` gives facet f's record."""
+def make_piece(pieces, table, i, facet):
+    """The record of piece i; ``facet(f)`` gives facet f's record, ``table`` the
+    FacetTable's arrays."""
     p = Piece()
     p.index = i
     p.face = int(pieces.face[pieces.face_start[pieces.piece_start[i]]])
     kind = int(pieces.kind[pieces.piece_start[i]])
     p.walkable, p.vertical = kind == WALKABLE, kind == VERTICAL
     p.loose = bool(pieces.loose[i])
+    first, end = int(pieces.piece_start[i]), int(pieces.piece_start[i + 1])
     # small facets first: facet_at tests all but the last
-    p.facets = tuple(sorted((facet(f) for f in pieces.facets_of(i)),
-                            key=lambda f: len(f.segments)))
-    boxes = [f.box for f in p.facets]
-    p.box = (min(b[0] for b in boxes), min(b[1] for b in boxes), max(b[2] for b in boxes),
-             max(b[3] for b in boxes))
-    p._buckets = p._size = None
+    counts = np.diff(pieces.edge_start[first:end + 1])
+    ids = first + np.argsort(counts, kind="stable")
+    p._ids = tuple(ids.tolist())
+    p._boxes = table.boxes()[ids]
+    lo, hi = p._boxes[:, :2].min(axis=0), p._boxes[:, 2:].max(axis=0)
+    p.box = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
+    p._facet, p._facets, p._buckets = facet, None, None
     return p
 
 
@@ -174,6 +252,12 @@ class FacetTable:
         self.piece = int_array(pieces.facet_piece())
         self.loose = int_array(pieces.loose[pieces.facet_piece()])
         self.start = int_array(pieces.edge_start)
+        # per outline segment: on its piece's outline, not between two of its facets (a
+        # walkable patch's crease); per facet: whether it has a crease
+        inner = pieces.inner_edges()
+        self.outer = bytes((~inner).astype(np.uint8))
+        self.creased = bytes(np.add.reduceat(inner, pieces.edge_start[:-1]).astype(bool)
+                             .astype(np.uint8)) if len(inner) else b""
         counts = np.diff(pieces.edge_start)
         owner = pieces.edge_facet()
         starts = pieces.edge_start[:-1]
@@ -205,9 +289,10 @@ class FacetTable:
         self.zmin = float_array(np.minimum.reduceat(z.min(axis=1), starts))
         self.zmax = float_array(np.maximum.reduceat(z.max(axis=1), starts))
         self.box = float_array(np.column_stack([lo, hi]))             # 4 per facet
-        # tuples made once: records of big facets share them (tuples of numbers the garbage
-        # collector soon stops looking at)
-        self.segments = list(map(tuple, corners.reshape(-1, 4).tolist()))
+        # tuples made once: records of big facets share them; a tuple of tuples of numbers,
+        # which the garbage collector soon stops looking at (a list of them it looks
+        # through on every full pass: 3 ms for a scanned courtyard's)
+        self.segments = tuple(map(tuple, corners.reshape(-1, 4).tolist()))
 
     def _vertical(self, pieces, counts, owner, starts):
         """Along each vertical facet from its first corner toward the one furthest from it:
@@ -243,7 +328,7 @@ class FacetTable:
         self.wall_zmax = float_array(np.maximum.reduceat(z.max(axis=1), starts))
         self.wall_box = float_array(np.column_stack([ends_x.min(axis=1), ends_y.min(axis=1),
                                                  ends_x.max(axis=1), ends_y.max(axis=1)]))
-        self.wall_segments = list(map(tuple, np.column_stack([
+        self.wall_segments = tuple(map(tuple, np.column_stack([
             along[:, 0], z[:, 0], along[:, 1], z[:, 1]]).tolist()))
 
     def heights(self):
@@ -256,13 +341,26 @@ class FacetTable:
                                          (self.wall_zmax, self.zmax)))
         return zmin, zmax, np.where(kind == WALKABLE, np.frombuffer(self.nz), -1.0)
 
+    def boxes(self):
+        """Every facet's box (x0, y0, x1, y1) as rows of an array (a view of ``box``)."""
+        return np.frombuffer(self.box, dtype=np.float64).reshape(-1, 4)
+
+    def on_outline(self, f, positions, segments):
+        """Of facet f's ``segments`` (at ``positions`` of its outline), those on its piece's
+        outline: a walkable patch's creases between its facets left out."""
+        if not self.creased[f]:
+            return segments
+        first = self.start[f]
+        return tuple(compress(segments, map(self.outer.__getitem__,
+                                            map(first.__add__, positions))))
+
     def record(self, f):
         """The record of facet f."""
         first, end = self.start[f], self.start[f + 1]
         if self.kind[f] == VERTICAL:
             r = VerticalFacet()
             r.x0, r.y0, r.ux, r.uy = self.wall_x0[f], self.wall_y0[f], self.ux[f], self.uy[f]
-            r.segments = tuple(self.wall_segments[first:end])
+            r.segments = self.wall_segments[first:end]
             r.zmin, r.zmax = self.wall_zmin[f], self.wall_zmax[f]
             r.smin, r.smax, r.box = self.smin[f], self.smax[f], _four(self.wall_box, f)
             r.foot = _four(self.wall_foot, f)
@@ -274,7 +372,7 @@ class FacetTable:
                 self.gy[f]
             r.slope, r.nz, r.zmin, r.zmax = self.slope[f], self.nz[f], self.zmin[f], \
                 self.zmax[f]
-            r.segments = tuple(self.segments[first:end])
+            r.segments = self.segments[first:end]
             r.box = _four(self.box, f)
         r.index, r.piece, r.face = f, self.piece[f], self.face[f]
         return r

@@ -28,6 +28,7 @@ import math
 from . import rules
 from .arguments import walker_move, walker_place
 from .geometry import LINE_MAX, LINE_UNITS
+from .pieces import WALKABLE
 from .shapes import distance_to, point_segment
 from .traverse import MAX_CROSSINGS, UNRESOLVED, contains, crossing, exit_of
 
@@ -56,7 +57,10 @@ NEAR_SLICE = 1.0      # world units: the height slices of the floor near lists a
 MAX_SLIDES = 4
 FREE, OTHER = "free", "other"   # what _narrow found at its last free time
 EXIT = "exit"         # _walls_at: the edge a cell is left by
-CROWDED = 64          # facets a wider near list would meet: the safe disk is not widened
+# facets a wider near list would meet, other than floors (and all): the safe disk is not
+# widened (a floor scanned or triangulated is many facets, each cheap to look at)
+CROWDED = 64
+CROWDED_FLOORS = 256
 
 
 class Stop:
@@ -193,7 +197,8 @@ class Walker:
         self._faces = frozenset()
         self._objects = ()
         self._floor = None
-        self._safe = None        # (cell, floor, x, y, radius): where nothing near matters
+        # (cell, floor piece, x, y, radius, its facets near): where nothing near matters
+        self._safe = None
         self._held = None        # (where, the body's sample there: see _start_sample_from)
         self._held_faces = {}     # the point's held facets: the face it started over
         self._base_r = None      # (where, rule 4's b_r there), from the sample it stands at
@@ -440,7 +445,7 @@ class Walker:
         xs, ys = rec.xs, rec.ys
         box = (min(xs), min(ys), max(xs), max(ys))
         floor_piece = self.cells.piece(floor.piece)
-        floors = [f for f in floor_piece.facets if _boxes_meet(f.box, box)]
+        floors = floor_piece.facets_meeting(box)
         if any(not self._is_floor(f) for f in floors):
             return None
         spans = [_heights_over(f, xs, ys) for f in floors]
@@ -449,11 +454,10 @@ class Walker:
         for p in self._objects:
             if p is floor_piece:
                 continue
-            for f in p.facets:
-                if _boxes_meet(f.box, box):
-                    f_lo, f_hi = _heights_over(f, xs, ys)
-                    if f_hi > lo - EPS_H and f_lo < band_hi:
-                        return None
+            for f in p.facets_meeting(box):
+                f_lo, f_hi = _heights_over(f, xs, ys)
+                if f_hi > lo - EPS_H and f_lo < band_hi:
+                    return None
         outline = tuple(s for f in floor_piece.facets for s in f.segments) \
             if floor_piece.loose else ()
         return lo, band_hi, outline
@@ -488,9 +492,9 @@ class Walker:
 
     def _fast_body(self, tx, ty):
         safe = self._safe
-        if safe is None or safe[1] is not self._floor:
+        if safe is None or safe[1] != self._floor.piece:
             return None
-        _, floor, cx, cy, reach = safe
+        _, piece, cx, cy, reach, ground = safe
         if (tx - cx) ** 2 + (ty - cy) ** 2 >= reach * reach:
             return None
         mark = (self._cell, self._faces, self._objects)
@@ -498,9 +502,22 @@ class Walker:
         if crossed is None:
             self._cell, self._faces, self._objects = mark
             return None
+        if ground is None:
+            floor = self._floor
+            z = min(floor.height(tx, ty) + floor.slope * self._foot, floor.zmax)
+        else:
+            z, floor = self._feet_on(piece, ground, tx, ty)
         self._gx, self._gy = tx, ty
-        self._z = min(floor.height(tx, ty) + floor.slope * self._foot, floor.zmax)
+        self._z, self._floor = z, floor
         return self._result("moved", None, crossed)
+
+    def _feet_on(self, piece, ground, tx, ty):
+        """Rule 5's floor at t, inside a safe disk: the highest the foot reaches of the
+        facets of the floor's ``piece`` there (as _floor_at finds it, among them alone)."""
+        under = next((p.facet_at(tx, ty) for p in self._objects if p.index == piece), None)
+        parts = [(f, segments, f is under or (by_box and f.contains(tx, ty)))
+                 for f, segments, by_box in ground]
+        return rules.reach_top(parts, tx, ty, self._foot, self._z + self._step, self._floor)
 
     # ----- radius 0: the point ------------------------------------------------------------
     def _advance_point(self, tx, ty, run):
@@ -683,7 +700,7 @@ class Walker:
         box = (min(ax, bx) - 1.0, min(ay, by) - 1.0, max(ax, bx) + 1.0, max(ay, by) + 1.0)
         indexed = self.cells.indexed_along(ax, ay, bx, by)
         for p in self._objects:
-            if len(p.facets) > 1:
+            if p.facet_count > 1:
                 for f in p.facets_along(ax, ay, bx, by):
                     cuts += _cuts(f.segments, px, py, dx, dy, ta, tb)
         for f in indexed:
@@ -978,7 +995,7 @@ class Walker:
         if floor is None or sample.floor is None:
             return None
         if last is None or last.floor is not floor:
-            facets, segments, _ = self._near(px + ta * dx, py + ta * dy, z)
+            facets, segments, _, _ = self._near(px + ta * dx, py + ta * dy, z)
             before, over = segments[facets.index(floor)] if floor in facets else (), None
         else:
             before, over = last.outline, last.over
@@ -1070,7 +1087,7 @@ class Walker:
         if found is None:
             bottom, top = key[3] * NEAR_SLICE, (key[3] + 1) * NEAR_SLICE
             near = tuple(zip(*self._near(qx, qy, z)))
-            floors = [(f, segments) for f, segments, _ in near
+            floors = [(f, segments) for f, segments, _, _ in near
                       if self._is_floor(f) and f.zmin <= top + 2 * self._step and
                       f.zmax >= bottom - self._step]
             slope = max((f.slope for f, _ in floors), default=0.0)
@@ -1078,7 +1095,7 @@ class Walker:
             low, high = bottom + self._knee, top + 2.0 * self._step + self._clear
             obstacles = [(f.index, segments,
                           (rules.wall_segment(f),) if f.vertical else segments, f.box)
-                         for f, segments, _ in near if f.zmax > low and f.zmin < high]
+                         for f, segments, _, _ in near if f.zmax > low and f.zmin < high]
             found = self._facts[key] = (slope, _columns(obstacles, 4), _columns(floors, 3))
         return found
 
@@ -1425,15 +1442,16 @@ class Walker:
         return stop
 
     def _near(self, qx, qy, z, level=0):
-        """(facets, their outline segments near, whether registered by their box): three
-        tuples, of the facets that may come within the radius and NEAR_REACH[level] radii
-        more of q and may matter to a body coming from a floor at height z, from the index,
-        kept per square of the walk and slice of heights so that neighbouring samples
-        share it (as tuples of plain values, facet indices for the facets, which the
-        garbage collector soon stops looking at: a walk's caches neither lengthen its full
-        passes nor, much, bring them on). A wider list (``level`` > 0, for the safe disk
-        alone) that would meet more than CROWDED facets is None: it is not made, whatever
-        it costs to make."""
+        """(facets, their outline segments near, whether registered by their box, those
+        of the segments on their piece's outline): four tuples, of the facets that may
+        come within the radius and NEAR_REACH[level] radii more of q and may matter to a
+        body coming from a floor at height z, from the index, kept per square of the walk
+        and slice of heights so that neighbouring samples share it (as tuples of plain
+        values, facet indices for the facets, which the garbage collector soon stops
+        looking at: a walk's caches neither lengthen its full passes nor, much, bring
+        them on). A wider list (``level`` > 0, for the safe disk
+        alone) that would meet more than CROWDED facets other than floors, or
+        CROWDED_FLOORS in all, is None: it is not made, whatever it costs to make."""
         r = self._radius
         size = r * NEAR_SQUARE[level]
         key = self._near_key(qx, qy, z, level)
@@ -1451,22 +1469,25 @@ class Walker:
             # cannot stop it, and only floors can carry it
             lo = key[3] * NEAR_SLICE + self._knee - self._tilt
             hi = (key[3] + 1) * NEAR_SLICE + 2.0 * self._step + self._clear + self._tilt
-            facet = self.cells.facet
+            facet, table = self.cells.facet, self.cells.facet_table()
             around = self.cells.index().around(cx, cy, reach, lo, hi, self._min_nz)
-            if level and len(around) > CROWDED:
+            if level and _crowded(around, table.kind):
                 self._near_cache[key] = False
                 return None
             found = []
             for fid, parts in around.items():
                 f = facet(fid)
-                found.append((f.face, fid, _near_segments(f, parts),
-                              -1 in parts and not f.vertical))
+                whole = -1 in parts
+                segments = _near_segments(f, parts, whole)
+                positions = range(len(segments)) if whole else parts
+                found.append((f.face, fid, segments, whole and not f.vertical,
+                              table.on_outline(fid, positions, segments)))
             found.sort()
-            found = self._near_cache[key] = _columns(found, 4)[1:]
+            found = self._near_cache[key] = _columns(found, 5)[1:]
         if not found:
             return None
-        ids, segments, by_box = found
-        return self.cells.facets(ids), segments, by_box
+        ids, segments, by_box, outlines = found
+        return self.cells.facets(ids), segments, by_box, outlines
 
     def _near_key(self, qx, qy, z, level):
         size = self._radius * NEAR_SQUARE[level]
@@ -1480,7 +1501,7 @@ class Walker:
         over = [p.facet_at(qx, qy) for p in self._objects]
         over_ids = {f.index for f in over}
         parts, seen = [], set()
-        for f, segments, by_box in zip(*self._near(qx, qy, z)):
+        for f, segments, by_box, _ in zip(*self._near(qx, qy, z)):
             x0, y0, x1, y1 = f.box
             if qx < x0 - r or qx > x1 + r or qy < y0 - r or qy > y1 + r:
                 continue
@@ -1853,7 +1874,7 @@ class Walker:
 
     def _remember_safe(self, qx, qy, sample):
         """After a free sample at q: the disk around q the body may walk in with nothing
-        changing but its height on the floor facet (the fast path). Small disks are looked
+        changing but its height on the floor's piece (the fast path). Small disks are looked
         for first, among few facets; a bigger one only where the small one was free, from
         near lists at hand or, if this move made none yet, one new list: a frame makes few
         lists, however many it could use (the disk widens a move later)."""
@@ -1868,38 +1889,47 @@ class Walker:
             near = self._near(qx, qy, sample.z, level)
             if near is None:
                 return          # crowded: the disk stays as small as it is
-            room = self._room(qx, qy, sample, reach, near)
+            room, ground = self._room(qx, qy, sample, reach, near)
             if room < reach:
                 if room >= reach / 4:
-                    self._safe = (self._cell, sample.floor, qx, qy, room * 0.999)
+                    self._safe = (self._cell, sample.floor.piece, qx, qy, room * 0.999, ground)
                 return
-            self._safe = (self._cell, sample.floor, qx, qy, room * 0.999)
+            self._safe = (self._cell, sample.floor.piece, qx, qy, room * 0.999, ground)
 
     def _room(self, qx, qy, sample, reach, near):
-        """How far (up to ``reach``) the body may go from q before a facet could come
-        under its foot or into its band. Over that disk the floor stays within slope *
-        reach of its height at q: a facet matters if it may reach into the band there
-        (whatever rule 4's b_r), or, being walkable, may rise above the floor."""
-        floor, z = sample.floor, sample.z
-        r, foot, slope = self._radius, self._foot, sample.floor.slope
-        band_lo = z - slope * reach + self._knee - EPS_H
-        band_hi = z + slope * (r + reach) + self._step + self._clear
-        floor_lo = z - slope * reach - EPS_H
+        """(how far, up to ``reach``, the body may go from q before a facet could come
+        under its foot or into its band; the facets of its floor's piece the foot may
+        reach there, as (facet, segments, by box), or None when it is the floor facet
+        alone). Over that disk the feet stay on the floor's piece (a walkable patch: a
+        foot from its outline, off its creases) within the heights its facets have
+        there: a facet matters if it may reach into the band there (whatever rule 4's
+        b_r), or, being walkable and of another piece, may rise above the floor; the
+        piece's own facets only where they may reach into the band."""
+        floor, piece = sample.floor, sample.floor.piece
+        r, foot = self._radius, self._foot
+        feet_lo, feet_hi = self._feet_heights(qx, qy, sample, reach, near)
+        band_lo = feet_lo + self._knee - EPS_H
+        band_hi = feet_hi + self._step + self._clear
+        floor_lo = feet_lo - EPS_H
         for p in self._objects:
             f = p.facet_at(qx, qy)
-            if f is floor:
+            if f.piece == piece:
                 continue
             # over q: the heights it has within the disk (its outline, if near, is met below)
             low, high = rules.height_bounds(f, qx, qy, r + reach)
             if high > floor_lo and low < band_hi:
-                return 0.0
+                return 0.0, None
         room = reach
-        for f, segments, by_box in zip(*near):
+        ground = []
+        for f, segments, by_box, outline in zip(*near):
             x0, y0, x1, y1 = f.box
             if max(x0 - qx, qx - x1, y0 - qy, qy - y1) - r >= room:
                 continue                       # too far to matter, whatever it is
-            if f is floor:
-                room = min(room, distance_to(segments, qx, qy) - foot)
+            if f.piece == piece:
+                ground.append((f, segments, by_box))
+                room = min(room, distance_to(outline, qx, qy) - foot)
+                if f is not floor and rules.height_bounds(f, qx, qy, r + reach)[1] > band_lo:
+                    room = min(room, _box_distance(f.box, qx, qy) - r)
                 continue
             if f.vertical:
                 low, high = f.zmin, f.zmax
@@ -1915,8 +1945,21 @@ class Walker:
             inside = by_box and f.contains(qx, qy)
             room = min(room, rules.distance(f, qx, qy, inside, segments) - gap)
             if room <= 0:
-                return 0.0
-        return room
+                return 0.0, None
+        pad = room + foot + rules.TOUCHING
+        ground = tuple(part for part in ground if _box_distance(part[0].box, qx, qy) <= pad)
+        return room, None if len(ground) < 2 else ground
+
+    def _feet_heights(self, qx, qy, sample, reach, near):
+        """(least, greatest) height the feet may have within ``reach`` of q on the floor's
+        piece: of its facets there (rule 5: the foot's highest over them)."""
+        piece, foot = sample.floor.piece, self._foot
+        low = high = sample.z
+        for f in near[0]:
+            if f.piece == piece and _box_distance(f.box, qx, qy) <= reach + foot:
+                f_lo, f_hi = rules.height_bounds(f, qx, qy, reach + foot)
+                low, high = min(low, f_lo), max(high, f_hi)
+        return low, high
 
 
 # ----- helpers on plain floats --------------------------------------------------------------
@@ -2008,14 +2051,22 @@ def _columns(rows, width):
     return tuple(zip(*rows)) if rows else ((),) * width
 
 
-def _near_segments(f, registered):
-    """The outline segments of f the index found near a point (all of a steep facet's);
-    ``registered``: their positions, ascending."""
+def _crowded(around, kind):
+    """Whether the facets ``around`` (indices) are too many for a safe disk to look at."""
+    if len(around) <= CROWDED:
+        return False
+    return len(around) > CROWDED_FLOORS or \
+        sum(kind[f] != WALKABLE for f in around) > CROWDED
+
+
+def _near_segments(f, registered, whole):
+    """The outline segments of f the index found near a point (all of a steep facet's,
+    registered ``whole`` by its box); ``registered``: their positions, ascending."""
     if f.vertical:
         return ()
-    if -1 in registered:
+    if whole:
         return f.segments
-    return tuple(f.segments[k] for k in registered)
+    return tuple(map(f.segments.__getitem__, registered))
 
 
 def _first_in_band(h0, hd, zmin, zmax, f0, fd, knee, clear, ta, tb):

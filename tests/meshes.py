@@ -106,3 +106,28 @@ def auditorium(rows=6, depth=0.9, riser=0.15):
     low, high = 4 * riser + 2.1, top + 2.7
     b.new_object().face((-2, front, low), (-2, back, high), (18, back, high), (18, front, low))
     return b.mesh()
+
+
+def noisy_ground(rng, size=8.0, spacing=0.3, noise=0.012):
+    """Ground as a scan gives it: a triangulated grid with centimetres of noise over a
+    gentle hill (every triangle its own plane, all one walkable patch), with a bench,
+    a kerb, a wall and a ridge of steeper triangles 20 cm high."""
+    b = SceneBuilder()
+    n = int(size / spacing)
+
+    def height(i, j):
+        x, y = i * spacing, j * spacing
+        hill = 0.25 * math.exp(-((x - 5.5) ** 2 + (y - 5.5) ** 2) / 4)
+        ridge = 0.2 if i == n // 3 and n // 2 <= j <= n - 3 else 0.0
+        return hill + ridge + float(rng.normal(0, noise / 3))
+
+    z = [[height(i, j) for j in range(n + 1)] for i in range(n + 1)]
+    for i in range(n):
+        for j in range(n):
+            p = [(a * spacing, c * spacing, z[a][c]) for a, c in
+                 ((i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1))]
+            b.face(p[0], p[1], p[2]).face(p[0], p[2], p[3])
+    b.new_object().box(1.0, 5.0, 2.8, 5.45, 0.3, 0.45)               # a bench
+    b.box(5.0, 1.0, 7.5, 1.3, -0.05, 0.12)                            # a kerb
+    b.wall(6.5, 3.0, 6.5, 7.0, -0.05, 1.5)
+    return b.mesh()

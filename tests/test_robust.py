@@ -4,12 +4,13 @@ import math
 
 import numpy as np
 import pytest
-from meshes import REAL, RECAST, read_obj
+from meshes import REAL, RECAST, noisy_ground, read_obj
 from walking import frames, walker_on
 
 import navcell
 from navcell.bsp import MAX_CELL_LINES
 from navcell.scenes import SceneBuilder
+from navcell.shapes import distance_to
 from navcell.traverse import faces_over
 
 
@@ -522,3 +523,37 @@ def test_faces_smaller_than_the_grid_are_ignored_and_counted():
     cells = navcell.build(b.mesh())
     assert cells.scene.face_count == 2
     assert sorted(set(cells.pieces.face.tolist())) == [0]
+
+
+def test_a_patch_finds_the_facet_over_a_point_as_a_search_of_all_of_them_does():
+    """A walkable patch of many facets (scanned ground) finds the facet over a point
+    through squares of its facets' boxes, records made as they are met: the same facet
+    as a search of all of them, small facets first (a point of the patch is in the
+    biggest, last, if in no other), and off the patch the nearest."""
+    cells = navcell.build(noisy_ground(np.random.default_rng(2), size=4.0),
+                          navcell.Avatar())
+    counts = np.diff(cells.pieces.piece_start)
+    patch = cells.piece(int(np.argmax(counts)))
+    assert patch.facet_count == counts.max() > 300
+    rng = np.random.default_rng(7)
+    x0, y0, x1, y1 = patch.box
+    unit = cells.grid.scale
+    # a metre square of the patch first, then anywhere, off it too (by up to 2 cm)
+    near = rng.uniform((x0 + unit, y0 + unit), (x0 + 2 * unit, y0 + 2 * unit), (200, 2))
+    made = len(cells._facet_objects)
+    found = [patch.facet_at(x, y) for x, y in near.tolist()]
+    assert len(cells._facet_objects) - made < patch.facet_count / 4
+    anywhere = rng.uniform((x0 - 0.02 * unit, y0 - 0.02 * unit),
+                           (x1 + 0.02 * unit, y1 + 0.02 * unit), (400, 2))
+    found += [patch.facet_at(x, y) for x, y in anywhere.tolist()]
+    points = np.concatenate([near, anywhere])
+    facets = patch.facets
+    for (x, y), got in zip(points.tolist(), found):
+        over = [f for f in facets[:-1] if _inside(f.segments, x, y)]
+        if over:
+            want = over[0]
+        elif _inside(facets[-1].segments, x, y):
+            want = facets[-1]
+        else:
+            want = min(facets, key=lambda f: distance_to(f.segments, x, y))
+        assert got is want, (x, y)

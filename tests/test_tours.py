@@ -2,7 +2,9 @@
 
 import math
 
+import numpy as np
 import pytest
+from meshes import noisy_ground
 from reference import Reference
 
 import navcell
@@ -125,3 +127,49 @@ def test_a_walks_caches_give_the_garbage_collector_nothing_to_look_at():
     grown = tracked() - before
     lists = len(walker._near_cache) + len(walker._facts)
     assert lists > 50 and grown < lists / 10, (grown, lists)
+
+
+@pytest.mark.parametrize("preset", ["default", "child", "wheelchair"])
+def test_the_fast_path_walks_noisy_ground_as_the_full_path_does(preset):
+    """On ground as a scan gives it (every triangle its own facet, one walkable patch) the
+    fast path's safe disk spans the patch's facets, not one triangle: most frames take
+    it (on a scanned courtyard the median frame fell from 240 to 40 us), and each is
+    the frame the full path gives, the feet on the highest the foot reaches (rule 5)."""
+    avatar = navcell.Avatar() if preset == "default" else navcell.Avatar.preset(preset)
+    cells = navcell.build(noisy_ground(np.random.default_rng(5)), avatar)
+    fast, full = navcell.Walker(cells, avatar), navcell.Walker(cells, avatar)
+    full._fast_move = lambda tx, ty: None
+    took = []
+    fast_move = fast._fast_move
+
+    def counted(tx, ty):
+        step = fast_move(tx, ty)
+        took.append(step is not None)
+        return step
+
+    fast._fast_move = counted
+    goals = [(0.6, 0.6), (4.0, 0.7), (7.2, 2.0), (4.5, 4.5), (6.0, 6.2), (1.5, 6.5),
+             (3.3, 6.0), (3.3, 4.0), (0.6, 4.4), (0.6, 7.4), (7.4, 7.4), (7.4, 2.5),
+             (3.0, 2.0)]
+    for walker in (fast, full):
+        walker.place(*goals[0])
+    stride = 1.4 / 60
+    for goal in goals[1:]:
+        for _ in range(1000):
+            x, y, _ = fast.position
+            dist = math.hypot(goal[0] - x, goal[1] - y)
+            if dist < 1e-6:
+                break
+            d = min(stride, dist)
+            target = (x + (goal[0] - x) / dist * d, y + (goal[1] - y) / dist * d)
+            got, want = fast.move(*target), full.move(*target)
+            where = f"{len(took)} frames in, to {target}: {got} vs {want}"
+            assert (got.x, got.y, got.z, got.eye) == pytest.approx(
+                (want.x, want.y, want.z, want.eye), abs=1e-6), where
+            assert (got.event, got.face) == (want.event, want.face), where
+            if got.event == "blocked" and math.hypot(got.x - x, got.y - y) < 1e-7:
+                break
+    # one triangle at a time, 4% of the frames took it; a wheelchair's knee is its 2 cm
+    # step, which the ground's noise comes near
+    least = 0.3 if preset == "wheelchair" else 0.6
+    assert len(took) > 400 and sum(took) > least * len(took), (sum(took), len(took))
