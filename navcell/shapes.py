@@ -107,15 +107,19 @@ class Piece:
         if len(self._ids) == 1:
             return self._facet(self._ids[0])
         if len(self._ids) <= LOOKUP_FACETS:
-            return _first_over(self.facets, x, y) or self.facets[-1]
-        if self._buckets is None:
-            self._buckets = _Buckets(self._boxes, self.box)
-        candidates = self._buckets.at(x, y, self._ids, self._facet)
-        if candidates is None:          # no facet's box meets the square: off the piece
-            return self._nearest(x, y)
-        found = _first_over(candidates, x, y)
-        if found is not None:
-            return found
+            candidates = self.facets
+        else:
+            if self._buckets is None:
+                self._buckets = _Buckets(self._boxes, self.box)
+            candidates = self._buckets.at(x, y, self._ids, self._facet)
+            if candidates is None:          # no facet's box meets the square: off the piece
+                return self._nearest(x, y)
+        # every facet but the last is tested: a point of the piece is in the last if in no
+        # other (the biggest facets come last)
+        for f in candidates[:-1]:
+            x0, y0, x1, y1 = f.box
+            if x0 <= x <= x1 and y0 <= y <= y1 and inside(f.segments, x, y):
+                return f
         last = candidates[-1]
         x0, y0, x1, y1 = last.box
         if len(candidates) == len(self._ids) or \
@@ -161,16 +165,6 @@ class Piece:
     def facets_along(self, ax, ay, bx, by):
         """The facets whose boxes meet the box of the segment a-b, in facet order."""
         return self.facets_meeting((min(ax, bx), min(ay, by), max(ax, bx), max(ay, by)))
-
-
-def _first_over(candidates, x, y):
-    """The first of ``candidates`` but the last that is over (x, y), or None: a point of
-    the piece is in the last if in no other (the biggest facets come last)."""
-    for f in candidates[:-1]:
-        x0, y0, x1, y1 = f.box
-        if x0 <= x <= x1 and y0 <= y <= y1 and inside(f.segments, x, y):
-            return f
-    return None
 
 
 class _Buckets:
@@ -347,9 +341,8 @@ class FacetTable:
 
     def on_outline(self, f, positions, segments):
         """Of facet f's ``segments`` (at ``positions`` of its outline), those on its piece's
-        outline: a walkable patch's creases between its facets left out."""
-        if not self.creased[f]:
-            return segments
+        outline: a walkable patch's creases between its facets left out (a facet without
+        any, ``creased`` says, has them all there)."""
         first = self.start[f]
         return tuple(compress(segments, map(self.outer.__getitem__,
                                             map(first.__add__, positions))))

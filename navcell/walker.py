@@ -1470,6 +1470,7 @@ class Walker:
             lo = key[3] * NEAR_SLICE + self._knee - self._tilt
             hi = (key[3] + 1) * NEAR_SLICE + 2.0 * self._step + self._clear + self._tilt
             facet, table = self.cells.facet, self.cells.facet_table()
+            creased = table.creased
             around = self.cells.index().around(cx, cy, reach, lo, hi, self._min_nz)
             if level and _crowded(around, table.kind):
                 self._near_cache[key] = False
@@ -1479,9 +1480,9 @@ class Walker:
                 f = facet(fid)
                 whole = -1 in parts
                 segments = _near_segments(f, parts, whole)
-                positions = range(len(segments)) if whole else parts
-                found.append((f.face, fid, segments, whole and not f.vertical,
-                              table.on_outline(fid, positions, segments)))
+                outline = table.on_outline(fid, range(len(segments)) if whole else parts,
+                                           segments) if creased[fid] else segments
+                found.append((f.face, fid, segments, whole and not f.vertical, outline))
             found.sort()
             found = self._near_cache[key] = _columns(found, 5)[1:]
         if not found:
@@ -1907,7 +1908,16 @@ class Walker:
         piece's own facets only where they may reach into the band."""
         floor, piece = sample.floor, sample.floor.piece
         r, foot = self._radius, self._foot
-        feet_lo, feet_hi = self._feet_heights(qx, qy, sample, reach, near)
+        mine = self._patch_near(qx, qy, floor, r + reach, near) \
+            if self.cells.piece(piece).facet_count > 1 else ()
+        # the heights the feet may have over the disk: the floor's plane there, and those
+        # of the piece's other facets the foot may reach (rule 5: its highest over them)
+        feet_lo = sample.z - floor.slope * reach
+        feet_hi = sample.z + floor.slope * (r + reach)
+        for f, _, _, d in mine:
+            if f is not floor and d <= reach + foot:
+                low, high = rules.height_bounds(f, qx, qy, reach + foot)
+                feet_lo, feet_hi = min(feet_lo, low), max(feet_hi, high)
         band_lo = feet_lo + self._knee - EPS_H
         band_hi = feet_hi + self._step + self._clear
         floor_lo = feet_lo - EPS_H
@@ -1920,16 +1930,12 @@ class Walker:
             if high > floor_lo and low < band_hi:
                 return 0.0, None
         room = reach
-        ground = []
         for f, segments, by_box, outline in zip(*near):
             x0, y0, x1, y1 = f.box
             if max(x0 - qx, qx - x1, y0 - qy, qy - y1) - r >= room:
                 continue                       # too far to matter, whatever it is
             if f.piece == piece:
-                ground.append((f, segments, by_box))
                 room = min(room, distance_to(outline, qx, qy) - foot)
-                if f is not floor and rules.height_bounds(f, qx, qy, r + reach)[1] > band_lo:
-                    room = min(room, _box_distance(f.box, qx, qy) - r)
                 continue
             if f.vertical:
                 low, high = f.zmin, f.zmax
@@ -1946,20 +1952,32 @@ class Walker:
             room = min(room, rules.distance(f, qx, qy, inside, segments) - gap)
             if room <= 0:
                 return 0.0, None
+        for f, _, _, d in mine:
+            if f is not floor and rules.height_bounds(f, qx, qy, r + reach)[1] > band_lo:
+                room = min(room, d - r)
         pad = room + foot + rules.TOUCHING
-        ground = tuple(part for part in ground if _box_distance(part[0].box, qx, qy) <= pad)
-        return room, None if len(ground) < 2 else ground
+        ground = tuple((f, segments, by_box) for f, segments, by_box, d in mine if d <= pad)
+        return room, ground if len(ground) > 1 else None
 
-    def _feet_heights(self, qx, qy, sample, reach, near):
-        """(least, greatest) height the feet may have within ``reach`` of q on the floor's
-        piece: of its facets there (rule 5: the foot's highest over them)."""
-        piece, foot = sample.floor.piece, self._foot
-        low = high = sample.z
-        for f in near[0]:
-            if f.piece == piece and _box_distance(f.box, qx, qy) <= reach + foot:
-                f_lo, f_hi = rules.height_bounds(f, qx, qy, reach + foot)
-                low, high = min(low, f_lo), max(high, f_hi)
-        return low, high
+    @staticmethod
+    def _patch_near(qx, qy, floor, reach, near):
+        """[(facet, segments, by box, distance from q)] of the facets of the floor's
+        piece within ``reach`` of q, in the near list's order (the floor at 0)."""
+        mine = []
+        for f, segments, by_box, _ in zip(*near):
+            if f.piece != floor.piece:
+                continue
+            x0, y0, x1, y1 = f.box
+            if f is floor:
+                d = 0.0
+            elif max(x0 - qx, qx - x1, y0 - qy, qy - y1) > reach:
+                continue
+            else:
+                over = x0 <= qx <= x1 and y0 <= qy <= y1 and f.contains(qx, qy)
+                d = 0.0 if over else distance_to(segments, qx, qy)
+            if d <= reach:
+                mine.append((f, segments, by_box, d))
+        return mine
 
 
 # ----- helpers on plain floats --------------------------------------------------------------

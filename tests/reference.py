@@ -432,15 +432,14 @@ class Reference:
 
     # ----- the public judge --------------------------------------------------------------
     def place(self, x, y, z=None):
-        """(z, face) of RULES.md's place; (z or 0, -1) outside."""
+        """(z, scene face) of RULES.md's place; (z or 0, -1) outside."""
         self.focus(x, y, x, y)
         (fl,) = self.floor_entries(np.array([float(x)]), np.array([float(y)]), 0.0)
         fl = [(lo, face) for face, lo, _ in fl]
         below = fl if z is None else [h for h in fl if h[0] <= z + self.av.step_height]
-        if below:
-            return max(below)
-        if fl:
-            return min(fl)
+        if below or fl:
+            lo, face = max(below) if below else min(fl)
+            return lo, int(self.f.of[face])
         return (z if z is not None else 0.0, -1)
 
     def blocked_at(self, x, y, b, centre=True):
@@ -458,7 +457,7 @@ class Reference:
 
     def move(self, start, target, leave_model=None):
         """The Move (x, y, z, face, event, blocked_by, eye) of a straight move from
-        ``start`` = (x, y, z, face) toward ``target`` = (x, y), slide=False."""
+        ``start`` = (x, y, z, scene face) toward ``target`` = (x, y), slide=False."""
         leave = self.av.leave_model if leave_model is None else leave_model
         x0, y0 = start[:2]
         x1, y1 = target
@@ -478,13 +477,23 @@ class _Walk:
         self.z, self.face = np.zeros(n), np.full(n, -1)
         self.b, self.br = np.zeros(n), np.zeros(n)
         self.first = {}             # event -> the first sample where it happened
-        z0, face0 = float(start[2]), int(start[3])
-        self.z[0], self.face[0] = z0, face0
+        z0 = float(start[2])
         foot, disk = self._entries(np.array([0]))
+        face0 = self._row_of(int(start[3]), foot[0])
+        self.z[0], self.face[0] = z0, face0
         z, _, how = self._floor(z0, foot[0], face0)
         b = z0 if how == "edge" else max(z0, z)
         self.b[0], self.br[0] = b, ref.raised(b, disk[0])
         self.held = {f: d for f, d in self._band(np.array([0]))[0][0]}
+
+    def _row_of(self, face, entries):
+        """The row (of Faces) of scene face ``face`` the body stands on: of a fanned
+        polygon, its highest triangle under the foot."""
+        if face < 0:
+            return face
+        rows = np.flatnonzero(self.ref.f.of == face)
+        under = [(hi, f) for f, _, hi in entries if f in rows]
+        return max(under)[1] if under else int(rows[0])
 
     def run(self):
         n, i, chunk = len(self.qx), 1, 16

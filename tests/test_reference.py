@@ -258,3 +258,21 @@ def test_exact_points_agree_with_a_dense_grid(vertical):
             close += want - got < 3 * GRID
     # the grid misses only slivers and spikes thinner than it is
     assert found >= 40 and close >= 0.9 * found
+
+
+def test_the_judge_speaks_scene_faces_both_ways():
+    """place gives, and move takes and gives, the scene's face numbers, also where a
+    polygon that is not planar comes first (the judge fans it into triangles, and its
+    rows of faces are then numbered apart from the scene's): a frame-by-frame walk
+    hands each move the face the walker reports, and a row number there had the judge
+    follow another face (on nav_test's warped quads a body on a ramp at 3.5 was sent
+    to the floor 3.2 m under it)."""
+    b = SceneBuilder().face((20, 0, 0), (21, 0, 0), (21, 1, 0.3), (20, 1, 0))  # warped
+    b.floor(-2, -3, 10, 3).ramp(1, -3, 5, 3, 0, 1.6)
+    ref = judge(b)
+    z, face = ref.place(4, 0)
+    assert (face, z) == (2, pytest.approx(1.2))
+    for target in ((4, 0.5), (4, -0.5)):
+        move = ref.move((4, 0, z, face), target)
+        # the feet on the highest the foot reaches (rule 5): 0.4 x 0.05 above the axis
+        assert (move.face, move.event, move.z) == (2, "moved", pytest.approx(1.22))
