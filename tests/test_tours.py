@@ -4,10 +4,11 @@ import math
 
 import numpy as np
 import pytest
-from meshes import noisy_ground
+from meshes import RECAST, noisy_ground, read_obj
 from reference import Reference
 
 import navcell
+from navcell import bench
 from navcell.scenes import SceneBuilder
 
 
@@ -173,3 +174,37 @@ def test_the_fast_path_walks_noisy_ground_as_the_full_path_does(preset):
     # step, which the ground's noise comes near
     least = 0.3 if preset == "wheelchair" else 0.6
     assert len(took) > 400 and sum(took) > least * len(took), (sum(took), len(took))
+
+
+@pytest.mark.parametrize("name", ["nav_test", "dungeon", "undulating"])
+def test_frame_by_frame_tours_on_the_recast_levels(name):
+    """A body walked a frame at a time over a real level, turning now and then, as the
+    walk operator walks it, each frame judged by the reference from where the walker
+    stands (the fast path's safe disks span the levels' triangulated slopes): within the
+    rules' tolerances, a stop on a slope within its precision, and the events but for a
+    few small rises of a slope that the reference, at its 4 mm samples, calls steps."""
+    mesh = read_obj(RECAST / f"{name}.obj")
+    avatar = navcell.Avatar()
+    cells = navcell.build(mesh, avatar)
+    ref = Reference(mesh.vertices, mesh.polygons, avatar)
+    rng = np.random.default_rng(4)
+    walker = navcell.Walker(cells)
+    step = walker.place(*bench.floor_start(cells, mesh, rng))
+    state, heading, jitter = (step.x, step.y, step.z, step.face), rng.uniform(0, 6.3), 0
+    for frame in range(600):
+        if rng.random() < 0.02:
+            heading += rng.normal(0, 1.0)
+        target = (state[0] + 1.4 / 60 * math.cos(heading),
+                  state[1] + 1.4 / 60 * math.sin(heading))
+        got, want = walker.move(*target, slide=False), ref.move(state, target)
+        where = f"frame {frame} from {state} to {target}: {got} vs {want}"
+        stopped = got.event == want.event == "blocked"
+        assert math.hypot(got.x - want.x, got.y - want.y) <= 0.01, where
+        assert got.z == pytest.approx(want.z, abs=0.005 if stopped else 1e-3), where
+        if got.event != want.event:
+            assert {got.event, want.event} <= {"moved", "stepped", "fell"}, where
+            jitter += 1
+        if got.event == "blocked":
+            heading += rng.uniform(1.5, 4.5)
+        state = (got.x, got.y, got.z, got.face)
+    assert jitter <= 12
