@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from meshes import RECAST, noisy_ground, read_obj
+from meshes import REAL, RECAST, noisy_ground, read_obj
 from reference import Reference
 
 import navcell
@@ -208,3 +208,41 @@ def test_frame_by_frame_tours_on_the_recast_levels(name):
             heading += rng.uniform(1.5, 4.5)
         state = (got.x, got.y, got.z, got.face)
     assert jitter <= 12
+
+
+@pytest.mark.parametrize("path", [RECAST / "dungeon.obj", REAL / "recast4j_house.obj"],
+                         ids=["dungeon", "recast4j house"])
+def test_the_fast_path_gives_the_full_paths_frames_on_real_meshes(path):
+    """Frame-by-frame tours of a real level with and without the fast path: the same
+    frames (the dungeon's and the house's floors are triangulated patches, slopes and
+    roofs), and over a third of them on the fast path."""
+    mesh = read_obj(path)
+    cells = navcell.build(mesh, navcell.Avatar())
+    rng = np.random.default_rng(1)
+    fast, full = navcell.Walker(cells), navcell.Walker(cells)
+    full._fast_move = lambda tx, ty: None
+    took, fast_move = [], fast._fast_move
+
+    def counted(tx, ty):
+        step = fast_move(tx, ty)
+        took.append(step is not None)
+        return step
+
+    fast._fast_move = counted
+    start = bench.floor_start(cells, mesh, rng)
+    fast.place(*start)
+    full.place(*start)
+    heading = rng.uniform(0, 6.3)
+    for frame in range(1200):
+        if rng.random() < 0.02:
+            heading += rng.normal(0, 1.0)
+        x, y, _ = fast.position
+        target = (x + 1.4 / 60 * math.cos(heading), y + 1.4 / 60 * math.sin(heading))
+        got, want = fast.move(*target), full.move(*target)
+        where = f"frame {frame} to {target}: {got} vs {want}"
+        assert (got.x, got.y, got.z, got.eye) == pytest.approx(
+            (want.x, want.y, want.z, want.eye), abs=1e-6), where
+        assert (got.event, got.face) == (want.event, want.face), where
+        if got.event == "blocked":
+            heading += rng.uniform(1.5, 4.5)
+    assert sum(took) > 0.35 * len(took), (sum(took), len(took))
