@@ -130,6 +130,32 @@ def test_a_walks_caches_give_the_garbage_collector_nothing_to_look_at():
     assert lists > 50 and grown < lists / 10, (grown, lists)
 
 
+def fast_and_full(cells, avatar=None):
+    """Two walkers on ``cells``, the second without the fast path, and a list that says
+    of each move of the first whether it took it."""
+    fast, full = navcell.Walker(cells, avatar), navcell.Walker(cells, avatar)
+    full._fast_move = lambda tx, ty: None
+    took, fast_move = [], fast._fast_move
+
+    def counted(tx, ty):
+        step = fast_move(tx, ty)
+        took.append(step is not None)
+        return step
+
+    fast._fast_move = counted
+    return fast, full, took
+
+
+def same_frame(fast, full, target, where):
+    """Both walkers' move toward ``target``, which must be the same frame."""
+    got, want = fast.move(*target), full.move(*target)
+    where = f"{where}, to {target}: {got} vs {want}"
+    assert (got.x, got.y, got.z, got.eye) == pytest.approx(
+        (want.x, want.y, want.z, want.eye), abs=1e-6), where
+    assert (got.event, got.face) == (want.event, want.face), where
+    return got
+
+
 @pytest.mark.parametrize("preset", ["default", "child", "wheelchair"])
 def test_the_fast_path_walks_noisy_ground_as_the_full_path_does(preset):
     """On ground as a scan gives it (every triangle its own facet, one walkable patch) the
@@ -138,17 +164,7 @@ def test_the_fast_path_walks_noisy_ground_as_the_full_path_does(preset):
     the frame the full path gives, the feet on the highest the foot reaches (rule 5)."""
     avatar = navcell.Avatar() if preset == "default" else navcell.Avatar.preset(preset)
     cells = navcell.build(noisy_ground(np.random.default_rng(5)), avatar)
-    fast, full = navcell.Walker(cells, avatar), navcell.Walker(cells, avatar)
-    full._fast_move = lambda tx, ty: None
-    took = []
-    fast_move = fast._fast_move
-
-    def counted(tx, ty):
-        step = fast_move(tx, ty)
-        took.append(step is not None)
-        return step
-
-    fast._fast_move = counted
+    fast, full, took = fast_and_full(cells, avatar)
     goals = [(0.6, 0.6), (4.0, 0.7), (7.2, 2.0), (4.5, 4.5), (6.0, 6.2), (1.5, 6.5),
              (3.3, 6.0), (3.3, 4.0), (0.6, 4.4), (0.6, 7.4), (7.4, 7.4), (7.4, 2.5),
              (3.0, 2.0)]
@@ -163,11 +179,7 @@ def test_the_fast_path_walks_noisy_ground_as_the_full_path_does(preset):
                 break
             d = min(stride, dist)
             target = (x + (goal[0] - x) / dist * d, y + (goal[1] - y) / dist * d)
-            got, want = fast.move(*target), full.move(*target)
-            where = f"{len(took)} frames in, to {target}: {got} vs {want}"
-            assert (got.x, got.y, got.z, got.eye) == pytest.approx(
-                (want.x, want.y, want.z, want.eye), abs=1e-6), where
-            assert (got.event, got.face) == (want.event, want.face), where
+            got = same_frame(fast, full, target, f"{len(took)} frames in")
             if got.event == "blocked" and math.hypot(got.x - x, got.y - y) < 1e-7:
                 break
     # one triangle at a time, 4% of the frames took it; a wheelchair's knee is its 2 cm
@@ -219,16 +231,7 @@ def test_the_fast_path_gives_the_full_paths_frames_on_real_meshes(path):
     mesh = read_obj(path)
     cells = navcell.build(mesh, navcell.Avatar())
     rng = np.random.default_rng(1)
-    fast, full = navcell.Walker(cells), navcell.Walker(cells)
-    full._fast_move = lambda tx, ty: None
-    took, fast_move = [], fast._fast_move
-
-    def counted(tx, ty):
-        step = fast_move(tx, ty)
-        took.append(step is not None)
-        return step
-
-    fast._fast_move = counted
+    fast, full, took = fast_and_full(cells)
     start = bench.floor_start(cells, mesh, rng)
     fast.place(*start)
     full.place(*start)
@@ -238,11 +241,6 @@ def test_the_fast_path_gives_the_full_paths_frames_on_real_meshes(path):
             heading += rng.normal(0, 1.0)
         x, y, _ = fast.position
         target = (x + 1.4 / 60 * math.cos(heading), y + 1.4 / 60 * math.sin(heading))
-        got, want = fast.move(*target), full.move(*target)
-        where = f"frame {frame} to {target}: {got} vs {want}"
-        assert (got.x, got.y, got.z, got.eye) == pytest.approx(
-            (want.x, want.y, want.z, want.eye), abs=1e-6), where
-        assert (got.event, got.face) == (want.event, want.face), where
-        if got.event == "blocked":
+        if same_frame(fast, full, target, f"frame {frame}").event == "blocked":
             heading += rng.uniform(1.5, 4.5)
     assert sum(took) > 0.35 * len(took), (sum(took), len(took))
