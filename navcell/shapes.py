@@ -201,10 +201,10 @@ class _Buckets:
         if square in self.found:
             return self.found[square]
         i, j = square
-        at = int(np.searchsorted(self.keys, i * self.columns + j))
+        key = i * self.columns + j
+        at = int(np.searchsorted(self.keys, key))
         found = None
-        if 0 <= j < self.columns - 1 and at < len(self.keys) and \
-                self.keys[at] == i * self.columns + j:
+        if 0 <= j < self.columns - 1 and at < len(self.keys) and self.keys[at] == key:
             found = tuple(facet(ids[k]) for k in
                           self.positions[self.starts[at]:self.starts[at + 1]].tolist())
         self.found[square] = found
