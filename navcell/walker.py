@@ -1449,9 +1449,9 @@ class Walker:
         and slice of heights so that neighbouring samples share it (as tuples of plain
         values, facet indices for the facets, which the garbage collector soon stops
         looking at: a walk's caches neither lengthen its full passes nor, much, bring
-        them on). A wider list (``level`` > 0, for the safe disk
-        alone) that would meet more than CROWDED facets other than floors, or
-        CROWDED_FLOORS in all, is None: it is not made, whatever it costs to make."""
+        them on). A wider list (``level`` > 0, for the safe disk alone) that would meet
+        more than CROWDED facets other than floors, or CROWDED_FLOORS in all, is None: it
+        is not made, whatever it costs to make."""
         r = self._radius
         size = r * NEAR_SQUARE[level]
         key = self._near_key(qx, qy, z, level)
