@@ -62,6 +62,7 @@ LONGEST_PART = 4         # spacings: a level outline's parts, a wall's of one he
 HEIGHT_BINS = 64         # slices of the samples' heights a part's band is looked for in
 NUDGES = 5               # per side of a grid square: where a sample may move to stand
 PAIR_BATCH = 2_000_000   # (part, grid point) candidates looked at in one go
+ROUNDING = 1e-6          # of a height, when slicing heights
 TOUCH = 1e-9             # nearer than its stopping distance plus this, a part stops the body
 NEIGHBOURS = ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1))
 
@@ -686,14 +687,15 @@ class _Slices:
     """The heights of samples ``rows`` (the points of ``table``) in HEIGHT_BINS slices:
     per grid point, the slices its samples are in, as the bits of a uint64 (on several
     storeys, the walls of one are near the floors of all: a part is looked at only
-    where there are samples at heights whose band it may reach into)."""
+    where there are samples at heights whose band it may reach into). The slices hold
+    equal shares of the samples, so each storey's floors get slices of their own,
+    however tall the building."""
 
     def __init__(self, samples, rows, table):
         z = samples.z[rows]
-        self.bottom = float(z.min()) if len(z) else 0.0
-        self.size = max((float(z.max()) - self.bottom) / HEIGHT_BINS, 1e-9) if len(z) else 1.0
-        bins = np.minimum(np.floor((z - self.bottom) / self.size).astype(np.int64),
-                          HEIGHT_BINS - 1)
+        self.edges = np.unique(np.quantile(z, np.linspace(0, 1, HEIGHT_BINS + 1))[1:-1]) \
+            if len(z) else np.zeros(0)
+        bins = np.searchsorted(self.edges, z, side="right")
         self.at_point = np.zeros(table.shape, dtype=np.uint64)
         a, b, _ = table.cell(samples.i[rows], samples.j[rows])
         np.bitwise_or.at(self.at_point, (a, b),
@@ -701,9 +703,9 @@ class _Slices:
 
     def of_parts(self, parts, chosen, band):
         """Per ``chosen`` part, the slices of the heights z with lo < z + band[1] and
-        hi > z + band[0], a slice wider either way for the roundings."""
-        first = np.floor((parts.lo[chosen] - band[1] - self.bottom) / self.size) - 1
-        last = np.floor((parts.hi[chosen] - band[0] - self.bottom) / self.size) + 1
+        hi > z + band[0], widened by the roundings of a height (a micrometre)."""
+        first = np.searchsorted(self.edges, parts.lo[chosen] - band[1] - ROUNDING, side="right")
+        last = np.searchsorted(self.edges, parts.hi[chosen] - band[0] + ROUNDING, side="right")
         return _bit_span(first, last)
 
 
