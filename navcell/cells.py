@@ -22,6 +22,7 @@ from .shapes import FacetTable, distance_to, face_view, inside, make_piece
 from .traverse import crossing, faces_over
 
 INDEX_BUCKET = 0.25   # scene units: the NearIndex buckets are at least this big
+FEW_FACES = 16        # a facet's faces face_views looks through in plain Python
 
 
 class CellRecord:
@@ -186,20 +187,32 @@ class CellsBase:
         triangles stay together."""
         faces = self._facet_faces.get(f)
         if faces is None:
-            pieces = self.pieces
-            faces = pieces.face[pieces.face_start[f]:pieces.face_start[f + 1]]
-            if len(faces) < 2 or self._fanned()[faces].any():
-                faces = faces[:0]
-            self._facet_faces[f] = faces
-        if not len(faces):
-            return ()
+            faces = self._facet_faces[f] = self._face_boxes(f)
         # a grid unit wider: a walkable face's view is of its corners snapped to the grid
-        (wx0, wx1), (wy0, wy1) = self.grid.to_world(np.array([x0 - 1.0, x1 + 1.0]),
-                                                    np.array([y0 - 1.0, y1 + 1.0]))
-        lo, hi = self.scene.face_lo[faces], self.scene.face_hi[faces]
-        near = faces[(lo[:, 0] <= wx1) & (hi[:, 0] >= wx0) & (lo[:, 1] <= wy1) &
-                     (hi[:, 1] >= wy0)]
-        return tuple((face, self.face_view(f, face)) for face in near.tolist())
+        x0, y0, x1, y1 = x0 - 1.0, y0 - 1.0, x1 + 1.0, y1 + 1.0
+        if isinstance(faces, tuple):
+            near = [face for face, lx, ly, hx, hy in faces
+                    if lx <= x1 and hx >= x0 and ly <= y1 and hy >= y0]
+        else:
+            ids, lo, hi = faces
+            near = ids[(lo[:, 0] <= x1) & (hi[:, 0] >= x0) & (lo[:, 1] <= y1) &
+                       (hi[:, 1] >= y0)].tolist()
+        return tuple((face, self.face_view(f, face)) for face in near)
+
+    def _face_boxes(self, f):
+        """The scene faces of facet f with their boxes in grid units, for face_views: a
+        tuple of (face, x0, y0, x1, y1) for FEW_FACES or fewer (looked through in plain
+        Python), else (faces, lows, highs) arrays."""
+        pieces = self.pieces
+        faces = pieces.face[pieces.face_start[f]:pieces.face_start[f + 1]]
+        if len(faces) < 2 or self._fanned()[faces].any():
+            return ()
+        lo = np.column_stack(self.grid.to_grid(*self.scene.face_lo[faces].T))
+        hi = np.column_stack(self.grid.to_grid(*self.scene.face_hi[faces].T))
+        if len(faces) > FEW_FACES:
+            return faces, lo, hi
+        return tuple((face, *box) for face, box in zip(faces.tolist(),
+                                                        np.hstack([lo, hi]).tolist()))
 
     def face_view(self, f, face):
         """The view of scene face ``face`` of facet f (see face_views)."""

@@ -51,6 +51,7 @@ SAFE_REACH = 2.0      # radii: the most a safe disk may span
 CLEAR_REACH = 0.5     # world units: the most the point's clear disk may span
 CLEAR_MOVES = 8       # moves: how far round the point a clear disk is looked for
 NEAR_CACHE = 4096     # squares of near facets a walker keeps
+DISTANCES = 4096      # rule 6's distances a walker keeps
 NEAR_REACH = (0.125, 0.5, SAFE_REACH)   # radii beyond the radius each near list covers
 NEAR_SQUARE = (0.5, 1.0, 2.0)           # radii: the squares near lists are kept for
 NEAR_SLICE = 1.0      # world units: the height slices of the floor near lists are kept for
@@ -204,6 +205,7 @@ class Walker:
         self._base_r = None      # (where, rule 4's b_r there), from the sample it stands at
         self._stood = None       # (where, the sample there), for its over and outline too
         self._probed = None      # (where, its bands): the last probe of rule 6 (_nearer)
+        self._distances = {}     # _band_distance, by facet, point and band (see there)
         self._calm = {}
         self._clear_disk = None  # (cell, floor piece, x, y, radius): see _point_clear
         self._near_cache = {}
@@ -1773,9 +1775,21 @@ class Walker:
         return None
 
     def _band_distance(self, f, qx, qy, base, base_r, segments, inside):
-        """Rule 6: how near q the part of f that breaks rule 3 or 4 is (rules.band_distance)."""
-        return rules.band_distance(f, qx, qy, self._radius, self._scale, base, base_r,
-                                   self._knee, self._block, segments, inside)
+        """Rule 6: how near q the part of f that breaks rule 3 or 4 is (rules.band_distance),
+        kept for the last DISTANCES facets, points and bands: a held body pushing against
+        what holds it looks at the same points frame after frame (where it stands, and
+        where it pins its stop). A kept entry holds its facet and segments, so their ids
+        in its key stay theirs."""
+        key = (id(f), qx, qy, base, base_r, id(segments), inside)
+        known = self._distances.get(key)
+        if known is not None:
+            return known[2]
+        if len(self._distances) >= DISTANCES:
+            self._distances.clear()
+        d = rules.band_distance(f, qx, qy, self._radius, self._scale, base, base_r,
+                                self._knee, self._block, segments, inside)
+        self._distances[key] = (f, segments, d)
+        return d
 
     def _held_distance(self, f, qx, qy, base, base_r, segments, inside):
         """_band_distance of a facet the free height has in the band; where the look
