@@ -87,7 +87,7 @@ class Region:
     centroid: tuple              # (x, y, z)
     faces: list                  # scene face indices
     value: float = math.nan      # least headroom, largest rise, steepest gradient ...
-    points: list = field(default_factory=list, repr=False)   # its grid points (i, j)
+    points: np.ndarray = field(default=None, repr=False)     # (N, 2) its grid points (i, j)
     positions: np.ndarray = field(default=None, repr=False)  # (N, 3) its samples, x y z
 
     def to_dict(self):
@@ -1150,12 +1150,12 @@ def check(cells, start, avatar=None, headroom=2.0, riser=0.2, spacing=SPACING,
     # low headroom where the body gets to: reached floor and the floor within its radius
     low = (s.free >= avatar.clearance / 2) & (s.free < headroom)
     low = _near_reached(reach, np.flatnonzero(low), math.ceil(avatar.radius / spacing) + 1)
-    report.low_headroom = regions_of(reach, low, values=s.free, fold=min)
+    report.low_headroom = regions_of(reach, low, values=s.free, fold=np.minimum)
     src, dst = reach.rises
     high = s.z[dst] - s.z[src] > riser
     rise = np.full(len(s), -np.inf)
     np.maximum.at(rise, src[high], (s.z[dst] - s.z[src])[high])
-    report.high_risers = regions_of(reach, np.unique(src[high]), values=rise, fold=max)
+    report.high_risers = regions_of(reach, np.unique(src[high]), values=rise, fold=np.maximum)
     if avatar.max_slope <= WHEELCHAIR_SLOPE:
         report.steep_ramps = _steep_ramps(reach)
     return report
@@ -1212,13 +1212,12 @@ def _steep_ramps(reach):
         return []
     i, j, facet = _raster(cells, steep, grid)
     met = np.unique(facet[_met(reach, reach.reached_mask, i, j, facet)])
-    found = []
-    for f in met.tolist():
-        mine = facet == f
-        z = _plane_heights(cells, np.full(int(mine.sum()), f), grid.x(i[mine]), grid.y(j[mine]))
-        found.append(_region(i[mine], j[mine], grid.x(i[mine]), grid.y(j[mine]), z, [int(f)],
-                             float(gradient[f]), reach.spacing))
-    return found
+    mine = np.isin(facet, met)
+    i, j, facet = i[mine], j[mine], facet[mine]
+    x, y = grid.x(i), grid.y(j)
+    xyz = np.column_stack([x, y, _plane_heights(cells, facet, x, y)])
+    return _regions(cells, np.searchsorted(met, facet), i, j, xyz, facet, reach.spacing,
+                    (gradient[facet], np.maximum))
 
 
 def _met(reach, near, i, j, facet):
@@ -1235,7 +1234,8 @@ def _met(reach, near, i, j, facet):
 
 def regions_of(reach, rows, values=None, fold=None):
     """Connected patches (grid neighbours, heights within a step) of the samples ``rows``;
-    ``fold`` (min or max) folds ``values`` of each patch's samples into its value."""
+    ``fold`` (np.minimum or np.maximum) folds ``values`` of each patch's samples into its
+    value."""
     rows = np.asarray(rows, dtype=np.int64)
     if not len(rows):
         return []
@@ -1252,33 +1252,47 @@ def regions_of(reach, rows, values=None, fold=None):
         a.append(owner[ok])
         b.append(member[cand[ok]])
     label = _components(len(rows), np.concatenate(a), np.concatenate(b))
-    # each patch's rows, ascending, in the order of its label: one sort, not a pass a patch
-    order = np.argsort(label, kind="stable")
-    bounds = np.flatnonzero(np.diff(label[order])) + 1
-    found = []
-    for mine in np.split(rows[order], bounds):
-        faces = sorted(set(reach.cells.pieces.face[
-            reach.cells.pieces.face_start[np.unique(s.facet[mine])]].tolist()))
-        value = math.nan if fold is None else float(fold(values[mine]))
-        found.append(_region(s.i[mine], s.j[mine], s.x[mine], s.y[mine], s.z[mine], faces,
-                             value, reach.spacing))
+    found = _regions(reach.cells, label, s.i[rows], s.j[rows],
+                     np.column_stack([s.x[rows], s.y[rows], s.z[rows]]), s.facet[rows],
+                     reach.spacing, None if fold is None else (values[rows], fold))
     found.sort(key=lambda r: (r.level, -r.area))
     return found
 
 
 def _merged(reach, rows):
     s = reach.floor
-    faces = sorted(set(reach.cells.pieces.face[
-        reach.cells.pieces.face_start[np.unique(s.facet[rows])]].tolist()))
-    return _region(s.i[rows], s.j[rows], s.x[rows], s.y[rows], s.z[rows], faces, math.nan,
-                   reach.spacing)
+    return _regions(reach.cells, np.zeros(len(rows), dtype=np.int64), s.i[rows], s.j[rows],
+                    np.column_stack([s.x[rows], s.y[rows], s.z[rows]]), s.facet[rows],
+                    reach.spacing)[0]
 
 
-def _region(i, j, x, y, z, faces, value, spacing):
-    return Region(level=float(z.min()), area=len(z) * spacing ** 2,
-                  centroid=(float(x.mean()), float(y.mean()), float(z.mean())),
-                  faces=faces, value=value, points=list(zip(i.tolist(), j.tolist())),
-                  positions=np.column_stack([x, y, z]))
+def _regions(cells, label, i, j, xyz, facet, spacing, folded=None):
+    """A Region per distinct ``label`` (in its order) of the points (i, j) at ``xyz`` on
+    ``facet``, all at once: ``folded`` (values, np.minimum or np.maximum) gives each its
+    value, and the scene faces of its facets are its faces."""
+    if not len(label):
+        return []
+    order = np.argsort(label, kind="stable")
+    label, i, j, xyz, facet = label[order], i[order], j[order], xyz[order], facet[order]
+    starts = np.flatnonzero(np.concatenate([[True], label[1:] != label[:-1]]))
+    count = np.diff(np.append(starts, len(label)))
+    level = np.minimum.reduceat(xyz[:, 2], starts).tolist()
+    centroid = (np.add.reduceat(xyz, starts, axis=0) / count[:, None]).tolist()
+    value = [math.nan] * len(starts) if folded is None else \
+        folded[1].reduceat(folded[0][order], starts).tolist()
+    # each region's faces: the scene faces of its facets, ascending
+    pieces = cells.pieces
+    which = np.repeat(np.arange(len(starts)), count)
+    keys = np.unique(which * (cells.scene.face_count + 1) + pieces.face[pieces.face_start[facet]])
+    owner, faces = np.divmod(keys, cells.scene.face_count + 1)
+    cut = np.searchsorted(owner, np.arange(len(starts) + 1)).tolist()
+    faces = faces.tolist()
+    points = np.column_stack([i, j])
+    ends = (starts + count).tolist()
+    return [Region(level=level[k], area=int(n) * spacing ** 2, centroid=tuple(centroid[k]),
+                   faces=faces[cut[k]:cut[k + 1]], value=value[k], points=points[a:b],
+                   positions=xyz[a:b])
+            for k, (a, b, n) in enumerate(zip(starts.tolist(), ends, count.tolist()))]
 
 
 # ----- maps ----------------------------------------------------------------------------------
@@ -1313,8 +1327,8 @@ def report_maps(report, cells, pixels=4):
         image[rows, cols] = np.where(reach.reached_mask[here][:, None],
                                      COLOURS["reached"], COLOURS["floor"])
         for kind, region in report.findings():
-            if lo <= region.level < hi and region.points:
-                i, j = np.array(region.points).T
+            if lo <= region.level < hi and len(region.points):
+                i, j = region.points.T
                 image[height - 1 - (j - j0), i - i0] = COLOURS[kind]
         raster = np.repeat(np.repeat(image, pixels, axis=0), pixels, axis=1)
         panel = Panel(f"Storey {k}", level, raster, corner, reach.spacing / pixels)

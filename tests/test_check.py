@@ -61,6 +61,30 @@ def test_a_ramp_too_steep_for_a_wheelchair_but_fine_on_foot():
     assert 2 < ramps[0].centroid[0] < 6 and ramps[0].centroid[1] < 1.6
 
 
+
+def test_a_steep_ramp_names_its_own_faces():
+    # the ground in two coplanar halves, one facet: facet and face numbers differ
+    b = SceneBuilder().floor(-2, -2, 5, 12).floor(5, -2, 12, 12)
+    b.ramp(2, 0, 6, 1.5, 0, 0.5).box(6, 0, 8, 1.5, 0, 0.5)
+    mesh = b.mesh()
+    ramps = navcell.check(navcell.build(mesh, ADULT), (0, 3, 0), WHEELCHAIR).steep_ramps
+    assert len(ramps) == 1 and ramps[0].faces
+    for f in ramps[0].faces:
+        corners = mesh.vertices[mesh.polygons[f]]
+        assert corners[:, 2].min() < corners[:, 2].max()      # the ramp's top
+
+
+def test_a_steep_ramp_nobody_reaches_is_no_finding():
+    b = ground().box(7, 7, 9, 9, 0, 1.2, bottom=True)
+    b.wall(6.5, 6.5, 9.5, 6.5, 0, 2.5).wall(6.5, 9.5, 9.5, 9.5, 0, 2.5)
+    b.wall(6.5, 6.5, 6.5, 9.5, 0, 2.5).wall(9.5, 6.5, 9.5, 9.5, 0, 2.5)
+    b.ramp(7.0, 6.6, 9.0, 7.0, 0, 0.05)              # 1:8, walled in with the box
+    cells = navcell.build(b.mesh(), ADULT)
+    report = navcell.check(cells, (0, 0, 0), WHEELCHAIR)
+    assert report.steep_ramps == []
+    assert report.unreachable
+
+
 @pytest.mark.parametrize("door, passes", [(1.0, True), (0.9, True), (0.85, True), (0.78, False)])
 def test_a_door_wide_enough_for_the_wheelchair_or_not(door, passes):
     b = ground()
