@@ -343,8 +343,12 @@ def _raster(cells, facets, grid):
 
 
 def _plane_heights(cells, facets, x, y):
-    plane = cells.pieces.plane[facets]
-    return (plane[:, 3] - plane[:, 0] * x - plane[:, 1] * y) / plane[:, 2]
+    # by each facet's three coefficients, not its plane's row: a gather of millions of
+    # rows of four is most of the cost
+    plane = cells.pieces.plane
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a, b, c = (plane[:, k] / plane[:, 2] for k in (0, 1, 3))
+    return c[facets] - a[facets] * x - b[facets] * y
 
 
 def _floor_samples(cells, avatar, grid):
