@@ -110,10 +110,10 @@ class PointTable:
         self._first = np.zeros(self.shape, dtype=np.int64)
         self._count = np.zeros(self.shape, dtype=np.int64)
         if len(i):
-            fresh = np.flatnonzero(np.concatenate([[True], key[1:] != key[:-1]]))
-            counts = np.diff(np.append(fresh, len(i)))
-            self._first[i[fresh] - self.i0, j[fresh] - self.j0] = fresh
-            self._count[i[fresh] - self.i0, j[fresh] - self.j0] = counts
+            fresh = _run_starts(key)
+            at = (i[fresh] - self.i0) * self.shape[1] + (j[fresh] - self.j0)
+            self._first.ravel()[at] = fresh
+            self._count.ravel()[at] = np.diff(np.append(fresh, len(i)))
 
     def at(self, i, j):
         """(first, count) of the rows at each grid point (i, j)."""
@@ -289,6 +289,12 @@ class _Grid:
 
 def _point_key(i, j):
     return (np.asarray(i, dtype=np.int64) << 32) + (np.asarray(j, dtype=np.int64) + (1 << 31))
+
+
+def _run_starts(key):
+    """Where each run of equal values of ``key`` (sorted) starts."""
+    return np.flatnonzero(np.concatenate([[True], key[1:] != key[:-1]])) if len(key) else \
+        np.zeros(0, dtype=np.int64)
 
 
 # ----- sampling the facets on the grid --------------------------------------------------------
@@ -471,9 +477,7 @@ def _vertical_parts(cells, grid):
     order = np.lexsort((zc, point))
     point, zc = point[order], zc[order]
     # pair the crossings of each point: covered between the 1st and 2nd, 3rd and 4th ...
-    fresh = np.concatenate([[True], point[1:] != point[:-1]]) if len(point) else \
-        np.zeros(0, bool)
-    rank = ranks(np.diff(np.append(np.flatnonzero(fresh), len(point))))
+    rank = ranks(np.diff(np.append(_run_starts(point), len(point))))
     opens = np.flatnonzero(rank % 2 == 0)
     opens = opens[opens + 1 < len(point)]
     opens = opens[point[opens + 1] == point[opens]]
@@ -534,9 +538,13 @@ def _relevant_parts(samples, parts, grid, reach, avatar, wanted, among):
     table = samples.table
     lo = np.full(table.shape, np.inf)
     hi = np.full(table.shape, -np.inf)
-    a, b, _ = table.cell(samples.i[wanted], samples.j[wanted])
-    np.minimum.at(lo, (a, b), samples.z[wanted])
-    np.maximum.at(hi, (a, b), samples.z[wanted])
+    # the samples at a point go up in z: its lowest is the first, its highest the last
+    rows = np.flatnonzero(wanted)
+    first = _run_starts(samples.key[rows])
+    last = np.append(first[1:], len(rows)) - 1
+    a, b, _ = table.cell(samples.i[rows[first]], samples.j[rows[first]])
+    lo[a, b] = samples.z[rows[first]]
+    hi[a, b] = samples.z[rows[last]]
     ci, cj, inside = table.cell(
         np.rint((parts.x[among] - grid.x0) / grid.s).astype(np.int64),
         np.rint((parts.y[among] - grid.y0) / grid.s).astype(np.int64))
@@ -593,7 +601,7 @@ class _Pairs:
     def __init__(self, sample, part, d, count):
         order = np.argsort(sample, kind="stable")
         self.sample, self.part, self.d = sample[order], part[order], d[order]
-        self.start = np.searchsorted(self.sample, np.arange(count + 1))
+        self.start = np.concatenate([[0], np.cumsum(np.bincount(self.sample, minlength=count))])
 
     def rows_of(self, samples):
         """The pair rows of each of ``samples``, and which of them each row is for."""
@@ -701,9 +709,12 @@ class _Slices:
             if len(z) else np.zeros(0)
         bins = np.searchsorted(self.edges, z, side="right")
         self.at_point = np.zeros(table.shape, dtype=np.uint64)
-        a, b, _ = table.cell(samples.i[rows], samples.j[rows])
-        np.bitwise_or.at(self.at_point, (a, b),
-                         np.left_shift(np.uint64(1), bins.astype(np.uint64)))
+        if len(z):
+            # ``rows`` go by point: each point's bits are those of its run
+            first = _run_starts(samples.key[rows])
+            a, b, _ = table.cell(samples.i[rows[first]], samples.j[rows[first]])
+            self.at_point[a, b] = np.bitwise_or.reduceat(
+                np.left_shift(np.uint64(1), bins.astype(np.uint64)), first)
 
     def of_parts(self, parts, chosen, band):
         """Per ``chosen`` part, the slices of the heights z with lo < z + band[1] and
@@ -1278,7 +1289,7 @@ def _regions(cells, label, i, j, xyz, facet, spacing, folded=None):
         return []
     order = np.argsort(label, kind="stable")
     label, i, j, xyz, facet = label[order], i[order], j[order], xyz[order], facet[order]
-    starts = np.flatnonzero(np.concatenate([[True], label[1:] != label[:-1]]))
+    starts = _run_starts(label)
     count = np.diff(np.append(starts, len(label)))
     level = np.minimum.reduceat(xyz[:, 2], starts).tolist()
     centroid = (np.add.reduceat(xyz, starts, axis=0) / count[:, None]).tolist()
