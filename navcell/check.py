@@ -99,8 +99,8 @@ class PointTable:
     """Where the rows of each grid point are, for rows sorted by point: a dense table
     over their box."""
 
-    def __init__(self, i, j):
-        key = _point_key(i, j)
+    def __init__(self, i, j, key=None):
+        key = _point_key(i, j) if key is None else key
         if len(i):
             self.i0, self.j0 = int(i.min()), int(j.min())
             self.shape = (int(i.max()) - self.i0 + 1, int(j.max()) - self.j0 + 1)
@@ -137,6 +137,10 @@ class PointTable:
         """Per point of the table: its first row, and whether that is its only one."""
         return self._first, self._count == 1
 
+    def own(self, i, j):
+        """(a, b) in the table of grid points of its own rows (inside it)."""
+        return i - self.i0, j - self.j0
+
     def cell(self, i, j):
         """(a, b) of grid points (i, j) in the table (0 outside), and whether inside."""
         a, b = np.asarray(i) - self.i0, np.asarray(j) - self.j0
@@ -159,7 +163,7 @@ class Samples:
         self.key = _point_key(self.i, self.j)
         self.free = np.full(len(self.z), np.inf)
         self.standable = np.ones(len(self.z), dtype=bool)
-        self.table = PointTable(self.i, self.j)
+        self.table = PointTable(self.i, self.j, self.key)
 
     def __len__(self):
         return len(self.z)
@@ -542,7 +546,7 @@ def _relevant_parts(samples, parts, grid, reach, avatar, wanted, among):
     rows = np.flatnonzero(wanted)
     first = _run_starts(samples.key[rows])
     last = np.append(first[1:], len(rows)) - 1
-    a, b, _ = table.cell(samples.i[rows[first]], samples.j[rows[first]])
+    a, b = table.own(samples.i[rows[first]], samples.j[rows[first]])
     lo[a, b] = samples.z[rows[first]]
     hi[a, b] = samples.z[rows[last]]
     ci, cj, inside = table.cell(
@@ -616,7 +620,7 @@ def _pairs(samples, parts, grid, reach, chosen, wanted, band):
     facet's grid part pairs only with its own grid point's samples; any other part with
     the grid points of its box grown by the reach, a bounded batch of parts at a time."""
     rows = np.flatnonzero(wanted)              # by point, as the samples are
-    table = PointTable(samples.i[rows], samples.j[rows])
+    table = PointTable(samples.i[rows], samples.j[rows], samples.key[rows])
     slices = _Slices(samples, rows, table)
     bits = slices.of_parts(parts, chosen, band)
     keep = _near_in_band(slices, table, parts, grid, chosen, bits, reach)
@@ -712,7 +716,7 @@ class _Slices:
         if len(z):
             # ``rows`` go by point: each point's bits are those of its run
             first = _run_starts(samples.key[rows])
-            a, b, _ = table.cell(samples.i[rows[first]], samples.j[rows[first]])
+            a, b = table.own(samples.i[rows[first]], samples.j[rows[first]])
             self.at_point[a, b] = np.bitwise_or.reduceat(
                 np.left_shift(np.uint64(1), bins.astype(np.uint64)), first)
 
@@ -1059,7 +1063,9 @@ def _spread(n, src, dst, slot, first, patches):
     # a row for each sample with links (the interior of open floor has none), and a last
     # row of none for the others
     row = np.full(n, -1, dtype=np.int64)
-    linked = np.unique(src)
+    has_links = np.zeros(n, dtype=bool)
+    has_links[src] = True
+    linked = np.flatnonzero(has_links)
     row[linked] = np.arange(len(linked))
     to = np.full((len(linked) + 1, len(NEIGHBOURS)), -1, dtype=np.int64)
     to[row[src], slot] = dst
@@ -1194,11 +1200,9 @@ def _near_reached(reach, rows, steps):
     # first by grid points alone: those within the steps of a reached sample's point
     table = s.table
     reached = np.zeros(table.shape, dtype=bool)
-    a, b, _ = table.cell(s.i[reach.reached_mask], s.j[reach.reached_mask])
-    reached[a, b] = True
+    reached[table.own(s.i[reach.reached_mask], s.j[reach.reached_mask])] = True
     around = _disk_spread(reached, steps, np.logical_or)
-    a, b, inside = table.cell(s.i[rows], s.j[rows])
-    rows = rows[inside & around[a, b]]
+    rows = rows[around[table.own(s.i[rows], s.j[rows])]]
     near = reach.reached_mask[rows]
     for di in range(-steps, steps + 1):
         for dj in range(-steps, steps + 1):
