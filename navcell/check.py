@@ -1070,7 +1070,9 @@ def _spread(n, src, dst, slot, first, patches):
     to = np.full((len(linked) + 1, len(NEIGHBOURS)), -1, dtype=np.int64)
     to[row[src], slot] = dst
     stamp = np.zeros(n, dtype=np.int64)
-    patch_reached = np.zeros(patches.count, dtype=bool)
+    # per patch, and last for "none" (patch -1): reached already
+    patch_reached = np.zeros(patches.count + 1, dtype=bool)
+    patch_reached[-1] = True
     reached[first] = True
     frontier = np.array([first])
     while len(frontier):
@@ -1085,7 +1087,9 @@ def _spread(n, src, dst, slot, first, patches):
         stamp[nxt] = np.arange(len(nxt))
         nxt = nxt[stamp[nxt] == np.arange(len(nxt))]
         reached[nxt] = True
-        frontier = nxt
+        # a sample leads on by its links, or to its patch while that is not reached: the
+        # interior of a reached patch (most of open ground) leads nowhere new
+        frontier = nxt[has_links[nxt] | ~patch_reached[patches.patch[nxt]]]
     return reached
 
 
