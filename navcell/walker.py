@@ -1701,15 +1701,16 @@ class Walker:
             if least >= free and least >= self._block:
                 continue
             g = math.inf
-            if f.vertical:
-                reaches = f.zmax > low and f.zmin < high
-            else:
+            # wholly under the knee or over the head, a facet is nowhere in the band
+            reaches = f.zmax > low and f.zmin < high
+            if not f.vertical:
                 if inside:
                     h = f.height(qx, qy)
                     if h > base + knee:
                         g = h - base                       # rule 3, over the axis
-                lowest, highest = rules.height_bounds(f, qx, qy, r)
-                reaches = highest > low and lowest < high
+                if reaches:
+                    lowest, highest = rules.height_bounds(f, qx, qy, r)
+                    reaches = highest > low and lowest < high
             if reaches:
                 if f.vertical:
                     g = min(g, rules.vertical_free(f, qx, qy, r, scale, base_r, knee))
@@ -1951,6 +1952,8 @@ class Walker:
             if f.piece == piece:
                 room = min(room, distance_to(outline, qx, qy) - foot)
                 continue
+            if f.zmax <= floor_lo or f.zmin >= band_hi:
+                continue                       # wholly under the feet or over the band
             if f.vertical:
                 low, high = f.zmin, f.zmax
             else:
