@@ -60,6 +60,7 @@ LONGEST_LINK = 2 * math.sqrt(2)  # of the spacing: a diagonal link with both end
 LEVEL_NZ = 1 - 1e-9      # |n_z| of a level facet
 LONGEST_PART = 4         # spacings: a level outline's parts, a wall's of one height
 HEIGHT_BINS = 64         # slices of the samples' heights a part's band is looked for in
+SLICE_SAMPLE = 100_000   # samples whose heights set the slices' edges
 NUDGES = 5               # per side of a grid square: where a sample may move to stand
 PAIR_BATCH = 2_000_000   # (part, grid point) candidates looked at in one go
 ROUNDING = 1e-6          # of a height, when slicing heights
@@ -251,7 +252,7 @@ def reachable(cells, start, avatar=None, spacing=SPACING, progress=None):
     grid = _Grid(origin, spacing)
     samples = _floor_samples(cells, avatar, grid)
     report(0.2)
-    parts = _parts(cells, grid)
+    parts = _parts(cells, grid, samples)
     report(0.4)
     pairs = _judge_samples(samples, parts, avatar, grid)
     report(0.7)
@@ -381,8 +382,9 @@ class _Parts:
     half (hx, hy) of a segment in world space, the heights it covers there [lo, hi], its
     facet, its plane's n_z and whether it is walkable. The first ``len(i)`` are points,
     at the grid points (i, j) over flat facets; of those, ``level`` ones only matter to
-    the samples at their grid point (elsewhere the facet's outline is nearer, at the same
-    height), and ``sloped_floor`` ones only as floors (see ``_relevant_parts``)."""
+    the other samples at their grid point (elsewhere the facet's outline is nearer, at
+    the same height: _parts leaves out those with none), and ``sloped_floor`` ones only as
+    floors (see ``_relevant_parts``)."""
 
     def __init__(self, x, y, hx, hy, lo, hi, facet, nz, walkable, i, j):
         self.x, self.y, self.hx, self.hy, self.lo, self.hi = x, y, hx, hy, lo, hi
@@ -407,13 +409,19 @@ class _Parts:
         return x - hx, y - hy, x + hx, y + hy
 
 
-def _parts(cells, grid):
+def _parts(cells, grid, samples):
     """Every facet but a vertical one at the grid points over it and its outline in
     pieces of at most half a spacing; a vertical one in such pieces along its segment,
-    with each height interval it covers there."""
+    with each height interval it covers there. A level facet's grid point that has no
+    floor sample, or its own alone, is left out: it matters only to its point's other
+    samples (see _Parts), and on open floor that is most points."""
     pieces = cells.pieces
     flat = np.flatnonzero(pieces.kind != VERTICAL)
     i, j, facet = _raster(cells, flat, grid)
+    first, count = samples.at(i, j)
+    alone = (count == 0) | ((count == 1) & (samples.facet[first] == facet))
+    keep = ~alone | (np.abs(pieces.plane[facet, 2]) < LEVEL_NZ)
+    i, j, facet = i[keep], j[keep], facet[keep]
     x, y = grid.x(i), grid.y(j)
     z = _plane_heights(cells, facet, x, y)
     # between two facets of a sloped floor the floor goes on: no edge to meet there
@@ -534,11 +542,11 @@ def _segment_segment(ax, ay, bx, by, cx, cy, dx, dy):
 
 
 # ----- the rules at the samples ---------------------------------------------------------------
-def _relevant_parts(samples, parts, grid, reach, avatar, wanted, among):
-    """Which of the parts ``among`` might stop a body on some ``wanted`` floor within
-    ``reach`` (between the lowest floor's knee and the highest floor's head there: floors
-    per grid point, spread by the reach and a part's half length), and which might raise
-    its band (a floor above the lowest, within a step of the highest): two index arrays."""
+def _relevant_parts(samples, parts, grid, reach, avatar, wanted):
+    """Which parts might stop a body on some ``wanted`` floor within ``reach`` (between
+    the lowest floor's knee and the highest floor's head there: floors per grid point,
+    spread by the reach and a part's half length), and which might raise its band (a
+    floor above the lowest, within a step of the highest): two index arrays."""
     table = samples.table
     lo = np.full(table.shape, np.inf)
     hi = np.full(table.shape, -np.inf)
@@ -550,24 +558,24 @@ def _relevant_parts(samples, parts, grid, reach, avatar, wanted, among):
     lo[a, b] = samples.z[rows[first]]
     hi[a, b] = samples.z[rows[last]]
     ci, cj, inside = table.cell(
-        np.rint((parts.x[among] - grid.x0) / grid.s).astype(np.int64),
-        np.rint((parts.y[among] - grid.y0) / grid.s).astype(np.int64))
-    half = np.hypot(parts.hx[among], parts.hy[among])
-    floor_lo, floor_hi = np.empty(len(among)), np.empty(len(among))
+        np.rint((parts.x - grid.x0) / grid.s).astype(np.int64),
+        np.rint((parts.y - grid.y0) / grid.s).astype(np.int64))
+    half = np.hypot(parts.hx, parts.hy)
+    floor_lo, floor_hi = np.empty(len(parts.x)), np.empty(len(parts.x))
     for point in (half == 0, half > 0):
         most = float(half[point].max()) if point.any() else 0.0
         spread_lo, spread_hi = _spread_table(lo, hi, (reach + most) / grid.s)
         floor_lo[point] = spread_lo[ci[point], cj[point]]
         floor_hi[point] = spread_hi[ci[point], cj[point]]
     top = floor_hi + avatar.step_height + avatar.clearance
-    lo, hi = parts.lo[among], parts.hi[among]
-    raising = parts.floors(avatar)[among] & (lo > floor_lo + 1e-3) & \
-        (lo - parts.rise(grid.s)[among] <= floor_hi + avatar.step_height)
+    lo, hi = parts.lo, parts.hi
+    raising = parts.floors(avatar) & (lo > floor_lo + 1e-3) & \
+        (lo - parts.rise(grid.s) <= floor_hi + avatar.step_height)
     # the inside of a sloped floor rises into the band of a body within the radius only
     # where it is steeper than 2 * step / radius (steeper than walkable for the presets):
     # its outline is enough
-    stops = (hi > floor_lo + avatar.knee) & (lo < top) & ~parts.sloped_floor[among]
-    return among[inside & stops], among[inside & raising]
+    stops = (hi > floor_lo + avatar.knee) & (lo < top) & ~parts.sloped_floor
+    return np.flatnonzero(inside & stops), np.flatnonzero(inside & raising)
 
 
 def _spread_table(lo, hi, steps):
@@ -709,7 +717,9 @@ class _Slices:
 
     def __init__(self, samples, rows, table):
         z = samples.z[rows]
-        self.edges = np.unique(np.quantile(z, np.linspace(0, 1, HEIGHT_BINS + 1))[1:-1]) \
+        # the shares need not be exact (any edges slice right): a sample of the heights
+        share = z[::max(len(z) // SLICE_SAMPLE, 1)]
+        self.edges = np.unique(np.quantile(share, np.linspace(0, 1, HEIGHT_BINS + 1))[1:-1]) \
             if len(z) else np.zeros(0)
         bins = np.searchsorted(self.edges, z, side="right")
         self.at_point = np.zeros(table.shape, dtype=np.uint64)
@@ -787,13 +797,6 @@ def _judge_samples(samples, parts, avatar, grid):
     part = np.repeat(np.arange(len(parts.i)), count)
     over = (parts.facet[part] != samples.facet[sample]) & \
         (parts.lo[part] > samples.z[sample] + 1e-6)
-    # a level facet's grid part is looked at only by its own point's other samples: on
-    # open floor, where that point has its one sample, it is nothing to anybody
-    only = np.flatnonzero(count == 1)
-    alone = count == 0
-    alone[only] = samples.facet[first[only]] == parts.facet[only]
-    alone &= parts.level[:len(parts.i)]
-    among = np.concatenate([np.flatnonzero(~alone), np.arange(len(parts.i), len(parts.x))])
     above = np.full(len(samples), np.inf)
     np.minimum.at(above, sample[over], parts.lo[part[over]] - samples.z[sample[over]])
     samples.free = above
@@ -806,7 +809,7 @@ def _judge_samples(samples, parts, avatar, grid):
     hopeless = dominated | ((samples.free > avatar.knee) &
                             (samples.free < (avatar.crouch_clearance or avatar.clearance)))
     reach = r + HALF_DIAGONAL * grid.s
-    obstacle, floors = _relevant_parts(samples, parts, grid, reach, avatar, ~hopeless, among)
+    obstacle, floors = _relevant_parts(samples, parts, grid, reach, avatar, ~hopeless)
     # a part in the band of a body on the floor here or a step higher
     pairs = _pairs(samples, parts, grid, reach, obstacle, ~hopeless,
                    (avatar.knee, avatar.step_height + avatar.clearance))
@@ -882,14 +885,15 @@ def _links(samples, parts, pairs, grid, avatar, start, interior):
     if start is not None:
         from_here[start] = True
     rows = np.flatnonzero(from_here & ~interior)
-    limit = samples.z[rows] + avatar.step_height
+    z, piece = samples.z[rows], samples.piece[rows]
+    limit = z + avatar.step_height
     beside = samples.table.beside(samples.i[rows], samples.j[rows], NEIGHBOURS)
     for k, (first, count) in enumerate(beside):
-        to = _next_floor(samples, rows, limit, first, count)
+        to = _next_floor(samples, limit, piece, first, count)
         taken = np.maximum(to, 0)
         keep = (to >= 0) & samples.standable[taken]
         if avatar.max_drop is not None:
-            keep &= samples.z[rows] - samples.z[taken] <= avatar.max_drop
+            keep &= z - samples.z[taken] <= avatar.max_drop
         src.append(rows[keep])
         dst.append(to[keep])
         slot.append(np.full(len(dst[-1]), k, dtype=np.int8))
@@ -978,19 +982,19 @@ def _shifted(shape, da, db):
     return here, there
 
 
-def _next_floor(samples, rows, limit, first, count):
-    """For each sample of ``rows``, the floor it takes among the ``count`` samples from
-    ``first`` at a neighbouring point, or -1: the highest at most a step above (up to
-    ``limit``; samples at a point go up in z), or on the same piece (along a ramp the
-    floor rises continuously, not in steps). Most points have one sample: those at
-    once."""
+def _next_floor(samples, limit, piece_from, first, count):
+    """For each sample stepping from a floor of piece ``piece_from``, the floor it takes
+    among the ``count`` samples from ``first`` at a neighbouring point, or -1: the highest
+    at most a step above (up to ``limit``; samples at a point go up in z), or on the same
+    piece (along a ramp the floor rises continuously, not in steps). Most points have one
+    sample: those at once."""
     z, piece = samples.z, samples.piece
-    to = np.where((count == 1) & ((z[first] <= limit) | (piece[first] == piece[rows])),
+    to = np.where((count == 1) & ((z[first] <= limit) | (piece[first] == piece_from)),
                   first, -1)
     many = np.flatnonzero(count > 1)
     owner = np.repeat(many, count[many])
     cands = np.repeat(first[many], count[many]) + ranks(count[many])
-    fine = (z[cands] <= limit[owner]) | (piece[cands] == piece[rows[owner]])
+    fine = (z[cands] <= limit[owner]) | (piece[cands] == piece_from[owner])
     np.maximum.at(to, owner[fine], cands[fine])
     return to
 
