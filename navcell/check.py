@@ -560,13 +560,9 @@ def _relevant_parts(samples, parts, grid, reach, avatar, wanted):
     ci, cj, inside = table.cell(
         np.rint((parts.x - grid.x0) / grid.s).astype(np.int64),
         np.rint((parts.y - grid.y0) / grid.s).astype(np.int64))
-    half = np.hypot(parts.hx, parts.hy)
-    floor_lo, floor_hi = np.empty(len(parts.x)), np.empty(len(parts.x))
-    for point in (half == 0, half > 0):
-        most = float(half[point].max()) if point.any() else 0.0
-        spread_lo, spread_hi = _spread_table(lo, hi, (reach + most) / grid.s)
-        floor_lo[point] = spread_lo[ci[point], cj[point]]
-        floor_hi[point] = spread_hi[ci[point], cj[point]]
+    most = float(np.hypot(parts.hx, parts.hy).max()) if len(parts.x) else 0.0
+    spread_lo, spread_hi = _spread_table(lo, hi, (reach + most) / grid.s)
+    floor_lo, floor_hi = spread_lo[ci, cj], spread_hi[ci, cj]
     top = floor_hi + avatar.step_height + avatar.clearance
     lo, hi = parts.lo, parts.hi
     raising = parts.floors(avatar) & (lo > floor_lo + 1e-3) & \
