@@ -251,6 +251,12 @@ def reachable(cells, start, avatar=None, spacing=SPACING, progress=None):
     origin = (start[0] + OFFSET[0] * spacing, start[1] + OFFSET[1] * spacing)
     grid = _Grid(origin, spacing)
     samples = _floor_samples(cells, avatar, grid)
+    if not len(samples):                # no floor this avatar may stand on: nothing to reach
+        samples.base = samples.margin = samples.z.copy()
+        none = np.zeros(0, dtype=np.int64)
+        report(1.0)
+        return Reach(cells, avatar, start, spacing, origin, samples, np.zeros(0, dtype=bool),
+                     (none, none))
     report(0.2)
     parts = _parts(cells, grid, samples)
     report(0.4)

@@ -139,6 +139,20 @@ def test_a_start_off_the_model_reaches_nothing():
     assert reach.area == 0 and not reach.contains(0, 0, 0)
 
 
+@pytest.mark.parametrize("avatar", [ADULT, WHEELCHAIR])
+def test_a_scene_with_no_floor_reaches_nothing_and_says_so(avatar, tmp_path):
+    walls = SceneBuilder().wall(0, 0, 5, 0, 0, 2).wall(0, 0, 0, 5, 0, 2)
+    cells = navcell.build(walls.mesh())
+    reach = navcell.reachable(cells, (1, 1, 0), avatar)
+    assert reach.area == 0 and reach.faces == [] and reach.regions == []
+    assert not reach.contains(1, 1, 0)
+    report = navcell.check(cells, (1, 1, 0), avatar)
+    assert report.lines()[-1] == "no findings" and not report.findings()
+    path = tmp_path / "walls.navcell.npz"
+    navcell.save(cells, path)
+    assert main(["check", str(path), "--from", "1,1,0", "-o", str(tmp_path / "out")]) == 0
+
+
 def test_check_command_prints_and_writes_json_and_maps(tmp_path):
     b = ground().box(3, 2, 4, 6, 2.6, 2.8, bottom=True)         # a bridge with no way up
     b.box(-2, -2, 12, 12, 5, 5.2, bottom=True)                   # under a roof
