@@ -244,3 +244,59 @@ def test_the_fast_path_gives_the_full_paths_frames_on_real_meshes(path):
         if same_frame(fast, full, target, f"frame {frame}").event == "blocked":
             heading += rng.uniform(1.5, 4.5)
     assert sum(took) > 0.35 * len(took), (sum(took), len(took))
+
+
+def triangulated_box(b, x0, y0, x1, y1, z0, z1):
+    """A box of two triangles a side (as exports give them): each side a facet of two
+    faces, which rule 6 holds the body by one at a time."""
+    c = [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
+    b.face(*[(x, y, z1) for x, y in c][:3]).face(*[(x, y, z1) for x, y in (c[0], c[2], c[3])])
+    for (ax, ay), (bx, by) in zip(c, c[1:] + c[:1]):
+        b.face((ax, ay, z0), (bx, by, z0), (bx, by, z1)).face((ax, ay, z0), (bx, by, z1),
+                                                              (ax, ay, z1))
+    return b
+
+
+class _Forgetful(dict):
+    """A walker's kept distances that keep nothing."""
+
+    def get(self, key, default=None):
+        return default
+
+    def __setitem__(self, key, value):
+        pass
+
+
+def test_a_body_held_in_a_slot_walks_the_same_with_its_distances_kept():
+    """A body fallen into a 12 cm slot between two slabs has both slabs' sides and tops
+    within its radius (rule 6 holds it by each face): pushing against them, it looks at
+    the same points frame after frame, and the distances it keeps give the frames that
+    working them out again gives."""
+    b = SceneBuilder()
+    triangulated_box(b, -4, 0, 8, 4, -0.3, 0.0)
+    triangulated_box(b, -4, 4.12, 8, 8, -0.3, 0.0)
+    triangulated_box(b, -4, 4.0, 8, 4.12, -1.0, -0.9)           # the slot's bottom
+    cells = navcell.build(b.mesh(), navcell.Avatar())
+    kept, again = navcell.Walker(cells), navcell.Walker(cells)
+    again._distances = _Forgetful()
+    hits = []
+
+    class Counting(dict):
+        def get(self, key, default=None):
+            found = super().get(key, default)
+            hits.append(found is not None)
+            return found
+
+    kept._distances = Counting()
+    for walker in (kept, again):
+        assert walker.place(2.0, 4.06).z == pytest.approx(-0.9)
+    rng = np.random.default_rng(7)
+    heading, blocked = rng.uniform(0, 6.3), 0
+    for frame in range(300):
+        x, y, _ = kept.position
+        target = (x + 1.4 / 60 * math.cos(heading), y + 1.4 / 60 * math.sin(heading))
+        if same_frame(kept, again, target, f"frame {frame}").event == "blocked":
+            blocked += 1
+            heading = rng.uniform(0, 6.3)
+    assert blocked > 100 and sum(hits) > 100, (blocked, sum(hits), len(hits))
+    assert kept.position[2] == pytest.approx(-0.9)
