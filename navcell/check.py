@@ -98,7 +98,8 @@ class Region:
 
 class PointTable:
     """Where the rows of each grid point are, for rows sorted by point: a dense table
-    over their box."""
+    over their box. ``runs``: the first row of each point's run of rows, and
+    ``run_cells`` its point's place in the table, flat."""
 
     def __init__(self, i, j, key=None):
         key = _point_key(i, j) if key is None else key
@@ -110,11 +111,10 @@ class PointTable:
             self.shape = (0, 0)
         self._first = np.zeros(self.shape, dtype=np.int64)
         self._count = np.zeros(self.shape, dtype=np.int64)
-        if len(i):
-            fresh = _run_starts(key)
-            at = (i[fresh] - self.i0) * self.shape[1] + (j[fresh] - self.j0)
-            self._first.ravel()[at] = fresh
-            self._count.ravel()[at] = np.diff(np.append(fresh, len(i)))
+        self.runs = _run_starts(key)
+        self.run_cells = (i[self.runs] - self.i0) * self.shape[1] + (j[self.runs] - self.j0)
+        self._first.ravel()[self.run_cells] = self.runs
+        self._count.ravel()[self.run_cells] = np.diff(np.append(self.runs, len(i)))
 
     def at(self, i, j):
         """(first, count) of the rows at each grid point (i, j)."""
@@ -726,11 +726,9 @@ class _Slices:
         bins = np.searchsorted(self.edges, z, side="right")
         self.at_point = np.zeros(table.shape, dtype=np.uint64)
         if len(z):
-            # ``rows`` go by point: each point's bits are those of its run
-            first = _run_starts(samples.key[rows])
-            a, b = table.own(samples.i[rows[first]], samples.j[rows[first]])
-            self.at_point[a, b] = np.bitwise_or.reduceat(
-                np.left_shift(np.uint64(1), bins.astype(np.uint64)), first)
+            # each point's bits are those of its run of rows
+            self.at_point.ravel()[table.run_cells] = np.bitwise_or.reduceat(
+                np.left_shift(np.uint64(1), bins.astype(np.uint64)), table.runs)
 
     def of_parts(self, parts, chosen, band):
         """Per ``chosen`` part, the slices of the heights z with lo < z + band[1] and
