@@ -58,6 +58,7 @@ OFFSET = (0.381966, 0.618034)   # of the spacing: where the grid sits off the st
 HALF_DIAGONAL = math.sqrt(0.5)  # of the spacing: half the longest link between samples
 LONGEST_LINK = 2 * math.sqrt(2)  # of the spacing: a diagonal link with both ends nudged
 LEVEL_NZ = 1 - 1e-9      # |n_z| of a level facet
+RISE = 1e-6              # scene units: a step up between pieces higher than this is a rise
 LONGEST_PART = 4         # spacings: a level outline's parts, a wall's of one height
 HEIGHT_BINS = 64         # slices of the samples' heights a part's band is looked for in
 SLICE_SAMPLE = 100_000   # samples whose heights set the slices' edges
@@ -134,9 +135,10 @@ class PointTable:
         """Per point of the table: has it rows?"""
         return self._count > 0
 
-    def sole(self):
-        """Per point of the table: its first row, and whether that is its only one."""
-        return self._first, self._count == 1
+    def top(self):
+        """Per point of the table: its last row (the highest sample), and whether it has
+        rows."""
+        return self._first + self._count - 1, self._count > 0
 
     def own(self, i, j):
         """(a, b) in the table of grid points of its own rows (inside it)."""
@@ -268,10 +270,14 @@ def reachable(cells, start, avatar=None, spacing=SPACING, progress=None):
     report(0.8)
     reached = _spread(len(samples), src, dst, slot, first, patches)
     rise = samples.z[dst] - samples.z[src]
-    taken = reached[src] & (rise > 1e-6) & (samples.piece[dst] != samples.piece[src])
+    taken = reached[src] & (rise > RISE) & (samples.piece[dst] != samples.piece[src])
+    in_patch = reached[patches.rises[0]]
+    low = np.concatenate([src[taken], patches.rises[0][in_patch]])
+    high = np.concatenate([dst[taken], patches.rises[1][in_patch]])
+    order = np.lexsort((high, low))
     report(1.0)
     return Reach(cells, avatar, start, spacing, origin, samples, reached,
-                 (src[taken], dst[taken]))
+                 (low[order], high[order]))
 
 
 def _start_point(start):
@@ -903,47 +909,68 @@ def _links(samples, parts, pairs, grid, avatar, start, interior):
 
 
 class _OpenFloor:
-    """Patches of open floor: samples alone at their grid point, standable and not near
-    being stopped (not narrow). Between two of them of one piece at neighbouring points
-    ``_links`` goes both ways (the one floor there is of the same piece and may be stood
-    on; the way is looked at only from a narrow end), so a patch joined so is reached as
-    a whole, and a sample whose eight neighbours are all of its patch (``interior``)
-    needs no links of its own: on open ground, most. ``patch`` per sample (-1: none)."""
+    """Patches of open floor: samples highest at their grid point (the floor a body
+    stepping there takes when it may take that one, whatever is under it: the underside
+    of a slab, a storey below), standable and not near being stopped (not narrow).
+    Between two of them at neighbouring points, of one piece or within a step of each
+    other, ``_links`` goes both ways (the one floor there is taken and may be stood on;
+    the way is looked at only from a narrow end), so a patch joined so is reached as a
+    whole, and a sample whose eight neighbours are all of its patch (``interior``) needs
+    no links of its own: on open ground and terrain, most. ``patch`` per sample (-1:
+    none); ``rises`` (lower, higher) of the steps up between pieces that only an
+    interior sample's links would take."""
 
     def __init__(self, samples, avatar, grid):
         self.patch = np.full(len(samples), -1, dtype=np.int64)
         self.interior = np.zeros(len(samples), dtype=bool)
         self.count = 0
         self._order, self._start = np.zeros(0, dtype=np.int64), np.zeros(1, dtype=np.int64)
+        self.rises = (self._order, self._order)
         if len(samples):
             self._find(samples, avatar, grid)
 
     def _find(self, samples, avatar, grid):
         table = samples.table
-        first, alone = table.sole()
+        top, occupied = table.top()
         fit = samples.standable & (samples.margin >= LONGEST_LINK * grid.s / 2)
-        open_ = alone & fit[first]
-        piece = np.where(open_, samples.piece[first], -1)
-        z = samples.z[first]
+        open_ = occupied & fit[top]
+        piece = np.where(open_, samples.piece[top], -1)
+        z = samples.z[top]
         joins = np.zeros(table.shape, dtype=np.int8)
-        joined = {}
+        joined, between = {}, []
         for da, db in ((0, 1), (1, -1), (1, 0), (1, 1)):
             here, there = _shifted(table.shape, da, db)
-            same = (piece[here] >= 0) & (piece[here] == piece[there])
+            # as _next_floor takes a neighbour's floor: of the same piece, or a step up at
+            # most (here both ways)
+            within = (z[there] <= z[here] + avatar.step_height) & \
+                (z[here] <= z[there] + avatar.step_height)
+            same = (piece[here] >= 0) & (piece[there] >= 0) & \
+                ((piece[here] == piece[there]) | within)
             if avatar.max_drop is not None:
                 same &= np.abs(z[here] - z[there]) <= avatar.max_drop
             joins[here] += same
             joins[there] += same
             joined[da, db] = same
+            other = same & (piece[here] != piece[there])
+            between.append((top[here][other], top[there][other]))
         run = self._runs(open_, joined)
         patch = np.full(table.shape, -1, dtype=np.int64)
         patch[open_] = run
-        self.patch[first[open_]] = patch[open_]
-        self.interior[first[open_ & (joins == len(NEIGHBOURS))]] = True
+        self.patch[top[open_]] = patch[open_]
+        self.interior[top[open_ & (joins == len(NEIGHBOURS))]] = True
+        self.rises = self._rises(samples.z, between)
         self.count = int(patch.max()) + 1
         members = np.flatnonzero(self.patch >= 0)
         self._order = members[np.argsort(self.patch[members], kind="stable")]
         self._start = np.searchsorted(self.patch[self._order], np.arange(self.count + 1))
+
+    def _rises(self, z, between):
+        """(lower, higher) of the joined samples of two pieces ``between`` that differ in
+        height, where the lower is interior (a sample with links takes its rises by them)."""
+        a, b = (np.concatenate(ends) for ends in zip(*between))
+        low, high = np.where(z[a] < z[b], a, b), np.where(z[a] < z[b], b, a)
+        taken = (z[high] - z[low] > RISE) & self.interior[low]
+        return low[taken], high[taken]
 
     @staticmethod
     def _runs(open_, joined):

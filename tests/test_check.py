@@ -264,21 +264,43 @@ class _NoPatches(check_module._OpenFloor):
         pass
 
 
+class _KeptPatches(check_module._OpenFloor):
+    made = []
+
+    def _find(self, samples, avatar, grid):
+        super()._find(samples, avatar, grid)
+        self.made.append((self, samples))
+
+
 @pytest.mark.parametrize("avatar", [ADULT, WHEELCHAIR, navcell.Avatar.preset("paper"),
                                     navcell.Avatar(max_drop=0.1)],
                          ids=["adult", "wheelchair", "paper", "max_drop"])
 def test_open_floor_reached_as_patches_is_what_the_links_reach(avatar, monkeypatch):
     # a patch of open floor stands for its interior samples' links: the same floor is
-    # reached without it, on a floor with stairs, a ramp, a box and a wall, and on a
-    # courtyard with a door and galleries
+    # reached without it, on a floor with stairs of separate treads, a ramp, a box, a wall
+    # and a slab over it on posts (floor under floor), and on a courtyard with a door and
+    # galleries
     b = ground(size=22).stairs(15, 2, 1.2, 8, 0.17, 0.3).ramp(0, 15, 6, 16.2, 0, 0.6)
     b.box(5, 5, 6, 6, 0, 1).wall(10, 0, 10, 8, 0, 3)
-    for mesh in (b.mesh(), courtyard()):
+    b.box(0, 8, 8, 14, 2.6, 2.8, bottom=True)
+    for x, y in ((0, 8), (7.8, 8), (0, 13.8), (7.8, 13.8)):
+        b.box(x, y, x + 0.2, y + 0.2, 0, 2.6)
+    for mesh, stairs in ((b.mesh(), True), (courtyard(), False)):
         scene, start = navcell.build(mesh, ADULT), (12, -1, 0)
-        patched = navcell.reachable(scene, start, avatar)
+        _KeptPatches.made.clear()
+        with monkeypatch.context() as m:
+            m.setattr(check_module, "_OpenFloor", _KeptPatches)
+            patched = navcell.reachable(scene, start, avatar)
         assert patched.reached_mask.sum() > 1000
         with monkeypatch.context() as m:
             m.setattr(check_module, "_OpenFloor", _NoPatches)
             linked = navcell.reachable(scene, start, avatar)
         assert np.array_equal(patched.reached_mask, linked.reached_mask)
         assert [r.tolist() for r in patched.rises] == [r.tolist() for r in linked.rises]
+        # patches over floor under floor, and across pieces a step apart, were used
+        (patches, samples), = _KeptPatches.made
+        interior = np.flatnonzero(patches.interior)
+        _, count = samples.at(samples.i[interior], samples.j[interior])
+        assert (count > 1).any()
+        if stairs and avatar.step_height > 0.17:      # the treads are steps up for it
+            assert len(patches.rises[0]) and patched.reached_mask[patches.rises[0]].any()
