@@ -67,6 +67,7 @@ PAIR_BATCH = 2_000_000   # (part, grid point) candidates looked at in one go
 ROUNDING = 1e-6          # of a height, when slicing heights
 TOUCH = 1e-9             # nearer than its stopping distance plus this, a part stops the body
 NEIGHBOURS = ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1))
+FORWARD = ((0, 1), (1, -1), (1, 0), (1, 1))   # half of them: each neighbouring pair once
 
 
 class Cancelled(Exception):
@@ -938,7 +939,7 @@ class _OpenFloor:
         z = samples.z[top]
         joins = np.zeros(table.shape, dtype=np.int8)
         joined, between = {}, []
-        for da, db in ((0, 1), (1, -1), (1, 0), (1, 1)):
+        for da, db in FORWARD:
             here, there = _shifted(table.shape, da, db)
             # as _next_floor takes a neighbour's floor: of the same piece, or a step up at
             # most (here both ways)
@@ -983,7 +984,7 @@ class _OpenFloor:
         starts = open_ & ~along
         run = np.cumsum(starts.ravel()).reshape(shape) - 1
         a, b = [], []
-        for da, db in ((1, -1), (1, 0), (1, 1)):
+        for da, db in FORWARD[1:]:            # across the rows
             here, there = _shifted(shape, da, db)
             same = joined[da, db]
             ra, rb = run[here][same], run[there][same]
@@ -1231,7 +1232,9 @@ def _reached_on_foot(reach, progress):
 def _near_reached(reach, rows, steps):
     """Of the samples ``rows``: those within ``steps`` grid points of a reached sample at
     about their height."""
-    s = reach.floor
+    s, step = reach.floor, reach.avatar.step_height
+    if not reach.reached_mask.any():
+        return rows[:0]
     # first by grid points alone: those within the steps of a reached sample's point
     table = s.table
     reached = np.zeros(table.shape, dtype=bool)
@@ -1239,16 +1242,46 @@ def _near_reached(reach, rows, steps):
     around = _disk_spread(reached, steps, np.logical_or)
     rows = rows[around[table.own(s.i[rows], s.j[rows])]]
     near = reach.reached_mask[rows]
+    # then by the lowest and highest reached floor in the square around: one of them near
+    # the height, or both on one side of it and beyond a step, decides (most rows)
+    low, high = _reached_heights(reach, steps)
+    z, cell = s.z[rows], table.own(s.i[rows], s.j[rows])
+    near |= (np.abs(z - low[cell]) <= step) | (np.abs(z - high[cell]) <= step)
+    undecided = ~near & (low[cell] < z) & (high[cell] > z)
     for di in range(-steps, steps + 1):
         for dj in range(-steps, steps + 1):
-            left = np.flatnonzero(~near)        # those not found near yet
+            left = np.flatnonzero(undecided & ~near)        # those not found near yet
             first, count = s.at(s.i[rows[left]] + di, s.j[rows[left]] + dj)
             cand = np.repeat(first, count) + ranks(count)
             owner = np.repeat(left, count)
-            ok = reach.reached_mask[cand] & \
-                (np.abs(s.z[cand] - s.z[rows[owner]]) <= reach.avatar.step_height)
+            ok = reach.reached_mask[cand] & (np.abs(s.z[cand] - s.z[rows[owner]]) <= step)
             near[owner[ok]] = True
     return rows[near]
+
+
+def _reached_heights(reach, steps):
+    """Per point of the floor's table: the lowest and the highest reached sample within
+    ``steps`` grid steps along each axis (inf and -inf where none is)."""
+    s, table = reach.floor, reach.floor.table
+    rows = np.flatnonzero(reach.reached_mask)
+    starts = _run_starts(s.key[rows])
+    ends = np.append(starts[1:], len(rows)) - 1
+    cell = table.own(s.i[rows[starts]], s.j[rows[starts]])
+    low, high = np.full(table.shape, np.inf), np.full(table.shape, -np.inf)
+    low[cell], high[cell] = s.z[rows[starts]], s.z[rows[ends]]
+    return _square_spread(low, steps, np.minimum), _square_spread(high, steps, np.maximum)
+
+
+def _square_spread(table, steps, op):
+    """``op`` (np.minimum or np.maximum) of ``table`` over the points within ``steps``
+    along each axis."""
+    out = table.copy()
+    for view in (out, out.T):                 # along one axis, then the other
+        source = view.copy()
+        for k in range(1, steps + 1):
+            op(view[k:], source[:-k], out=view[k:])
+            op(view[:-k], source[k:], out=view[:-k])
+    return out
 
 
 def _steep_ramps(reach):
@@ -1298,8 +1331,7 @@ def regions_of(reach, rows, values=None, fold=None):
     member = np.full(len(s), -1, dtype=np.int64)
     member[rows] = np.arange(len(rows))
     a, b = [], []
-    for di, dj in NEIGHBOURS:
-        first, count = s.at(s.i[rows] + di, s.j[rows] + dj)
+    for first, count in s.table.beside(s.i[rows], s.j[rows], FORWARD):
         cand = np.repeat(first, count) + ranks(count)
         owner = np.repeat(np.arange(len(rows)), count)
         ok = (member[cand] >= 0) & (np.abs(s.z[cand] - s.z[rows[owner]]) <= step)
