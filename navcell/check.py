@@ -160,11 +160,12 @@ class Samples:
     ``standable``."""
 
     def __init__(self, i, j, facet, piece, z, grid):
-        order = np.lexsort((z, j, i))
+        key = _point_key(i, j)                  # in the order of (i, j)
+        order = np.lexsort((z, key))
         self.i, self.j, self.z = i[order], j[order], z[order]
         self.facet, self.piece = facet[order], piece[order]
         self.x, self.y = grid.x(self.i), grid.y(self.j)
-        self.key = _point_key(self.i, self.j)
+        self.key = key[order]
         self.free = np.full(len(self.z), np.inf)
         self.standable = np.ones(len(self.z), dtype=bool)
         self.table = PointTable(self.i, self.j, self.key)
@@ -350,15 +351,14 @@ def _raster(cells, facets, grid):
     t = (y - ay[seg]) / (by[seg] - ay[seg])
     x = ax[seg] + t * (bx[seg] - ax[seg])
     facet = owner[seg]
-    order = np.lexsort((x, j, facet))
-    x, j, facet = x[order], j[order], facet[order]
+    row = _point_key(facet, j)                  # in the order of (facet, j)
+    order = np.lexsort((x, row))
+    x, j, facet, row = x[order], j[order], facet[order], row[order]
     # pair the crossings of each (facet, row): inside between the 1st and 2nd, 3rd and 4th
-    group = np.concatenate([[True], (facet[1:] != facet[:-1]) | (j[1:] != j[:-1])]) \
-        if len(x) else np.zeros(0, bool)
-    rank = ranks(np.diff(np.append(np.flatnonzero(group), len(x))))
+    rank = ranks(np.diff(np.append(_run_starts(row), len(x))))
     opens = np.flatnonzero(rank % 2 == 0)
     opens = opens[(opens + 1 < len(x))]
-    opens = opens[(facet[opens + 1] == facet[opens]) & (j[opens + 1] == j[opens])]
+    opens = opens[row[opens + 1] == row[opens]]
     i0 = np.ceil((x[opens] - grid.x0) / grid.s).astype(np.int64)
     i1 = np.ceil((x[opens + 1] - grid.x0) / grid.s).astype(np.int64)
     width = np.maximum(i1 - i0, 0)
