@@ -19,10 +19,11 @@ build's time:
   nearer the body on the way than it may (checked exactly, segment to segment, where an
   end is less than half the way from being stopped). The reachable floor is every sample
   led to from the start's (a start held inside its radius may walk away: rule 6).
-- Open floor, a sample alone at its grid point that the body may stand on and is not
-  near being stopped, is joined into patches: two such samples of one piece at
-  neighbouring points lead to each other, so a patch is reached as a whole and its
-  interior needs no links (most of open ground: a test checks it reaches the same).
+- Open floor, a sample highest at its grid point that the body may stand on and is not
+  near being stopped, is joined into patches: two such samples at neighbouring points,
+  of one piece or a step apart at most, lead to each other, so a patch is reached as a
+  whole and its interior needs no links (most of open ground, and of a storey's floor
+  under nothing but its slab's underside: a test checks it reaches the same).
 
 So the check keeps the radius from walls and railings, lets the body's centre go up to a
 ledge and over it by a fall (RULES.md: it drops when its foot has passed the edge), where
