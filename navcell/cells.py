@@ -190,29 +190,29 @@ class CellsBase:
             faces = self._facet_faces[f] = self._face_boxes(f)
         # a grid unit wider: a walkable face's view is of its corners snapped to the grid
         x0, y0, x1, y1 = x0 - 1.0, y0 - 1.0, x1 + 1.0, y1 + 1.0
-        if isinstance(faces, tuple):
+        if isinstance(faces, np.ndarray):
+            meet = (faces[:, 1] <= x1) & (faces[:, 3] >= x0) & (faces[:, 2] <= y1) & \
+                (faces[:, 4] >= y0)
+            near = faces[meet, 0].astype(np.int64).tolist()
+        else:
             near = [face for face, lx, ly, hx, hy in faces
                     if lx <= x1 and hx >= x0 and ly <= y1 and hy >= y0]
-        else:
-            ids, lo, hi = faces
-            near = ids[(lo[:, 0] <= x1) & (hi[:, 0] >= x0) & (lo[:, 1] <= y1) &
-                       (hi[:, 1] >= y0)].tolist()
         return tuple((face, self.face_view(f, face)) for face in near)
 
     def _face_boxes(self, f):
         """The scene faces of facet f with their boxes in grid units, for face_views: a
         tuple of (face, x0, y0, x1, y1) for FEW_FACES or fewer (looked through in plain
-        Python), else (faces, lows, highs) arrays."""
+        Python), else an array of those rows."""
         pieces = self.pieces
         faces = pieces.face[pieces.face_start[f]:pieces.face_start[f + 1]]
         if len(faces) < 2 or self._fanned()[faces].any():
             return ()
         lo = np.column_stack(self.grid.to_grid(*self.scene.face_lo[faces].T))
         hi = np.column_stack(self.grid.to_grid(*self.scene.face_hi[faces].T))
+        rows = np.column_stack([faces, lo, hi])
         if len(faces) > FEW_FACES:
-            return faces, lo, hi
-        return tuple((face, *box) for face, box in zip(faces.tolist(),
-                                                        np.hstack([lo, hi]).tolist()))
+            return rows
+        return tuple((int(face), *box) for face, *box in rows.tolist())
 
     def face_view(self, f, face):
         """The view of scene face ``face`` of facet f (see face_views)."""

@@ -300,3 +300,30 @@ def test_a_body_held_in_a_slot_walks_the_same_with_its_distances_kept():
             heading = rng.uniform(0, 6.3)
     assert blocked > 100 and sum(hits) > 100, (blocked, sum(hits), len(hits))
     assert kept.position[2] == pytest.approx(-0.9)
+
+
+def test_a_body_held_under_a_ceiling_of_many_triangles_walks_by_the_rules():
+    """A sloped ceiling triangulated on a half-metre grid is one facet of more faces than
+    are looked through one by one (cells.FEW_FACES): a body with it over its head is held
+    by it face by face (rule 6) and walks where the reference does."""
+    slope = math.tan(math.radians(48))
+    b = SceneBuilder().floor(0, 0, 3, 3).new_object()
+    for i in range(4):
+        for j in range(4):
+            c = [(i * 0.5, j * 0.5), ((i + 1) * 0.5, j * 0.5), ((i + 1) * 0.5, (j + 1) * 0.5),
+                 (i * 0.5, (j + 1) * 0.5)]
+            ring = [(x, y, 1.0 + y * slope) for x, y in reversed(c)]
+            b.face(*ring[:3]).face(ring[0], ring[2], ring[3])
+    mesh, avatar = b.mesh(), navcell.Avatar()
+    cells = navcell.build(mesh, avatar)
+    assert np.diff(cells.pieces.face_start).max() > navcell.cells.FEW_FACES
+    ref, walker = Reference(mesh.vertices, mesh.polygons, avatar), navcell.Walker(cells)
+    rng = np.random.default_rng(11)
+    for _ in range(12):
+        x, y = rng.uniform(0.3, 1.7), rng.uniform(0.2, 0.5)    # the ceiling 1.2-1.6 m up
+        z, face = ref.place(x, y)
+        walker.place(x, y)
+        angle = rng.uniform(0, 2 * math.pi)
+        tx, ty = x + 0.3 * math.cos(angle), y + 0.3 * math.sin(angle)
+        got, want = walker.move(tx, ty, slide=False), ref.move((x, y, z, face), (tx, ty))
+        assert math.hypot(got.x - want.x, got.y - want.y) < 0.03 and got.event == want.event
