@@ -296,11 +296,16 @@ def _flat_band_distance(f, qx, qy, r, scale, base, base_r, knee, top, segments, 
     low, r_w = base_r + knee, r / scale
     head = base_r + top - r_w          # the head's top at distance d: head + sqrt(r^2 - d^2)
     eps = BAND_NUDGE * scale
+    reach = r + 2 * eps
+    if low < f.zmin and f.zmax < head:
+        # wholly in the band (its heights are clamped to zmin .. zmax), under the head even
+        # at the radius (a rail's side): its nearest point is the part's nearest
+        d = 0.0 if inside else shapes.distance_to(segments, qx, qy)
+        return d if d <= reach else INF
     if inside:
         h = f.height(qx, qy)
         if base + knee < h < base + top or low < h < head + r_w:
             return 0.0
-    reach = r + 2 * eps
     clips = [(s, c) for s, c in ((s, _clip_to_disk(*s, qx, qy, reach * reach))
                                  for s in segments) if c is not None]
 
