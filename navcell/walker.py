@@ -534,6 +534,11 @@ class Walker:
         held = self._point_held(px, py)
         self._held_faces = {f: view for f in held for view in [self._face_over(f, px, py)]
                             if view is not None}
+        try:
+            self._floor_at_start(px, py, dx, dy, held, run)
+        except _Stop as stop:
+            self._eye = self._eye_here()
+            return stop
         # the loose facets over the point (their outlines are crossed in _scan_point), the
         # walls looked at so far (each once, though found from two cells at an edge), and
         # the cell edge just crossed, where the point lands on what lies past it
@@ -575,6 +580,17 @@ class Walker:
             run.crossed += 1
             t_before, t = t, t_exit
         raise RuntimeError("move crossed too many cells")
+
+    def _floor_at_start(self, px, py, dx, dy, held, run):
+        """Rule 1 as the point sets off: placed on a floor with another within a step over
+        it (a box's top inside a box set on it), it steps up onto the highest at once."""
+        if self._floor is None:
+            return
+        over = self._facets_over(px, py)
+        z = self._z
+        if any(z + EPS_H < f.height(px, py) <= z + self._step for f in over
+               if self._is_floor(f)):
+            self._change_floor(over, [], px, py, 0.0, dx, dy, held, run)
 
     def _point_held(self, gx, gy):
         """Rule 6: the facets already in the point's band where it stands."""

@@ -257,3 +257,21 @@ def test_stopped_at_a_railing_the_body_stands_short_of_it_not_crouched():
     assert (got.event, got.blocked_by) == (want.event, want.blocked_by) == ("blocked", 2)
     assert got.eye == want.eye == 1.6
     assert 1.0 - 0.25 - 1e-5 < got.y < 1.0 - 0.25
+
+
+@pytest.mark.parametrize("placed", [0.0, 0.16])
+def test_a_point_placed_in_a_box_set_on_a_box_steps_up_onto_the_highest_at_once(placed):
+    # steps as overlapping boxes (each from its nosing back to the wall): placed on a top
+    # inside the boxes above it, rule 1 at the move's first point takes the top within a
+    # step, and from it the next (the paper avatar's point; the body's foot did already)
+    b = SceneBuilder().floor(-1, -1, 5, 5)
+    for k in range(3):
+        b.new_object().box(0, k * 1.0, 4, 4, 0, 0.16 * (k + 1))
+    mesh, avatar = b.mesh(), navcell.Avatar.preset("paper")
+    walker = navcell.Walker(navcell.build(mesh, avatar))
+    ref = Reference(mesh.vertices, mesh.polygons, avatar)
+    walker.place(1.0, 3.0, placed)
+    got = walker.move(3.0, 3.2, slide=False)
+    z, face = ref.place(1.0, 3.0, placed)
+    want = ref.move((1.0, 3.0, z, face), (3.0, 3.2))
+    assert (got.event, got.z) == (want.event, pytest.approx(want.z)) == ("stepped", 0.48)
