@@ -42,10 +42,15 @@ REFINE = 3e-3
 REFINE_RISE = 5e-4
 REFINE_LEAST = 1e-3
 BACKOFF = 1e-6        # world units: a stopped body stands this far short of the stop
+GRAZE = 1e-3          # a move grazing what stops it backs off as if it came at this slant
 # world units: what holds a body must come this much nearer to stop it (rule 6); its part
 # in the band is found to a tenth of this (rules.BAND_NUDGE)
 NEARER = 1e-6
 PROBE = 4e-3          # world units: how far into a look's way rule 6 looks again
+# a jump of b_r is narrowed down this many times finer than a stop: what stops the body
+# on one side of it may do so only for a millimetre before it (the foot leaving a plank
+# a millimetre after a rail comes within the radius)
+JUMP_REFINE = 8
 SAMPLE = 0.25         # radii between the samples of a body's move
 SAFE_REACH = 2.0      # radii: the most a safe disk may span
 CLEAR_REACH = 0.5     # world units: the most the point's clear disk may span
@@ -534,11 +539,6 @@ class Walker:
         held = self._point_held(px, py)
         self._held_faces = {f: view for f in held for view in [self._face_over(f, px, py)]
                             if view is not None}
-        try:
-            self._floor_at_start(px, py, dx, dy, held, run)
-        except _Stop as stop:
-            self._eye = self._eye_here()
-            return stop
         # the loose facets over the point (their outlines are crossed in _scan_point), the
         # walls looked at so far (each once, though found from two cells at an edge), and
         # the cell edge just crossed, where the point lands on what lies past it
@@ -555,7 +555,8 @@ class Walker:
                 t_exit = t + (1.0 - t) * t_exit
             t_end = 1.0 if line < 0 else t_exit
             try:
-                loose, ahead = self._scan_point(px, py, dx, dy, t, t_end, line >= 0, held,
+                loose, ahead = self._scan_point(px, py, dx, dy, t, t_end,
+                                                rec.lines[line] if line >= 0 else None, held,
                                                 loose, tested, entry, run)
                 entry = None
                 if line < 0:
@@ -581,17 +582,6 @@ class Walker:
             t_before, t = t, t_exit
         raise RuntimeError("move crossed too many cells")
 
-    def _floor_at_start(self, px, py, dx, dy, held, run):
-        """Rule 1 as the point sets off: placed on a floor with another within a step over
-        it (a box's top inside a box set on it), it steps up onto the highest at once."""
-        if self._floor is None:
-            return
-        over = self._facets_over(px, py)
-        z = self._z
-        if any(z + EPS_H < f.height(px, py) <= z + self._step for f in over
-               if self._is_floor(f)):
-            self._change_floor(over, [], px, py, 0.0, dx, dy, held, run)
-
     def _point_held(self, gx, gy):
         """Rule 6: the facets already in the point's band where it stands."""
         if self._floor is None:
@@ -607,18 +597,22 @@ class Walker:
         return min((h - z for h in (f.height(gx, gy) for f in self._facets_over(gx, gy))
                     if h > low), default=math.inf)
 
-    def _scan_point(self, px, py, dx, dy, ta, tb, exits, held, loose, tested, entry, run):
+    def _scan_point(self, px, py, dx, dy, ta, tb, exit_line, held, loose, tested, entry,
+                    run):
         """Rules 1, 3 and 7 continuously for t in [ta, tb] inside the current cell, coming
         over the ``loose`` facets, and across the cell edge ``entry`` (_cross_point) at ta;
         the walls (vertical facets) crossed are tested where they are (_walls_at), each
         once (``tested`` holds their indices). Returns the loose facets over the point at
-        tb, and the walls to test at the edge it ``exits`` by there."""
+        tb, and the walls to test at the edge it exits by there (on ``exit_line``, or
+        None where the move ends in the cell)."""
         unit = 1.0 / math.hypot(dx, dy) if dx or dy else math.inf     # a move on the spot
+        exits = exit_line is not None
         spans, walls = self._spans(px, py, dx, dy, ta, tb, unit, tested)
-        # a span shorter than a grid unit lies on a facet's outline, where the facet taken
-        # for it need not be over it (nor its plane right there): its ends are looked at by
-        # the spans either side (by the last, where all are that short)
-        spans = [span for span in spans if span[1] - span[0] >= unit] or spans[-1:]
+        entry_line = None
+        if entry is not None:               # the edge's line, through the point at ta
+            a, b = entry[1], entry[2]
+            entry_line = (a, b, -(a * (px + ta * dx) + b * (py + ta * dy)))
+        spans = _off_outlines(spans, px, py, dx, dy, unit, entry_line, exit_line)
         at, ahead = self._walls_at(spans, walls, loose, entry, tb, exits, dx, dy, unit)
         tested.update(f.index for _, f in walls)
         for i, (t0, t1, over) in enumerate(spans):
@@ -653,7 +647,12 @@ class Walker:
                     break
                 t, facet, nx, ny, why = event
                 if why is None:
-                    self._floor = facet          # a face rising through the floor takes over
+                    # a face rising through the floor takes over, or one above it where
+                    # the span begins (rule 1: a step up onto it)
+                    qx, qy = px + t * dx, py + t * dy
+                    below = self._floor.height(qx, qy) if self._floor is not None else self._z
+                    self._floor = facet
+                    self._note_change(below, facet.height(qx, qy), run)
                     t0 = t
                     continue
                 raise _Stop(t, facet, nx, ny, why)
@@ -780,7 +779,7 @@ class Walker:
                                    limit) is not None:
                 run.flags.add("crouched")
             if self._is_floor(f):
-                t = _first_above(h0, hd, f.zmin, f.zmax, f0, fd, ta, limit)
+                t = _first_above(h0, hd, f.zmin, f.zmax, f0, fd, ta, limit, self._step)
                 if t is not None and (best is None or t < best[0]):
                     best = (t, f, None, None, None)
         return best
@@ -958,20 +957,29 @@ class Walker:
             if sample.stop is not None and t_gap is None:
                 # across a jump of b_r on the way, the band may have met something else
                 # first, for less than the looks' spacing
-                t_stop, look = self._jumped(leg, held, since, base_r, sample) or (t, sample)
+                found, released = self._jumped(leg, held, since, base_r, sample)
+                t_stop, look = found or (t, sample)
                 return self._pin(px, py, dx, dy, t_prev, t_stop, mark, z, floor, held,
                                  None if look is None else look.stop, run,
-                                 start if t_prev == 0.0 else None, look)
+                                 start if t_prev == 0.0 else None, look, released)
             if t_gap is not None:
                 self._cell, self._faces, self._objects = mark
                 run.crossed -= crossed
                 continue
-            stopped = self._grazed(leg, held, since)
+            stopped, released = self._grazed(leg, held, since), {}
             if stopped is None and self._jump_between(leg, base_r, sample):
                 if t_prev == 0.0 and start is None and self._floor is not None:
                     start = self._start_sample_from(mark)
                     held = start.held or held
-                stopped = self._across_jump(leg, held, since, base_r, sample.base_r)
+                stopped, released = self._across_jump(leg, held, since, base_r,
+                                                      sample.base_r)
+                if stopped is None and released:
+                    # what a look on the way found out of reach holds the body no more:
+                    # past there it is like anything else, at the end too
+                    sample = self._look_between(leg, t, _still_held(held, released, t),
+                                                since)
+                    if sample is None or sample.stop is not None:
+                        stopped = (t, sample)
             if stopped is None:
                 self._body_flags(sample, run)
                 change = self._floor_change(floor, sample, qx, qy, (t - t_prev) * length)
@@ -983,7 +991,7 @@ class Walker:
                 t_stop, look = stopped
                 return self._pin(px, py, dx, dy, t_prev, t_stop, mark, z, floor, held,
                                  None if look is None else look.stop, run,
-                                 start if t_prev == 0.0 else None, look)
+                                 start if t_prev == 0.0 else None, look, released)
             base_r, last = sample.base_r, sample
             z, floor, held = sample.z, sample.floor, sample.held
             i += t == i / count
@@ -1162,15 +1170,15 @@ class Walker:
 
     def _jumped(self, leg, held, since, base_r, sample):
         """Where b_r jumped on the way to ``sample``, a stopped look, and stopped by
-        something else than it: an earlier stop (see _across_jump). (time, sample) of that
-        look, or None."""
+        something else than it: an earlier stop (see _across_jump). ((time, sample) of that
+        look or None, the held facets' releases met)."""
         if not self._jump_between(leg, base_r, sample):
-            return None
-        found = self._across_jump(leg, held, since, base_r, sample.base_r)
+            return None, {}
+        found, released = self._across_jump(leg, held, since, base_r, sample.base_r)
         if found is not None and found[1] is not None and \
                 found[1].stop.facet is sample.stop.facet:
-            return None         # the same stop, pinned down from the leg's looks alike
-        return found
+            found = None        # the same stop, pinned down from the leg's looks alike
+        return found, released
 
     def _across_jump(self, leg, held, since, base_r, end_base_r):
         """Between the free looks of ``leg`` (see _look_between), rule 4's b_r jumped from
@@ -1182,8 +1190,9 @@ class Walker:
         (the rim of the radius sweeping along a ramp's edge changes b_r faster than its
         slope, and is no jump: a span of only that narrows to nothing). A facet that held
         the body and is out of its reach at a look (in the band before the jump) holds it
-        no more past there (rule 6: then it is like any other). (time, sample) of the
-        first stopped look met (the sample None where the cells end), or None."""
+        no more past there (rule 6: then it is like any other). ((time, sample) of the
+        first stopped look met, the sample None where the cells end, or None; and
+        ``released``: {held facet: the first time a look found it out of reach})."""
         length = math.hypot(leg[2], leg[3])
         precision = self._precision(leg[8])
         ahead = (self._cell, self._faces, self._objects)
@@ -1193,10 +1202,10 @@ class Walker:
         while spans:
             ta, b_a, tb, b_b = spans.pop()
             span = (tb - ta) * length
-            if span <= precision or abs(b_b - b_a) <= self._rise_bound(leg, span):
+            if span <= precision / JUMP_REFINE or abs(b_b - b_a) <= self._rise_bound(leg, span):
                 continue
             mid = (ta + tb) / 2
-            still = {k: d for k, d in held.items() if released.get(k, math.inf) > mid}
+            still = _still_held(held, released, mid)
             look = self._look_between(leg, mid, still, since)
             if look is None or look.stop is not None:
                 found = (mid, look)
@@ -1206,7 +1215,7 @@ class Walker:
             if look.base_r is not None:
                 spans += [(mid, look.base_r, tb, b_b), (ta, b_a, mid, look.base_r)]
         self._cell, self._faces, self._objects = ahead
-        return found
+        return found, released
 
     def _grazed(self, leg, held, since):
         """Between the free looks of ``leg`` (see _look_between): the way may come within
@@ -1391,11 +1400,12 @@ class Walker:
         raise RuntimeError("move crossed too many cells")
 
     def _pin(self, px, py, dx, dy, ta, tb, mark, z, floor, held, stop, run, at_start,
-             at_stop):
+             at_stop, released=None):
         """The body is free at ta and stopped at tb: find the stop between them, stand a
         hair before it, and return it. ``at_start``: the start sample when ta is the
         move's start (where the body stands), else None; ``at_stop``: the sample at tb,
-        when there is one."""
+        when there is one; ``released``: {facet of ``held``: the time from which looks
+        found it out of reach, and it holds the body no more} (rule 6)."""
         length = math.hypot(dx, dy)
         precision = self._precision(floor)
         state = (self._cell, self._faces, self._objects)
@@ -1406,9 +1416,10 @@ class Walker:
             if self._walk_to(px + ta * dx, py + ta * dy, qx, qy) is None:
                 return None
             since = (px + ta * dx, py + ta * dy, mark)
+            still = _still_held(held, released, t)
             if single:
-                return self._body_sample(qx, qy, z, held, only, since)
-            return self._arrive(qx, qy, z, floor, held, only, since)
+                return self._body_sample(qx, qy, z, still, only, since)
+            return self._arrive(qx, qy, z, floor, still, only, since)
 
         # what stopped the body is looked for alone (the floor's rules are always looked
         # at); the stop found is checked against everything
@@ -1574,8 +1585,9 @@ class Walker:
         step = 1.0 / steps
         # a stopped body stands a hair short of where its circle touches what stops it,
         # not on the touch (there the part is at the rim, and its free height under the
-        # rounded head would crouch the body, though nothing is within the radius)
-        hair = BACKOFF * self._scale / math.hypot(dx, dy)
+        # rounded head would crouch the body, though nothing is within the radius): a
+        # hair away from it, so further back along a move that comes at it aslant
+        hair = BACKOFF * self._scale / _approach(stop, dx, dy)
         good_sample, start = None, good
 
         def look(t):
@@ -2110,6 +2122,59 @@ def _crowded(around, kind):
         sum(kind[f] != WALKABLE for f in around) > CROWDED
 
 
+def _off_outlines(spans, px, py, dx, dy, unit, first_line, last_line):
+    """The spans (t0, t1, facets over) of a move in a cell but those that lie on a
+    facet's outline, where the facet taken for it need not be over it (nor its plane right
+    there): shorter than a grid unit, or between two outlines (or the cell edges
+    ``first_line``, ``last_line`` crossed at its ends: (a, b, c) or None) that lie within
+    a grid unit of its middle (a walkable facet's, snapped to the grid, and a steep
+    one's that is not, where the two meet: crossed at a slant, they lie more than a unit
+    apart along the move). Their ends are looked at by the spans either side (by the
+    last, where all are such)."""
+    kept = []
+    for k, (t0, t1, over) in enumerate(spans):
+        if t1 - t0 < unit:
+            continue
+        mx, my = px + (t0 + t1) / 2 * dx, py + (t0 + t1) / 2 * dy
+        before = _changes_near(over, spans[k - 1][2], mx, my) if k > 0 else \
+            _line_near(first_line, mx, my)
+        after = _changes_near(over, spans[k + 1][2], mx, my) if k + 1 < len(spans) else \
+            _line_near(last_line, mx, my)
+        if not (before and after):
+            kept.append((t0, t1, over))
+    return kept or spans[-1:]
+
+
+def _changes_near(over, beside, mx, my):
+    """Whether the outline of a facet over one of two neighbouring spans and not the
+    other lies within a grid unit of (mx, my)."""
+    return any(distance_to(f.segments, mx, my) <= 1.0 for f in set(over) ^ set(beside))
+
+
+def _line_near(line, mx, my):
+    """Whether the line (a, b, c) (None: no line) lies within a grid unit of (mx, my)."""
+    return line is not None and \
+        abs(line[0] * mx + line[1] * my + line[2]) <= math.hypot(line[0], line[1])
+
+
+def _approach(stop, dx, dy):
+    """How fast a move (dx, dy) per unit of time comes at what ``stop`` points away from
+    (its normal), along that normal; at a graze, at least GRAZE of its speed."""
+    speed = math.hypot(dx, dy)
+    if stop is None or not (stop.nx or stop.ny):
+        return speed
+    along = -(dx * stop.nx + dy * stop.ny) / math.hypot(stop.nx, stop.ny)
+    return max(along, GRAZE * speed)
+
+
+def _still_held(held, released, t):
+    """The facets of ``held`` (rule 6) that still hold the body at time t of a move, of
+    those ``released`` (facet: the time from which it holds no more)."""
+    if not released:
+        return held
+    return {k: d for k, d in held.items() if released.get(k, math.inf) > t}
+
+
 def _near_segments(f, registered, whole):
     """The outline segments of f the index found near a point (all of a steep facet's,
     registered ``whole`` by its box); ``registered``: their positions, ascending."""
@@ -2161,11 +2226,13 @@ def _linear_enters(a0, ad, lo, hi, t0, t1):
     return max(t, t0) if t < t1 else None
 
 
-def _first_above(h0, hd, zmin, zmax, f0, fd, ta, tb):
-    """First t in (ta, tb] where a walkable face rises more than EPS_H above the floor."""
+def _first_above(h0, hd, zmin, zmax, f0, fd, ta, tb, step):
+    """First t in [ta, tb] where a walkable face rises more than EPS_H above the floor: ta
+    where it is above it there, by ``step`` at most (rule 1 takes it: two faces of a fold
+    meeting on an edge, the point a hair from the edge after a stop there)."""
     d0 = min(max(h0 + hd * ta, zmin), zmax) - (f0 + fd * ta)
     if d0 > EPS_H:
-        return None
+        return ta if d0 <= step else None
     d1 = min(max(h0 + hd * tb, zmin), zmax) - (f0 + fd * tb)
     if d1 <= EPS_H:
         return None

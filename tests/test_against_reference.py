@@ -275,3 +275,100 @@ def test_a_point_placed_in_a_box_set_on_a_box_steps_up_onto_the_highest_at_once(
     z, face = ref.place(1.0, 3.0, placed)
     want = ref.move((1.0, 3.0, z, face), (3.0, 3.2))
     assert (got.event, got.z) == (want.event, pytest.approx(want.z)) == ("stepped", 0.48)
+
+
+RAIL_STAIR = [  # an open-riser stair's two treads, a stringer, a handrail's face, ground
+    [(5.0, 0.0, 0.0), (6.0, 1.0, 0.0), (5.0, 1.0, 0.0)],
+    [(5.0, 1.0, 0.0), (6.0, 2.0, 0.0), (5.0, 2.0, 0.0)],
+    [(4.35, 0.5, 2.4706), (4.64, 1.5, 2.4706), (4.35, 1.5, 2.4706)],
+    [(4.61, 0.5, 2.6471), (4.9, 1.5, 2.6471), (4.61, 1.5, 2.6471)],
+    [(4.61, 1.5, 2.6071), (4.9, 1.5, 2.6071), (4.9, 0.5, 2.6071)],
+    [(4.61, 1.5, 2.6071), (4.9, 0.5, 2.6071), (4.61, 0.5, 2.6071)],
+    [(0.8, 1.5, 0.25), (5.16, 1.54, 3.1), (0.8, 1.54, 0.25)],
+    [(0.986, 1.52, 1.0972), (5.1478, 1.5075, 3.9179), (5.146, 1.52, 3.9207)]]
+
+
+@pytest.mark.parametrize("turn", [0.0, 0.7312])
+def test_a_rail_that_held_the_body_and_left_its_reach_stops_it_at_the_next_tread(turn):
+    # a child on a tread with the handrail over its shoulder walks off across the stair:
+    # the rail leaves its reach (rule 6: from there it is like anything else), then the
+    # foot reaches the next tread, whose rise lifts the band into the rail: stopped on
+    # the tread before, wherever the looks of the long move fall (the scene turned too)
+    c, s = math.cos(turn), math.sin(turn)
+
+    def turned(x, y):
+        return c * x - s * y, s * x + c * y
+
+    b = SceneBuilder()
+    for face in RAIL_STAIR:
+        b.face(*[(*turned(x, y), z) for x, y, z in face])
+    start, target = turned(4.5296, 1.3692), turned(6.2204, 0.104)
+    got, want = one_move(b.mesh(), navcell.Avatar.preset("child"), start, target)
+    assert (got.event, got.blocked_by) == (want.event, want.blocked_by) == ("blocked", 7)
+    assert got.z == pytest.approx(want.z, abs=1e-3) and want.z == pytest.approx(2.4706)
+    assert math.hypot(got.x - want.x, got.y - want.y) < 0.01
+
+
+@pytest.mark.parametrize("length", [0.36, 0.44, 0.5, 0.64, 0.9068])
+def test_a_rail_a_millimetre_before_the_foot_leaves_a_plank_stops_the_body(length):
+    # across a catwalk's 12 cm gap toward a round rail: the rail comes within the radius
+    # at x = 12.839 (rule 4: stop), the foot leaves the plank at 12.84 (rule 5: a fall of
+    # 2.96 m): stopped at the rail however far the target lies on the line
+    b = SceneBuilder()
+    b.face((12.0, 6.0, 0.0), (13.0, 6.0, 0.0), (13.0, 7.0, 0.0))
+    b.face((12.42, 7.3, 2.96), (12.57, 7.3, 2.96), (12.57, 6.5, 2.96))
+    b.face((12.64, 7.3, 2.96), (12.79, 7.3, 2.96), (12.79, 6.5, 2.96))
+    b.face((12.64, 7.3, 2.96), (12.79, 6.5, 2.96), (12.64, 6.5, 2.96))
+    b.face((1.0, 6.505, 4.0), (14.5, 6.5017, 4.0125), (14.5, 6.505, 4.0))
+    start, heading = (12.527705775745524, 6.897497359543205), (0.909336, -0.416074)
+    target = (start[0] + length * heading[0], start[1] + length * heading[1])
+    got, want = one_move(b.mesh(), navcell.Avatar(), start, target)
+    assert (got.event, got.blocked_by, want.event, want.blocked_by) == ("blocked", 4) * 2
+    assert math.hypot(got.x - want.x, got.y - want.y) < 0.01 and got.z == pytest.approx(2.96)
+
+
+PEW = [  # the ground, a pew back's 3 cm top (two triangles) and its tilted back, a wall
+    [(7.0, 13.0, 0.0), (8.0, 13.0, 0.0), (8.0, 14.0, 0.0)],
+    [(6.7, 12.98, 0.46), (9.8, 13.0664, 0.95), (6.7, 13.0664, 0.95)],
+    [(9.8, 13.0364, 0.95), (6.7, 13.0364, 0.95), (6.7, 13.0664, 0.95)],
+    [(9.8, 13.0364, 0.95), (6.7, 13.0664, 0.95), (9.8, 13.0664, 0.95)],
+    [(0.0, 24.0, 0.0), (0.0, 0.0, 6.0), (0.0, 24.0, 6.0)]]
+
+
+@pytest.mark.parametrize("turn", [0.0, 0.7312])
+def test_a_point_off_a_top_whose_edge_a_tilted_face_shares_falls_and_walks_on(turn):
+    # the paper avatar's point walks off a pew back's top at a slant: the back's tilted
+    # face meets the top at its edge, its outline not snapped to the grid as the top's
+    # is, so the two lie apart by up to a grid unit, more along the move: nothing stops
+    # the point there (the face is over no point past the edge), however it is turned
+    c, s = math.cos(turn), math.sin(turn)
+
+    def turned(x, y):
+        return c * x - s * y, s * x + c * y
+
+    b = SceneBuilder()
+    for face in PEW:
+        b.face(*[(*turned(x, y), z) for x, y, z in face])
+    mesh, avatar = b.mesh(), navcell.Avatar.preset("paper")
+    start, target = turned(7.4816, 13.0535), turned(10.3185, 13.7004)
+    walker = navcell.Walker(navcell.build(mesh, avatar))
+    ref = Reference(mesh.vertices, mesh.polygons, avatar)
+    walker.place(*start, 0.95)
+    got = walker.move(*target, slide=False)
+    z, face = ref.place(*start, 0.95)
+    want = ref.move((*start, z, face), target)
+    assert (got.event, got.blocked_by) == (want.event, want.blocked_by) == ("blocked", -1)
+    assert math.hypot(got.x - want.x, got.y - want.y) < 0.01 and got.z == want.z == 0.0
+
+
+def test_stopped_aslant_at_a_block_s_corner_the_body_stands_clear_of_it_not_crouched():
+    # an adult walks past the vertical edge of a block 1.44 m high at a slant: stopped
+    # where its circle reaches the edge (rule 4), it stands a hair away from it (not a hair
+    # back along its way, which aslant is a tenth of that away): nothing is within its
+    # radius, so nothing crouches it (rule 7)
+    b = SceneBuilder().floor(6, 1, 11, 6).new_object().box(8, 2.12, 9, 3.12, 0, 1.44)
+    got, want = one_move(b.mesh(), navcell.Avatar.preset("adult"), (7.7952, 3.2847),
+                         (10.975, 5.2835))
+    assert (got.event, want.event) == ("blocked", "blocked")
+    assert got.eye == want.eye == 1.6
+    assert math.hypot(got.x - 8, got.y - 3.12) > 0.25 + 1e-6
