@@ -42,7 +42,6 @@ REFINE = 3e-3
 REFINE_RISE = 5e-4
 REFINE_LEAST = 1e-3
 BACKOFF = 1e-6        # world units: a stopped body stands this far short of the stop
-GRAZE = 1e-3          # a move grazing what stops it backs off as if it came at this slant
 # world units: what holds a body must come this much nearer to stop it (rule 6); its part
 # in the band is found to a tenth of this (rules.BAND_NUDGE)
 NEARER = 1e-6
@@ -1586,8 +1585,9 @@ class Walker:
         # a stopped body stands a hair short of where its circle touches what stops it,
         # not on the touch (there the part is at the rim, and its free height under the
         # rounded head would crouch the body, though nothing is within the radius): a
-        # hair away from it, so further back along a move that comes at it aslant
-        hair = BACKOFF * self._scale / _approach(stop, dx, dy)
+        # hair away from it, so further back along a move that comes at it aslant (within
+        # a quarter of the precision: no further looks for it)
+        hair = min(BACKOFF * self._scale / _approach(stop, dx, dy), step / 4)
         good_sample, start = None, good
 
         def look(t):
@@ -2159,12 +2159,12 @@ def _line_near(line, mx, my):
 
 def _approach(stop, dx, dy):
     """How fast a move (dx, dy) per unit of time comes at what ``stop`` points away from
-    (its normal), along that normal; at a graze, at least GRAZE of its speed."""
-    speed = math.hypot(dx, dy)
+    (its normal), along that normal (its speed where there is no normal; a hair above
+    nothing at a graze)."""
     if stop is None or not (stop.nx or stop.ny):
-        return speed
+        return math.hypot(dx, dy)
     along = -(dx * stop.nx + dy * stop.ny) / math.hypot(stop.nx, stop.ny)
-    return max(along, GRAZE * speed)
+    return max(along, 1e-12)
 
 
 def _still_held(held, released, t):
