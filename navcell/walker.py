@@ -2159,12 +2159,13 @@ def _line_near(line, mx, my):
 
 def _approach(stop, dx, dy):
     """How fast a move (dx, dy) per unit of time comes at what ``stop`` points away from
-    (its normal), along that normal (its speed where there is no normal; a hair above
-    nothing at a graze)."""
-    if stop is None or not (stop.nx or stop.ny):
-        return math.hypot(dx, dy)
+    (its normal), along that normal; its speed where it does not come at it so (an edge's
+    or a drop's stop points along the move: it has no normal to slide along)."""
+    speed = math.hypot(dx, dy)
+    if stop is None or stop.facet is None or not (stop.nx or stop.ny):
+        return speed
     along = -(dx * stop.nx + dy * stop.ny) / math.hypot(stop.nx, stop.ny)
-    return max(along, 1e-12)
+    return along if along > 0 else speed
 
 
 def _still_held(held, released, t):
