@@ -50,6 +50,9 @@ PROBE = 4e-3          # world units: how far into a look's way rule 6 looks agai
 # on one side of it may do so only for a millimetre before it (the foot leaving a plank
 # a millimetre after a rail comes within the radius)
 JUMP_REFINE = 8
+# grid units: the longest span along a move between two outlines a grid unit apart (two
+# snappings' worth) that is taken for an outline, a degree off the line of both
+SLIVER = 64
 SAMPLE = 0.25         # radii between the samples of a body's move
 SAFE_REACH = 2.0      # radii: the most a safe disk may span
 CLEAR_REACH = 0.5     # world units: the most the point's clear disk may span
@@ -2134,6 +2137,9 @@ def _off_outlines(spans, px, py, dx, dy, unit, first_line, last_line):
     kept = []
     for k, (t0, t1, over) in enumerate(spans):
         if t1 - t0 < unit:
+            continue
+        if t1 - t0 > SLIVER * unit:         # a span that long is a span, however it lies
+            kept.append((t0, t1, over))
             continue
         mx, my = px + (t0 + t1) / 2 * dx, py + (t0 + t1) / 2 * dy
         before = _changes_near(over, spans[k - 1][2], mx, my) if k > 0 else \
