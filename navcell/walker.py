@@ -1246,8 +1246,17 @@ class Walker:
                     y0 > my + ey + wy) and (x1 < mx - ex - wx or x0 > mx - ex + wx or
                                             y1 < my - ey - wy or y0 > my - ey + wy):
                 continue
+            if i in held:
+                continue
+            # only the outline within r of the way's box can come within r of the way (a
+            # big facet's is long)
+            box = (min(ax, bx) - r, min(ay, by) - r, max(ax, bx) + r, max(ay, by) + r)
             f = self.cells.facet(i)
-            if i in held or _within(outline, ((ax, ay), (bx, by)), r) or \
+            if not f.vertical:
+                segments = _meeting(segments, box)
+                if not segments:
+                    continue
+            if _within(_meeting(outline, box), ((ax, ay), (bx, by)), r) or \
                     rules.path_distance(f, ax, ay, bx, by, False, segments) >= r:
                 continue
             t = ta + rules.nearest_on_path(f, ax, ay, bx, by, segments) * (tb - ta)
@@ -2105,6 +2114,13 @@ def _outline_normal(facets, qx, qy):
     if not segments:
         return 0.0, 0.0
     return _segment_normal(min(segments, key=lambda s: point_segment(qx, qy, *s)[0]))
+
+
+def _meeting(segments, box):
+    """The segments (ax, ay, bx, by) whose boxes meet ``box`` (x0, y0, x1, y1)."""
+    x0, y0, x1, y1 = box
+    return tuple(s for s in segments if min(s[0], s[2]) <= x1 and max(s[0], s[2]) >= x0 and
+                 min(s[1], s[3]) <= y1 and max(s[1], s[3]) >= y0)
 
 
 def _within(segments, points, r):
