@@ -42,6 +42,7 @@ REFINE = 3e-3
 REFINE_RISE = 5e-4
 REFINE_LEAST = 1e-3
 BACKOFF = 1e-6        # world units: a stopped body stands this far short of the stop
+SNAPPED = 2.0         # grid units: and at least this far (two snappings' worth)
 # world units: what holds a body must come this much nearer to stop it (rule 6); its part
 # in the band is found to a tenth of this (rules.BAND_NUDGE)
 NEARER = 1e-6
@@ -1598,8 +1599,11 @@ class Walker:
         # not on the touch (there the part is at the rim, and its free height under the
         # rounded head would crouch the body, though nothing is within the radius): a
         # hair away from it, so further back along a move that comes at it aslant (within
-        # a quarter of the precision: no further looks for it)
-        hair = min(BACKOFF * self._scale / _approach(stop, dx, dy), step / 4)
+        # a quarter of the precision: no further looks for it), and at least two grid
+        # units (a walkable facet's outline beside it is snapped to the grid: a box's top
+        # beside its side may lie a unit nearer)
+        away = max(BACKOFF * self._scale, SNAPPED)
+        hair = min(away / _approach(stop, dx, dy), step / 4)
         good_sample, start = None, good
 
         def look(t):

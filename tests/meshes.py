@@ -10,6 +10,7 @@ from navcell.scenes import SceneBuilder
 DATA = Path(__file__).resolve().parent / "data"
 RECAST = DATA / "recast"
 REAL = DATA / "real"
+BUILT = DATA / "built"
 
 
 def random_course(rng, size=12.0):

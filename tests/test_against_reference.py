@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from meshes import RECAST, auditorium, loose_course, random_course, read_obj, wall_course
+from meshes import BUILT, RECAST, auditorium, loose_course, random_course, read_obj, wall_course
 from reference import Reference
 
 import navcell
@@ -372,3 +372,22 @@ def test_stopped_aslant_at_a_block_s_corner_the_body_stands_clear_of_it_not_crou
     assert (got.event, want.event) == ("blocked", "blocked")
     assert got.eye == want.eye == 1.6
     assert math.hypot(got.x - 8, got.y - 3.12) > 0.25 + 1e-6
+
+
+def test_stopped_at_a_seat_s_side_the_body_is_not_crouched_by_its_snapped_top():
+    # a child walks into a pew's seat 0.73 m high (in its band: rule 4 stops the body at
+    # the seat's side): the seat's top is walkable, its outline snapped to the grid, here
+    # a unit nearer than the side's; stood a micrometre from the side, the body had the
+    # top within its radius, at its rim, and crouched (rule 7), though nothing is
+    mesh = read_obj(BUILT / "pews_turned.obj", y_up=False)
+    start, target = (4990.975522095898, -4985.022079961798), (4993.209686687859, -4984.66475515377)
+    avatar = navcell.Avatar.preset("child")
+    walker = navcell.Walker(navcell.build(mesh, avatar))
+    ref = Reference(mesh.vertices, mesh.polygons, avatar)
+    walker.place(*start, 0.0)
+    got = walker.move(*target, slide=False)
+    z, face = ref.place(*start, 0.0)
+    want = ref.move((*start, z, face), target)
+    assert (got.event, want.event) == ("blocked", "blocked")
+    assert math.hypot(got.x - want.x, got.y - want.y) < 0.01
+    assert got.eye == want.eye == avatar.eye_height
