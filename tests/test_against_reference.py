@@ -120,14 +120,29 @@ def test_recast_levels(name):
     assert len(wrong) <= 1, wrong
 
 
-def one_move(mesh, avatar, start, target):
-    """(the walker's step, the reference's move) of one straight move from ``start``."""
+def one_move(mesh, avatar, start, target, z=None):
+    """(the walker's step, the reference's move) of one straight move from ``start``, both
+    placed there as ``place(x, y, z)`` places them."""
     walker = navcell.Walker(navcell.build(mesh, avatar))
     ref = Reference(mesh.vertices, mesh.polygons, avatar)
-    walker.place(*start)
+    walker.place(*start, z)
     got = walker.move(*target, slide=False)
-    z, face = ref.place(*start)
-    return got, ref.move((*start, z, face), target)
+    floor, face = ref.place(*start, z)
+    return got, ref.move((*start, floor, face), target)
+
+
+def turned_mesh(faces, turn):
+    """A mesh of ``faces`` (lists of (x, y, z)) turned by ``turn`` radians about the
+    origin, and the turn as a function of (x, y)."""
+    c, s = math.cos(turn), math.sin(turn)
+
+    def turned(x, y):
+        return c * x - s * y, s * x + c * y
+
+    b = SceneBuilder()
+    for face in faces:
+        b.face(*[(*turned(x, y), z) for x, y, z in face])
+    return b.mesh(), turned
 
 
 def test_a_held_part_is_judged_in_the_band_where_the_body_is():
@@ -267,13 +282,8 @@ def test_a_point_placed_in_a_box_set_on_a_box_steps_up_onto_the_highest_at_once(
     b = SceneBuilder().floor(-1, -1, 5, 5)
     for k in range(3):
         b.new_object().box(0, k * 1.0, 4, 4, 0, 0.16 * (k + 1))
-    mesh, avatar = b.mesh(), navcell.Avatar.preset("paper")
-    walker = navcell.Walker(navcell.build(mesh, avatar))
-    ref = Reference(mesh.vertices, mesh.polygons, avatar)
-    walker.place(1.0, 3.0, placed)
-    got = walker.move(3.0, 3.2, slide=False)
-    z, face = ref.place(1.0, 3.0, placed)
-    want = ref.move((1.0, 3.0, z, face), (3.0, 3.2))
+    got, want = one_move(b.mesh(), navcell.Avatar.preset("paper"), (1.0, 3.0), (3.0, 3.2),
+                         placed)
     assert (got.event, got.z) == (want.event, pytest.approx(want.z)) == ("stepped", 0.48)
 
 
@@ -294,16 +304,9 @@ def test_a_rail_that_held_the_body_and_left_its_reach_stops_it_at_the_next_tread
     # the rail leaves its reach (rule 6: from there it is like anything else), then the
     # foot reaches the next tread, whose rise lifts the band into the rail: stopped on
     # the tread before, wherever the looks of the long move fall (the scene turned too)
-    c, s = math.cos(turn), math.sin(turn)
-
-    def turned(x, y):
-        return c * x - s * y, s * x + c * y
-
-    b = SceneBuilder()
-    for face in RAIL_STAIR:
-        b.face(*[(*turned(x, y), z) for x, y, z in face])
+    mesh, turned = turned_mesh(RAIL_STAIR, turn)
     start, target = turned(4.5296, 1.3692), turned(6.2204, 0.104)
-    got, want = one_move(b.mesh(), navcell.Avatar.preset("child"), start, target)
+    got, want = one_move(mesh, navcell.Avatar.preset("child"), start, target)
     assert (got.event, got.blocked_by) == (want.event, want.blocked_by) == ("blocked", 7)
     assert got.z == pytest.approx(want.z, abs=1e-3) and want.z == pytest.approx(2.4706)
     assert math.hypot(got.x - want.x, got.y - want.y) < 0.01
@@ -341,22 +344,9 @@ def test_a_point_off_a_top_whose_edge_a_tilted_face_shares_falls_and_walks_on(tu
     # face meets the top at its edge, its outline not snapped to the grid as the top's
     # is, so the two lie apart by up to a grid unit, more along the move: nothing stops
     # the point there (the face is over no point past the edge), however it is turned
-    c, s = math.cos(turn), math.sin(turn)
-
-    def turned(x, y):
-        return c * x - s * y, s * x + c * y
-
-    b = SceneBuilder()
-    for face in PEW:
-        b.face(*[(*turned(x, y), z) for x, y, z in face])
-    mesh, avatar = b.mesh(), navcell.Avatar.preset("paper")
+    mesh, turned = turned_mesh(PEW, turn)
     start, target = turned(7.4816, 13.0535), turned(10.3185, 13.7004)
-    walker = navcell.Walker(navcell.build(mesh, avatar))
-    ref = Reference(mesh.vertices, mesh.polygons, avatar)
-    walker.place(*start, 0.95)
-    got = walker.move(*target, slide=False)
-    z, face = ref.place(*start, 0.95)
-    want = ref.move((*start, z, face), target)
+    got, want = one_move(mesh, navcell.Avatar.preset("paper"), start, target, 0.95)
     assert (got.event, got.blocked_by) == (want.event, want.blocked_by) == ("blocked", -1)
     assert math.hypot(got.x - want.x, got.y - want.y) < 0.01 and got.z == want.z == 0.0
 
@@ -382,12 +372,7 @@ def test_stopped_at_a_seat_s_side_the_body_is_not_crouched_by_its_snapped_top():
     mesh = read_obj(BUILT / "pews_turned.obj", y_up=False)
     start, target = (4990.975522095898, -4985.022079961798), (4993.209686687859, -4984.66475515377)
     avatar = navcell.Avatar.preset("child")
-    walker = navcell.Walker(navcell.build(mesh, avatar))
-    ref = Reference(mesh.vertices, mesh.polygons, avatar)
-    walker.place(*start, 0.0)
-    got = walker.move(*target, slide=False)
-    z, face = ref.place(*start, 0.0)
-    want = ref.move((*start, z, face), target)
+    got, want = one_move(mesh, avatar, start, target, 0.0)
     assert (got.event, want.event) == ("blocked", "blocked")
     assert math.hypot(got.x - want.x, got.y - want.y) < 0.01
     assert got.eye == want.eye == avatar.eye_height
