@@ -300,7 +300,7 @@ def _flat_band_distance(f, qx, qy, r, scale, base, base_r, knee, top, segments, 
     if low < f.zmin and f.zmax < head:
         # wholly in the band (its heights are clamped to zmin .. zmax), under the head even
         # at the radius (a rail's side): its nearest point is the part's nearest
-        d = 0.0 if inside else shapes.distance_to(segments, qx, qy)
+        d = distance(f, qx, qy, inside, segments)
         return d if d <= reach else INF
     if inside:
         h = f.height(qx, qy)
