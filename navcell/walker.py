@@ -212,6 +212,7 @@ class Walker:
         self._held_faces = {}     # the point's held facets: the face it started over
         self._base_r = None      # (where, rule 4's b_r there), from the sample it stands at
         self._stood = None       # (where, the sample there), for its over and outline too
+        self._pressed = None     # where a move last ended where it began, blocked
         self._probed = None      # (where, its bands): the last probe of rule 6 (_nearer)
         self._distances = {}     # _band_distance, by facet, point and band (see there)
         self._calm = {}
@@ -366,6 +367,8 @@ class Walker:
             stop = self._advance(tx, ty, run)
             slides += 1
         if first is not None:
+            if (self._gx, self._gy) == start:
+                self._pressed = self._standing()
             return self._result("blocked", first.facet, run.crossed, first.why)
         if crouched and (self._gx, self._gy) != start:
             run.flags.add("crouched")
@@ -927,6 +930,11 @@ class Walker:
             self._base_r[1] if self._base_r and self._base_r[0] == self._standing() else None
         last = self._stood[1] if self._stood and self._stood[0] == self._standing() else None
         i, t_gap = 1, None
+        if self._pressed == self._standing():
+            # the last move from here went nowhere: pressed against what stopped it, the
+            # body is most often stopped again right there, which a look a stop's
+            # precision on settles (else a look at the way's end, then one back here)
+            t_gap = min(self._precision(floor) / length, 1.0 / count)
         # the start stepped the feet up onto what the foot reaches (rule 5): a floor within
         # a step of that may be under the foot from the start of the way (once)
         stepped = self._z != z

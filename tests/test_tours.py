@@ -267,16 +267,37 @@ class _Forgetful(dict):
         pass
 
 
-def test_a_body_held_in_a_slot_walks_the_same_with_its_distances_kept():
-    """A body fallen into a 12 cm slot between two slabs has both slabs' sides and tops
-    within its radius (rule 6 holds it by each face): pushing against them, it looks at
-    the same points frame after frame, and the distances it keeps give the frames that
-    working them out again gives."""
+def slot_cells():
+    """A 12 cm slot between two slabs, 0.9 m deep: a body fallen in has both slabs' sides
+    and tops within its radius (rule 6 holds it by each face)."""
     b = SceneBuilder()
     triangulated_box(b, -4, 0, 8, 4, -0.3, 0.0)
     triangulated_box(b, -4, 4.12, 8, 8, -0.3, 0.0)
     triangulated_box(b, -4, 4.0, 8, 4.12, -1.0, -0.9)           # the slot's bottom
-    cells = navcell.build(b.mesh(), navcell.Avatar())
+    return navcell.build(b.mesh(), navcell.Avatar())
+
+
+def pushing_frames(walker, frames, seed, each=None):
+    """Frames toward random headings, a new one each time the walker is blocked; ``each``
+    (target, frame number) gives the frame's step (default: the walker's move). The count
+    of blocked frames."""
+    rng = np.random.default_rng(seed)
+    heading, blocked = rng.uniform(0, 6.3), 0
+    for frame in range(frames):
+        x, y, _ = walker.position
+        target = (x + 1.4 / 60 * math.cos(heading), y + 1.4 / 60 * math.sin(heading))
+        step = each(target, frame) if each else walker.move(*target)
+        if step.event == "blocked":
+            blocked += 1
+            heading = rng.uniform(0, 6.3)
+    return blocked
+
+
+def test_a_body_held_in_a_slot_walks_the_same_with_its_distances_kept():
+    """Pushing against the slot's sides, a held body looks at the same points frame after
+    frame, and the distances it keeps give the frames that working them out again
+    gives."""
+    cells = slot_cells()
     kept, again = navcell.Walker(cells), navcell.Walker(cells)
     again._distances = _Forgetful()
     hits = []
@@ -290,16 +311,45 @@ def test_a_body_held_in_a_slot_walks_the_same_with_its_distances_kept():
     kept._distances = Counting()
     for walker in (kept, again):
         assert walker.place(2.0, 4.06).z == pytest.approx(-0.9)
-    rng = np.random.default_rng(7)
-    heading, blocked = rng.uniform(0, 6.3), 0
-    for frame in range(300):
-        x, y, _ = kept.position
-        target = (x + 1.4 / 60 * math.cos(heading), y + 1.4 / 60 * math.sin(heading))
-        if same_frame(kept, again, target, f"frame {frame}").event == "blocked":
-            blocked += 1
-            heading = rng.uniform(0, 6.3)
+    blocked = pushing_frames(kept, 300, 7,
+                             lambda target, k: same_frame(kept, again, target, f"frame {k}"))
     assert blocked > 100 and sum(hits) > 100, (blocked, sum(hits), len(hits))
     assert kept.position[2] == pytest.approx(-0.9)
+
+
+class _Unpressed(navcell.Walker):
+    """A walker that never knows it was stopped where it stands."""
+
+    _pressed = property(lambda self: None, lambda self, where: None)
+
+
+def test_a_body_stuck_where_it_stands_looks_there_first():
+    """A body fallen into a shaft 30 cm across has its sides within its radius all round:
+    every way nears one (rule 6), so every move ends where it began. Pushing on, it looks
+    a stop's precision on first, and its frames are those of a walker that looks at the
+    way's end first, in fewer looks (on the dungeon, fallen into such a shaft, frames of
+    2-16 ms fell to 0.8)."""
+    b = SceneBuilder()
+    for x0, y0, x1, y1 in ((-4, -4, 4, 0), (-4, 0.3, 4, 4), (-4, 0, 0, 0.3), (0.3, 0, 4, 0.3)):
+        triangulated_box(b, x0, y0, x1, y1, -0.3, 0.0)
+    triangulated_box(b, 0, 0, 0.3, 0.3, -1.0, -0.9)             # the shaft's bottom
+    cells = navcell.build(b.mesh(), navcell.Avatar())
+    pressed, unpressed = navcell.Walker(cells), _Unpressed(cells)
+    looks = {}
+    for walker in (pressed, unpressed):
+        assert walker.place(0.15, 0.15).z == pytest.approx(-0.9)
+        sample, looks[walker] = walker._body_sample, []
+
+        def counted(*args, _sample=sample, _looks=looks[walker], **kwargs):
+            _looks.append(1)
+            return _sample(*args, **kwargs)
+
+        walker._body_sample = counted
+    blocked = pushing_frames(pressed, 100, 7, lambda target, k: same_frame(
+        pressed, unpressed, target, f"frame {k}"))
+    assert blocked == 100 and pressed.position[:2] == pytest.approx((0.15, 0.15))
+    assert len(looks[pressed]) < 0.75 * len(looks[unpressed]), \
+        (len(looks[pressed]), len(looks[unpressed]))
 
 
 def test_a_body_held_under_a_ceiling_of_many_triangles_walks_by_the_rules():
