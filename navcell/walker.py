@@ -212,7 +212,8 @@ class Walker:
         self._held_faces = {}     # the point's held facets: the face it started over
         self._base_r = None      # (where, rule 4's b_r there), from the sample it stands at
         self._stood = None       # (where, the sample there), for its over and outline too
-        self._pressed = None     # where a move last ended where it began, blocked
+        # where the last move ended where it began, blocked; whether its first leg did
+        self._stuck, self._pressed = None, False
         self._probed = None      # (where, its bands): the last probe of rule 6 (_nearer)
         self._distances = {}     # _band_distance, by facet, point and band (see there)
         self._calm = {}
@@ -327,6 +328,7 @@ class Walker:
         if self.rises:
             self.rises = []
         self._lists_made = 0
+        pressed, self._pressed = self._pressed or self._stuck == self._standing(), False
         fast = self._fast_move(tx, ty)
         if fast is not None:
             return fast
@@ -336,8 +338,9 @@ class Walker:
         # any move from there, before the next look
         crouched = self._eye < self.avatar.eye_height
         start = (self._gx, self._gy)
-        stop = self._advance(tx, ty, run)
+        stop = self._advance(tx, ty, run, pressed)
         first = stop
+        self._pressed = stop is not None and (self._gx, self._gy) == start
         slides = 0
         # the stops of this move, as (normal, which side of it the body pushed into): a
         # slide keeps out of all of them, so that between two nearly parallel obstacles
@@ -364,11 +367,11 @@ class Walker:
             tried.add(attempt)
             tx, ty = self._gx + sx, self._gy + sy
             leg = (self._gx, self._gy, tx, ty)
-            stop = self._advance(tx, ty, run)
+            stop = self._advance(tx, ty, run, self._stuck == self._standing())
             slides += 1
         if first is not None:
             if (self._gx, self._gy) == start:
-                self._pressed = self._standing()
+                self._stuck = self._standing()
             return self._result("blocked", first.facet, run.crossed, first.why)
         if crouched and (self._gx, self._gy) != start:
             run.flags.add("crouched")
@@ -422,9 +425,11 @@ class Walker:
         if self._floor is not None:
             self._z = self._floor.height(gx, gy)
 
-    def _advance(self, tx, ty, run):
+    def _advance(self, tx, ty, run, pressed=False):
+        """Move toward (tx, ty) in grid units; the _Stop that ended it, or None.
+        ``pressed``: the body is likely stopped where it stands (see _advance_body)."""
         if self._radius > 0:
-            return self._advance_body(tx, ty, run)
+            return self._advance_body(tx, ty, run, pressed)
         return self._advance_point(tx, ty, run)
 
     # ----- the fast path ----------------------------------------------------------------
@@ -893,9 +898,12 @@ class Walker:
                 raise _Stop(t, f, a, b, Stop("wall"))
 
     # ----- radius > 0: the body -------------------------------------------------------------
-    def _advance_body(self, tx, ty, run):
+    def _advance_body(self, tx, ty, run, pressed=False):
         """Move the body straight toward (tx, ty) in grid units; the _Stop that ended it,
-        or None."""
+        or None. ``pressed``: the last move went nowhere from here, or its first leg
+        went nowhere (it slid along a wall, and goes into it again): the body is most
+        often stopped again right where it stands, which a look a stop's precision on
+        settles (else a look at the way's end, then one back here)."""
         px, py = self._gx, self._gy
         dx, dy = tx - px, ty - py
         length = math.hypot(dx, dy)
@@ -930,10 +938,7 @@ class Walker:
             self._base_r[1] if self._base_r and self._base_r[0] == self._standing() else None
         last = self._stood[1] if self._stood and self._stood[0] == self._standing() else None
         i, t_gap = 1, None
-        if self._pressed == self._standing():
-            # the last move from here went nowhere: pressed against what stopped it, the
-            # body is most often stopped again right there, which a look a stop's
-            # precision on settles (else a look at the way's end, then one back here)
+        if pressed:
             t_gap = min(self._precision(floor) / length, 1.0 / count)
         # the start stepped the feet up onto what the foot reaches (rule 5): a floor within
         # a step of that may be under the foot from the start of the way (once)

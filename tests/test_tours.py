@@ -320,7 +320,8 @@ def test_a_body_held_in_a_slot_walks_the_same_with_its_distances_kept():
 class _Unpressed(navcell.Walker):
     """A walker that never knows it was stopped where it stands."""
 
-    _pressed = property(lambda self: None, lambda self, where: None)
+    _stuck = property(lambda self: None, lambda self, where: None)
+    _pressed = property(lambda self: False, lambda self, pressed: None)
 
 
 def test_a_body_stuck_where_it_stands_looks_there_first():
@@ -334,22 +335,46 @@ def test_a_body_stuck_where_it_stands_looks_there_first():
         triangulated_box(b, x0, y0, x1, y1, -0.3, 0.0)
     triangulated_box(b, 0, 0, 0.3, 0.3, -1.0, -0.9)             # the shaft's bottom
     cells = navcell.build(b.mesh(), navcell.Avatar())
-    pressed, unpressed = navcell.Walker(cells), _Unpressed(cells)
-    looks = {}
+    (pressed, fewer), (unpressed, more) = (counting_looks(w(cells)) for w in
+                                           (navcell.Walker, _Unpressed))
     for walker in (pressed, unpressed):
         assert walker.place(0.15, 0.15).z == pytest.approx(-0.9)
-        sample, looks[walker] = walker._body_sample, []
-
-        def counted(*args, _sample=sample, _looks=looks[walker], **kwargs):
-            _looks.append(1)
-            return _sample(*args, **kwargs)
-
-        walker._body_sample = counted
     blocked = pushing_frames(pressed, 100, 7, lambda target, k: same_frame(
         pressed, unpressed, target, f"frame {k}"))
     assert blocked == 100 and pressed.position[:2] == pytest.approx((0.15, 0.15))
-    assert len(looks[pressed]) < 0.75 * len(looks[unpressed]), \
-        (len(looks[pressed]), len(looks[unpressed]))
+    assert len(fewer) < 0.75 * len(more), (len(fewer), len(more))
+
+
+def counting_looks(walker):
+    """The walker, and a list that gets an item at each of its looks at the body."""
+    sample, looks = walker._body_sample, []
+
+    def counted(*args, **kwargs):
+        looks.append(1)
+        return sample(*args, **kwargs)
+
+    walker._body_sample = counted
+    return walker, looks
+
+
+@pytest.mark.parametrize("angle", [10, 85])
+def test_a_body_sliding_along_a_wall_looks_where_it_stands_first(angle):
+    """Walking into a wall aslant, each move's first leg stops where it begins and the
+    body slides: the next move looks a stop's precision on first, and gives the frames
+    of a walker that looks at the way's end first, in fewer looks."""
+    cells = navcell.build(SceneBuilder().floor(-1, -1, 40, 4).wall(-1, 2, 40, 2, 0, 3).mesh(),
+                          navcell.Avatar())
+    (pressed, fewer), (unpressed, more) = (counting_looks(w(cells)) for w in
+                                           (navcell.Walker, _Unpressed))
+    heading, stride = math.radians(angle), 1.4 / 60
+    for walker in (pressed, unpressed):
+        walker.place(0, 1.7)
+    for frame in range(120):
+        x, y, _ = pressed.position
+        target = (x + stride * math.cos(heading), y + stride * math.sin(heading))
+        same_frame(pressed, unpressed, target, f"frame {frame}")
+    assert pressed.position[1] == pytest.approx(2 - 0.25, abs=1e-3)
+    assert len(fewer) < 0.75 * len(more), (len(fewer), len(more))
 
 
 def test_a_body_held_under_a_ceiling_of_many_triangles_walks_by_the_rules():
