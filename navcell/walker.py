@@ -50,6 +50,7 @@ PROBE = 4e-3          # world units: how far into a look's way rule 6 looks agai
 # a jump of b_r is narrowed down this many times finer than a stop: what stops the body
 # on one side of it may do so only for a millimetre before it (the foot leaving a plank
 # a millimetre after a rail comes within the radius)
+CROUCH_REFINE = 256   # times finer a crouched stop is narrowed, at most, for its eye
 JUMP_REFINE = 8
 # grid units: the longest span along a move between two outlines a grid unit apart (two
 # snappings' worth) that is taken for an outline, a degree off the line of both
@@ -1660,6 +1661,15 @@ class Walker:
             # is most often stopped right there
             look(good + step)
         while (bad - good) * steps > 1.0 + 1e-9:
+            look((good + bad) / 2)
+        # crouched where it is free, the eye goes with the free height (rule 7), which a
+        # part coming into the band from above at the rim lowers fast (a wall leaning in
+        # half a degree: 0.115 per millimetre): narrowed on until the free heights either
+        # side of the stop are equal (a millimetre's stop would lower the eye 5 cm less)
+        while self._crouch and good_sample is not None and bad_sample is not None and \
+                good_sample.free < self._clear and \
+                good_sample.free - bad_sample.free > EQUAL_H and \
+                (bad - good) * steps > 1.0 / CROUCH_REFINE:
             look((good + bad) / 2)
         return good, bad, stop, good_sample, bad_sample, None
 

@@ -312,6 +312,22 @@ def test_a_rail_that_held_the_body_and_left_its_reach_stops_it_at_the_next_tread
     assert math.hypot(got.x - want.x, got.y - want.y) < 0.01
 
 
+@pytest.mark.parametrize("heading", [(-1.0, 0.0), (-1.5, -1.2)])
+def test_a_child_walking_at_a_wall_leaning_in_stops_crouched_as_low_as_it_goes(heading):
+    # a wall leaning 0.5 degrees into the room (from x = 0.1 at the floor to 0.1218 at
+    # 2.5 m): the child's crouched band (to 0.9 - r = 0.7 at the rim) meets its face where
+    # the face at 0.7 is r away, at x = 0.3061; the free height there is the crouch
+    # clearance, and the eye the lowest, 0.7 (rule 7), rising 0.115 a millimetre back
+    b = SceneBuilder().floor(-1, -2, 2, 2)
+    b.face((0.1, -2, 0), (0.1, 2, 0), (0.1218, 2, 2.5), (0.1218, -2, 2.5))
+    start = (1.0, 0.3)
+    target = (start[0] + heading[0], start[1] + heading[1])
+    got, want = one_move(b.mesh(), navcell.Avatar.preset("child"), start, target)
+    assert got.event == want.event == "blocked"
+    assert got.x == pytest.approx(0.1 + 0.0218 * 0.7 / 2.5 + 0.2, abs=1e-4)
+    assert got.eye == pytest.approx(0.7, abs=1e-3)
+
+
 @pytest.mark.parametrize("length", [0.36, 0.44, 0.5, 0.64, 0.9068])
 def test_a_rail_a_millimetre_before_the_foot_leaves_a_plank_stops_the_body(length):
     # across a catwalk's 12 cm gap toward a round rail: the rail comes within the radius
