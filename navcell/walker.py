@@ -624,9 +624,18 @@ class Walker:
         if entry is not None:               # the edge's line, through the point at ta
             a, b = entry[1], entry[2]
             entry_line = (a, b, -(a * (px + ta * dx) + b * (py + ta * dy)))
-        spans = _off_outlines(spans, px, py, dx, dy, unit, entry_line, exit_line)
+        kept = _off_outlines(spans, px, py, dx, dy, unit, entry_line, exit_line)
+        # the way through the cell lies on outlines all along, over nothing: a sliver
+        # between two outlines on one line, snapped apart (a wall top's edge and the
+        # floor's below it, in a scene turned and moved 5 km). It is no gap: the point
+        # goes on across it on its floor, and what it crosses at the edge it entered by,
+        # or in the cell, is met at the edge it leaves by, less than a unit on
+        sliver = not kept and exits and entry is not None and not spans[-1][2]
+        spans = [] if sliver else kept or spans[-1:]
         at, ahead = self._walls_at(spans, walls, loose, entry, tb, exits, dx, dy, unit)
         tested.update(f.index for _, f in walls)
+        if sliver:
+            return loose, entry[0] + ahead
         for i, (t0, t1, over) in enumerate(spans):
             mx, my = px + (t0 + t1) / 2 * dx, py + (t0 + t1) / 2 * dy
             now = _loose(over)
@@ -2175,8 +2184,8 @@ def _off_outlines(spans, px, py, dx, dy, unit, first_line, last_line):
     ``first_line``, ``last_line`` crossed at its ends: (a, b, c) or None) that lie within
     a grid unit of its middle (a walkable facet's, snapped to the grid, and a steep
     one's that is not, where the two meet: crossed at a slant, they lie more than a unit
-    apart along the move). Their ends are looked at by the spans either side (by the
-    last, where all are such)."""
+    apart along the move). Their ends are looked at by the spans either side; none is
+    left where all are such."""
     kept = []
     for k, (t0, t1, over) in enumerate(spans):
         if t1 - t0 < unit:
@@ -2191,7 +2200,7 @@ def _off_outlines(spans, px, py, dx, dy, unit, first_line, last_line):
             _line_near(last_line, mx, my)
         if not (before and after):
             kept.append((t0, t1, over))
-    return kept or spans[-1:]
+    return kept
 
 
 def _changes_near(over, beside, mx, my):

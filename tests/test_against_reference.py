@@ -312,6 +312,32 @@ def test_a_rail_that_held_the_body_and_left_its_reach_stops_it_at_the_next_tread
     assert math.hypot(got.x - want.x, got.y - want.y) < 0.01
 
 
+WALL_TOP_OVER_FLOOR = [  # 4 faces of a theatre turned by 0.7312 rad and moved 5 km
+    [(5011.165604336741, -4989.983549541113, 0.0), (5011.314479061231, -4989.849996868327, 0.0),
+     (5009.311188969454, -4987.61687600098, 0.0)],                      # a floor triangle
+    [(4993.631056386002, -4992.900368775465, 4.643776413),              # a handrail's facet
+     (5004.062604611864, -4983.563182885688, 4.643776413),
+     (5004.052287100293, -4983.551681680503, 4.643776413)],
+    [(5014.65329588086, -4993.571864980575, 6.0), (5014.8021706053505, -4993.43831230779, 6.0),
+     (5000.31170560816, -4977.285404700637, 6.0)],                     # a wall's top
+    [(5014.65329588086, -4993.571864980575, 6.0), (5000.31170560816, -4977.285404700637, 6.0),
+     (5000.16283088367, -4977.418957373422, 6.0)]]
+
+
+def test_the_point_walks_off_a_wall_top_onto_the_floor_whose_edge_is_on_its_edge():
+    # the floor triangle's edge lies on the wall top's inner edge (1e-12 apart); snapped to
+    # the grid (the handrail's facet 9 m away sets it), the two lie a third of a grid unit
+    # apart and make a cell over nothing between them: the point walks across it and
+    # falls to the floor (rule 1), as the reference does
+    b = SceneBuilder()
+    for face in WALL_TOP_OVER_FLOOR:
+        b.face(*face)
+    got, want = one_move(b.mesh(), navcell.Avatar.preset("paper"), (5011.1698, -4989.5696),
+                         (5009.0456, -4988.6920))
+    assert got.z == want.z == 0.0
+    assert math.hypot(got.x - want.x, got.y - want.y) < 0.01
+
+
 @pytest.mark.parametrize("heading", [(-1.0, 0.0), (-1.5, -1.2)])
 def test_a_child_walking_at_a_wall_leaning_in_stops_crouched_as_low_as_it_goes(heading):
     # a wall leaning 0.5 degrees into the room (from x = 0.1 at the floor to 0.1218 at
