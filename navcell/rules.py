@@ -16,7 +16,7 @@ clearance. One minimum over the parts near the body answers all three rules.
 import math
 
 from . import shapes
-from .shapes import crossings, point_segment, segment_segment
+from .shapes import crossings, point_segment, segments_within
 
 INF = math.inf
 # grid units: a disk that touches an outline meets it. The walker looks at exactly such
@@ -460,15 +460,15 @@ def nearest_on_path(f, ax, ay, qx, qy, segments):
     return where
 
 
-def path_distance(f, ax, ay, qx, qy, inside, segments):
-    """Least horizontal distance from facet f to the path a-q (0 where it passes over it).
-    ``inside``: whether q is over f; ``segments``: f's outline parts near q, among which
-    are all the path crosses or passes nearest when it is shorter than their reach."""
+def path_within(f, ax, ay, qx, qy, inside, segments, reach):
+    """Whether the path a-q comes horizontally nearer facet f than ``reach`` (it does
+    where it passes over it). ``inside``: whether q is over f; ``segments``: f's outline
+    parts near q, among which are all the path crosses or passes nearest when it is
+    shorter than their reach."""
     if inside:
-        return 0.0
-    if f.vertical:
-        return segment_segment(ax, ay, qx, qy, *wall_segment(f))
-    return min((segment_segment(ax, ay, qx, qy, *s) for s in segments), default=INF)
+        return reach > 0
+    return segments_within(ax, ay, qx, qy, (wall_segment(f),) if f.vertical else segments,
+                           reach)
 
 
 def away(f, qx, qy, segments=None, cover=INF):

@@ -454,6 +454,25 @@ def segment_segment(ax, ay, bx, by, cx, cy, dx, dy):
                point_segment(cx, cy, ax, ay, bx, by)[0], point_segment(dx, dy, ax, ay, bx, by)[0])
 
 
+def segments_within(ax, ay, bx, by, segments, reach):
+    """Whether any of ``segments`` (cx, cy, dx, dy) comes nearer the segment a-b than
+    ``reach``: those whose box lies farther along x or y, or whose circle round their
+    middle does, are passed over without a distance."""
+    lo_x, hi_x = min(ax, bx) - reach, max(ax, bx) + reach
+    lo_y, hi_y = min(ay, by) - reach, max(ay, by) + reach
+    mx, my, half = (ax + bx) / 2, (ay + by) / 2, math.hypot(bx - ax, by - ay) / 2
+    for cx, cy, dx, dy in segments:
+        if max(cx, dx) < lo_x or min(cx, dx) > hi_x or max(cy, dy) < lo_y or \
+                min(cy, dy) > hi_y:
+            continue
+        if math.hypot((cx + dx) / 2 - mx, (cy + dy) / 2 - my) - \
+                math.hypot(dx - cx, dy - cy) / 2 - half >= reach:
+            continue
+        if segment_segment(ax, ay, bx, by, cx, cy, dx, dy) < reach:
+            return True
+    return False
+
+
 def distance_to(segments, x, y):
     """Distance from a point to an outline (0 inside is not implied: see ``inside``)."""
     return min(point_segment(x, y, *s)[0] for s in segments) if segments else math.inf

@@ -1281,7 +1281,7 @@ class Walker:
                 if not segments:
                     continue
             if _within(_meeting(outline, box), ((ax, ay), (bx, by)), r) or \
-                    rules.path_distance(f, ax, ay, bx, by, False, segments) >= r:
+                    not rules.path_within(f, ax, ay, bx, by, False, segments, r):
                 continue
             t = ta + rules.nearest_on_path(f, ax, ay, bx, by, segments) * (tb - ta)
             ahead = (self._cell, self._faces, self._objects)
@@ -1930,15 +1930,16 @@ class Walker:
         # the way's ends are looks of their own, each against its own band; just past its
         # start, too (a part the move first nears, then leaves, stops it at once: in the
         # band there, as a look would see it), and between them where it comes nearest f
-        # (q's band there)
+        # (q's band there). A way that comes no nearer f than ``start`` anywhere brings no
+        # part of it nearer (the part in a band is of f): nothing to look at
+        if not rules.path_within(f, ax, ay, qx, qy, inside, segments, least):
+            return False
         if length > PROBE * self._scale:
             t = PROBE * self._scale / length
             bands = self._probe_bands(ax + t * (qx - ax), ay + t * (qy - ay), az, came_on,
                                       mark)
             if bands is not None and on_the_way(t, bands) < least:
                 return True
-        if rules.path_distance(f, ax, ay, qx, qy, inside, segments) >= least:
-            return False
         t = rules.nearest_on_path(f, ax, ay, qx, qy, segments)
         return 0 < t < 1 and on_the_way(t) < least
 
