@@ -1674,12 +1674,19 @@ class Walker:
         # crouched where it is free, the eye goes with the free height (rule 7), which a
         # part coming into the band from above at the rim lowers fast (a wall leaning in
         # half a degree: 0.115 per millimetre): narrowed on until the free heights either
-        # side of the stop are equal (a millimetre's stop would lower the eye 5 cm less)
+        # side of the stop are equal (a millimetre's stop would lower the eye 5 cm less),
+        # then a hair back, as from a touch (a post's top, snapped, lies nearer than its
+        # side: at the touch of the side it would crouch the body by 9 mm)
+        narrowed = good
         while self._crouch and good_sample is not None and bad_sample is not None and \
                 good_sample.free < self._clear and \
                 good_sample.free - bad_sample.free > EQUAL_H and \
                 (bad - good) * steps > 1.0 / CROUCH_REFINE:
             look((good + bad) / 2)
+        if good != narrowed and good - hair > start:
+            back = at(good - hair, only)
+            if back is not None and back.stop is None:
+                good, good_sample = good - hair, back
         return good, bad, stop, good_sample, bad_sample, None
 
     def _stop_times(self, stop, floor, px, py, dx, dy, ta, tb):

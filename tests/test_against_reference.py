@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+import reference
 from meshes import BUILT, RECAST, auditorium, loose_course, random_course, read_obj, wall_course
 from reference import Reference
 
@@ -352,6 +353,54 @@ def test_a_child_walking_at_a_wall_leaning_in_stops_crouched_as_low_as_it_goes(h
     assert got.event == want.event == "blocked"
     assert got.x == pytest.approx(0.1 + 0.0218 * 0.7 / 2.5 + 0.2, abs=1e-4)
     assert got.eye == pytest.approx(0.7, abs=1e-3)
+
+
+POST_BESIDE_A_SPIRAL_STAIR = [  # treads, a handrail's facet, a post's top and side; turned
+    [(4999.929644353941, -4999.902788462764, 0.75),
+     (4999.413702944549, -4999.189903856335, 0.75),
+     (4999.332236636074, -4999.2556263775505, 0.75)],
+    [(4999.904932049232, -4999.926773742715, 0.8875),
+     (4999.275892245989, -4999.310313142683, 0.8875),
+     (4999.91310706996, -4999.917237576834, 0.8875)],
+    [(4999.904932049232, -4999.926773742715, 0.9375),
+     (4999.207767077154, -4999.389781189541, 0.9375),
+     (4999.148321777169, -4999.475934922766, 0.9375)],
+    [(4999.888049591906, -4999.95678997626, 1.125),
+     (4999.067079933211, -4999.639916469574, 1.125),
+     (4999.034551588877, -4999.739405745393, 1.125)],
+    [(4999.27585427512, -4999.386007327506, 1.886817848),
+     (4999.207465903549, -4999.485200478402, 1.9625),
+     (4999.199750850565, -4999.487532341973, 1.949317848)],
+    [(4999.223085906874, -4999.432318742969, 1.8375),
+     (4999.2246181120445, -4999.404076003242, 1.8375),
+     (4999.209730639595, -4999.41743127052, 1.8375)],
+    [(4999.223085906874, -4999.432318742969, 0.9375),
+     (4999.237973379322, -4999.41896347569, 1.8375),
+     (4999.223085906874, -4999.432318742969, 1.8375)],
+    [(4999.0023379815, -4999.813196639065, 2.66),
+     (4995.663705332447, -4999.18806729901, 2.66),
+     (4996.158653136836, -4998.744059074029, 2.66)],
+    [(5000.957402333122, -4999.6629454469785, 2.66),
+     (5003.573395924647, -4998.741982000652, 2.66),
+     (5003.954674431175, -4999.167003315683, 2.66)],
+]
+
+
+def test_a_crouched_child_stopped_by_a_posts_side_stands_a_hair_from_its_snapped_top(
+        monkeypatch):
+    # the child walks until its radius touches the post's vertical edge; narrowed on for
+    # its eye (crouched under the handrail), it stood at the touch, where the post's top,
+    # snapped to the grid, lies within the radius: its eye 9 mm low (the reference looks
+    # every 20 um: the eye changes fast there)
+    monkeypatch.setattr(reference, "SPACING", 2e-5)
+    b = SceneBuilder()
+    for face in POST_BESIDE_A_SPIRAL_STAIR:
+        b.face(*face)
+    start, target = (4999.6513926430625, -4999.572633366275), (4999.22730745267, -4999.590847469384)
+    got, want = one_move(b.mesh(), navcell.Avatar.preset("child"), start, target, 0.75)
+    assert got.event == want.event == "blocked"
+    assert math.hypot(got.x - want.x, got.y - want.y) < 1e-4
+    assert got.eye == pytest.approx(want.eye, abs=1e-3)
 
 
 @pytest.mark.parametrize("length", [0.36, 0.44, 0.5, 0.64, 0.9068])
