@@ -50,8 +50,8 @@ PROBE = 4e-3          # world units: how far into a look's way rule 6 looks agai
 # a jump of b_r is narrowed down this many times finer than a stop: what stops the body
 # on one side of it may do so only for a millimetre before it (the foot leaving a plank
 # a millimetre after a rail comes within the radius)
-CROUCH_REFINE = 256   # times finer a crouched stop is narrowed, at most, for its eye
 JUMP_REFINE = 8
+CROUCH_REFINE = 256   # times finer a crouched stop is narrowed, at most, for its eye
 # grid units: the longest span along a move between two outlines a grid unit apart (two
 # snappings' worth) that is taken for an outline, a degree off the line of both
 SLIVER = 64
