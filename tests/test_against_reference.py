@@ -132,18 +132,23 @@ def one_move(mesh, avatar, start, target, z=None):
     return got, ref.move((*start, floor, face), target)
 
 
+def mesh_of(faces):
+    """A mesh of ``faces`` (lists of (x, y, z))."""
+    b = SceneBuilder()
+    for face in faces:
+        b.face(*face)
+    return b.mesh()
+
+
 def turned_mesh(faces, turn):
-    """A mesh of ``faces`` (lists of (x, y, z)) turned by ``turn`` radians about the
-    origin, and the turn as a function of (x, y)."""
+    """A mesh of ``faces`` turned by ``turn`` radians about the origin, and the turn as a
+    function of (x, y)."""
     c, s = math.cos(turn), math.sin(turn)
 
     def turned(x, y):
         return c * x - s * y, s * x + c * y
 
-    b = SceneBuilder()
-    for face in faces:
-        b.face(*[(*turned(x, y), z) for x, y, z in face])
-    return b.mesh(), turned
+    return mesh_of([[(*turned(x, y), z) for x, y, z in face] for face in faces]), turned
 
 
 def test_a_held_part_is_judged_in_the_band_where_the_body_is():
@@ -330,11 +335,8 @@ def test_the_point_walks_off_a_wall_top_onto_the_floor_whose_edge_is_on_its_edge
     # the grid (the handrail's facet 9 m away sets it), the two lie a third of a grid unit
     # apart and make a cell over nothing between them: the point walks across it and
     # falls to the floor (rule 1), as the reference does
-    b = SceneBuilder()
-    for face in WALL_TOP_OVER_FLOOR:
-        b.face(*face)
-    got, want = one_move(b.mesh(), navcell.Avatar.preset("paper"), (5011.1698, -4989.5696),
-                         (5009.0456, -4988.6920))
+    got, want = one_move(mesh_of(WALL_TOP_OVER_FLOOR), navcell.Avatar.preset("paper"),
+                         (5011.1698, -4989.5696), (5009.0456, -4988.6920))
     assert got.z == want.z == 0.0
     assert math.hypot(got.x - want.x, got.y - want.y) < 0.01
 
@@ -393,11 +395,9 @@ def test_a_crouched_child_stopped_by_a_posts_side_stands_a_hair_from_its_snapped
     # snapped to the grid, lies within the radius: its eye 9 mm low (the reference looks
     # every 20 um: the eye changes fast there)
     monkeypatch.setattr(reference, "SPACING", 2e-5)
-    b = SceneBuilder()
-    for face in POST_BESIDE_A_SPIRAL_STAIR:
-        b.face(*face)
     start, target = (4999.6513926430625, -4999.572633366275), (4999.22730745267, -4999.590847469384)
-    got, want = one_move(b.mesh(), navcell.Avatar.preset("child"), start, target, 0.75)
+    got, want = one_move(mesh_of(POST_BESIDE_A_SPIRAL_STAIR), navcell.Avatar.preset("child"),
+                         start, target, 0.75)
     assert got.event == want.event == "blocked"
     assert math.hypot(got.x - want.x, got.y - want.y) < 1e-4
     assert got.eye == pytest.approx(want.eye, abs=1e-3)
