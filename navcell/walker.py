@@ -51,6 +51,7 @@ PROBE = 4e-3          # world units: how far into a look's way rule 6 looks agai
 # on one side of it may do so only for a millimetre before it (the foot leaving a plank
 # a millimetre after a rail comes within the radius)
 JUMP_REFINE = 8
+JUMP_INWARD = 1e-6    # radii: the disk b_r is bounded from below over, short of the radius
 CROUCH_REFINE = 256   # times finer a crouched stop is narrowed, at most, for its eye
 # grid units: the longest span along a move between two outlines a grid unit apart (two
 # snappings' worth) that is taken for an outline, a degree off the line of both
@@ -980,6 +981,8 @@ class Walker:
             t_gap = self._foot_gap(leg, last, sample, stepped) \
                 if sample.outline is not None else None
             stepped = False
+            if base_r is None and t_gap is None and t_prev == 0.0 and self._floor is not None:
+                base_r = self._start_base_r(mark)
             if sample.stop is not None and t_gap is None:
                 # across a jump of b_r on the way, the band may have met something else
                 # first, for less than the looks' spacing
@@ -997,8 +1000,7 @@ class Walker:
                 if t_prev == 0.0 and start is None and self._floor is not None:
                     start = self._start_sample_from(mark)
                     held = start.held or held
-                stopped, released = self._across_jump(leg, held, since, base_r,
-                                                      sample.base_r)
+                stopped, released = self._across_jump(leg, held, since, base_r, sample)
                 if stopped is None and released:
                     # what a look on the way found out of reach holds the body no more:
                     # past there it is like anything else, at the end too
@@ -1099,7 +1101,7 @@ class Walker:
         xs, ys = sorted((px + ta * dx, px + tb * dx)), sorted((py + ta * dy, py + tb * dy))
         found, facet = {}, self.cells.facet
         for t in ends:
-            for i, segments, (x0, y0, x1, y1) in zip(
+            for i, segments, (x0, y0, x1, y1), _ in zip(
                     *self._near_facts(px + t * dx, py + t * dy, z)[2]):
                 if x1 < xs[0] - rad or x0 > xs[1] + rad or y1 < ys[0] - rad or \
                         y0 > ys[1] + rad:
@@ -1129,26 +1131,26 @@ class Walker:
     def _near_facts(self, qx, qy, z):
         """(the steepest floor, world height per grid unit, that may be rule 4's b_r; the
         facets that may stop the body: their indices, outline segments near, outlines
-        seen from above and boxes; the floors: their indices, outline segments near and
-        boxes) of the near list at q coming from a floor at height z, in its slice of
-        heights: b_r is at least z and at most two steps over it, and what stays under the
-        knee of every band from there, or over the head, stops nothing. Plain values, as
-        the near lists are."""
+        seen from above and boxes; the floors: their indices, outline segments near,
+        boxes and those of the segments on their piece's outline) of the near list at q
+        coming from a floor at height z, in its slice of heights: b_r is at least z and
+        at most two steps over it, and what stays under the knee of every band from there,
+        or over the head, stops nothing. Plain values, as the near lists are."""
         key = self._near_key(qx, qy, z, 0)
         found = self._facts.get(key)
         if found is None:
             bottom, top = key[3] * NEAR_SLICE, (key[3] + 1) * NEAR_SLICE
             near = tuple(zip(*self._near(qx, qy, z)))
-            floors = [(f, segments) for f, segments, _, _ in near
+            floors = [(f, segments, outline) for f, segments, _, outline in near
                       if self._is_floor(f) and f.zmin <= top + 2 * self._step and
                       f.zmax >= bottom - self._step]
-            slope = max((f.slope for f, _ in floors), default=0.0)
-            floors = [(f.index, segments, f.box) for f, segments in floors]
+            slope = max((f.slope for f, _, _ in floors), default=0.0)
+            floors = [(f.index, segments, f.box, outline) for f, segments, outline in floors]
             low, high = bottom + self._knee, top + 2.0 * self._step + self._clear
             obstacles = [(f.index, segments,
                           (rules.wall_segment(f),) if f.vertical else segments, f.box)
                          for f, segments, _, _ in near if f.zmax > low and f.zmin < high]
-            found = self._facts[key] = (slope, _columns(obstacles, 4), _columns(floors, 3))
+            found = self._facts[key] = (slope, _columns(obstacles, 4), _columns(floors, 4))
         return found
 
     def _look_between(self, leg, t, held, since):
@@ -1200,37 +1202,52 @@ class Walker:
         look or None, the held facets' releases met)."""
         if not self._jump_between(leg, base_r, sample):
             return None, {}
-        found, released = self._across_jump(leg, held, since, base_r, sample.base_r)
+        found, released = self._across_jump(leg, held, since, base_r, sample)
         if found is not None and found[1] is not None and \
                 found[1].stop.facet is sample.stop.facet:
             found = None        # the same stop, pinned down from the leg's looks alike
         return found, released
 
-    def _across_jump(self, leg, held, since, base_r, end_base_r):
+    def _across_jump(self, leg, held, since, base_r, sample):
         """Between the free looks of ``leg`` (see _look_between), rule 4's b_r jumped from
-        ``base_r`` to ``end_base_r``: the band on one side of a jump may have met what
-        stopped the body for a stretch shorter than the looks' spacing (a slab edge the
-        next tread's rise lifts the band over, a sill beside where it landed). RULES.md
-        stops a move at the first point that stops it: looks toward each jump, the first
-        first, halving every span whose ends differ by more than the slopes make of it
-        (the rim of the radius sweeping along a ramp's edge changes b_r faster than its
-        slope, and is no jump: a span of only that narrows to nothing). A facet that held
-        the body and is out of its reach at a look (in the band before the jump) holds it
-        no more past there (rule 6: then it is like any other). ((time, sample) of the
-        first stopped look met, the sample None where the cells end, or None; and
-        ``released``: {held facet: the first time a look found it out of reach})."""
+        ``base_r`` to that of ``sample``, the look at its end: the band on one side of a
+        jump may have met what stopped the body for a stretch shorter than the looks'
+        spacing (a slab edge the next tread's rise lifts the band over, a sill beside
+        where it landed). RULES.md stops a move at the first point that stops it: looks
+        toward each jump, the first first, halving every span whose ends differ by more
+        than the slopes make of it, or, where the times b_r may jump at are known (see
+        _jump_times), looking either side of each and at no span without one (the rim of
+        the radius sweeping along a ramp's edge changes b_r faster than its slope, and is
+        no jump: a span of only that needs no look). A facet that held the body and is
+        out of its reach at a look (in the band before the jump) holds it no more past
+        there (rule 6: then it is like any other). ((time, sample) of the first stopped
+        look met, the sample None where the cells end, or None; and ``released``: {held
+        facet: the first time a look found it out of reach})."""
         length = math.hypot(leg[2], leg[3])
-        precision = self._precision(leg[8])
+        least = self._precision(leg[8]) / JUMP_REFINE
+        jumps = self._jump_times(leg, sample)
         ahead = (self._cell, self._faces, self._objects)
-        spans = [(leg[4], base_r, leg[5], end_base_r)]        # the first span last
+        spans = [(leg[4], base_r, leg[5], sample.base_r)]      # the first span last
         found = None
         released = {}           # held facet: the first time a look found it out of reach
         while spans:
             ta, b_a, tb, b_b = spans.pop()
             span = (tb - ta) * length
-            if span <= precision / JUMP_REFINE or abs(b_b - b_a) <= self._rise_bound(leg, span):
+            if span <= least or abs(b_b - b_a) <= self._rise_bound(leg, span):
                 continue
             mid = (ta + tb) / 2
+            if jumps is not None:
+                within = [t for t in jumps if ta < t < tb]
+                if not within:
+                    continue
+                # a look just before the first jump, then just after it
+                half, first = least / 2 / length, within[0]
+                if first - half > ta:
+                    mid = first - half
+                elif first + half < tb:
+                    mid = first + half
+                else:
+                    continue
             still = _still_held(held, released, mid)
             look = self._look_between(leg, mid, still, since)
             if look is None or look.stop is not None:
@@ -1242,6 +1259,69 @@ class Walker:
                 spans += [(mid, look.base_r, tb, b_b), (ta, b_a, mid, look.base_r)]
         self._cell, self._faces, self._objects = ahead
         return found, released
+
+    def _jump_times(self, leg, sample):
+        """The times in (ta, tb) of ``leg`` (see _look_between) at which rule 4's b_r may
+        jump on the way to ``sample``, the look at tb, or None where they cannot be told.
+        On one floor facet, with no floor within the radius near a step over it (where
+        b_r is held to that height, a floor leaves or joins it there), b_r is the highest
+        of the floors' heights within the radius and of the floor's own: each changes
+        without a jump while the radius's circle meets its piece's outline nowhere anew
+        (the part of a floor within a disk moves with the disk; between two facets of a
+        piece, a crease, heights go on), so it may jump only where that circle touches a
+        floor's outline, and by no more than the floor's height at the touch is over what
+        b_r is at least there, on both sides of it: the floor underfoot, and the floors'
+        highest within a hair less than the radius (the next triangle of a handrail's top
+        the rim sweeps onto is no higher than the last). Touches no higher are passed
+        over."""
+        px, py, dx, dy, ta, tb, _, z, floor = leg
+        if floor is None or sample.floor is not floor:
+            return None
+        low, high = min(z, sample.z), max(z, sample.z)
+        r = self._radius + rules.TOUCHING
+        xs, ys = sorted((px + ta * dx, px + tb * dx)), sorted((py + ta * dy, py + tb * dy))
+        floors, facet = {}, self.cells.facet
+        for t in (ta, tb):
+            for i, segments, (x0, y0, x1, y1), outline in zip(
+                    *self._near_facts(px + t * dx, py + t * dy, z)[2]):
+                if x1 < xs[0] - r or x0 > xs[1] + r or y1 < ys[0] - r or y0 > ys[1] + r:
+                    continue
+                f = facet(i)
+                if f.zmax <= low + EQUAL_H or f.zmin > high + self._step + EQUAL_H:
+                    continue            # never over the floor, or over a step up
+                if f.zmax > low + self._step - EQUAL_H:
+                    return None
+                known = floors.setdefault(f, (set(), set()))
+                known[0].update(segments)
+                known[1].update(outline)
+        jumps = []
+        for f, (_, outline) in floors.items():
+            for segment in outline:
+                for t in rules.segments_touch_times((segment,), px, py, dx, dy, ta, tb, r):
+                    if ta < t < tb and self._may_jump(f, segment, px + t * dx, py + t * dy,
+                                                      low, floors):
+                        jumps.append(t)
+        return sorted(jumps)
+
+    def _may_jump(self, f, segment, qx, qy, low, floors):
+        """Whether b_r may jump where the radius's circle round q touches ``segment`` of
+        floor f's outline (see _jump_times): the floor's height at the touch is more than
+        EQUAL_H over ``low`` and over the highest of ``floors`` ({facet: (segments near,
+        outline segments near)}) within a hair less than the radius."""
+        r = self._radius + rules.TOUCHING
+        ax, ay, bx, by = segment
+        touches = (point_segment(qx, qy, ax, ay, bx, by)[1:], (ax, ay), (bx, by))
+        cx, cy = min(touches, key=lambda c: abs(math.hypot(c[0] - qx, c[1] - qy) - r))
+        height = f.height(cx, cy) - EQUAL_H
+        if height <= low:
+            return False
+        inside = self._radius * (1.0 - JUMP_INWARD)
+        for g, (segments, _) in floors.items():
+            if g.zmax >= height:
+                heights = rules.flat_range(g, qx, qy, inside, segments, g.contains(qx, qy))
+                if heights is not None and heights[1] >= height:
+                    return False
+        return True
 
     def _grazed(self, leg, held, since):
         """Between the free looks of ``leg`` (see _look_between): the way may come within
@@ -1291,6 +1371,16 @@ class Walker:
                 return t, look
         return None
 
+    def _start_base_r(self, mark):
+        """Rule 4's b_r where the body stands, its cells ``mark``, as its start sample
+        has it, for a move that did not look at that (after moves inside a safe disk, or
+        a restore): a jump on its first leg is found as on any other."""
+        ahead = (self._cell, self._faces, self._objects)
+        self._cell, self._faces, self._objects = mark
+        bands = self._bands_at(self._gx, self._gy, self._z, None)
+        self._cell, self._faces, self._objects = ahead
+        return None if bands is None else bands[1]
+
     def _start_sample_from(self, mark):
         """The body's sample where it stands, its cells ``mark``, nothing stopping it
         there: its ``held`` are the facets it is inside (rule 6). Kept while it stands
@@ -1324,16 +1414,30 @@ class Walker:
         floor "just before q" (RULES.md): a body that dropped off a ledge stands on the
         floor below, and what is beside it there counts, and what was beside it up there
         no more (a beam over a roof's eave, in the band of the roof, not of the ground)."""
-        sample = self._body_sample(qx, qy, z, held, only, since, floor)
-        new = sample.floor
-        if new is not None and floor is not None and new.piece != floor.piece and \
-                abs(sample.z - z) > EQUAL_H:
-            again = self._body_sample(qx, qy, sample.z, held, only, since)
-            if again.stop is not None or again.floor is not None:
-                again.teleported = sample.teleported
-                again.first = sample
-                return again
-        return sample
+        found = self._floor_here(qx, qy, z, held or {})
+        if not isinstance(found, _Sample):
+            _, _, z_new, new, teleported = found
+            if floor is not None and new.piece != floor.piece and abs(z_new - z) > EQUAL_H:
+                again = self._body_sample(qx, qy, z_new, held, only, since)
+                if again.stop is not None or again.floor is not None:
+                    # the rules from the old floor are looked at only if asked for
+                    again.teleported = teleported
+                    again.first = ((self._cell, self._faces, self._objects),
+                                   (qx, qy, z, held, only, since, floor, found))
+                    return again
+        return self._body_sample(qx, qy, z, held, only, since, floor, found)
+
+    def _first_look(self, sample):
+        """The sample from the old floor where _arrive looked at the rules again from a
+        new one, else ``sample``."""
+        if sample.first is None:
+            return sample
+        if not isinstance(sample.first, _Sample):
+            (mark, args), ahead = sample.first, (self._cell, self._faces, self._objects)
+            self._cell, self._faces, self._objects = mark
+            sample.first = self._body_sample(*args)
+            self._cell, self._faces, self._objects = ahead
+        return sample.first
 
     def _body_events(self, floor, sample, qx, qy, run):
         """Events of reaching a sample: crouching; a step or a fall where the following
@@ -1595,7 +1699,7 @@ class Walker:
                 and good_sample.floor is not None \
                 and sample.floor.piece != good_sample.floor.piece
 
-        if bad_sample is not None and not lands(bad_sample.first or bad_sample):
+        if bad_sample is not None and not lands(self._first_look(bad_sample)):
             return None
         sample = at(bad, single=True)
         return sample if lands(sample) else None
@@ -1628,18 +1732,31 @@ class Walker:
         away = max(BACKOFF * self._scale, SNAPPED)
         hair = min(away / _approach(stop, dx, dy), step / 4)
         good_sample, start = None, good
+        earlier = None          # (time, free height) of the free look before the last
 
         def look(t):
             """The sample at t makes t the new good (True) or the new bad (False)."""
-            nonlocal good, good_sample, bad, bad_sample, stop
+            nonlocal good, good_sample, bad, bad_sample, stop, earlier
             sample = at(t, only)
             if sample is None or sample.stop is not None:
                 bad, bad_sample = t, sample
                 if sample is not None:
                     stop = sample.stop
                 return False
+            if good_sample is not None:
+                earlier = (good, good_sample.free)
             good, good_sample = t, sample
             return True
+
+        def eye_settled():
+            # the free height changes too little toward the stop for the eye to, by the
+            # last two free looks: where the free height jumps at the stop (the next
+            # tread under a slab, its band higher), no narrowing brings the two sides'
+            # free heights together, and the free side's is the eye's already
+            if earlier is None or good == earlier[0]:
+                return False
+            slope = abs(good_sample.free - earlier[1]) / (good - earlier[0])
+            return slope * (bad - good) <= EQUAL_H / 4
 
         # where the body's circle touches the facet that blocks, or the foot's circle the
         # outline of the floor it leaves: the first such time it is stopped is the stop
@@ -1681,7 +1798,7 @@ class Walker:
         while self._crouch and good_sample is not None and bad_sample is not None and \
                 good_sample.free < self._clear and \
                 good_sample.free - bad_sample.free > EQUAL_H and \
-                (bad - good) * steps > 1.0 / CROUCH_REFINE:
+                (bad - good) * steps > 1.0 / CROUCH_REFINE and not eye_settled():
             look((good + bad) / 2)
         if good != narrowed and good - hair > start:
             back = at(good - hair, only)
@@ -1702,27 +1819,20 @@ class Walker:
             times += rules.touch_times(floor, px, py, dx, dy, ta, tb, self._foot)
         return sorted(t for t in times if ta < t < tb)
 
-    def _body_sample(self, qx, qy, z_prev, held, only=None, since=None, came_on=None):
+    def _body_sample(self, qx, qy, z_prev, held, only=None, since=None, came_on=None,
+                     floor_here=None):
         """The rules at one point of a body's move, coming from floor height ``z_prev``
         (on facet ``came_on``, when known): a _Sample with the floor there, the free
         height, and a _Stop if the body may not be there; ``held`` ({facet: distance}) are
         the facets it is inside from its start (None: find them, at the start of a move).
         ``only``: look for a stop by these facets alone (pinning a stop down), besides the
-        floor's. ``since``: the point the body came straight from (see _free_height)."""
+        floor's. ``since``: the point the body came straight from (see _free_height).
+        ``floor_here``: _floor_here at q from z_prev, when known."""
         kept = held or {}
-        parts, walk, z, floor = self._floor_at(qx, qy, z_prev)
-        teleported = False
-        if z is None:
-            if not self._leave:
-                return _Sample(z_prev, None, math.inf, self._edge_stop(qx, qy, "edge", walk),
-                               kept)
-            z, floor = rules.lowest_above(walk, qx, qy, self._foot)
-            teleported = floor is not None
-            if floor is None:
-                return _Sample(z_prev, None, math.inf, None, kept)
-            parts = self._body_parts(qx, qy, z)     # its band is up there
-        if self._drop is not None and z_prev - z > self._drop:
-            return _Sample(z_prev, None, math.inf, self._edge_stop(qx, qy, "drop", walk), kept)
+        found = self._floor_here(qx, qy, z_prev, kept) if floor_here is None else floor_here
+        if isinstance(found, _Sample):
+            return found
+        parts, walk, z, floor, teleported = found
         base, base_r = self._bands(walk, qx, qy, z_prev, z, floor, came_on)
         if only is not None:
             ids = {f.index for f in only}       # a facet, or one face of it (a face view)
@@ -1750,6 +1860,26 @@ class Walker:
         base = z if same else max(z_prev, z)
         top = rules.reach_top(walk, qx, qy, self._radius, base + self._step, floor)[0]
         return base, base if top is None or top < base else top
+
+    def _floor_here(self, qx, qy, z_prev, held):
+        """(the body's parts at q, the floors among them, the floor's height and facet
+        there, whether the body teleported onto it) coming from a floor at height z_prev;
+        or the _Sample where there is none (the model's edge, outside) or it is too far
+        down (a drop), ``held`` its facets holding the body."""
+        parts, walk, z, floor = self._floor_at(qx, qy, z_prev)
+        teleported = False
+        if z is None:
+            if not self._leave:
+                return _Sample(z_prev, None, math.inf, self._edge_stop(qx, qy, "edge", walk),
+                               held)
+            z, floor = rules.lowest_above(walk, qx, qy, self._foot)
+            teleported = floor is not None
+            if floor is None:
+                return _Sample(z_prev, None, math.inf, None, held)
+            parts = self._body_parts(qx, qy, z)     # its band is up there
+        if self._drop is not None and z_prev - z > self._drop:
+            return _Sample(z_prev, None, math.inf, self._edge_stop(qx, qy, "drop", walk), held)
+        return parts, walk, z, floor, teleported
 
     def _floor_at(self, qx, qy, z_prev):
         """(the body's parts at q, the floors among them, and rule 5's floor: its height

@@ -403,6 +403,26 @@ def test_placed_beside_a_curb_the_foot_is_on_it_as_soon_as_the_body_moves():
     assert w.move(0.02, -0.06, slide=False).event == "fell"
 
 
+def test_a_stop_on_one_side_of_a_jump_of_b_r_is_found_from_a_restored_state():
+    # a platform a step up ahead, and a sill 1 cm thick just before its edge, 0.25-0.35
+    # high: the sill comes within the radius 1.5 cm before the platform does, and is in
+    # the band only until the platform lifts b_r (and the knee) over it. A move across
+    # that stretch is stopped where the sill comes within the radius, also after a
+    # restore, where the walker has not kept b_r where it stands (nor after moves inside
+    # a safe disk): it looks for the jump on the first leg as on any other
+    b = SceneBuilder().floor(-1, -1, 3, 1).box(1.0, -1, 3, 1, 0, 0.2)
+    b.box(0.985, -1, 0.995, 1, 0.25, 0.35)
+    w = walker_on(b, (0.5, 0))
+    w.move(0.73, 0)
+    here = w.snapshot()
+    first = w.move(0.753, 0, slide=False)
+    w.restore(here)
+    again = w.move(0.753, 0, slide=False)
+    for step in (first, again):
+        assert (step.event, step.blocked_by) == ("blocked", 6)
+        assert step.x == pytest.approx(0.735, abs=2e-3)
+
+
 def test_placed_beside_a_crease_the_foot_steps_up_the_slope_as_soon_as_the_body_moves():
     # placed 3 cm short of where a floor goes on up a 1:2 ramp, the feet are on the floor
     # under the axis; the foot (5 cm) reaches 2 cm up the ramp, 1 cm higher, so the body

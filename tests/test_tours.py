@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from meshes import REAL, RECAST, noisy_ground, read_obj
+from meshes import BUILT, REAL, RECAST, noisy_ground, read_obj
 from reference import Reference
 
 import navcell
@@ -375,6 +375,42 @@ def test_a_body_sliding_along_a_wall_looks_where_it_stands_first(angle):
         same_frame(pressed, unpressed, target, f"frame {frame}")
     assert pressed.position[1] == pytest.approx(2 - 0.25, abs=1e-3)
     assert len(fewer) < 0.75 * len(more), (len(fewer), len(more))
+
+
+class _Bisecting(navcell.Walker):
+    """A walker that never knows where rule 4's b_r may jump: it halves every span whose
+    b_r changes faster than a slope."""
+
+    def _jump_times(self, leg, sample):
+        return None
+
+
+@pytest.mark.parametrize("avatar", [navcell.Avatar.preset("adult"), navcell.Avatar()],
+                         ids=["adult", "default"])
+def test_b_r_swept_along_a_handrail_is_looked_at_only_where_it_may_jump(avatar):
+    """On a spiral stair's landing beside its guard, held by the guard's rail and
+    balusters (57 facets), a 2.3 cm move away from the guard sweeps the rim of the radius
+    along the sloped top of the stair's handrail below the landing's edge: b_r falls
+    3.4 cm per cm, faster than any slope, without a jump, until the handrail leaves the
+    radius. The walker looks either side of where the radius's circle leaves it (and at
+    no touch where the next triangle of the handrail's top comes no higher), and makes
+    the move of a walker that halves every span, and of the reference, in a sixth of the
+    looks (the move took 0.1-0.5 s)."""
+    mesh = read_obj(BUILT / "guard_landing.obj", y_up=False)
+    cells = navcell.build(mesh, avatar)
+    start, target = (-0.6944, -0.9987, 3.0), (-0.7078, -1.0174)
+    (knowing, fewer), (bisecting, more) = (counting_looks(w(cells)) for w in
+                                           (navcell.Walker, _Bisecting))
+    for walker in (knowing, bisecting):
+        walker.place(*start)
+    got = same_frame(knowing, bisecting, target, "the move")
+    assert len(fewer) * 6 <= len(more), (len(fewer), len(more))
+    ref = Reference(mesh.vertices, mesh.polygons, avatar)
+    floor, face = ref.place(*start)
+    want = ref.move((*start[:2], floor, face), target)
+    assert (got.x, got.y, got.z, got.eye, got.event) == \
+        (pytest.approx(want.x, abs=0.01), pytest.approx(want.y, abs=0.01),
+         pytest.approx(want.z, abs=1e-3), pytest.approx(want.eye, abs=1e-3), want.event)
 
 
 def test_a_body_held_under_a_ceiling_of_many_triangles_walks_by_the_rules():
