@@ -981,7 +981,8 @@ class Walker:
             t_gap = self._foot_gap(leg, last, sample, stepped) \
                 if sample.outline is not None else None
             stepped = False
-            if base_r is None and t_gap is None and t_prev == 0.0 and self._floor is not None:
+            if base_r is None and t_gap is None and t_prev == 0.0 and \
+                    self._floor is not None and self._start_base_r_matters(leg, sample):
                 base_r = self._start_base_r(mark)
             if sample.stop is not None and t_gap is None:
                 # across a jump of b_r on the way, the band may have met something else
@@ -1370,6 +1371,33 @@ class Walker:
             if look is None or look.stop is not None:
                 return t, look
         return None
+
+    def _start_base_r_matters(self, leg, sample):
+        """Whether b_r where the body stands, where it was not kept, may differ from that
+        of ``sample``, the look at the end of ``leg`` (see _look_between), by a jump (see
+        _jump_between): it is at least the floor's height, and its floor's uphill a hair
+        inside the radius when that is on it (a roof), and at most the highest the floors
+        near reach within a step over it (most often one of these: a floor of several
+        pieces at one height, the roof)."""
+        px, py, dx, dy, ta, tb, _, z, floor = leg
+        if sample.base_r is None:
+            return False
+        r, limit = self._radius + rules.TOUCHING, z + self._step
+        ax, ay = px + ta * dx, py + ta * dy
+        lowest = highest = z
+        if floor.slope > 0:
+            reach = self._radius * (1.0 - JUMP_INWARD) / floor.slope
+            ux, uy = ax + floor.gx * reach, ay + floor.gy * reach
+            if floor.contains(ux, uy):
+                lowest = min(max(z, floor.height(ux, uy)), limit)
+        facet = self.cells.facet
+        for i, _, (x0, y0, x1, y1), _ in zip(*self._near_facts(ax, ay, z)[2]):
+            if x1 >= ax - r and x0 <= ax + r and y1 >= ay - r and y0 <= ay + r:
+                low, high = rules.height_bounds(facet(i), ax, ay, r)
+                if low <= limit:
+                    highest = max(highest, min(high, limit))
+        bound = self._rise_bound(leg, (tb - ta) * math.hypot(dx, dy))
+        return abs(sample.base_r - lowest) > bound or abs(sample.base_r - highest) > bound
 
     def _start_base_r(self, mark):
         """Rule 4's b_r where the body stands, its cells ``mark``, as its start sample
