@@ -1099,18 +1099,22 @@ class Walker:
         # b's near list covers the foot along the way where it is at most 7/8 of the
         # radius (the way is a quarter radius, the list reaches 1/8 radius beyond it)
         ends = (tb,) if self._foot <= 0.875 * self._radius else (ta, tb)
+        return {f: segments for f, segments, _ in self._floors_along(leg, rad, ends)
+                if f.zmax > low and f.zmin <= high and f.piece not in pieces}
+
+    def _floors_along(self, leg, rad, ends):
+        """(facet, outline segments near, those on its piece's outline) of the floors in
+        the near lists at the times ``ends`` of ``leg`` (see _look_between) whose boxes
+        come within ``rad`` of its way."""
+        px, py, dx, dy, ta, tb, _, z, _ = leg
         xs, ys = sorted((px + ta * dx, px + tb * dx)), sorted((py + ta * dy, py + tb * dy))
-        found, facet = {}, self.cells.facet
+        facet = self.cells.facet
         for t in ends:
-            for i, segments, (x0, y0, x1, y1), _ in zip(
+            for i, segments, (x0, y0, x1, y1), outline in zip(
                     *self._near_facts(px + t * dx, py + t * dy, z)[2]):
-                if x1 < xs[0] - rad or x0 > xs[1] + rad or y1 < ys[0] - rad or \
-                        y0 > ys[1] + rad:
-                    continue
-                f = facet(i)
-                if f.zmax > low and f.zmin <= high and f.piece not in pieces:
-                    found[f] = segments
-        return found
+                if x1 >= xs[0] - rad and x0 <= xs[1] + rad and y1 >= ys[0] - rad and \
+                        y0 <= ys[1] + rad:
+                    yield facet(i), segments, outline
 
     def _rise_bound(self, leg, distance):
         """The most rule 4's b_r changes over ``distance`` (grid units) of ``leg`` (see
@@ -1280,21 +1284,15 @@ class Walker:
             return None
         low, high = min(z, sample.z), max(z, sample.z)
         r = self._radius + rules.TOUCHING
-        xs, ys = sorted((px + ta * dx, px + tb * dx)), sorted((py + ta * dy, py + tb * dy))
-        floors, facet = {}, self.cells.facet
-        for t in (ta, tb):
-            for i, segments, (x0, y0, x1, y1), outline in zip(
-                    *self._near_facts(px + t * dx, py + t * dy, z)[2]):
-                if x1 < xs[0] - r or x0 > xs[1] + r or y1 < ys[0] - r or y0 > ys[1] + r:
-                    continue
-                f = facet(i)
-                if f.zmax <= low + EQUAL_H or f.zmin > high + self._step + EQUAL_H:
-                    continue            # never over the floor, or over a step up
-                if f.zmax > low + self._step - EQUAL_H:
-                    return None
-                known = floors.setdefault(f, (set(), set()))
-                known[0].update(segments)
-                known[1].update(outline)
+        floors = {}
+        for f, segments, outline in self._floors_along(leg, r, (ta, tb)):
+            if f.zmax <= low + EQUAL_H or f.zmin > high + self._step + EQUAL_H:
+                continue                # never over the floor, or over a step up
+            if f.zmax > low + self._step - EQUAL_H:
+                return None
+            known = floors.setdefault(f, (set(), set()))
+            known[0].update(segments)
+            known[1].update(outline)
         jumps = []
         for f, (_, outline) in floors.items():
             for segment in outline:
@@ -1390,12 +1388,11 @@ class Walker:
             ux, uy = ax + floor.gx * reach, ay + floor.gy * reach
             if floor.contains(ux, uy):
                 lowest = min(max(z, floor.height(ux, uy)), limit)
-        facet = self.cells.facet
-        for i, _, (x0, y0, x1, y1), _ in zip(*self._near_facts(ax, ay, z)[2]):
-            if x1 >= ax - r and x0 <= ax + r and y1 >= ay - r and y0 <= ay + r:
-                low, high = rules.height_bounds(facet(i), ax, ay, r)
-                if low <= limit:
-                    highest = max(highest, min(high, limit))
+        # the floors near the whole way: a few more than near the start, to no harm
+        for f, _, _ in self._floors_along(leg, r, (ta,)):
+            low, high = rules.height_bounds(f, ax, ay, r)
+            if low <= limit:
+                highest = max(highest, min(high, limit))
         bound = self._rise_bound(leg, (tb - ta) * math.hypot(dx, dy))
         return abs(sample.base_r - lowest) > bound or abs(sample.base_r - highest) > bound
 
