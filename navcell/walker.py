@@ -159,7 +159,8 @@ class _Sample:
     """The body's state at a point (body mode): the floor and its height there, the free
     height over the body, the _Stop if it may not be there, the facets still holding it
     (rule 6), and whether it got there by teleporting; ``first``, where the rules were
-    looked at again from a new floor, the sample from the old one; ``base_r``, rule 4's
+    looked at again from a new floor, the sample from the old one or what it is looked at
+    with (see Walker._first_look); ``base_r``, rule 4's
     b_r there (None where the rules were not looked at); ``over``, whether the axis is
     over its floor (not only the foot), and ``outline`` the floor's outline segments near
     (both None where not looked at)."""
