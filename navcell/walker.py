@@ -1270,7 +1270,10 @@ class Walker:
         """The times in (ta, tb) of ``leg`` (see _look_between) at which rule 4's b_r may
         jump on the way to ``sample``, the look at tb, or None where they cannot be told.
         On one floor facet, with no floor within the radius near a step over it (where
-        b_r is held to that height, a floor leaves or joins it there), b_r is the highest
+        b_r is held to that height, a floor leaves or joins it there) but triangles that
+        reach down to within a step at both looks (a triangle's lowest within the disk
+        falls and rises as a convex function of the way: it stays within a step, and b_r
+        at that step, all the way) or stay out of the radius, b_r is the highest
         of the floors' heights within the radius and of the floor's own: each changes
         without a jump while the radius's circle meets its piece's outline nowhere anew
         (the part of a floor within a disk moves with the disk; between two facets of a
@@ -1285,41 +1288,57 @@ class Walker:
             return None
         low, high = min(z, sample.z), max(z, sample.z)
         r = self._radius + rules.TOUCHING
-        floors = {}
+        floors, straddling = {}, set()
         for f, segments, outline in self._floors_along(leg, r, (ta, tb)):
             if f.zmax <= low + EQUAL_H or f.zmin > high + self._step + EQUAL_H:
                 continue                # never over the floor, or over a step up
             if f.zmax > low + self._step - EQUAL_H:
-                return None
+                if len(f.segments) != 3:
+                    return None
+                straddling.add(f)
             known = floors.setdefault(f, (set(), set()))
             known[0].update(segments)
             known[1].update(outline)
+        for f in straddling:
+            ends = [rules.flat_range(f, px + t * dx, py + t * dy, self._radius,
+                                     floors[f][0], f.contains(px + t * dx, py + t * dy))
+                    for t in (ta, tb)]
+            if ends == [None, None] and not rules.segments_touch_times(
+                    floors[f][0], px, py, dx, dy, ta, tb, r):
+                del floors[f]           # out of the radius all the way
+            elif None in ends or ends[0][0] > z + self._step - EQUAL_H or \
+                    ends[1][0] > sample.z + self._step - EQUAL_H:
+                return None
         jumps = []
         for f, (_, outline) in floors.items():
             for segment in outline:
                 for t in rules.segments_touch_times((segment,), px, py, dx, dy, ta, tb, r):
                     if ta < t < tb and self._may_jump(f, segment, px + t * dx, py + t * dy,
-                                                      low, floors):
+                                                      (low, high), floors):
                         jumps.append(t)
         return sorted(jumps)
 
-    def _may_jump(self, f, segment, qx, qy, low, floors):
+    def _may_jump(self, f, segment, qx, qy, floor_heights, floors):
         """Whether b_r may jump where the radius's circle round q touches ``segment`` of
-        floor f's outline (see _jump_times): the floor's height at the touch is more than
-        EQUAL_H over ``low`` and over the highest of ``floors`` ({facet: (segments near,
-        outline segments near)}) within a hair less than the radius."""
+        floor f's outline (see _jump_times), the floor underfoot between ``floor_heights``
+        (low, high) on the way: the floor's height at the touch, up to a step over the
+        higher, is more than EQUAL_H over the lower and over the highest, up to a step
+        over the lower, of ``floors`` ({facet: (segments near, outline segments near)})
+        within a hair less than the radius and reaching down to that step there."""
         r = self._radius + rules.TOUCHING
+        low, high = floor_heights
         ax, ay, bx, by = segment
         touches = (point_segment(qx, qy, ax, ay, bx, by)[1:], (ax, ay), (bx, by))
         cx, cy = min(touches, key=lambda c: abs(math.hypot(c[0] - qx, c[1] - qy) - r))
-        height = f.height(cx, cy) - EQUAL_H
+        height = min(f.height(cx, cy), high + self._step) - EQUAL_H
         if height <= low:
             return False
-        inside = self._radius * (1.0 - JUMP_INWARD)
+        inside, limit = self._radius * (1.0 - JUMP_INWARD), low + self._step
         for g, (segments, _) in floors.items():
             if g.zmax >= height:
                 heights = rules.flat_range(g, qx, qy, inside, segments, g.contains(qx, qy))
-                if heights is not None and heights[1] >= height:
+                if heights is not None and heights[0] <= limit and \
+                        min(heights[1], limit) >= height:
                     return False
         return True
 
