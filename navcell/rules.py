@@ -297,11 +297,17 @@ def _flat_band_distance(f, qx, qy, r, scale, base, base_r, knee, top, segments, 
     head = base_r + top - r_w          # the head's top at distance d: head + sqrt(r^2 - d^2)
     eps = BAND_NUDGE * scale
     reach = r + 2 * eps
-    if low < f.zmin and f.zmax < head:
-        # wholly in the band (its heights are clamped to zmin .. zmax), under the head even
-        # at the radius (a rail's side): its nearest point is the part's nearest
+    if f.zmax <= min(low, base + knee) or f.zmin >= max(base_r, base) + top:
+        return INF                      # wholly under the knee or over the head
+    if low < f.zmin:
+        # over the knee and under the head where it is nearest q (its heights are clamped
+        # to zmin .. zmax): its nearest point is the part's nearest. Under the head even at
+        # the radius (a rail's side), nothing farther is in the band either
         d = distance(f, qx, qy, inside, segments)
-        return d if d <= reach else INF
+        if d <= reach and f.zmax < head + math.sqrt(max(r_w * r_w - (d / scale) ** 2, 0.0)):
+            return d
+        if f.zmax < head:
+            return INF
     if inside:
         h = f.height(qx, qy)
         if base + knee < h < base + top or low < h < head + r_w:
@@ -381,11 +387,22 @@ def _wall_band_distance(f, qx, qy, r, scale, low, head):
     """band_distance of a vertical facet: at s along it, its vertical extent there (the
     outline's crossings, paired) against (low, head + sqrt(r^2 - d^2))."""
     e = f.across(qx, qy)
-    if abs(e) > r:
-        return INF
-    sq = f.along(qx, qy)
     r_w = r / scale
+    if abs(e) > r or f.zmax <= low or f.zmin >= head + r_w:
+        return INF                      # out of the radius, under the knee or over the head
+    sq = f.along(qx, qy)
     eps = BAND_NUDGE * scale
+
+    def in_band(s, d):
+        top = head + math.sqrt(max(r_w * r_w - (d / scale) ** 2, 0.0))
+        return any(lo < top and hi > low for lo, hi in _extent(f.segments, s))
+
+    # no point of f is nearer than its nearest to q (the foot of q's perpendicular, or
+    # an end, itself one of the points below): most looks end there
+    nearest = min(max(sq, f.smin), f.smax)
+    d = math.hypot(e, nearest - sq)
+    if d <= r + 2 * eps and in_band(nearest, d):
+        return d
     ss = [sq]
     for sa, za, sb, zb in f.segments:
         ss.append(sa)
@@ -403,15 +420,16 @@ def _wall_band_distance(f, qx, qy, r, scale, low, head):
         half2 = (r_w * r_w - meet * meet) * scale * scale - e * e
         if half2 >= 0:
             ss += [sq + math.sqrt(half2), sq - math.sqrt(half2)]
-    best = INF
-    for s0 in ss:
-        for s in (s0 - eps, s0, s0 + eps):
-            d = math.hypot(e, s - sq)
-            if d < best and d <= r + 2 * eps:
-                top = head + math.sqrt(max(r_w * r_w - (d / scale) ** 2, 0.0))
-                if any(lo < top and hi > low for lo, hi in _extent(f.segments, s)):
-                    best = d
-    return best
+    # nearest first: the first point in the band is the answer (f covers no height off
+    # smin .. smax)
+    for s in sorted((s for s0 in ss for s in (s0 - eps, s0, s0 + eps) if f.smin <= s <= f.smax),
+                    key=lambda s: abs(s - sq)):
+        d = math.hypot(e, s - sq)
+        if d > r + 2 * eps:
+            break
+        if in_band(s, d):
+            return d
+    return INF
 
 
 def _extent(segments, s):

@@ -343,7 +343,10 @@ class Walker:
         start = (self._gx, self._gy)
         stop = self._advance(tx, ty, run, pressed)
         first = stop
-        self._pressed = stop is not None and (self._gx, self._gy) == start
+        self._pressed = self._nowhere(stop, start)
+        # a slide that went nowhere: the next slide from there most often goes nowhere
+        # either (the first, along a wall the leg went into, most often gets somewhere)
+        nowhere = False
         slides = 0
         # the stops of this move, as (normal, which side of it the body pushed into): a
         # slide keeps out of all of them, so that between two nearly parallel obstacles
@@ -370,7 +373,8 @@ class Walker:
             tried.add(attempt)
             tx, ty = self._gx + sx, self._gy + sy
             leg = (self._gx, self._gy, tx, ty)
-            stop = self._advance(tx, ty, run, self._stuck == self._standing())
+            stop = self._advance(tx, ty, run, nowhere or self._stuck == self._standing())
+            nowhere = self._nowhere(stop, leg[:2])
             slides += 1
         if first is not None:
             if (self._gx, self._gy) == start:
@@ -382,6 +386,11 @@ class Walker:
             if event in run.flags:
                 return self._result(event, None, run.crossed)
         return self._result("moved", None, run.crossed)
+
+    def _nowhere(self, stop, start):
+        """Whether a leg from ``start`` (grid x, y) was stopped where it began: the next
+        leg from there, a slide or the next move's first, is most often stopped there too."""
+        return stop is not None and (self._gx, self._gy) == start
 
     # ----- results and state ------------------------------------------------------------
     def _result(self, event, blocker, crossed, why=None):
@@ -1882,6 +1891,11 @@ class Walker:
         if only is not None:
             ids = {f.index for f in only}       # a facet, or one face of it (a face view)
             parts = [part for part in parts if part[0].index in ids]
+            # and rule 6 by them alone: what else held the body is judged by the look in
+            # full the stop found is checked with (a guard's balusters: hundreds of faces)
+            if held:
+                held = {key: d for key, d in held.items()
+                        if (key[0] if isinstance(key, tuple) else key) in ids}
         if since is not None:
             since = (*since, z_prev, came_on)
         free, stop, still = self._free_height(qx, qy, base, base_r, parts, held, since)

@@ -321,7 +321,9 @@ class _Unpressed(navcell.Walker):
     """A walker that never knows it was stopped where it stands."""
 
     _stuck = property(lambda self: None, lambda self, where: None)
-    _pressed = property(lambda self: False, lambda self, pressed: None)
+
+    def _nowhere(self, stop, start):
+        return False
 
 
 def test_a_body_stuck_where_it_stands_looks_there_first():
@@ -375,6 +377,45 @@ def test_a_body_sliding_along_a_wall_looks_where_it_stands_first(angle):
         same_frame(pressed, unpressed, target, f"frame {frame}")
     assert pressed.position[1] == pytest.approx(2 - 0.25, abs=1e-3)
     assert len(fewer) < 0.75 * len(more), (len(fewer), len(more))
+
+
+def balusters(count, spacing=0.12, radius=0.015, height=0.9, sides=16):
+    """A floor and a row of round balusters along y = 0, each its sides of two triangles
+    and a fan on top, as an IFC export gives them."""
+    b = SceneBuilder().floor(-1, -1, count * spacing + 1, 1)
+    for k in range(count):
+        x = (k + 0.5) * spacing
+        ring = [(x + radius * math.cos(2 * math.pi * i / sides),
+                 radius * math.sin(2 * math.pi * i / sides)) for i in range(sides)]
+        b.new_object()
+        for (ax, ay), (bx, by) in zip(ring, ring[1:] + ring[:1]):
+            b.face((ax, ay, 0), (bx, by, 0), (bx, by, height))
+            b.face((ax, ay, 0), (bx, by, height), (ax, ay, height))
+        for i in range(1, sides - 1):
+            b.face((*ring[0], height), (*ring[i], height), (*ring[i + 1], height))
+    return b.mesh()
+
+
+def test_a_body_held_by_a_guard_slides_where_it_stands_first():
+    """Placed 10 cm from a guard's balusters (held by a few hundred of their faces), a
+    body walking aslant into them or along them is stopped where it stands, and so is
+    each slide: from the second slide on, a slide from where the last went nowhere looks
+    a stop's precision on first. The same frames as a walker that never knows a leg went
+    nowhere, in fewer looks (on a landing beside such a guard frames of 40-90 ms
+    fell to 15)."""
+    cells = navcell.build(balusters(12), navcell.Avatar())
+    fewer = more = 0
+    for heading in (20, 140, 300):
+        (knowing, looked), (unknowing, unlooked) = (counting_looks(w(cells)) for w in
+                                                    (navcell.Walker, _Unpressed))
+        for walker in (knowing, unknowing):
+            walker.place(0.7, 0.1)
+        angle = math.radians(heading)
+        got = same_frame(knowing, unknowing, (0.7 + 0.023 * math.cos(angle),
+                                              0.1 + 0.023 * math.sin(angle)), f"{heading}")
+        assert got.event == "blocked" and (got.x, got.y) == pytest.approx((0.7, 0.1))
+        fewer, more = fewer + len(looked), more + len(unlooked)
+    assert fewer < 0.7 * more, (fewer, more)
 
 
 class _Bisecting(navcell.Walker):
