@@ -389,7 +389,7 @@ class Walker:
 
     def _nowhere(self, stop, start):
         """Whether a leg from ``start`` (grid x, y) was stopped where it began: the next
-        leg from there, a slide or the next move's first, is most often stopped there too."""
+        move's first leg, or the next slide after a slide, is most often stopped there too."""
         return stop is not None and (self._gx, self._gy) == start
 
     # ----- results and state ------------------------------------------------------------
@@ -922,7 +922,8 @@ class Walker:
     def _advance_body(self, tx, ty, run, pressed=False):
         """Move the body straight toward (tx, ty) in grid units; the _Stop that ended it,
         or None. ``pressed``: the last move went nowhere from here, or its first leg
-        went nowhere (it slid along a wall, and goes into it again): the body is most
+        went nowhere (it slid along a wall, and goes into it again), or this is a slide
+        after one that went nowhere (held by a guard's balusters): the body is most
         often stopped again right where it stands, which a look a stop's precision on
         settles (else a look at the way's end, then one back here)."""
         px, py = self._gx, self._gy
