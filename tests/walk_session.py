@@ -183,7 +183,9 @@ for operator in (check.NAVCELL_OT_check, bake.NAVCELL_OT_bake):
     assert op.invoke(ctx, event("NONE", "NOTHING")) == {"RUNNING_MODAL"}
     result = {"RUNNING_MODAL"}
     while result == {"RUNNING_MODAL"}:
-        time.sleep(0.05)
+        # timer events far more often than Blender's 0.1 s: the build of these blocks
+        # takes a few tens of milliseconds now, and its progress must be seen on the way
+        time.sleep(0.001)
         result = op.modal(ctx, event("TIMER", "NOTHING"))
     assert result == {"FINISHED"} and outcome() != before, (result, op.reports)
 assert max(ctx.calls.progress) > 0, ctx.calls.progress
