@@ -401,8 +401,8 @@ def test_a_body_held_by_a_guard_slides_where_it_stands_first():
     body walking aslant into them or along them is stopped where it stands, and so is
     each slide: from the second slide on, a slide from where the last went nowhere looks
     a stop's precision on first. The same frames as a walker that never knows a leg went
-    nowhere, in fewer looks (on a landing beside such a guard frames of 40-90 ms
-    fell to 15)."""
+    nowhere, in fewer looks (on a test landing beside such a guard the worst frames
+    fell from 32-86 ms to 21-33)."""
     cells = navcell.build(balusters(12), navcell.Avatar())
     fewer = more = 0
     for heading in (20, 140, 300):
