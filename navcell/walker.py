@@ -1080,24 +1080,32 @@ class Walker:
             px, py, dx, dy, ta, tb, rad)))
         bounds = [ta] + [t for t in times if ta < t < tb] + [tb]
         # the first and the last span hold looks, where the foot is on the floor (and on
-        # no other, unless the look at ta stepped)
+        # no other, unless the look at ta stepped); up or down a slope another floor may
+        # come within a step in a span, and then it is still within one at its end (a
+        # step is more than the span makes of two walkable slopes)
         for k, (t0, t1) in enumerate(zip(bounds[:-2], bounds[1:-1])):
-            t = (t0 + t1) / 2
-            if t <= ta or k == 0 and not stepped:
-                continue
-            qx, qy = px + t * dx, py + t * dy
-            if any(self._raises(f, mine, qx, qy, z) for f, mine in others.items()) or \
-                    k > 0 and near and not any(distance_to(mine, qx, qy) <= rad or
-                                               f.contains(qx, qy) for f, mine in near.items()):
-                return t
+            mid, end = (t0 + t1) / 2, t1 - (t1 - t0) * 1e-3
+            qx, qy = px + mid * dx, py + mid * dy
+            if k > 0 and near and not any(distance_to(mine, qx, qy) <= rad or
+                                          f.contains(qx, qy) for f, mine in near.items()):
+                return mid
+            for t in (mid, end) if k > 0 or stepped else (end,):
+                if others and self._raises(others, floor, before, px + t * dx, py + t * dy,
+                                           z):
+                    return t
         return None
 
-    def _raises(self, f, segments, qx, qy, z):
-        """Whether floor f under the foot at q is higher than z and within a step of it,
-        where its outline ``segments`` are near."""
-        heights = rules.flat_range(f, qx, qy, self._foot, segments, f.contains(qx, qy))
-        return heights is not None and heights[1] > z + EQUAL_H and \
-            heights[0] <= z + self._step
+    def _raises(self, others, floor, before, qx, qy, z):
+        """Whether any floor of ``others`` ({facet: its outline segments near}) under the
+        foot at q is higher than the floor just before q and within a step of it, coming
+        from ``floor`` at height z, its outline segments near ``before``."""
+        z = self._under_foot(floor, before, floor.contains(qx, qy), qx, qy, z)
+        for f, segments in others.items():
+            heights = rules.flat_range(f, qx, qy, self._foot, segments, f.contains(qx, qy))
+            if heights is not None and heights[1] > z + EQUAL_H and \
+                    heights[0] <= z + self._step:
+                return True
+        return False
 
     def _floors_on_the_way(self, leg, sample, rad):
         """{facet: outline segments near} of the floors other than (and of other pieces
@@ -1106,7 +1114,7 @@ class Walker:
         within a step over the floor it comes from, over the lower of the looks' floors."""
         px, py, dx, dy, ta, tb, _, z, floor = leg
         pieces = (floor.piece, sample.floor.piece)
-        low, high = min(z, sample.z) + EQUAL_H, z + self._step
+        low, high = min(z, sample.z) + EQUAL_H, max(z, sample.z) + self._step
         # b's near list covers the foot along the way where it is at most 7/8 of the
         # radius (the way is a quarter radius, the list reaches 1/8 radius beyond it)
         ends = (tb,) if self._foot <= 0.875 * self._radius else (ta, tb)
@@ -1469,7 +1477,7 @@ class Walker:
         floor "just before q" (RULES.md): a body that dropped off a ledge stands on the
         floor below, and what is beside it there counts, and what was beside it up there
         no more (a beam over a roof's eave, in the band of the roof, not of the ground)."""
-        found = self._floor_here(qx, qy, z, held or {})
+        found = self._floor_here(qx, qy, z, held or {}, floor)
         if not isinstance(found, _Sample):
             _, _, z_new, new, teleported = found
             if floor is not None and new.piece != floor.piece and abs(z_new - z) > EQUAL_H:
@@ -1884,7 +1892,8 @@ class Walker:
         floor's. ``since``: the point the body came straight from (see _free_height).
         ``floor_here``: _floor_here at q from z_prev, when known."""
         kept = held or {}
-        found = self._floor_here(qx, qy, z_prev, kept) if floor_here is None else floor_here
+        found = self._floor_here(qx, qy, z_prev, kept, came_on) if floor_here is None \
+            else floor_here
         if isinstance(found, _Sample):
             return found
         parts, walk, z, floor, teleported = found
@@ -1921,12 +1930,13 @@ class Walker:
         top = rules.reach_top(walk, qx, qy, self._radius, base + self._step, floor)[0]
         return base, base if top is None or top < base else top
 
-    def _floor_here(self, qx, qy, z_prev, held):
+    def _floor_here(self, qx, qy, z_prev, held, came_on=None):
         """(the body's parts at q, the floors among them, the floor's height and facet
-        there, whether the body teleported onto it) coming from a floor at height z_prev;
-        or the _Sample where there is none (the model's edge, outside) or it is too far
-        down (a drop), ``held`` its facets holding the body."""
-        parts, walk, z, floor = self._floor_at(qx, qy, z_prev)
+        there, whether the body teleported onto it) coming from a floor at height z_prev
+        (on ``came_on``, when known); or the _Sample where there is none (the model's
+        edge, outside) or it is too far down (a drop), ``held`` its facets holding the
+        body."""
+        parts, walk, z, floor = self._floor_at(qx, qy, z_prev, came_on)
         teleported = False
         if z is None:
             if not self._leave:
@@ -1941,18 +1951,36 @@ class Walker:
             return _Sample(z_prev, None, math.inf, self._edge_stop(qx, qy, "drop", walk), held)
         return parts, walk, z, floor, teleported
 
-    def _floor_at(self, qx, qy, z_prev):
+    def _floor_at(self, qx, qy, z_prev, came_on=None):
         """(the body's parts at q, the floors among them, and rule 5's floor: its height
-        and facet, None where none is) coming from a floor at height z_prev."""
+        and facet, None where none is) coming from a floor at height z_prev (on
+        ``came_on``, when known)."""
         parts = self._body_parts(qx, qy, z_prev)
         walk = [part for part in parts if self._is_floor(part[0])]
-        z, floor = rules.reach_top(walk, qx, qy, self._foot, z_prev + self._step, self._floor)
+        limit = self._before(walk, qx, qy, z_prev, came_on) + self._step
+        z, floor = rules.reach_top(walk, qx, qy, self._foot, limit, self._floor)
         return parts, walk, z, floor
+
+    def _before(self, walk, qx, qy, z_prev, came_on):
+        """The floor just before q (rule 1's z), coming from ``came_on`` at height z_prev:
+        the highest that floor reaches under the foot at q, within a step of z_prev, or
+        z_prev where the foot is off it. Up a slope it is higher than z_prev, a look
+        back: what the foot may step onto is reckoned from it."""
+        for f, segments, inside in walk:
+            if f is came_on:
+                return self._under_foot(f, segments, inside, qx, qy, z_prev)
+        return z_prev
+
+    def _under_foot(self, floor, segments, inside, qx, qy, z_prev):
+        """The floor just before q coming from ``floor`` at height z_prev (see _before),
+        its outline ``segments`` near q."""
+        heights = rules.flat_range(floor, qx, qy, self._foot, segments, inside)
+        return z_prev if heights is None else min(heights[1], z_prev + self._step)
 
     def _bands_at(self, qx, qy, z_prev, came_on):
         """_bands at q where the body comes straight from a floor at height z_prev, on
         ``came_on``; None where no floor is there."""
-        _, walk, z, floor = self._floor_at(qx, qy, z_prev)
+        _, walk, z, floor = self._floor_at(qx, qy, z_prev, came_on)
         return None if z is None else self._bands(walk, qx, qy, z_prev, z, floor, came_on)
 
     def _free_height(self, qx, qy, base, base_r, parts, held, since=None):
