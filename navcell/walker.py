@@ -41,6 +41,10 @@ EQUAL_H = 0.001       # RULES.md: heights within this are equal (no step, no fal
 REFINE = 3e-3
 REFINE_RISE = 5e-4
 REFINE_LEAST = 1e-3
+SLIVER_FLOOR = 1e-3   # world units: a floor the foot is over for less of a move than
+                      # this, between two others, is passed over (a slab's underside whose
+                      # edge is a few micrometres past its top's: a fall off the slab's side
+                      # drops to the ground, not inside the slab)
 BACKOFF = 1e-6        # world units: a stopped body stands this far short of the stop
 SNAPPED = 2.0         # grid units: and at least this far (two snappings' worth)
 # world units: what holds a body must come this much nearer to stop it (rule 6); its part
@@ -1189,12 +1193,13 @@ class Walker:
             return None
         return self._arrive(qx, qy, z, floor, held, since=since)
 
-    def _bisect(self, leg, held, since, after):
+    def _bisect(self, leg, held, since, after, passed=None):
         """Looks between the free looks of ``leg`` (see _look_between), halving the span
         toward a change, to the precision of a stop: ``after(look, ta, t)`` says whether
         the change is past t (True), before it (False), or cannot be told (None: no more
-        looks). ((time, sample) of a look that is stopped, the sample None where the cells
-        end, or None; and the span left)."""
+        looks); ``passed(look, ta, t, tb)``, whether a stopped look is passed over (the
+        looks end there). ((time, sample) of a look that is stopped, the sample None where
+        the cells end, or None; and the span left)."""
         px, py, dx, dy, ta, tb, _, _, floor = leg
         length = math.hypot(dx, dy)
         precision = self._precision(floor)
@@ -1203,6 +1208,9 @@ class Walker:
         while (tb - ta) * length > precision:
             mid = (ta + tb) / 2
             look = self._look_between(leg, mid, held, since)
+            if look is not None and look.stop is not None and passed is not None and \
+                    passed(look, ta, mid, tb):
+                break
             if look is None or look.stop is not None:
                 found = (mid, look)
                 break
@@ -1252,6 +1260,7 @@ class Walker:
         jumps = self._jump_times(leg, sample)
         ahead = (self._cell, self._faces, self._objects)
         spans = [(leg[4], base_r, leg[5], sample.base_r)]      # the first span last
+        pieces = (leg[8].piece, sample.floor.piece if sample.floor is not None else None)
         found = None
         released = {}           # held facet: the first time a look found it out of reach
         while spans:
@@ -1274,6 +1283,15 @@ class Walker:
                     continue
             still = _still_held(held, released, mid)
             look = self._look_between(leg, mid, still, since)
+            ends = None
+            if look is not None and look.stop is not None:
+                ends = self._sliver_ends(leg, still, since, look, ta, mid, tb, pieces)
+                if ends is not None:
+                    # passed over: the spans either side of the sliver, from its ends
+                    (t0, before), (t1, after) = ends
+                    spans += [(t1, b_b if after is None else after.base_r, tb, b_b),
+                              (ta, b_a, t0, b_a if before is None else before.base_r)]
+                    continue
             if look is None or look.stop is not None:
                 found = (mid, look)
                 break
@@ -1562,7 +1580,11 @@ class Walker:
             new, qx, qy = look, px + t * dx, py + t * dy
             return False
 
-        found, ta, tb = self._bisect(leg, held, since, after)
+        def sliver(look, ta, t, tb):
+            return self._sliver_ends(leg, held, since, look, ta, t, tb,
+                                     (floor.piece, sample.floor.piece)) is not None
+
+        found, ta, tb = self._bisect(leg, held, since, after, sliver)
         if found is None:
             # off the old floor, the foot last stood on it at its outline's nearest point
             if old.contains(qx, qy):
@@ -1576,6 +1598,34 @@ class Walker:
             if new.floor.piece != sample.floor.piece:
                 self._body_events(new.floor, sample, px + leg[5] * dx, py + leg[5] * dy, run)
         return found
+
+    def _sliver_ends(self, leg, held, since, look, ta, t, tb, pieces):
+        """Where ``look``, at time t of ``leg`` (see _look_between), stands on a floor of
+        none of ``pieces`` (the floors at ta and tb) that the foot is over for at most
+        SLIVER_FLOOR of the way, and the looks just either side of it (to a quarter of
+        SLIVER_FLOOR) are free: ((time, look) toward ta, (time, look) toward tb), a look
+        None where it is the free look at ta or tb itself; else None."""
+        between = look.floor
+        if between is None or between.piece in pieces:
+            return None
+        length = math.hypot(leg[2], leg[3])
+        ends = []
+        for inside, outside in ((t, ta), (t, tb)):
+            outer = None
+            while abs(outside - inside) * length > SLIVER_FLOOR * self._scale / 4:
+                mid = (inside + outside) / 2
+                found = self._look_between(leg, mid, held, since)
+                if found is not None and found.floor is not None and \
+                        found.floor.piece == between.piece:
+                    inside = mid
+                else:
+                    outside, outer = mid, found
+            ends.append((outside, outer))
+        if abs(ends[1][0] - ends[0][0]) * length > SLIVER_FLOOR * self._scale or \
+                any(end[0] not in (ta, tb) and (end[1] is None or end[1].stop is not None)
+                    for end in ends):
+            return None
+        return ends
 
     def _walk_to(self, ax, ay, bx, by):
         """Move the walker's cell along the segment a-b, toggling pieces at each edge

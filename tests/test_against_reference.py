@@ -242,6 +242,24 @@ def test_up_a_slope_the_foot_steps_onto_what_is_within_a_step_of_the_floor_under
     assert got.z == pytest.approx(want.z, abs=1e-3)
 
 
+@pytest.mark.parametrize("turn", [0.0, 0.7312])
+@pytest.mark.parametrize("gap", [5e-6, 2e-4])
+def test_off_a_slab_s_side_the_body_falls_past_an_underside_a_hair_wider(gap, turn):
+    # nav_test's ramps are slabs whose underside's edge is a few micrometres past the
+    # top's, under a side wall between them: walking off the side, the foot is over the
+    # underside alone for a few micrometres of the way. Stood on there, the wall is in
+    # the band and stops the body inside the slab; it falls past to the ground
+    e = 2.0 + gap
+    mesh, turned = turned_mesh([[(x, y, 0) for x, y in ((-3, -3), (6, -3), (6, 6), (-3, 6))],
+                                [(x, y, 3.0) for x, y in ((0, 0), (2, 0), (2, 3), (0, 3))],
+                                [(x, y, 2.0) for x, y in ((0, 0), (0, 3), (e, 3), (e, 0))],
+                                [(2, 0, 3.0), (2, 3, 3.0), (e, 3, 2.0), (e, 0, 2.0)]], turn)
+    got, want = one_move(mesh, navcell.Avatar.preset("child"), turned(1.5, 1.2),
+                         turned(3.0, 1.9), 3.0)
+    assert (got.event, got.face) == (want.event, want.face) == ("fell", 0)
+    assert (got.x, got.y) == pytest.approx(turned(3.0, 1.9))
+
+
 @pytest.mark.parametrize("top", [0.0, 0.006, 0.012, 0.02, 0.026, 0.034, 0.044])
 def test_down_a_ramp_the_band_starts_from_the_floor_where_the_body_is(top):
     # a wheelchair (a 2 cm step, radius 0.4) rolling down a 1:12 ramp past a block whose
