@@ -640,12 +640,13 @@ class Walker:
             a, b = entry[1], entry[2]
             entry_line = (a, b, -(a * (px + ta * dx) + b * (py + ta * dy)))
         kept = _off_outlines(spans, px, py, dx, dy, unit, entry_line, exit_line)
-        # the way through the cell lies on outlines all along, over nothing: a sliver
-        # between two outlines on one line, snapped apart (a wall top's edge and the
-        # floor's below it, in a scene turned and moved 5 km). It is no gap: the point
-        # goes on across it on its floor, and what it crosses at the edge it entered by,
-        # or in the cell, is met at the edge it leaves by, less than a unit on
-        sliver = not kept and exits and entry is not None and not spans[-1][2]
+        # the way through the cell lies on outlines all along: a sliver between two
+        # outlines on one line, snapped apart (a wall top's edge and the floor's below it,
+        # in a scene turned and moved 5 km; the dungeon's floor edge and one 10 m below
+        # it, half a unit further). It is no gap, nor a way down: the point goes on
+        # across it on its floor, and what it crosses at the edge it entered by, or in
+        # the cell, is met at the edge it leaves by, less than a unit on
+        sliver = not kept and exits and entry is not None
         spans = [] if sliver else kept or spans[-1:]
         at, ahead = self._walls_at(spans, walls, loose, entry, tb, exits, dx, dy, unit)
         tested.update(f.index for _, f in walls)

@@ -383,6 +383,19 @@ def test_the_point_walks_off_a_wall_top_onto_the_floor_whose_edge_is_on_its_edge
     assert math.hypot(got.x - want.x, got.y - want.y) < 0.01
 
 
+def test_the_point_does_not_drop_into_a_sliver_between_a_floor_edge_and_one_below():
+    # on the dungeon, a floor's edge and that of a floor 10 m below are 3.8 micrometres
+    # apart, half its grid unit: snapped, they make a cell over the lower floor alone. The
+    # point walking off the upper floor's edge fell into it and stopped at the lower
+    # floor's edge; it stops at the upper one's, as the reference does
+    got, want = one_move(read_obj(RECAST / "dungeon.obj"), navcell.Avatar.preset("paper"),
+                         (9.940986048079989, 81.43716284459535), (9.814804055113727,
+                                                                  82.15791847449994), 24.98)
+    assert (got.event, got.blocked_by) == (want.event, want.blocked_by) == ("blocked", -1)
+    assert got.z == pytest.approx(want.z, abs=1e-3)
+    assert math.hypot(got.x - want.x, got.y - want.y) < 0.01
+
+
 @pytest.mark.parametrize("heading", [(-1.0, 0.0), (-1.5, -1.2)])
 def test_a_child_walking_at_a_wall_leaning_in_stops_crouched_as_low_as_it_goes(heading):
     # a wall leaning 0.5 degrees into the room (from x = 0.1 at the floor to 0.1218 at
