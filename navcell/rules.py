@@ -445,6 +445,22 @@ def wall_segment(f):
             f.y0 + f.uy * f.smax)
 
 
+def convex(segments):
+    """Whether ring-ordered outline ``segments`` (each from where the last ends) bound a
+    convex polygon, once round: False for any other outline."""
+    turns, sign = 0.0, 0
+    for (ax, ay, bx, by), (cx, cy, dx, dy) in zip(segments, segments[1:] + segments[:1]):
+        if (bx, by) != (cx, cy):
+            return False
+        cross = (bx - ax) * (dy - cy) - (by - ay) * (dx - cx)
+        if cross:
+            if sign and (cross > 0) != (sign > 0):
+                return False
+            sign = 1 if cross > 0 else -1
+        turns += math.atan2(cross, (bx - ax) * (dx - cx) + (by - ay) * (dy - cy))
+    return sign != 0 and abs(abs(turns) - 2 * math.pi) < 1e-6
+
+
 def over(f, x, y):
     """Whether the point lies over facet f (never over a vertical one)."""
     return not f.vertical and f.contains(x, y)

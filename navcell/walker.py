@@ -50,6 +50,8 @@ SNAPPED = 2.0         # grid units: and at least this far (two snappings' worth)
 # world units: what holds a body must come this much nearer to stop it (rule 6); its part
 # in the band is found to a tenth of this (rules.BAND_NUDGE)
 NEARER = 1e-6
+RIM = 1e-4            # world units: a face this little over the head's rim is under it for
+                      # rule 6 (the rounded head cuts it only within 1e-8 of the radius)
 PROBE = 4e-3          # world units: how far into a look's way rule 6 looks again
 # a jump of b_r is narrowed down this many times finer than a stop: what stops the body
 # on one side of it may do so only for a millimetre before it (the foot leaving a plank
@@ -223,6 +225,9 @@ class Walker:
         self._stuck, self._pressed = None, False
         self._probed = None      # (where, its bands): the last probe of rule 6 (_nearer)
         self._distances = {}     # _band_distance, by facet, point and band (see there)
+        self._leg = None         # (x, y, dx, dy) of the body's straight leg under way
+        self._receding = {}      # held key: whether it recedes all the leg (_recedes)
+        self._convex = {}        # facet or face key: whether its outline is convex
         self._calm = {}
         self._clear_disk = None  # (cell, floor piece, x, y, radius): see _point_clear
         self._near_cache = {}
@@ -936,6 +941,7 @@ class Walker:
         length = math.hypot(dx, dy)
         if length == 0:
             return None
+        self._leg, self._receding = (px, py, dx, dy), {}
         count = max(1, math.ceil(length / (SAMPLE * self._radius)))
         # what the body is inside where it stands (rule 6) matters only where something
         # would stop it: the start sample is looked at only then, or first where it is at
@@ -2090,8 +2096,10 @@ class Walker:
             if start is not None:
                 inside_of[f.index] = start
                 kept, face = self._faces_kept(f, qx, qy, base, base_r, held, since, inside_of)
-                if kept or (kept is None and not self._nearer(f, qx, qy, base, base_r,
-                                                              segments, inside, since, start)):
+                if kept or (kept is None and (
+                        self._recedes(f.index, f, start, qx, qy, base, base_r) or
+                        not self._nearer(f, qx, qy, base, base_r, segments, inside, since,
+                                         start))):
                     blocker = None
                     continue
                 if face is not None:            # that face stops it
@@ -2121,6 +2129,8 @@ class Walker:
             if key in kept or key in faced:
                 continue
             f = self.cells.face_view(*key) if isinstance(key, tuple) else self.cells.facet(key)
+            if self._recedes(key, f, start, qx, qy, base, base_r):
+                continue
             inside = rules.over(f, qx, qy)
             if self._nearer(f, qx, qy, base, base_r, f.segments, inside, since, start,
                             math.inf):
@@ -2150,19 +2160,59 @@ class Walker:
         d = self._band_distance(f, qx, qy, base, base_r, segments, inside)
         return d if d < math.inf else rules.distance(f, qx, qy, inside, segments)
 
-    def _face_distances(self, f, qx, qy, base, base_r):
+    def _face_distances(self, f, qx, qy, base, base_r, held=None):
         """{(facet, scene face): _band_distance} of the faces of a facet of several (see
         cells.face_views) whose part in the band is within the radius of q: rule 6 holds
-        the body by each face."""
+        the body by each face. A face of ``held`` that recedes all the leg (_recedes) is
+        not measured: None."""
         reach = self._radius + rules.TOUCHING
         found = {}
         for face, view in self.cells.face_views(f.index, qx - reach, qy - reach, qx + reach,
                                                 qy + reach):
+            key = (f.index, face)
+            start = held.get(key) if held else None
+            if start is not None and self._recedes(key, view, start, qx, qy, base, base_r):
+                found[key] = None
+                continue
             d = self._band_distance(view, qx, qy, base, base_r, view.segments,
                                     rules.over(view, qx, qy))
             if d < math.inf:
-                found[(f.index, face)] = d
+                found[key] = d
         return found
+
+    def _recedes(self, key, f, start, qx, qy, base, base_r):
+        """Rule 6 for the rest of the leg under way: whether held ``f`` (by ``key``, at
+        ``start`` from the leg's start) comes no nearer anywhere on it past a probe's
+        distance, as at q. Where the band is that of the start and f lies wholly under
+        the head's rim (so the rounded head cuts none of it), the part of a convex f in
+        the band is one convex region, and its distance along a straight way is a convex
+        function: no nearer at the probe, it is no nearer anywhere after."""
+        start_band = self._held[1].base_r if self._held is not None else None
+        if base != base_r or base_r != start_band or self._leg is None:
+            return False
+        px, py, dx, dy = self._leg
+        probe = PROBE * self._scale
+        if (qx - px) ** 2 + (qy - py) ** 2 < probe * probe:
+            return False
+        known = self._receding.get(key)
+        if known is None:
+            known = self._receding[key] = self._moves_off(key, f, start, base_r, probe)
+        return known
+
+    def _moves_off(self, key, f, start, band, probe):
+        """_recedes for held f from the leg's start on the band ``band``."""
+        if f.zmax > band + self._block - self._radius / self._scale + RIM:
+            return False
+        convex = self._convex.get(key)
+        if convex is None:
+            convex = self._convex[key] = rules.convex(f.segments)
+        if not convex:
+            return False
+        px, py, dx, dy = self._leg
+        t = probe / math.hypot(dx, dy)
+        x, y = px + t * dx, py + t * dy
+        d = self._band_distance(f, x, y, band, band, f.segments, rules.over(f, x, y))
+        return d >= start - NEARER * self._scale
 
     def _faces_kept(self, f, qx, qy, base, base_r, held, since, inside_of):
         """Rule 6 face by face, for a held facet of several faces: (True, None) where each
@@ -2171,11 +2221,14 @@ class Walker:
         None)) of the first that does not (a face of a wall coming within the radius stops
         a body walking along the face next to it); (None, None) where the facet is of one
         face, or the look finds none of its faces in the band (a rounding)."""
-        found = self._face_distances(f, qx, qy, base, base_r)
+        found = self._face_distances(f, qx, qy, base, base_r, held)
         if not found:
             return None, None
         for key, here in found.items():
             start = held.get(key)
+            if here is None:                    # receding all the leg
+                inside_of[key] = start
+                continue
             view = self.cells.face_view(*key)
             inside = rules.over(view, qx, qy)
             if start is None or self._nearer(view, qx, qy, base, base_r, view.segments,
