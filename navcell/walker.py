@@ -226,6 +226,7 @@ class Walker:
         self._probed = None      # (where, its bands): the last probe of rule 6 (_nearer)
         self._distances = {}     # _band_distance, by facet, point and band (see there)
         self._leg = None         # (x, y, dx, dy) of the body's straight leg under way
+        self._first_leg = None   # (x, y, dx, dy, cells, z, floor) of a move's first leg
         self._receding = {}      # held key: whether it recedes all the leg (_recedes)
         self._convex = {}        # facet or face key: whether its outline is convex
         self._calm = {}
@@ -350,6 +351,7 @@ class Walker:
         # any move from there, before the next look
         crouched = self._eye < self.avatar.eye_height
         start = (self._gx, self._gy)
+        self._first_leg = None
         stop = self._advance(tx, ty, run, pressed)
         first = stop
         self._pressed = self._nowhere(stop, start)
@@ -389,12 +391,30 @@ class Walker:
             if (self._gx, self._gy) == start:
                 self._stuck = self._standing()
             return self._result("blocked", first.facet, run.crossed, first.why)
-        if crouched and (self._gx, self._gy) != start:
+        if crouched and (self._gx, self._gy) != start and "crouched" not in run.flags and \
+                self._crouched_past_start():
             run.flags.add("crouched")
         for event in ("crouched", "teleported", "fell", "stepped"):
             if event in run.flags:
                 return self._result(event, None, run.crossed)
         return self._result("moved", None, run.crossed)
+
+    def _crouched_past_start(self):
+        """Whether a body crouched where a move started (rule 7) is crouched on the way:
+        on the floor it stood on it is just past the start, but where the foot steps up
+        at once onto another floor clear of what crouched it (placed on a roof's
+        underside, the top is within a step of what the foot reaches), it is not; a
+        probe's distance into the move's first leg tells. The point's are looked at all
+        along."""
+        if self._radius == 0 or self._first_leg is None:
+            return True
+        px, py, dx, dy, mark, z, floor = self._first_leg
+        t = min(1.0, PROBE * self._scale / math.hypot(dx, dy))
+        ahead = (self._cell, self._faces, self._objects)
+        look = self._look_between((px, py, dx, dy, 0.0, t, mark, z, floor), t, {}, None)
+        self._cell, self._faces, self._objects = ahead
+        return look is None or look.floor is None or floor is None or \
+            look.floor.piece == floor.piece or look.free < self._clear
 
     def _nowhere(self, stop, start):
         """Whether a leg from ``start`` (grid x, y) was stopped where it began: the next
@@ -942,6 +962,9 @@ class Walker:
         if length == 0:
             return None
         self._leg, self._receding = (px, py, dx, dy), {}
+        if self._first_leg is None:
+            self._first_leg = (px, py, dx, dy, (self._cell, self._faces, self._objects),
+                               self._z, self._floor)
         count = max(1, math.ceil(length / (SAMPLE * self._radius)))
         # what the body is inside where it stands (rule 6) matters only where something
         # would stop it: the start sample is looked at only then, or first where it is at

@@ -218,16 +218,18 @@ def test_a_floor_the_foot_reaches_only_between_two_looks_is_stood_on():
     assert math.hypot(got.x - want.x, got.y - want.y) < 0.01
 
 
+@pytest.mark.parametrize("preset", ["default", "adult"])
 @pytest.mark.parametrize("turn", [0.0, 0.7312])
 @pytest.mark.parametrize("target", [(1.45, 0.33), (1.4, 0.6), (1.3, 2.2)])
 def test_up_a_slope_the_foot_steps_onto_what_is_within_a_step_of_the_floor_under_it(
-        turn, target):
+        turn, target, preset):
     # a roof 44 degrees steep and 0.38 thick (the recast4j house's): placed on its
     # underside, under the axis, the body stands there; walking up, the floor just before
     # each point is what the foot reaches of the underside there (4.8 cm higher up the
     # slope), and the top is within a step of that at once. A long move once reckoned the
     # step from the floor at the look before, a quarter radius back and 6 cm lower, and
-    # walked the whole way on the underside
+    # walked the whole way on the underside. The adult, crouched under the top where it
+    # was placed, is up on it at once: the move steps, it is not crouched
     def height(x, y, lift=0.0):
         return 0.96 * y + 1.0 + lift
 
@@ -235,8 +237,8 @@ def test_up_a_slope_the_foot_steps_onto_what_is_within_a_step_of_the_floor_under
     mesh, turned = turned_mesh([[(x, y, 0) for x, y in ((-2, -2), (5, -2), (5, 5), (-2, 5))],
                                 [(x, y, height(x, y)) for x, y in underside],
                                 [(x, y, height(x, y, 0.38)) for x, y in top]], turn)
-    got, want = one_move(mesh, navcell.Avatar(), turned(1.5, 0.3), turned(*target),
-                         height(1.5, 0.3))
+    avatar = navcell.Avatar() if preset == "default" else navcell.Avatar.preset(preset)
+    got, want = one_move(mesh, avatar, turned(1.5, 0.3), turned(*target), height(1.5, 0.3))
     assert (got.event, got.face) == (want.event, want.face) == ("stepped", 2)
     assert (got.x, got.y) == pytest.approx(turned(*target))
     assert got.z == pytest.approx(want.z, abs=1e-3)
