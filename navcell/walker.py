@@ -1313,7 +1313,6 @@ class Walker:
                     continue
             still = _still_held(held, released, mid)
             look = self._look_between(leg, mid, still, since)
-            ends = None
             if look is not None and look.stop is not None:
                 ends = self._sliver_ends(leg, still, since, look, ta, mid, tb, pieces)
                 if ends is not None:
