@@ -183,6 +183,12 @@ def _free(h, base, r_w, d_w):
     return h - base + r_w - math.sqrt(max(r_w * r_w - d_w * d_w, 0.0))
 
 
+def _head_top(head, r_w, d_w):
+    """The rounded head's top at horizontal distance d_w (world) from the axis, ``head``
+    its top at the radius r_w (RULES.md rule 4)."""
+    return head + math.sqrt(max(r_w * r_w - d_w * d_w, 0.0))
+
+
 def _segment_free(f, ax, ay, bx, by, clip, qx, qy, scale, base, low, r_w):
     """The least free height along the part u in ``clip`` of an outline segment of f:
     h(u) - sqrt(r^2 - d(u)^2) is convex along a line, its minimum found in closed form."""
@@ -304,7 +310,7 @@ def _flat_band_distance(f, qx, qy, r, scale, base, base_r, knee, top, segments, 
         # to zmin .. zmax): its nearest point is the part's nearest. Under the head even at
         # the radius (a rail's side), nothing farther is in the band either
         d = distance(f, qx, qy, inside, segments)
-        if d <= reach and f.zmax < head + math.sqrt(max(r_w * r_w - (d / scale) ** 2, 0.0)):
+        if d <= reach and f.zmax < _head_top(head, r_w, d / scale):
             return d
         if f.zmax < head:
             return INF
@@ -322,8 +328,7 @@ def _flat_band_distance(f, qx, qy, r, scale, base, base_r, knee, top, segments, 
         if d > reach or not (on_outline or f.contains(px, py)):
             return INF
         h = f.height(px, py)
-        return d if low < h < head + math.sqrt(max(r_w * r_w - (d / scale) ** 2, 0.0)) \
-            else INF
+        return d if low < h < _head_top(head, r_w, d / scale) else INF
 
     best = INF
     if f.slope > 0:
@@ -394,7 +399,7 @@ def _wall_band_distance(f, qx, qy, r, scale, low, head):
     eps = BAND_NUDGE * scale
 
     def in_band(s, d):
-        top = head + math.sqrt(max(r_w * r_w - (d / scale) ** 2, 0.0))
+        top = _head_top(head, r_w, d / scale)
         return any(lo < top and hi > low for lo, hi in _extent(f.segments, s))
 
     # no point of f is nearer than its nearest to q (the foot of q's perpendicular, or
