@@ -4,7 +4,10 @@ SOURCE.md says where they come from and under which licence), and random obstacl
 import math
 from pathlib import Path
 
+import numpy as np
+
 from navcell.objfile import read_obj  # noqa: F401  (tests import it from here)
+from navcell.scene import SceneMesh
 from navcell.scenes import SceneBuilder
 
 DATA = Path(__file__).resolve().parent / "data"
@@ -132,3 +135,94 @@ def noisy_ground(rng, size=8.0, spacing=0.3, noise=0.012):
     b.box(5.0, 1.0, 7.5, 1.3, -0.05, 0.12)                            # a kerb
     b.wall(6.5, 3.0, 6.5, 7.0, -0.05, 1.5)
     return b.mesh()
+
+
+def exported(mesh):
+    """``mesh`` as exporters give it: every polygon a fan of triangles, from a corner that
+    turns from one polygon to the next (so a floor's triangles meet along diagonals both
+    ways)."""
+    triangles, owners = [], []
+    for k, (polygon, owner) in enumerate(zip(mesh.polygons, mesh.object_ids.tolist())):
+        corners = list(polygon)
+        turn = k % len(corners)
+        corners = corners[turn:] + corners[:turn]
+        for i in range(1, len(corners) - 1):
+            triangles.append((corners[0], corners[i], corners[i + 1]))
+            owners.append(owner)
+    return SceneMesh(mesh.vertices, triangles, owners)
+
+
+def round_rail(b, a, c, radius, sides=12):
+    """A round rail (or baluster) from point a to point c: its sides and both ends."""
+    a, c = np.asarray(a, dtype=float), np.asarray(c, dtype=float)
+    axis = (c - a) / np.linalg.norm(c - a)
+    u = np.cross(axis, (0.0, 0.0, 1.0) if abs(axis[2]) < 0.9 else (1.0, 0.0, 0.0))
+    u /= np.linalg.norm(u)
+    v = np.cross(axis, u)
+    ring = [radius * (math.cos(t) * u + math.sin(t) * v)
+            for t in np.linspace(0, 2 * math.pi, sides, endpoint=False)]
+    for p, q in zip(ring, ring[1:] + ring[:1]):
+        b.face(a + p, a + q, c + q, c + p)
+    b.face(*[a + p for p in reversed(ring)]).face(*[c + p for p in ring])
+    return b
+
+
+def flight(b, origin, width, treads, rise, going, nosing=0.0, open_risers=False, z0=0.0,
+           along=(1.0, 0.0)):
+    """Treads climbing from z0 along ``along`` (+x or +y) from ``origin``, ``width`` wide:
+    solid to the tread below, or 4 cm slabs (open risers), each with a ``nosing``."""
+    (x0, y0), (ux, uy) = origin, along
+    for i in range(treads):
+        z = z0 + (i + 1) * rise
+        a0, a1 = i * going - nosing, (i + 1) * going
+        xs = sorted((x0 + ux * a0, x0 + ux * a1)) if ux else (x0, x0 + width)
+        ys = sorted((y0 + uy * a0, y0 + uy * a1)) if uy else (y0, y0 + width)
+        b.new_object().box(xs[0], ys[0], xs[1], ys[1], z - (0.04 if open_risers else rise), z,
+                           bottom=True)
+    return b
+
+
+def stair_house(shape, rise, going, nosing=0.0, open_risers=False, storey=2.7, slab=0.25,
+                headroom=2.0, width=1.0):
+    """Two storeys joined by a stair as an exported house has it (triangles only): a
+    straight flight along +x from (2, 0), or an L (a flight, a landing, a flight along
+    +y), between stairwell walls, under an upper slab whose opening starts where the
+    pitch line is ``headroom`` under it (the slab's edge over the flight: lower than the
+    default avatar's clearance once the next tread is underfoot), with a handrail on the
+    wall and a guard of balusters along the opening. Returns the mesh and the walk up
+    it: waypoints from the ground floor to the upper floor."""
+    risers = round(storey / rise)
+    rise = storey / risers
+    b = SceneBuilder().new_object().box(-4, -4, 12, 8, -0.3, 0.0, bottom=True)
+    x0, y0, pitch = 2.0, 0.0, rise / going
+    if shape == "straight":
+        flight(b, (x0, y0), width, risers - 1, rise, going, nosing, open_risers)
+        end = (x0 + (risers - 1) * going, y0 + width)
+        walls = ((x0 - 0.5, y0 - 0.1, end[0], y0), (x0 - 0.5, end[1], end[0], end[1] + 0.1))
+        walk = [(x0 - 1.5, y0 + width / 2), (end[0] + 1.5, y0 + width / 2)]
+    else:
+        first = risers // 2
+        landing = x0 + (first - 1) * going
+        flight(b, (x0, y0), width, first - 1, rise, going, nosing, open_risers)
+        b.new_object().box(landing, y0, landing + width, y0 + width, first * rise - 0.2,
+                           first * rise, bottom=True)
+        flight(b, (landing, y0 + width), width, risers - first - 1, rise, going, nosing,
+               open_risers, z0=first * rise, along=(0.0, 1.0))
+        end = (landing + width, y0 + width + (risers - first - 1) * going)
+        walls = ((x0 - 0.5, y0 - 0.1, end[0], y0), (end[0], y0 - 0.1, end[0] + 0.1, end[1]))
+        centre = landing + width / 2
+        walk = [(x0 - 1.5, y0 + width / 2), (centre, y0 + width / 2), (centre, end[1] + 1.5)]
+    opening = (min(x0 + (storey - slab - headroom) / pitch, end[0] - going), y0, *end)
+    for box in ((-4, -4, opening[0], 8), (opening[2], -4, 12, 8), (opening[0], -4, opening[2], y0),
+                (opening[0], opening[3], opening[2], 8)):
+        b.new_object().box(*box, storey - slab, storey, bottom=True)
+    for wall in walls:
+        b.new_object().box(*wall, 0.0, storey - slab, bottom=True)
+    round_rail(b.new_object(), (x0, y0 + 0.06, 0.9), (x0 + (risers - 1) * going, y0 + 0.06,
+                                                    0.9 + (risers - 1) * rise), 0.025)
+    guard = opening[0] + 0.06
+    while guard < opening[2] and shape == "straight":
+        round_rail(b, (guard, end[1] + 0.05, storey), (guard, end[1] + 0.05, storey + 0.9),
+                   0.015, sides=8)
+        guard += 0.12
+    return exported(b.mesh()), walk
