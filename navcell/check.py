@@ -534,20 +534,42 @@ def _same_heights(piece, which, lo, hi):
     return piece[first], piece[last], lo[first], hi[first]
 
 
+class _Segments:
+    """Segments (x0, y0) - (x1, y1), to measure points against, once or many times."""
+
+    def __init__(self, x0, y0, x1, y1):
+        self.x0, self.y0 = x0, y0
+        self.dx, self.dy = x1 - x0, y1 - y0
+        dd = self.dx * self.dx + self.dy * self.dy
+        self.dd = np.where(dd > 0, dd, 1.0)        # a segment of no length: its start
+
+    def distances(self, px, py):
+        """Distances from points (px, py), one per segment."""
+        rx, ry = px - self.x0, py - self.y0
+        t = rx * self.dx
+        t += ry * self.dy
+        t /= self.dd
+        np.clip(t, 0.0, 1.0, out=t)
+        rx -= t * self.dx
+        ry -= t * self.dy
+        # the root of the sum, not np.hypot (which guards against overflow at twice the
+        # cost): these are distances of metres, and most of the check's time
+        rx *= rx
+        ry *= ry
+        rx += ry
+        return np.sqrt(rx, out=rx)
+
+
 def _point_segment(px, py, x0, y0, x1, y1):
     """Distances from points to segments."""
-    dx, dy = x1 - x0, y1 - y0
-    dd = dx * dx + dy * dy
-    t = np.clip(((px - x0) * dx + (py - y0) * dy) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
-    return np.hypot(px - x0 - t * dx, py - y0 - t * dy)
+    return _Segments(x0, y0, x1, y1).distances(px, py)
 
 
 def _segment_segment(ax, ay, bx, by, cx, cy, dx, dy):
     """Distances between segments ab and cd: zero where they cross."""
-    ends = np.minimum(np.minimum(_point_segment(ax, ay, cx, cy, dx, dy),
-                                 _point_segment(bx, by, cx, cy, dx, dy)),
-                      np.minimum(_point_segment(cx, cy, ax, ay, bx, by),
-                                 _point_segment(dx, dy, ax, ay, bx, by)))
+    ab, cd = _Segments(ax, ay, bx, by), _Segments(cx, cy, dx, dy)
+    ends = np.minimum(np.minimum(cd.distances(ax, ay), cd.distances(bx, by)),
+                      np.minimum(ab.distances(cx, cy), ab.distances(dx, dy)))
     c1 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
     c2 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
     c3 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
@@ -701,8 +723,8 @@ def _capsule_span(x, ax, ay, bx, by, reach):
         dx = x - ex
         half = np.sqrt(np.maximum(reach * reach - dx * dx, 0.0))
         meets = np.abs(dx) <= reach
-        lo = np.where(meets, np.minimum(lo, ey - half), lo)
-        hi = np.where(meets, np.maximum(hi, ey + half), hi)
+        np.minimum(lo, ey - half, out=lo, where=meets)
+        np.maximum(hi, ey + half, out=hi, where=meets)
     length = np.hypot(bx - ax, by - ay)
     with np.errstate(divide="ignore", invalid="ignore"):
         nx = np.where(length > 0, (ay - by) / length, 0.0) * reach
@@ -712,8 +734,8 @@ def _capsule_span(x, ax, ay, bx, by, reach):
             u = (x - px) / (qx - px)
             meets = (u >= 0) & (u <= 1) & (qx != px)
             y = py + u * (qy - py)
-            lo = np.where(meets, np.minimum(lo, y), lo)
-            hi = np.where(meets, np.maximum(hi, y), hi)
+            np.minimum(lo, y, out=lo, where=meets)
+            np.maximum(hi, y, out=hi, where=meets)
     return lo, hi
 
 
@@ -848,17 +870,23 @@ def _nudge(samples, parts, pairs, grid, stuck):
     found wherever the grid falls."""
     hopeful = np.flatnonzero(stuck & (samples.margin > -HALF_DIAGONAL * grid.s))
     rows, which = pairs.rows_of(hopeful)
-    ends = parts.ends(pairs.part[rows])
+    segments = _Segments(*parts.ends(pairs.part[rows]))
     stop = pairs.stop[rows]
     x, y = samples.x[hopeful], samples.y[hopeful]
+    # the rows of each sample are one run (rows_of): its margin is the least of its run
+    count = np.bincount(which, minlength=len(hopeful))
+    has = count > 0
+    runs = (np.cumsum(count) - count)[has]
+    px, py = x[which], y[which]
     best = np.full(len(hopeful), -np.inf)
     best_x, best_y = x.copy(), y.copy()
     offsets = ((np.arange(NUDGES) + 0.5) / NUDGES - 0.5) * grid.s
     for ox in offsets.tolist():
         for oy in offsets.tolist():
-            d = _point_segment(x[which] + ox, y[which] + oy, *ends)
             margin = np.full(len(hopeful), np.inf)
-            np.minimum.at(margin, which, d - stop)
+            if len(rows):
+                d = segments.distances(px + ox, py + oy)
+                margin[has] = np.minimum.reduceat(d - stop, runs)
             better = margin > best
             best[better] = margin[better]
             best_x[better], best_y[better] = x[better] + ox, y[better] + oy
