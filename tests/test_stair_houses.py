@@ -1,8 +1,7 @@
-"""Stairs as exported houses have them (the hidden checks walk a real house's stair):
-straight and L flights, closed and open risers, nosings, a handrail and a guard, under
-a slab edge lower than the default avatar's clearance needs. The adult crouches under
-it and the child walks, both to the upper floor, frame by frame as the walk operator
-moves them."""
+"""Stairs as exported houses have them, besides the duplex's own: straight and L flights,
+closed and open risers, nosings, a handrail and a guard, under a slab edge lower than
+the default avatar's clearance needs. The adult crouches under it and the child walks,
+both to the upper floor, frame by frame as the walk operator moves them."""
 
 import pytest
 from meshes import stair_house
