@@ -59,7 +59,9 @@ RECAST_EDGE = 12.0              # RecastDemo's longest contour edge (m)
 RECAST_TIMEOUT = 600            # seconds for one scene's node run
 VOXEL_SLACK = 1e-9              # so that 0.3 m over 0.1 m voxels is 3, not 2.999...
 CHECK_TIMES_BUILD = 5           # "a check within a few times the build"
-BUILD_RUNS = 3                  # builds (and BVH builds) timed per scene: the best counts
+BUILD_RUNS = 3                  # builds (and BVH builds, checks) timed at least: the best counts
+TIMED_SECONDS = 0.5             # and more while they add up to less than this (short ones vary)
+MOST_RUNS = 200                 # but no more runs than this
 PROFILED = ("IFC duplex", "recast4j house")   # where the time goes, on the real meshes
 PROFILE_LINES = 8               # functions listed per profile
 SLOWEST = 30                    # frames of the tours profiled, the slowest
@@ -151,8 +153,8 @@ def peak_build_memory(scene):
 
 
 def bvh_build_seconds(scene):
-    """Seconds of mathutils' ``BVHTree.FromPolygons`` on the scene (the best of
-    BUILD_RUNS, as the build's), None without bpy."""
+    """Seconds of mathutils' ``BVHTree.FromPolygons`` on the scene (best_seconds, as the
+    build's), None without bpy."""
     try:
         import bpy  # noqa: F401 (mathutils needs bpy imported first)
         from mathutils.bvhtree import BVHTree
@@ -163,10 +165,11 @@ def bvh_build_seconds(scene):
 
 
 def best_seconds(run):
-    """The least seconds of BUILD_RUNS calls of ``run``: a first call pays for warming
-    caches, and a slow one for the machine's other work."""
+    """The least seconds of BUILD_RUNS calls of ``run``, or of as many as fit in
+    TIMED_SECONDS (up to MOST_RUNS): a first call pays for warming caches, and a slow one
+    for the machine's other work, which a timing of a millisecond feels most."""
     times = []
-    for _ in range(BUILD_RUNS):
+    while len(times) < BUILD_RUNS or (sum(times) < TIMED_SECONDS and len(times) < MOST_RUNS):
         started = time.perf_counter()
         run()
         times.append(time.perf_counter() - started)
@@ -340,10 +343,11 @@ def measure_walk(subject, notes):
                      f"collector's older objects for a walk: gc.freeze)")
     bvh_us, scene_us = ray_cast_medians(subject.scene, np.random.default_rng(0)) or \
         (None, None)
-    started = time.perf_counter()
     try:
         m["reachable"] = check(subject.cells, subject.starts[0]).reachable_area
-        m["check"] = time.perf_counter() - started
+        # timed as the build is: its first run in a process pays for memory it touches
+        # first (a third more on boxes 10k), as a first build does
+        m["check"] = best_seconds(lambda: check(subject.cells, subject.starts[0]))
         m["check/build"] = m["check"] / m["build"]
     except ValueError as exc:   # a search too big for the default spacing says so
         notes.append(f"{subject.name}: check refused: {exc}")
