@@ -220,9 +220,8 @@ def stair_house(shape, rise, going, nosing=0.0, open_risers=False, storey=2.7, s
         b.new_object().box(*wall, 0.0, storey - slab, bottom=True)
     round_rail(b.new_object(), (x0, y0 + 0.06, 0.9), (x0 + (risers - 1) * going, y0 + 0.06,
                                                     0.9 + (risers - 1) * rise), 0.025)
-    guard = opening[0] + 0.06
-    while guard < opening[2] and shape == "straight":
-        round_rail(b, (guard, end[1] + 0.05, storey), (guard, end[1] + 0.05, storey + 0.9),
-                   0.015, sides=8)
-        guard += 0.12
+    if shape == "straight":         # the guard along the opening's open side
+        for x in np.arange(opening[0] + 0.06, opening[2], 0.12):
+            round_rail(b, (x, end[1] + 0.05, storey), (x, end[1] + 0.05, storey + 0.9), 0.015,
+                       sides=8)
     return exported(b.mesh()), walk
