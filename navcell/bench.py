@@ -343,11 +343,18 @@ def measure_walk(subject, notes):
                      f"collector's older objects for a walk: gc.freeze)")
     bvh_us, scene_us = ray_cast_medians(subject.scene, np.random.default_rng(0)) or \
         (None, None)
+    report = None
+
+    def run_check():
+        nonlocal report
+        report = None       # the last run's arrays freed first, as a run's are for the next
+        report = check(subject.cells, subject.starts[0])
+
     try:
-        m["reachable"] = check(subject.cells, subject.starts[0]).reachable_area
         # timed as the build is: its first run in a process pays for memory it touches
         # first (a third more on boxes 10k), as a first build does
-        m["check"] = best_seconds(lambda: check(subject.cells, subject.starts[0]))
+        m["check"] = best_seconds(run_check)
+        m["reachable"] = report.reachable_area
         m["check/build"] = m["check"] / m["build"]
     except ValueError as exc:   # a search too big for the default spacing says so
         notes.append(f"{subject.name}: check refused: {exc}")
