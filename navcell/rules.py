@@ -444,12 +444,6 @@ def _extent(segments, s):
     return list(zip(zs[0::2], zs[1::2]))
 
 
-def wall_segment(f):
-    """A vertical facet's segment seen from above, (ax, ay, bx, by)."""
-    return (f.x0 + f.ux * f.smin, f.y0 + f.uy * f.smin, f.x0 + f.ux * f.smax,
-            f.y0 + f.uy * f.smax)
-
-
 def convex(segments):
     """Whether ring-ordered outline ``segments`` (each from where the last ends) bound a
     convex polygon, once round: False for any other outline."""
@@ -476,7 +470,7 @@ def nearest_on_path(f, ax, ay, qx, qy, segments):
     vertical one's segment), of its parts ``segments`` near q: where it crosses it, or
     else nearest."""
     if f.vertical:
-        segments = [wall_segment(f)]
+        segments = f.above
     best, where = INF, 1.0
     ex, ey = qx - ax, qy - ay
     ee = ex * ex + ey * ey
@@ -506,7 +500,7 @@ def path_within(f, ax, ay, qx, qy, inside, segments, reach):
     shorter than their reach."""
     if inside:
         return reach > 0
-    return segments_within(ax, ay, qx, qy, (wall_segment(f),) if f.vertical else segments,
+    return segments_within(ax, ay, qx, qy, f.above if f.vertical else segments,
                            reach)
 
 
@@ -542,7 +536,7 @@ def touch_times(f, px, py, dx, dy, ta, tb, r):
     """The times t in [ta, tb] at which the circle of radius r around p + t d touches
     facet f's outline seen from above (a vertical facet: its segment), going in or out."""
     if f.vertical:
-        segments = [wall_segment(f)]
+        segments = f.above
     else:
         ax, bx = px + ta * dx, px + tb * dx
         ay, by = py + ta * dy, py + tb * dy

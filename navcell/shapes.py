@@ -45,7 +45,8 @@ class Facet:
 
 class VerticalFacet:
     """A region of a vertical plane through (x0, y0) along the unit (ux, uy): ``segments``
-    its outline as (sa, za, sb, zb), s in grid units from (x0, y0); s in [smin, smax]."""
+    its outline as (sa, za, sb, zb), s in grid units from (x0, y0); s in [smin, smax];
+    ``above`` the outline seen from above, one segment (ax, ay, bx, by)."""
 
     vertical = True
     walkable = False
@@ -53,7 +54,7 @@ class VerticalFacet:
     one_face = False
 
     __slots__ = ("index", "piece", "face", "x0", "y0", "ux", "uy", "segments", "zmin", "zmax",
-                 "smin", "smax", "box", "foot")
+                 "smin", "smax", "box", "foot", "above")
 
     def along(self, x, y):
         return (x - self.x0) * self.ux + (y - self.y0) * self.uy
@@ -357,6 +358,7 @@ class FacetTable:
             r.zmin, r.zmax = self.wall_zmin[f], self.wall_zmax[f]
             r.smin, r.smax, r.box = self.smin[f], self.smax[f], _four(self.wall_box, f)
             r.foot = _four(self.wall_foot, f)
+            r.above = (_ends(r),)
         else:
             r = Facet()
             r.walkable = self.kind[f] == WALKABLE
@@ -381,7 +383,8 @@ def face_view(record, face, xy, z):
         s = [view.along(x, y) for x, y in xy]
         view.segments = tuple((s[i], z[i], s[(i + 1) % n], z[(i + 1) % n]) for i in range(n))
         view.zmin, view.zmax, view.smin, view.smax = min(z), max(z), min(s), max(s)
-        ends = [(view.x0 + view.ux * t, view.y0 + view.uy * t) for t in (view.smin, view.smax)]
+        view.above = (_ends(view),)
+        ends = (view.above[0][:2], view.above[0][2:])
         view.foot = record.foot
     else:
         view = FacetFace()
@@ -395,6 +398,12 @@ def face_view(record, face, xy, z):
     view.box = (min(xs), min(ys), max(xs), max(ys))
     view.index, view.piece, view.face = record.index, record.piece, face
     return view
+
+
+def _ends(wall):
+    """A vertical facet's ends seen from above, (ax, ay, bx, by)."""
+    return (wall.x0 + wall.ux * wall.smin, wall.y0 + wall.uy * wall.smin,
+            wall.x0 + wall.ux * wall.smax, wall.y0 + wall.uy * wall.smax)
 
 
 def _four(flat, row):

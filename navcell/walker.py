@@ -24,6 +24,7 @@ this: the cells along the way, and a height.
 """
 
 import math
+from itertools import chain
 
 from . import rules
 from .arguments import walker_move, walker_place
@@ -1163,8 +1164,8 @@ class Walker:
         xs, ys = sorted((px + ta * dx, px + tb * dx)), sorted((py + ta * dy, py + tb * dy))
         facet = self.cells.facet
         for t in ends:
-            for i, segments, (x0, y0, x1, y1), outline in zip(
-                    *self._near_facts(px + t * dx, py + t * dy, z)[2]):
+            for i, segments, (x0, y0, x1, y1), outline in _rows(
+                    self._near_facts(px + t * dx, py + t * dy, z)[2], 4):
                 if x1 >= xs[0] - rad and x0 <= xs[1] + rad and y1 >= ys[0] - rad and \
                         y0 <= ys[1] + rad:
                     yield facet(i), segments, outline
@@ -1188,12 +1189,13 @@ class Walker:
 
     def _near_facts(self, qx, qy, z):
         """(the steepest floor, world height per grid unit, that may be rule 4's b_r; the
-        facets that may stop the body: their indices, outline segments near, outlines
-        seen from above and boxes; the floors: their indices, outline segments near,
-        boxes and those of the segments on their piece's outline) of the near list at q
-        coming from a floor at height z, in its slice of heights: b_r is at least z and
-        at most two steps over it, and what stays under the knee of every band from there,
-        or over the head, stops nothing. Plain values, as the near lists are."""
+        facets that may stop the body, as _flat rows of their index, outline segments
+        near, outline seen from above and box; the floors, as _flat rows of their index,
+        outline segments near, box and those of the segments on their piece's outline) of
+        the near list at q coming from a floor at height z, in its slice of heights: b_r
+        is at least z and at most two steps over it, and what stays under the knee of
+        every band from there, or over the head, stops nothing. Kept as one _flat tuple,
+        as the near lists are."""
         key = self._near_key(qx, qy, z, 0)
         found = self._facts.get(key)
         if found is None:
@@ -1205,11 +1207,11 @@ class Walker:
             slope = max((f.slope for f, _, _ in floors), default=0.0)
             floors = [(f.index, segments, f.box, outline) for f, segments, outline in floors]
             low, high = bottom + self._knee, top + 2.0 * self._step + self._clear
-            obstacles = [(f.index, segments,
-                          (rules.wall_segment(f),) if f.vertical else segments, f.box)
+            obstacles = [(f.index, segments, f.above if f.vertical else segments, f.box)
                          for f, segments, _, _ in near if f.zmax > low and f.zmin < high]
-            found = self._facts[key] = (slope, _columns(obstacles, 4), _columns(floors, 4))
-        return found
+            obstacles = _flat(obstacles)
+            found = self._facts[key] = (slope, len(obstacles)) + obstacles + _flat(floors)
+        return found[0], found[2:2 + found[1]], found[2 + found[1]:]
 
     def _look_between(self, leg, t, held, since):
         """The body's sample at time t of ``leg`` (px, py, dx, dy, ta, tb, mark, z, floor:
@@ -1429,7 +1431,7 @@ class Walker:
         wy = abs(uy) * half + abs(ux) * sagitta / 2
         off = r - sagitta / 2
         ex, ey = uy * off, -ux * off
-        for i, segments, outline, (x0, y0, x1, y1) in zip(*self._near_facts(bx, by, z)[1]):
+        for i, segments, outline, (x0, y0, x1, y1) in _rows(self._near_facts(bx, by, z)[1], 4):
             if (x1 < mx + ex - wx or x0 > mx + ex + wx or y1 < my + ey - wy or
                     y0 > my + ey + wy) and (x1 < mx - ex - wx or x0 > mx - ex + wx or
                                             y1 < my - ey - wy or y0 > my - ey + wy):
@@ -1756,12 +1758,11 @@ class Walker:
         of the segments on their piece's outline): four tuples, of the facets that may
         come within the radius and NEAR_REACH[level] radii more of q and may matter to a
         body coming from a floor at height z, from the index, kept per square of the walk
-        and slice of heights so that neighbouring samples share it (as tuples of plain
-        values, facet indices for the facets, which the garbage collector soon stops
-        looking at: a walk's caches neither lengthen its full passes nor, much, bring
-        them on). A wider list (``level`` > 0, for the safe disk alone) that would meet
-        more than CROWDED facets other than floors, or CROWDED_FLOORS in all, is None: it
-        is not made, whatever it costs to make."""
+        and slice of heights so that neighbouring samples share it (see _flat: its
+        columns one after another, of plain values, facet indices for the facets). A
+        wider list (``level`` > 0, for the safe disk alone) that would meet more than
+        CROWDED facets other than floors, or CROWDED_FLOORS in all, is None: it is not
+        made, whatever it costs to make."""
         r = self._radius
         size = r * NEAR_SQUARE[level]
         key = self._near_key(qx, qy, z, level)
@@ -1794,11 +1795,12 @@ class Walker:
                                            segments) if creased[fid] else segments
                 found.append((f.face, fid, segments, whole and not f.vertical, outline))
             found.sort()
-            found = self._near_cache[key] = _columns(found, 5)[1:]
-        if not found:
+            found = self._near_cache[key] = _flat(_columns(found, 5)[1:])
+        if found is False:
             return None
-        ids, segments, by_box, outlines = found
-        return self.cells.facets(ids), segments, by_box, outlines
+        n = len(found) >> 2
+        return (self.cells.facets(found[:n]), found[n:2 * n], found[2 * n:3 * n],
+                found[3 * n:])
 
     def _near_key(self, qx, qy, z, level):
         size = self._radius * NEAR_SQUARE[level]
@@ -2519,6 +2521,20 @@ def _within(segments, points, r):
 def _columns(rows, width):
     """``rows`` of ``width`` values as ``width`` tuples, one per column."""
     return tuple(zip(*rows)) if rows else ((),) * width
+
+
+def _flat(rows):
+    """``rows`` (or columns) of values one after another, in one tuple: a cache's entry.
+    The garbage collector stops looking at a tuple of plain values once it has seen its
+    items are, one level of tuples a pass, and what it still looks at when it passes a
+    young generation on counts toward its next full pass: a cache of nested tuples would
+    bring a pass on every few thousand frames (tens of milliseconds in one frame)."""
+    return tuple(chain.from_iterable(rows))
+
+
+def _rows(flat, width):
+    """The rows of ``width`` values of a ``_flat`` tuple."""
+    return zip(*[iter(flat)] * width)
 
 
 def _crowded(around, kind):

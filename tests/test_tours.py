@@ -102,7 +102,7 @@ def test_a_walks_caches_give_the_garbage_collector_nothing_to_look_at():
     quarter of the rest: a walk whose near lists held facet records (or tuples of them)
     brought it every few thousand frames on a big mesh, 30 ms in one frame. The caches
     hold plain values, so a walk over ground whose facet records exist already leaves
-    nothing for it (a few collections untrack the caches' nested tuples, a level each)."""
+    nothing for it (the collections untrack the caches' entries: see the next test)."""
     import gc
 
     cells = navcell.build(obstacle_course(), navcell.Avatar())
@@ -128,6 +128,42 @@ def test_a_walks_caches_give_the_garbage_collector_nothing_to_look_at():
     grown = tracked() - before
     lists = len(walker._near_cache) + len(walker._facts)
     assert lists > 50 and grown < lists / 10, (grown, lists)
+
+
+def test_a_caches_entries_are_untracked_before_they_could_bring_on_a_full_pass():
+    """A young collection untracks a tuple of plain values once the tuples in it are
+    untracked, a level of nesting a collection, and what is still tracked when the middle
+    generation's collection passes it on to the old one counts toward the next full pass.
+    A near list kept as columns of tuples of outlines took four collections: a walk's
+    lists brought a full pass every 20,000 frames (30 ms in one frame). Each entry is one
+    flat tuple, untracked by the first two."""
+    import gc
+
+    cells = navcell.build(obstacle_course(), navcell.Avatar())
+    walker = navcell.Walker(cells)
+
+    def tour():
+        walker.place(*WAYPOINTS[0])
+        for x, y in WAYPOINTS[1:8]:
+            for _ in range(200):
+                if walker.move(x, y).event == "blocked":
+                    break
+
+    tour()                  # the facet records of the way are made, their tuples untracked
+    gc.collect()
+    gc.collect()
+    gc.disable()
+    try:
+        walker._near_cache.clear()
+        walker._facts.clear()
+        tour()
+        entries = [*walker._near_cache.values(), *walker._facts.values()]
+        gc.collect(0)
+        gc.collect(1)
+        tracked = sum(map(gc.is_tracked, entries))
+    finally:
+        gc.enable()
+    assert len(entries) > 50 and tracked == 0, (tracked, len(entries))
 
 
 def fast_and_full(cells, avatar=None):
