@@ -182,6 +182,32 @@ def flight(b, origin, width, treads, rise, going, nosing=0.0, open_risers=False,
     return b
 
 
+def prism(b, ring, top, thickness):
+    """A new object: the solid under the polygon ``ring`` (x, y, counter-clockwise) from
+    height ``top`` down by ``thickness``."""
+    low = top - thickness
+    b.new_object()
+    b.face(*[(x, y, top) for x, y in ring]).face(*[(x, y, low) for x, y in reversed(ring)])
+    for (ax, ay), (cx, cy) in zip(ring, ring[1:] + ring[:1]):
+        b.face((ax, ay, low), (cx, cy, low), (cx, cy, top), (ax, ay, top))
+    return b
+
+
+def _ray_exit(cx, cy, theta, x1, y0, y1):
+    """Where the ray from c at angle theta leaves the box x <= x1, y0 <= y <= y1 (c on
+    the box's left side)."""
+    dx, dy = math.cos(theta), math.sin(theta)
+    exits = []
+    if dx > 1e-12:
+        exits.append((x1 - cx) / dx)
+    if dy > 1e-12:
+        exits.append((y1 - cy) / dy)
+    if dy < -1e-12:
+        exits.append((y0 - cy) / dy)
+    t = min(exits)
+    return cx + t * dx, cy + t * dy
+
+
 def stair_house(shape, rise, going, nosing=0.0, open_risers=False, storey=2.7, slab=0.25,
                 headroom=2.0, width=1.0):
     """Two storeys joined by a stair as an exported house has it (triangles only): a
@@ -224,4 +250,55 @@ def stair_house(shape, rise, going, nosing=0.0, open_risers=False, storey=2.7, s
         for x in np.arange(opening[0] + 0.06, opening[2], 0.12):
             round_rail(b, (x, end[1] + 0.05, storey), (x, end[1] + 0.05, storey + 0.9), 0.015,
                        sides=8)
+    return exported(b.mesh()), walk
+
+
+def u_stair_house(rise, going, first, winders, nosing=0.0, open_risers=False, storey=2.7,
+                  slab=0.25, headroom=2.0, width=1.0, gap=0.1):
+    """Two storeys joined by a U stair with winders, as an exported house has it: a
+    flight of ``first`` treads along +x from (2, 0), ``winders`` fanned round the inner
+    end of the wall between the flights (a half turn), and a flight back along -x beside
+    the first, up to the upper floor. The flights are walled in, the first with a
+    handrail; a guard of balusters stands on the wall between them. The upper floor
+    reaches over the first flight to where its pitch line is ``headroom`` under the
+    slab. Returns the mesh and the walk up it (see stair_house)."""
+    risers = round(storey / rise)
+    rise, second = storey / risers, risers - 1 - first - winders
+    b = SceneBuilder().new_object().box(-4, -4, 14, 8, -0.3, 0.0, bottom=True)
+    x0, turn, far = 2.0, 2.0 + first * going, 2 * width + gap
+    flight(b, (x0, 0.0), width, first, rise, going, nosing, open_risers)
+    centre = (turn, width + gap / 2)
+    corners = [(turn + width, 0.0), (turn + width, far)]
+    for k in range(winders):
+        t0, t1 = (math.pi * (k / winders - 0.5), math.pi * ((k + 1) / winders - 0.5))
+        ring = [centre, _ray_exit(*centre, t0, turn + width, 0.0, far)]
+        ring += [c for c in corners if t0 < math.atan2(c[1] - centre[1], c[0] - turn) < t1]
+        ring.append(_ray_exit(*centre, t1, turn + width, 0.0, far))
+        z = (first + k + 1) * rise
+        prism(b, ring, z, 0.04 if open_risers else z)
+    for i in range(second):
+        z = (first + winders + i + 1) * rise
+        b.new_object().box(turn - (i + 1) * going, width + gap, turn - i * going + nosing, far,
+                           z - (0.04 if open_risers else rise), z, bottom=True)
+    arrive = turn - second * going          # where the second flight reaches the upper floor
+    opening = min(x0 + (storey - slab - headroom) * going / rise, arrive)
+    for box in ((-4, -4, opening, 8), (opening, width, arrive, far), (arrive, far, 14, 8),
+                (arrive, -4, 14, 0.0), (turn + width, -4, 14, 8)):
+        if box[0] < box[2] and box[1] < box[3]:
+            b.new_object().box(*box, storey - slab, storey, bottom=True)
+    for wall in ((x0 - 0.5, width, turn, width + gap), (x0 - 0.5, -0.1, turn + width, 0.0),
+                 (turn + width, -0.1, turn + width + 0.1, far + 0.1),
+                 (arrive, far, turn + width, far + 0.1)):
+        b.new_object().box(*wall, 0.0, storey - slab, bottom=True)
+    round_rail(b.new_object(), (x0, 0.06, 0.9), (turn, 0.06, 0.9 + first * rise), 0.025)
+    b.new_object()
+    for x in np.arange(opening + 0.06, turn, 0.12):
+        round_rail(b, (x, centre[1], storey - slab), (x, centre[1], storey + 0.9), 0.015, sides=8)
+    # the way: along the first flight, round the winders a hand's width outside the
+    # middle of the treads, back along the second flight onto the upper floor
+    middle = width / 2 + gap / 2 + 0.15
+    walk = [(x0 - 1.5, width / 2), (turn - 0.05, width / 2)]
+    walk += [(turn + middle * math.cos(t), centre[1] + middle * math.sin(t))
+             for t in np.linspace(-math.pi / 2, math.pi / 2, 7)[1:-1]]
+    walk += [(turn - 0.05, far - width / 2), (arrive - 1.5, far - width / 2)]
     return exported(b.mesh()), walk
