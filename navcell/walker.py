@@ -71,6 +71,11 @@ NEAR_CACHE = 4096     # squares of near facets a walker keeps
 DISTANCES = 4096      # rule 6's distances a walker keeps
 NEAR_REACH = (0.125, 0.5, SAFE_REACH)   # radii beyond the radius each near list covers
 NEAR_SQUARE = (0.5, 1.0, 2.0)           # radii: the squares near lists are kept for
+# world units: the least radius the squares are sized for. A thin body looks a quarter
+# radius apart all the same (its disks must overlap), but a list per square a fraction
+# of a millimetre across would be dozens a frame; a list for a wider square holds what
+# a narrower one would, and a few facets more
+NEAR_SQUARE_RADIUS = 0.05
 NEAR_SLICE = 1.0      # world units: the height slices of the floor near lists are kept for
 MAX_SLIDES = 4
 FREE, OTHER = "free", "other"   # what _narrow found at its last free time
@@ -250,6 +255,7 @@ class Walker:
         self._grid = grid
         self._scale = grid.scale
         self._radius = self.avatar.radius * grid.scale
+        self._square = max(self.avatar.radius, NEAR_SQUARE_RADIUS) * grid.scale
         # the foot's disk is closed, and snapping moves an outline by up to half a unit:
         # it reaches what comes within a unit of its rim
         self._foot = min(self.avatar.radius, 0.05) * grid.scale + 1.0
@@ -1764,7 +1770,7 @@ class Walker:
         CROWDED facets other than floors, or CROWDED_FLOORS in all, is None: it is not
         made, whatever it costs to make."""
         r = self._radius
-        size = r * NEAR_SQUARE[level]
+        size = self._square * NEAR_SQUARE[level]
         key = self._near_key(qx, qy, z, level)
         found = self._near_cache.get(key)
         if found is None:
@@ -1803,7 +1809,7 @@ class Walker:
                 found[3 * n:])
 
     def _near_key(self, qx, qy, z, level):
-        size = self._radius * NEAR_SQUARE[level]
+        size = self._square * NEAR_SQUARE[level]
         return level, math.floor(qx / size), math.floor(qy / size), math.floor(z / NEAR_SLICE)
 
     def _body_parts(self, qx, qy, z):

@@ -166,6 +166,24 @@ def test_a_caches_entries_are_untracked_before_they_could_bring_on_a_full_pass()
     assert len(entries) > 50 and tracked == 0, (tracked, len(entries))
 
 
+def test_a_thin_body_makes_a_near_list_or_two_a_frame():
+    """Near lists are kept per square of the walk, a fraction of the radius across, and
+    never less than for a radius of NEAR_SQUARE_RADIUS: a body 2 mm wide made 46 a frame
+    (each an index query), up the obstacle course's stair and along its landing, where
+    each frame now makes one or two; its moves are the same (a wider square's list holds
+    what a narrower one's would, and a few facets more)."""
+    cells = navcell.build(obstacle_course(), navcell.Avatar(radius=0.001))
+    walker = navcell.Walker(cells)
+    walker.place(*WAYPOINTS[0])
+    made = []
+    for _ in range(300):
+        x, y, _ = walker.position
+        walker.move(x + 1.4 / 60, y)
+        made.append(walker._lists_made)
+    assert walker.position[0] == pytest.approx(7.0, abs=0.01)    # up to the balustrade
+    assert max(made) <= 2 and sum(made) <= 1.2 * len(made)
+
+
 def fast_and_full(cells, avatar=None):
     """Two walkers on ``cells``, the second without the fast path, and a list that says
     of each move of the first whether it took it."""
