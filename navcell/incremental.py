@@ -44,17 +44,21 @@ class LazyPartition(Partition):
         edges = self.edges
         norm = np.hypot(*edges.abc[:, :2].T.astype(np.float64))
         order = np.argsort(edges.line, kind="stable")
-        bounds = np.flatnonzero(np.diff(edges.line[order])) + 1
+        self._line = edges.line[order]
+        self._t0, self._t1 = (edges.t0 / norm)[order], (edges.t1 / norm)[order]
+        self._piece = edges.piece[order]
+        # each line's run, found when first asked for: a dict of every line's arrays made
+        # at once took half an incremental start on a big scene
         self._by_line = {}
-        for rows in np.split(order, bounds):
-            if len(rows):
-                self._by_line[int(edges.line[rows[0]])] = (
-                    edges.t0[rows] / norm[rows], edges.t1[rows] / norm[rows],
-                    edges.piece[rows])
 
     def edges_on(self, line):
         """(t0, t1, piece) of the face edges on ``line``, or None."""
-        return self._by_line.get(line)
+        found = self._by_line.get(line)
+        if found is None:
+            first, end = np.searchsorted(self._line, (line, line + 1)).tolist()
+            found = self._by_line[line] = (self._t0[first:end], self._t1[first:end],
+                                           self._piece[first:end]) if end > first else ()
+        return found or None
 
 
 class IncrementalCells(CellsBase):
