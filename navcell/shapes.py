@@ -257,8 +257,15 @@ class FacetTable:
         owner = pieces.edge_facet()
         starts = pieces.edge_start[:-1]
         with np.errstate(divide="ignore", invalid="ignore"):
-            self._flat(pieces, counts, owner, starts)
-            self._vertical(pieces, counts, owner, starts)
+            flat = self._flat(pieces, counts, owner, starts)
+            wall = self._vertical(pieces, counts, owner, starts)
+        # each facet's outline segments as its record has them, (ax, ay, bx, by) or a
+        # vertical facet's (sa, za, sb, zb): tuples made once (records of big facets share
+        # them), a tuple of tuples of numbers, which the garbage collector soon stops
+        # looking at (a list of them it looks through on every full pass: 3 ms for a
+        # scanned courtyard's)
+        vertical = (pieces.kind == VERTICAL)[owner]
+        self.segments = tuple(map(tuple, np.where(vertical[:, None], wall, flat).tolist()))
 
     def _flat(self, pieces, counts, owner, starts):
         # a walkable facet's outline is the cell structure's, snapped to the grid; a steep
@@ -284,16 +291,14 @@ class FacetTable:
         self.zmin = float_array(np.minimum.reduceat(z.min(axis=1), starts))
         self.zmax = float_array(np.maximum.reduceat(z.max(axis=1), starts))
         self.box = float_array(np.column_stack([lo, hi]))             # 4 per facet
-        # tuples made once: records of big facets share them; a tuple of tuples of numbers,
-        # which the garbage collector soon stops looking at (a list of them it looks
-        # through on every full pass: 3 ms for a scanned courtyard's)
-        self.segments = tuple(map(tuple, corners.reshape(-1, 4).tolist()))
+        return corners.reshape(-1, 4)
 
     def _vertical(self, pieces, counts, owner, starts):
         """Along each vertical facet from its first corner toward the one furthest from it:
-        (s, z) segments, the s and z it spans, its box; and its footprint between its
-        extreme corners snapped to the grid, the segment the walkable outlines ending on it
-        share (the point's crossings are of that)."""
+        the s and z it spans, its box; and its footprint between its extreme corners
+        snapped to the grid, the segment the walkable outlines ending on it share (the
+        point's crossings are of that). Returns its (s, z) segments (rows sa, za, sb,
+        zb)."""
         xy = pieces.vertex_xy[pieces.edge]                           # (E, 2 ends, 2)
         z = pieces.vertex_z[pieces.edge]
         first = xy[starts, 0]
@@ -323,8 +328,7 @@ class FacetTable:
         self.wall_zmax = float_array(np.maximum.reduceat(z.max(axis=1), starts))
         self.wall_box = float_array(np.column_stack([ends_x.min(axis=1), ends_y.min(axis=1),
                                                  ends_x.max(axis=1), ends_y.max(axis=1)]))
-        self.wall_segments = tuple(map(tuple, np.column_stack([
-            along[:, 0], z[:, 0], along[:, 1], z[:, 1]]).tolist()))
+        return np.column_stack([along[:, 0], z[:, 0], along[:, 1], z[:, 1]])
 
     def heights(self):
         """Per facet as numpy arrays, as its record has them: the least and greatest
@@ -354,7 +358,7 @@ class FacetTable:
         if self.kind[f] == VERTICAL:
             r = VerticalFacet()
             r.x0, r.y0, r.ux, r.uy = self.wall_x0[f], self.wall_y0[f], self.ux[f], self.uy[f]
-            r.segments = self.wall_segments[first:end]
+            r.segments = self.segments[first:end]
             r.zmin, r.zmax = self.wall_zmin[f], self.wall_zmax[f]
             r.smin, r.smax, r.box = self.smin[f], self.smax[f], _four(self.wall_box, f)
             r.foot = _four(self.wall_foot, f)
