@@ -2531,10 +2531,11 @@ def _columns(rows, width):
 
 def _flat(rows):
     """``rows`` (or columns) of values one after another, in one tuple: a cache's entry.
-    The garbage collector stops looking at a tuple of plain values once it has seen its
-    items are, one level of tuples a pass, and what it still looks at when it passes a
-    young generation on counts toward its next full pass: a cache of nested tuples would
-    bring a pass on every few thousand frames (tens of milliseconds in one frame)."""
+    The garbage collector stops looking at a tuple of plain values once the tuples in it
+    are untracked, one level of nesting a collection, and what it still looks at when
+    the middle generation's collection passes it on counts toward the next full pass:
+    nested, a walk's cache entries brought one on every 18,000 frames or so (tens of
+    milliseconds in one frame)."""
     return tuple(chain.from_iterable(rows))
 
 
