@@ -1801,7 +1801,8 @@ class Walker:
                                            segments) if creased[fid] else segments
                 found.append((f.face, fid, segments, whole and not f.vertical, outline))
             found.sort()
-            found = self._near_cache[key] = _flat(_columns(found, 5)[1:])
+            # the columns but the first (the faces, for the order alone)
+            found = self._near_cache[key] = _flat(list(zip(*found))[1:])
         if found is False:
             return None
         n = len(found) >> 2
@@ -2522,11 +2523,6 @@ def _meeting(segments, box):
 def _within(segments, points, r):
     """Whether a segment of ``segments`` comes within r of one of ``points``."""
     return any(point_segment(qx, qy, *s)[0] < r for s in segments for qx, qy in points)
-
-
-def _columns(rows, width):
-    """``rows`` of ``width`` values as ``width`` tuples, one per column."""
-    return tuple(zip(*rows)) if rows else ((),) * width
 
 
 def _flat(rows):
