@@ -1170,8 +1170,8 @@ class Walker:
         xs, ys = sorted((px + ta * dx, px + tb * dx)), sorted((py + ta * dy, py + tb * dy))
         facet = self.cells.facet
         for t in ends:
-            for i, segments, (x0, y0, x1, y1), outline in _rows(
-                    self._near_facts(px + t * dx, py + t * dy, z)[2], 4):
+            for i, segments, (x0, y0, x1, y1), outline in _floors(
+                    self._near_facts(px + t * dx, py + t * dy, z)):
                 if x1 >= xs[0] - rad and x0 <= xs[1] + rad and y1 >= ys[0] - rad and \
                         y0 <= ys[1] + rad:
                     yield facet(i), segments, outline
@@ -1194,14 +1194,12 @@ class Walker:
                    self._steepest * distance / self._scale) + EQUAL_H
 
     def _near_facts(self, qx, qy, z):
-        """(the steepest floor, world height per grid unit, that may be rule 4's b_r; the
-        facets that may stop the body, as _flat rows of their index, outline segments
-        near, outline seen from above and box; the floors, as _flat rows of their index,
-        outline segments near, box and those of the segments on their piece's outline) of
-        the near list at q coming from a floor at height z, in its slice of heights: b_r
-        is at least z and at most two steps over it, and what stays under the knee of
-        every band from there, or over the head, stops nothing. Kept as one _flat tuple,
-        as the near lists are."""
+        """The facts of the near list at q coming from a floor at height z, in its slice of
+        heights (b_r is at least z and at most two steps over it, and what stays under the
+        knee of every band from there, or over the head, stops nothing), kept as one _flat
+        tuple, as the near lists are: the steepest floor, world height per grid unit, that
+        may be rule 4's b_r (its first item); the facets that may stop the body
+        (_obstacles) and the floors (_floors)."""
         key = self._near_key(qx, qy, z, 0)
         found = self._facts.get(key)
         if found is None:
@@ -1217,7 +1215,7 @@ class Walker:
                          for f, segments, _, _ in near if f.zmax > low and f.zmin < high]
             obstacles = _flat(obstacles)
             found = self._facts[key] = (slope, len(obstacles)) + obstacles + _flat(floors)
-        return found[0], found[2:2 + found[1]], found[2 + found[1]:]
+        return found
 
     def _look_between(self, leg, t, held, since):
         """The body's sample at time t of ``leg`` (px, py, dx, dy, ta, tb, mark, z, floor:
@@ -1437,7 +1435,7 @@ class Walker:
         wy = abs(uy) * half + abs(ux) * sagitta / 2
         off = r - sagitta / 2
         ex, ey = uy * off, -ux * off
-        for i, segments, outline, (x0, y0, x1, y1) in _rows(self._near_facts(bx, by, z)[1], 4):
+        for i, segments, outline, (x0, y0, x1, y1) in _obstacles(self._near_facts(bx, by, z)):
             if (x1 < mx + ex - wx or x0 > mx + ex + wx or y1 < my + ey - wy or
                     y0 > my + ey + wy) and (x1 < mx - ex - wx or x0 > mx - ex + wx or
                                             y1 < my - ey - wy or y0 > my - ey + wy):
@@ -2538,6 +2536,18 @@ def _flat(rows):
 def _rows(flat, width):
     """The rows of ``width`` values of a ``_flat`` tuple."""
     return zip(*[iter(flat)] * width)
+
+
+def _obstacles(facts):
+    """(index, outline segments near, outline seen from above, box) of the facets that
+    may stop the body, of a _near_facts entry."""
+    return _rows(facts[2:2 + facts[1]], 4)
+
+
+def _floors(facts):
+    """(index, outline segments near, box, those of the segments on its piece's outline)
+    of the floors of a _near_facts entry."""
+    return _rows(facts[2 + facts[1]:], 4)
 
 
 def _crowded(around, kind):
