@@ -96,6 +96,17 @@ def test_the_first_walker_on_a_structure_collects_the_builds_garbage():
     assert first >= 1 and len(full) == first
 
 
+def walked_course(cells):
+    """A new walker after the course's legs, each walked until it is blocked."""
+    walker = navcell.Walker(cells)
+    walker.place(*WAYPOINTS[0])
+    for x, y in WAYPOINTS[1:]:
+        for _ in range(400):
+            if walker.move(x, y).event == "blocked":
+                break
+    return walker
+
+
 def test_a_walks_caches_give_the_garbage_collector_nothing_to_look_at():
     """Python's full collection looks through every container object alive, and comes
     when the objects that outlived the younger collections since the last one reach a
@@ -107,24 +118,14 @@ def test_a_walks_caches_give_the_garbage_collector_nothing_to_look_at():
 
     cells = navcell.build(obstacle_course(), navcell.Avatar())
 
-    def tour():
-        walker = navcell.Walker(cells)
-        walker.place(*WAYPOINTS[0])
-        for x, y in WAYPOINTS[1:]:
-            for _ in range(400):
-                step = walker.move(x, y)
-                if step.event == "blocked":
-                    break
-        return walker
-
     def tracked():
         for _ in range(5):
             gc.collect()
         return len(gc.get_objects())
 
-    tour()                      # the facet records of the way are made
+    walked_course(cells)        # the facet records of the way are made
     before = tracked()
-    walker = tour()
+    walker = walked_course(cells)
     grown = tracked() - before
     lists = len(walker._near_cache) + len(walker._facts)
     assert lists > 50 and grown < lists / 10, (grown, lists)
@@ -140,23 +141,12 @@ def test_a_caches_entries_are_untracked_before_they_could_bring_on_a_full_pass()
     import gc
 
     cells = navcell.build(obstacle_course(), navcell.Avatar())
-    walker = navcell.Walker(cells)
-
-    def tour():
-        walker.place(*WAYPOINTS[0])
-        for x, y in WAYPOINTS[1:8]:
-            for _ in range(200):
-                if walker.move(x, y).event == "blocked":
-                    break
-
-    tour()                  # the facet records of the way are made, their tuples untracked
+    walked_course(cells)    # the facet records of the way are made, their tuples untracked
     gc.collect()
     gc.collect()
     gc.disable()
     try:
-        walker._near_cache.clear()
-        walker._facts.clear()
-        tour()
+        walker = walked_course(cells)       # its cache entries made with no collection
         entries = [*walker._near_cache.values(), *walker._facts.values()]
         gc.collect(0)
         gc.collect(1)
