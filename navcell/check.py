@@ -1262,7 +1262,7 @@ def _near_reached(reach, rows, steps):
     """Of the samples ``rows``: those within ``steps`` grid points of a reached sample at
     about their height."""
     s, step = reach.floor, reach.avatar.step_height
-    if not reach.reached_mask.any():
+    if not len(rows) or not reach.reached_mask.any():
         return rows[:0]
     # first by grid points alone: those within the steps of a reached sample's point
     table = s.table
@@ -1271,12 +1271,20 @@ def _near_reached(reach, rows, steps):
     around = _disk_spread(reached, steps, np.logical_or)
     rows = rows[around[table.own(s.i[rows], s.j[rows])]]
     near = reach.reached_mask[rows]
-    # then by the lowest and highest reached floor in the square around: one of them near
-    # the height, or both on one side of it and beyond a step, decides (most rows)
-    low, high = _reached_heights(reach, steps)
-    z, cell = s.z[rows], table.own(s.i[rows], s.j[rows])
-    near |= (np.abs(z - low[cell]) <= step) | (np.abs(z - high[cell]) <= step)
-    undecided = ~near & (low[cell] < z) & (high[cell] > z)
+    # then by the lowest and highest reached floor in the square around (gathered at the
+    # rows' points: they are few, the table is all of the floor): one of them near the
+    # height, or both on one side of it and beyond a step, decides (most rows)
+    lowest, highest, width = _reached_heights(reach, steps)
+    a, b = table.own(s.i[rows], s.j[rows])
+    at = (a + steps) * width + (b + steps)
+    low, high = np.full(len(rows), np.inf), np.full(len(rows), -np.inf)
+    for di in range(-steps, steps + 1):
+        for dj in range(-steps, steps + 1):
+            np.minimum(low, lowest[at + di * width + dj], out=low)
+            np.maximum(high, highest[at + di * width + dj], out=high)
+    z = s.z[rows]
+    near |= (np.abs(z - low) <= step) | (np.abs(z - high) <= step)
+    undecided = ~near & (low < z) & (high > z)
     for di in range(-steps, steps + 1):
         for dj in range(-steps, steps + 1):
             left = np.flatnonzero(undecided & ~near)        # those not found near yet
@@ -1288,29 +1296,20 @@ def _near_reached(reach, rows, steps):
     return rows[near]
 
 
-def _reached_heights(reach, steps):
-    """Per point of the floor's table: the lowest and the highest reached sample within
-    ``steps`` grid steps along each axis (inf and -inf where none is)."""
+def _reached_heights(reach, margin):
+    """The lowest and the highest reached sample at each point of the floor's table (inf
+    and -inf where none is), the table padded by ``margin`` points on every side and
+    flat, and the padded table's width."""
     s, table = reach.floor, reach.floor.table
     rows = np.flatnonzero(reach.reached_mask)
     starts = _run_starts(s.key[rows])
     ends = np.append(starts[1:], len(rows)) - 1
-    cell = table.own(s.i[rows[starts]], s.j[rows[starts]])
-    low, high = np.full(table.shape, np.inf), np.full(table.shape, -np.inf)
-    low[cell], high[cell] = s.z[rows[starts]], s.z[rows[ends]]
-    return _square_spread(low, steps, np.minimum), _square_spread(high, steps, np.maximum)
-
-
-def _square_spread(table, steps, op):
-    """``op`` (np.minimum or np.maximum) of ``table`` over the points within ``steps``
-    along each axis."""
-    out = table.copy()
-    for view in (out, out.T):                 # along one axis, then the other
-        source = view.copy()
-        for k in range(1, steps + 1):
-            op(view[k:], source[:-k], out=view[k:])
-            op(view[:-k], source[k:], out=view[:-k])
-    return out
+    a, b = table.own(s.i[rows[starts]], s.j[rows[starts]])
+    shape = (table.shape[0] + 2 * margin, table.shape[1] + 2 * margin)
+    low, high = np.full(shape, np.inf), np.full(shape, -np.inf)
+    low[a + margin, b + margin] = s.z[rows[starts]]
+    high[a + margin, b + margin] = s.z[rows[ends]]
+    return low.ravel(), high.ravel(), shape[1]
 
 
 def _steep_ramps(reach):
