@@ -44,6 +44,7 @@ from functools import cached_property
 import numpy as np
 
 from .bsp import vertical_segments
+from .build import build
 from .geometry import ranks, unique_rows
 from .picture import Panel, compose_map, storey_levels, storeys, walkable_facets
 from .pieces import VERTICAL, WALKABLE, _components
@@ -397,8 +398,8 @@ class _Parts:
     facet, its plane's n_z and whether it is walkable. The first ``len(i)`` are points,
     at the grid points (i, j) over flat facets; of those, ``level`` ones only matter to
     the other samples at their grid point (elsewhere the facet's outline is nearer, at
-    the same height: _parts leaves out those with none), and ``sloped_floor`` ones only as
-    floors (see ``_relevant_parts``)."""
+    the same height: _parts leaves out those with none), and ``gentle_floors`` only as
+    floors."""
 
     def __init__(self, x, y, hx, hy, lo, hi, facet, nz, walkable, i, j):
         self.x, self.y, self.hx, self.hy, self.lo, self.hi = x, y, hx, hy, lo, hi
@@ -411,6 +412,15 @@ class _Parts:
     def floors(self, avatar):
         """Which parts this avatar may stand on."""
         return self.floor_nz >= avatar.min_walkable_nz
+
+    def gentle_floors(self, avatar):
+        """Which parts are grid points of a sloped floor this avatar may stand on, too
+        gentle to rise into its band within its radius: inside the radius such a floor
+        stays under b_r plus the knee (RULES.md 4; b_r is at most a step up), so its
+        outline is all of it that may stop the body. A floor too steep for the avatar
+        stops it anywhere in its radius."""
+        gentle = self.rise(avatar.radius) <= avatar.step_height + avatar.knee
+        return self.sloped_floor & self.floors(avatar) & gentle
 
     def rise(self, spacing):
         """How much the height of each part's facet changes within ``spacing`` of it."""
@@ -603,10 +613,7 @@ def _relevant_parts(samples, parts, grid, reach, avatar, wanted):
     lo, hi = parts.lo, parts.hi
     raising = parts.floors(avatar) & (lo > floor_lo + 1e-3) & \
         (lo - parts.rise(grid.s) <= floor_hi + avatar.step_height)
-    # the inside of a sloped floor rises into the band of a body within the radius only
-    # where it is steeper than 2 * step / radius (steeper than walkable for the presets):
-    # its outline is enough
-    stops = (hi > floor_lo + avatar.knee) & (lo < top) & ~parts.sloped_floor
+    stops = (hi > floor_lo + avatar.knee) & (lo < top) & ~parts.gentle_floors(avatar)
     return np.flatnonzero(inside & stops), np.flatnonzero(inside & raising)
 
 
@@ -1248,8 +1255,13 @@ def check(cells, start, avatar=None, headroom=2.0, riser=0.2, spacing=SPACING,
 
 
 def _reached_on_foot(reach, progress):
-    """Per sample of ``reach``: does the default avatar reach it, from the same start?"""
-    walking = reachable(reach.cells, reach.start, Avatar(), reach.spacing, progress)
+    """Per sample of ``reach``: does the default avatar reach it, from the same start? On
+    the structure, or on one built for it where the structure was built for gentler
+    slopes (a wheelchair's): that one takes the walker's steeper floors for obstacles."""
+    on_foot, cells = Avatar(), reach.cells
+    if on_foot.min_walkable_nz < cells.avatar.min_walkable_nz - 1e-12:
+        cells = build(cells.scene, on_foot)
+    walking = reachable(cells, reach.start, on_foot, reach.spacing, progress)
     mine, theirs = reach.floor, walking.floor
     _, inverse = unique_rows(np.column_stack([np.concatenate([mine.key, theirs.key]),
                                               np.concatenate([mine.facet, theirs.facet])]))
@@ -1320,7 +1332,8 @@ def _steep_ramps(reach):
     gradient = np.hypot(plane[:, 0], plane[:, 1]) / np.maximum(np.abs(plane[:, 2]), 1e-12)
     default = Avatar()
     grid = _Grid(reach.origin, reach.spacing)
-    steep = np.flatnonzero((cells.pieces.kind == WALKABLE) &
+    # a structure built for gentler slopes than the default's holds these as steep
+    steep = np.flatnonzero((cells.pieces.kind != VERTICAL) &
                            (np.abs(plane[:, 2]) >= default.min_walkable_nz) &
                            (gradient > WHEELCHAIR_GRADIENT + 1e-9))
     if not len(steep):

@@ -62,6 +62,20 @@ def test_a_ramp_too_steep_for_a_wheelchair_but_fine_on_foot():
 
 
 
+def test_a_structure_baked_for_the_wheelchair_checks_as_one_baked_for_walking():
+    # its steeper floors are obstacles to it, not floors: the walk on foot that tells a
+    # roof, and the steep ramps, are taken on the floors a walker has
+    b = ground().ramp(2, 0, 6, 1.5, 0, 0.5).box(6, 0, 8, 1.5, 0, 0.5)          # 1:8
+    b.box(3, 4, 4, 6, 2.6, 2.8, bottom=True)                 # a bridge with no way up
+    mesh = b.mesh()
+    reports = [navcell.check(navcell.build(mesh, avatar), (0, 3, 0), WHEELCHAIR)
+               for avatar in (ADULT, WHEELCHAIR)]
+    for report in reports:
+        assert len(report.roofs) == 1 and report.roofs[0].level > 2.5
+        assert len(report.steep_ramps) == 1 and abs(report.steep_ramps[0].value - 1 / 8) < 1e-6
+    walking, rolling = (json.dumps(report.to_dict(), sort_keys=True) for report in reports)
+    assert walking == rolling
+
 def test_a_steep_ramp_names_its_own_faces():
     # the ground in two coplanar halves, one facet: facet and face numbers differ
     b = SceneBuilder().floor(-2, -2, 5, 12).floor(5, -2, 12, 12)
