@@ -691,9 +691,12 @@ def _pairs(samples, parts, grid, reach, chosen, wanted, band):
         batch = np.arange(done, min(max(end, done + 1), len(chosen)))
         done = int(batch[-1]) + 1
         owner, pi, pj = _capsule_points(batch, i0, ni, j0, j1, x0, y0, x1, y1, grid, reach)
-        # only the grid points with samples in the part's slices: most have none
+        # only the grid points with samples in the part's slices (most have none), and
+        # between their lowest and highest one, at heights in its band (as _in_band)
         a, b, inside = table.cell(pi, pj)
-        maybe = np.flatnonzero(inside & (slices.at_point[a, b] & bits[owner] != 0))
+        maybe = np.flatnonzero(inside & (slices.at_point[a, b] & bits[owner] != 0) &
+                               (slices.lowest[a, b] < parts.hi[chosen[owner]] - band[0]) &
+                               (slices.highest[a, b] > parts.lo[chosen[owner]] - band[1]))
         owner, pi, pj = owner[maybe], pi[maybe], pj[maybe]
         d = _point_segment(grid.x(pi), grid.y(pj), x0[owner], y0[owner], x1[owner], y1[owner])
         near = np.flatnonzero(d <= reach)
@@ -762,10 +765,14 @@ class _Slices:
             if len(z) else np.zeros(0)
         bins = np.searchsorted(self.edges, z, side="right")
         self.at_point = np.zeros(table.shape, dtype=np.uint64)
+        # and each point's lowest and highest sample (its run of rows goes up)
+        self.lowest, self.highest = np.full(table.shape, np.inf), np.full(table.shape, -np.inf)
         if len(z):
             # each point's bits are those of its run of rows
             self.at_point.ravel()[table.run_cells] = np.bitwise_or.reduceat(
                 np.left_shift(np.uint64(1), bins.astype(np.uint64)), table.runs)
+            self.lowest.ravel()[table.run_cells] = z[table.runs]
+            self.highest.ravel()[table.run_cells] = z[np.append(table.runs[1:], len(z)) - 1]
 
     def of_parts(self, parts, chosen, band):
         """Per ``chosen`` part, the slices of the heights z with lo < z + band[1] and
@@ -779,13 +786,21 @@ def _near_in_band(slices, table, parts, grid, chosen, bits, reach):
     """Which of the ``chosen`` parts (``bits``: the slices they may reach into) have a
     sample within ``reach`` (and a grid step) in those slices: the slices of the grid
     points spread like the points."""
+    near = np.zeros(len(chosen), dtype=bool)
     if not table.occupied().any() or len(chosen) == 0:
-        return np.zeros(len(chosen), dtype=bool)
-    half = float(np.hypot(parts.hx[chosen], parts.hy[chosen]).max())
-    near = _disk_spread(slices.at_point, (reach + half) / grid.s, np.bitwise_or)
+        return near
+    half = np.hypot(parts.hx[chosen], parts.hy[chosen])
     ci, cj, inside = table.cell(np.rint((parts.x[chosen] - grid.x0) / grid.s).astype(np.int64),
                                 np.rint((parts.y[chosen] - grid.y0) / grid.s).astype(np.int64))
-    return inside & (near[ci, cj] & bits != 0)
+    # the short parts (a sloped outline's, most of them on a rugged level) look within a
+    # disk of their own size: one grown by the longest part's half is thrice its area
+    short = half <= grid.s / 2
+    for group in (short, ~short):
+        if group.any():
+            spread = _disk_spread(slices.at_point, (reach + float(half[group].max())) / grid.s,
+                                  np.bitwise_or)
+            near[group] = spread[ci[group], cj[group]] & bits[group] != 0
+    return inside & near
 
 
 def _bit_span(first, last):
