@@ -7,6 +7,7 @@ goes to stderr on a terminal, or with --progress; stdout has the results only.
 import argparse
 import json
 import math
+import re
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -33,6 +34,7 @@ FRAME_HZ = 60
 WALK_SPEED = 1.4
 OUTPUT_SUFFIXES = (".navcell.npz", ".navcell.json")
 FILE_SUFFIXES = (".npz", ".json", ".png")    # an -o ending so names a file, not a folder
+POINT_OPTIONS = ("--from", "--to")
 MAX_MAP_PIXELS = 1 << 25     # 32 M pixels: 100 MB of image, a few times that to draw it
 
 
@@ -47,7 +49,7 @@ class _Parser(argparse.ArgumentParser):
 
 def main(argv=None):
     try:
-        args = _parser().parse_args(argv)
+        args = _parser().parse_args(_points_glued(sys.argv[1:] if argv is None else argv))
         return args.run(args)
     except (UsageError, ValueError, FileNotFoundError, FileExistsError, IsADirectoryError,
             NotADirectoryError, PermissionError, MissingDependency) as exc:
@@ -59,6 +61,18 @@ def main(argv=None):
     except Exception as exc:  # the promise is one line, never a traceback
         print(f"navcell: failed: {type(exc).__name__}: {one_line(exc)}", file=sys.stderr)
         return 1
+
+
+def _points_glued(argv):
+    """``argv`` with each point option and a value of it that starts with a minus as one
+    word (--from=-1.5,2,0): argparse takes that value, no plain number, for an option."""
+    glued = []
+    for arg in map(str, argv):
+        if glued and glued[-1] in POINT_OPTIONS and re.match(r"-[\d.]", arg):
+            glued[-1] += "=" + arg
+        else:
+            glued.append(arg)
+    return glued
 
 
 def _parser():

@@ -233,6 +233,17 @@ def test_walk(demo_file, capsys):
     assert "blocked" in lines[3] and "blocked_by" in lines[3]
 
 
+
+def test_a_point_may_start_with_a_minus(demo_file, capsys):
+    # argparse takes a word that starts with a minus, and is no plain number, for an
+    # option: "--from -1,2" would be refused
+    assert main(["walk", str(demo_file), "--from", "9.5,-0.8", "--to", "-0.001,-1",
+                 "--to", "-.5,-1"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[1].startswith("to (-0.001, -1.0)") and lines[2].startswith("to (-0.5, -1.0)")
+    assert main(["check", str(demo_file), "--from", "-1,0.8,0", "-o", str(demo_file.parent)]) == 0
+    assert "reachable from (-1.00, 0.80, 0.00)" in capsys.readouterr().out
+
 def test_map(demo_file, tmp_path, capsys):
     out = tmp_path / "map.png"
     assert main(["map", str(demo_file), "-o", str(out), "--width", "300"]) == 0
