@@ -64,18 +64,19 @@ CROUCH_REFINE = 256   # times finer a crouched stop is narrowed, at most, for it
 # snappings' worth) that is taken for an outline, a degree off the line of both
 SLIVER = 64
 SAMPLE = 0.25         # radii between the samples of a body's move
-SAFE_REACH = 2.0      # radii: the most a safe disk may span
+SAFE_REACH = 2.0      # units (LEAST_UNIT): the most a safe disk may span
 CLEAR_REACH = 0.5     # world units: the most the point's clear disk may span
 CLEAR_MOVES = 8       # moves: how far round the point a clear disk is looked for
 NEAR_CACHE = 4096     # squares of near facets a walker keeps
 DISTANCES = 4096      # rule 6's distances a walker keeps
-NEAR_REACH = (0.125, 0.5, SAFE_REACH)   # radii beyond the radius each near list covers
-NEAR_SQUARE = (0.5, 1.0, 2.0)           # radii: the squares near lists are kept for
-# world units: the least radius the squares are sized for. A thin body looks a quarter
-# radius apart all the same (its disks must overlap), but a list per square a fraction
-# of a millimetre across would be dozens a frame; a list for a wider square holds what
-# a narrower one would, and a few facets more
-NEAR_SQUARE_RADIUS = 0.05
+NEAR_REACH = (0.125, 0.5, SAFE_REACH)   # units beyond the radius each near list covers
+NEAR_SQUARE = (0.5, 1.0, 2.0)           # units: the squares near lists are kept for
+# world units: near lists and safe disks are sized in units of the radius, this at least.
+# A thin body looks a quarter radius apart all the same (its disks must overlap), but a
+# list per square a fraction of a millimetre across would be dozens a frame (a list for
+# a wider square holds what a narrower one would, and a few facets more), and a safe disk
+# a few millimetres across would hold no frame's move: every one would take the looks
+LEAST_UNIT = 0.05
 NEAR_SLICE = 1.0      # world units: the height slices of the floor near lists are kept for
 MAX_SLIDES = 4
 FREE, OTHER = "free", "other"   # what _narrow found at its last free time
@@ -212,7 +213,7 @@ class Walker:
         # how far the band over the widest safe disk may tilt on the steepest floor
         steepest = math.sqrt(max(1.0 - self._min_nz ** 2, 0.0)) / max(self._min_nz, 1e-9)
         self._steepest = steepest
-        self._tilt = steepest * avatar.radius * (1.0 + SAFE_REACH)
+        self._tilt = steepest * (avatar.radius + SAFE_REACH * max(avatar.radius, LEAST_UNIT))
         self._use_grid(cells.grid)
         self._gx = self._gy = 0.0
         self._z = 0.0
@@ -255,7 +256,7 @@ class Walker:
         self._grid = grid
         self._scale = grid.scale
         self._radius = self.avatar.radius * grid.scale
-        self._square = max(self.avatar.radius, NEAR_SQUARE_RADIUS) * grid.scale
+        self._unit = max(self.avatar.radius, LEAST_UNIT) * grid.scale
         # the foot's disk is closed, and snapping moves an outline by up to half a unit:
         # it reaches what comes within a unit of its rim
         self._foot = min(self.avatar.radius, 0.05) * grid.scale + 1.0
@@ -1760,7 +1761,7 @@ class Walker:
     def _near(self, qx, qy, z, level=0):
         """(facets, their outline segments near, whether registered by their box, those
         of the segments on their piece's outline): four tuples, of the facets that may
-        come within the radius and NEAR_REACH[level] radii more of q and may matter to a
+        come within the radius and NEAR_REACH[level] units more of q and may matter to a
         body coming from a floor at height z, from the index, kept per square of the walk
         and slice of heights so that neighbouring samples share it (see _flat: its
         columns one after another, of plain values, facet indices for the facets). A
@@ -1768,7 +1769,7 @@ class Walker:
         CROWDED facets other than floors, or CROWDED_FLOORS in all, is None: it is not
         made, whatever it costs to make."""
         r = self._radius
-        size = self._square * NEAR_SQUARE[level]
+        size = self._unit * NEAR_SQUARE[level]
         key = self._near_key(qx, qy, z, level)
         found = self._near_cache.get(key)
         if found is None:
@@ -1777,7 +1778,7 @@ class Walker:
                 self._near_cache.clear()
                 self._facts.clear()
             cx, cy = (key[1] + 0.5) * size, (key[2] + 0.5) * size
-            reach = r * (1.0 + NEAR_REACH[level]) + size * 0.7072
+            reach = r + NEAR_REACH[level] * self._unit + size * 0.7072
             # a body coming from a floor in the slice has its band within these heights
             # (rules 3, 4: b_r is at most two steps up; a sloped floor tilts the safe
             # disk's band by up to its slope over the disk): facets wholly above or below
@@ -1808,7 +1809,7 @@ class Walker:
                 found[3 * n:])
 
     def _near_key(self, qx, qy, z, level):
-        size = self._square * NEAR_SQUARE[level]
+        size = self._unit * NEAR_SQUARE[level]
         return level, math.floor(qx / size), math.floor(qy / size), math.floor(z / NEAR_SLICE)
 
     def _body_parts(self, qx, qy, z):
@@ -2320,23 +2321,25 @@ class Walker:
         if floor is None:
             return _Stop(0.0, None, 0.0, 0.0, Stop(rule))
         near = next((segments for f, segments, _ in walk if f is floor and segments), None)
-        nx, ny = rules.away(floor, qx, qy, near, self._radius * (1.0 + NEAR_REACH[0]))
+        nx, ny = rules.away(floor, qx, qy, near, self._radius + NEAR_REACH[0] * self._unit)
         return _Stop(0.0, None, nx, ny, Stop(rule))
 
     def _remember_safe(self, qx, qy, sample):
         """After a free sample at q: the disk around q the body may walk in with nothing
         changing but its height on the floor's piece (the fast path). Small disks are looked
         for first, among few facets; a bigger one only where the small one was free, from
-        near lists at hand or, if this move made none yet, one new list: a frame makes few
-        lists, however many it could use (the disk widens a move later)."""
+        near lists at hand or one new wider list a move: a frame makes few lists, however
+        many it could use (the disk widens a move later)."""
         self._safe = None
         if sample.floor is None or sample.held:
             return
+        widened = False
         for level in range(len(NEAR_REACH)):
-            if level and self._lists_made and \
-                    self._near_key(qx, qy, sample.z, level) not in self._near_cache:
-                return
-            reach = NEAR_REACH[level] * self._radius
+            if level and self._near_key(qx, qy, sample.z, level) not in self._near_cache:
+                if widened:
+                    return
+                widened = True
+            reach = NEAR_REACH[level] * self._unit
             near = self._near(qx, qy, sample.z, level)
             if near is None:
                 return          # crowded: the disk stays as small as it is

@@ -156,12 +156,13 @@ def test_a_caches_entries_are_untracked_before_they_could_bring_on_a_full_pass()
     assert len(entries) > 50 and tracked == 0, (tracked, len(entries))
 
 
-def test_a_thin_body_makes_a_near_list_or_two_a_frame():
+def test_a_thin_body_makes_a_few_near_lists_a_frame():
     """Near lists are kept per square of the walk, a fraction of the radius across, and
-    never less than for a radius of NEAR_SQUARE_RADIUS: a body 2 mm wide made 46 a frame
-    (each an index query), up the obstacle course's stair and along its landing, where
-    each frame now makes one or two; its moves are the same (a wider square's list holds
-    what a narrower one's would, and a few facets more)."""
+    never less than for a radius of LEAST_UNIT: a body 2 mm wide made 46 a frame (each an
+    index query), up the obstacle course's stair and along its landing, where a frame
+    now makes none (on the fast path) to three (one or two where it looks, and a wider
+    one for its safe disk); its moves are the same (a wider square's list holds what a
+    narrower one's would, and a few facets more)."""
     cells = navcell.build(obstacle_course(), navcell.Avatar(radius=0.001))
     walker = navcell.Walker(cells)
     walker.place(*WAYPOINTS[0])
@@ -171,7 +172,7 @@ def test_a_thin_body_makes_a_near_list_or_two_a_frame():
         walker.move(x + 1.4 / 60, y)
         made.append(walker._lists_made)
     assert walker.position[0] == pytest.approx(7.0, abs=0.01)    # up to the balustrade
-    assert max(made) <= 2 and sum(made) <= 1.2 * len(made)
+    assert max(made) <= 3 and sum(made) <= 1.5 * len(made)
 
 
 def fast_and_full(cells, avatar=None):
@@ -200,13 +201,19 @@ def same_frame(fast, full, target, where):
     return got
 
 
-@pytest.mark.parametrize("preset", ["default", "child", "wheelchair"])
+THIN = navcell.Avatar(radius=0.001)
+
+
+@pytest.mark.parametrize("preset", ["default", "child", "wheelchair", "thin"])
 def test_the_fast_path_walks_noisy_ground_as_the_full_path_does(preset):
     """On ground as a scan gives it (every triangle its own facet, one walkable patch) the
     fast path's safe disk spans the patch's facets, not one triangle: most frames take
     it (on a scanned courtyard the median frame fell from 240 to 40 us), and each is
-    the frame the full path gives, the feet on the highest the foot reaches (rule 5)."""
-    avatar = navcell.Avatar() if preset == "default" else navcell.Avatar.preset(preset)
+    the frame the full path gives, the feet on the highest the foot reaches (rule 5). A
+    thin body's safe disk is sized for LEAST_UNIT: one a few radii across would hold no
+    frame's move (none took the fast path, and its frames took milliseconds of looks)."""
+    avatar = {"default": navcell.Avatar(), "thin": THIN}.get(preset) or \
+        navcell.Avatar.preset(preset)
     cells = navcell.build(noisy_ground(np.random.default_rng(5)), avatar)
     fast, full, took = fast_and_full(cells, avatar)
     goals = [(0.6, 0.6), (4.0, 0.7), (7.2, 2.0), (4.5, 4.5), (6.0, 6.2), (1.5, 6.5),
@@ -228,7 +235,7 @@ def test_the_fast_path_walks_noisy_ground_as_the_full_path_does(preset):
                 break
     # one triangle at a time, 4% of the frames took it; a wheelchair's knee is its 2 cm
     # step, which the ground's noise comes near
-    least = 0.3 if preset == "wheelchair" else 0.6
+    least = {"wheelchair": 0.3, "thin": 0.45}.get(preset, 0.6)
     assert len(took) > 400 and sum(took) > least * len(took), (sum(took), len(took))
 
 
@@ -266,16 +273,17 @@ def test_frame_by_frame_tours_on_the_recast_levels(name):
     assert jitter <= 12
 
 
+@pytest.mark.parametrize("avatar", [navcell.Avatar(), THIN], ids=["default", "thin"])
 @pytest.mark.parametrize("path", [RECAST / "dungeon.obj", REAL / "recast4j_house.obj"],
                          ids=["dungeon", "recast4j house"])
-def test_the_fast_path_gives_the_full_paths_frames_on_real_meshes(path):
+def test_the_fast_path_gives_the_full_paths_frames_on_real_meshes(path, avatar):
     """Frame-by-frame tours of a real level with and without the fast path: the same
     frames (the dungeon's and the house's floors are triangulated patches, slopes and
-    roofs), and over a third of them on the fast path."""
+    roofs), and over a third of them on the fast path, a thin body's too."""
     mesh = read_obj(path)
-    cells = navcell.build(mesh, navcell.Avatar())
+    cells = navcell.build(mesh, avatar)
     rng = np.random.default_rng(1)
-    fast, full, took = fast_and_full(cells)
+    fast, full, took = fast_and_full(cells, avatar)
     start = bench.floor_start(cells, mesh, rng)
     fast.place(*start)
     full.place(*start)
