@@ -451,7 +451,7 @@ def _parts(cells, grid, samples):
     # between two facets of a sloped floor the floor goes on: no edge to meet there
     upward = (pieces.kind == WALKABLE) & (pieces.plane[:, 2] > 0)
     crease = pieces.inner_edges() & np.repeat(upward, np.diff(pieces.edge_start))
-    owner, ax, ay, bx, by = _outlines(cells, flat, ~crease)
+    owner, ax, ay, bx, by = _outlines(cells, flat, ~crease & ~_steep_copies(pieces, flat, ~crease))
     # along a level facet's outline the height does not change: cut only to keep the
     # pairing stencil small
     most = np.where(np.abs(pieces.plane[owner, 2]) >= LEVEL_NZ, LONGEST_PART * grid.s,
@@ -470,6 +470,23 @@ def _parts(cells, grid, samples):
                   np.concatenate([z, np.minimum(z0, z1), vlo]),
                   np.concatenate([z, np.maximum(z0, z1), vhi]),
                   facet, pieces.plane[facet, 2], pieces.kind[facet] == WALKABLE, i, j)
+
+
+def _steep_copies(pieces, facets, keep):
+    """Per row of ``pieces.edge``: whether it is a steep facet's copy of an edge (its two
+    ends, welded) that another of ``facets`` has too, among the rows ``keep`` says: one
+    obstacle, found again (a rock face of many triangles has each edge twice). The
+    copy of a walkable facet, or else the first, is the one kept."""
+    rows = _rows(pieces, facets)
+    kind = np.repeat(pieces.kind[facets], np.diff(pieces.edge_start)[facets])
+    rows, kind = rows[keep[rows]], kind[keep[rows]]
+    _, edge = unique_rows(np.sort(pieces.welded()[pieces.edge[rows]], axis=1))
+    order = np.lexsort((rows, kind, edge))
+    again = np.zeros(len(order), dtype=bool)
+    again[1:] = edge[order[1:]] == edge[order[:-1]]
+    copies = np.zeros(len(pieces.edge), dtype=bool)
+    copies[rows[order[again & (kind[order] != WALKABLE)]]] = True
+    return copies
 
 
 def _pieces_along(length, most):

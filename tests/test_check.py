@@ -248,6 +248,27 @@ def test_a_courtyard_with_galleries_no_stair_reaches(avatar):
     assert sum(r.area for r in galleries) > 0.8 * (4 * 12 * 2 - 4 * 4)
 
 
+
+def test_an_edge_two_steep_facets_share_is_one_part():
+    # a rock face of triangles, each steeper than walkable and none coplanar: an edge
+    # two of them share stands in the way once
+    b = ground()
+    top = [(0.5, 3.6, 1.6), (1.5, 3.8, 1.3), (2.5, 3.5, 1.7), (3.5, 3.7, 1.4)]
+    for k, (tx, ty, tz) in enumerate(top):
+        b.face((k, 3, 0), (k + 1, 3, 0), (tx, ty, tz))
+        if k + 1 < len(top):
+            b.face((k + 1, 3, 0), top[k + 1], (tx, ty, tz))
+    cells = navcell.build(b.mesh(), ADULT)
+    grid = _Grid((0.0764, 0.1236), 0.2)
+    samples = check_module._floor_samples(cells, ADULT, grid)
+    parts = check_module._parts(cells, grid, samples)
+    outline = np.arange(len(parts.i), len(parts.x))
+    steep = outline[np.abs(cells.pieces.plane[parts.facet[outline], 2]) < ADULT.min_walkable_nz]
+    ends = np.round(np.column_stack(parts.ends(steep)), 9)
+    backward = (ends[:, 0] > ends[:, 2]) | ((ends[:, 0] == ends[:, 2]) & (ends[:, 1] > ends[:, 3]))
+    ends[backward] = ends[backward][:, [2, 3, 0, 1]]
+    assert len(steep) > 20 and len(np.unique(ends, axis=0)) == len(steep)
+
 def test_the_grid_points_paired_with_a_segment_hold_every_one_within_reach():
     rng = np.random.default_rng(5)
     grid = _Grid((0.3819, -0.618), 0.2)
