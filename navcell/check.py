@@ -702,12 +702,13 @@ def _pairs(samples, parts, grid, reach, chosen, wanted, band):
     j1 = np.ceil((np.maximum(y0, y1) + reach - grid.y0) / grid.s).astype(np.int64)
     ni, nj = i1 - i0 + 1, j1 - j0 + 1
     total = np.cumsum(ni * nj)
+    capsules = _Capsules(x0, y0, x1, y1, reach)
     done = 0
     while done < len(chosen):
         end = int(np.searchsorted(total, (total[done - 1] if done else 0) + PAIR_BATCH)) + 1
         batch = np.arange(done, min(max(end, done + 1), len(chosen)))
         done = int(batch[-1]) + 1
-        owner, pi, pj = _capsule_points(batch, i0, ni, j0, j1, x0, y0, x1, y1, grid, reach)
+        owner, pi, pj = _capsule_points(batch, i0, ni, j0, j1, capsules, grid)
         # only the grid points with samples in the part's slices (most have none), and
         # between their lowest and highest one, at heights in its band (as _in_band)
         a, b, inside = table.cell(pi, pj)
@@ -724,14 +725,13 @@ def _pairs(samples, parts, grid, reach, chosen, wanted, band):
     return _Pairs(*(np.concatenate(column) for column in zip(*found)), len(samples))
 
 
-def _capsule_points(batch, i0, ni, j0, j1, x0, y0, x1, y1, grid, reach):
+def _capsule_points(batch, i0, ni, j0, j1, capsules, grid):
     """(part, i, j) of the grid points in each ``batch`` part's columns i0 .. i0 + ni - 1
-    (and rows j0 .. j1) that may lie within ``reach`` of its segment, a grid step either
-    way: by part, column and row."""
+    (and rows j0 .. j1) that may lie within reach of its segment (``capsules``), a grid
+    step either way: by part, column and row."""
     col_part = np.repeat(batch, ni[batch])
     col = i0[col_part] + ranks(ni[batch])
-    lo, hi = _capsule_span(grid.x(col), x0[col_part], y0[col_part], x1[col_part],
-                           y1[col_part], reach)
+    lo, hi = capsules.span(grid.x(col), col_part)
     first = np.maximum(np.floor((lo - grid.y0) / grid.s), j0[col_part])
     last = np.minimum(np.ceil((hi - grid.y0) / grid.s), j1[col_part])
     count = np.maximum(last - first + 1, 0).astype(np.int64)
@@ -740,30 +740,48 @@ def _capsule_points(batch, i0, ni, j0, j1, x0, y0, x1, y1, grid, reach):
             np.repeat(first, count) + ranks(count))
 
 
-def _capsule_span(x, ax, ay, bx, by, reach):
-    """(lowest, highest) y of the points on the vertical line at ``x`` within ``reach``
-    of segment a-b (lowest > highest where none is). Those points are an interval (the
-    capsule is convex) whose ends lie on the end disks or on the two sides along the
-    segment: the extremes of those meetings are its ends."""
-    lo, hi = np.full(len(x), np.inf), np.full(len(x), -np.inf)
-    for ex, ey in ((ax, ay), (bx, by)):
-        dx = x - ex
-        half = np.sqrt(np.maximum(reach * reach - dx * dx, 0.0))
-        meets = np.abs(dx) <= reach
-        np.minimum(lo, ey - half, out=lo, where=meets)
-        np.maximum(hi, ey + half, out=hi, where=meets)
-    length = np.hypot(bx - ax, by - ay)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        nx = np.where(length > 0, (ay - by) / length, 0.0) * reach
-        ny = np.where(length > 0, (bx - ax) / length, 0.0) * reach
+class _Capsules:
+    """The points within ``reach`` of segments a-b: per segment its two end disks and
+    the two sides along it (a and b moved by the reach either way across it), each side
+    as the x it spans and the line y = y_at + (x - x_at) * slope (none where it is
+    upright: the disks span it)."""
+
+    def __init__(self, ax, ay, bx, by, reach):
+        self.ends = ((ax, ay), (bx, by))
+        self.reach = reach
+        length = np.hypot(bx - ax, by - ay)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            nx = np.where(length > 0, (ay - by) / length, 0.0) * reach
+            ny = np.where(length > 0, (bx - ax) / length, 0.0) * reach
+            self.slope = np.where(bx != ax, (by - ay) / (bx - ax), 0.0)
+        self.sides = []
         for sign in (1.0, -1.0):
-            px, py, qx, qy = ax + sign * nx, ay + sign * ny, bx + sign * nx, by + sign * ny
-            u = (x - px) / (qx - px)
-            meets = (u >= 0) & (u <= 1) & (qx != px)
-            y = py + u * (qy - py)
+            px, qx = ax + sign * nx, bx + sign * nx
+            upright = qx == px
+            self.sides.append((px, ay + sign * ny, np.where(upright, np.inf, np.minimum(px, qx)),
+                               np.where(upright, -np.inf, np.maximum(px, qx))))
+
+    def span(self, x, part):
+        """(lowest, highest) y of the points on the vertical line at each ``x`` within the
+        reach of the segment ``part`` (lowest > highest where none is). Those points are an
+        interval (a capsule is convex) whose ends lie on the end disks or on the sides: the
+        extremes of those meetings are its ends."""
+        reach = self.reach
+        lo, hi = np.full(len(x), np.inf), np.full(len(x), -np.inf)
+        for ex, ey in self.ends:
+            dx = x - ex[part]
+            half = np.sqrt(np.maximum(reach * reach - dx * dx, 0.0))
+            meets = np.abs(dx) <= reach
+            y = ey[part]
+            np.minimum(lo, y - half, out=lo, where=meets)
+            np.maximum(hi, y + half, out=hi, where=meets)
+        slope = self.slope[part]
+        for x_at, y_at, x_lo, x_hi in self.sides:
+            meets = (x >= x_lo[part]) & (x <= x_hi[part])
+            y = y_at[part] + (x - x_at[part]) * slope
             np.minimum(lo, y, out=lo, where=meets)
             np.maximum(hi, y, out=hi, where=meets)
-    return lo, hi
+        return lo, hi
 
 
 class _Slices:

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import navcell
-from navcell.check import _capsule_points, _Grid, _point_segment
+from navcell.check import _capsule_points, _Capsules, _Grid, _point_segment
 from navcell.cli import main
 from navcell.picture import storeys
 from navcell.scenes import SceneBuilder
@@ -282,8 +282,8 @@ def test_the_grid_points_paired_with_a_segment_hold_every_one_within_reach():
     i1 = np.ceil((np.maximum(x0, x1) + reach - grid.x0) / grid.s).astype(np.int64)
     j0 = np.floor((np.minimum(y0, y1) - reach - grid.y0) / grid.s).astype(np.int64)
     j1 = np.ceil((np.maximum(y0, y1) + reach - grid.y0) / grid.s).astype(np.int64)
-    part, i, j = _capsule_points(np.arange(300), i0, i1 - i0 + 1, j0, j1, x0, y0, x1, y1,
-                                 grid, reach)
+    part, i, j = _capsule_points(np.arange(300), i0, i1 - i0 + 1, j0, j1,
+                                 _Capsules(x0, y0, x1, y1, reach), grid)
     found = set(zip(part.tolist(), i.tolist(), j.tolist()))
     box_fraction = len(found) / int(((i1 - i0 + 1) * (j1 - j0 + 1)).sum())
     for k in range(300):
