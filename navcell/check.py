@@ -1389,24 +1389,29 @@ def _steep_ramps(reach):
     if not len(steep):
         return []
     i, j, facet = _raster(cells, steep, grid)
-    met = np.unique(facet[_met(reach, reach.reached_mask, i, j, facet)])
+    z = _plane_heights(cells, facet, grid.x(i), grid.y(j))
+    # met from reached floor a grid step away, at most a step and the ramp's rise there
+    # below or above it (not a roof's slope over the rooms)
+    near = default.step_height + gradient[facet] * reach.spacing * math.sqrt(2)
+    met = np.unique(facet[_met(reach, i, j, z, near)])
     mine = np.isin(facet, met)
-    i, j, facet = i[mine], j[mine], facet[mine]
-    x, y = grid.x(i), grid.y(j)
-    xyz = np.column_stack([x, y, _plane_heights(cells, facet, x, y)])
+    i, j, facet, z = i[mine], j[mine], facet[mine], z[mine]
+    xyz = np.column_stack([grid.x(i), grid.y(j), z])
     return _regions(cells, np.searchsorted(met, facet), i, j, xyz, facet, reach.spacing,
                     (gradient[facet], np.maximum))
 
 
-def _met(reach, near, i, j, facet):
-    """Whether each (i, j, facet) point is within a grid step of near-reached floor."""
+def _met(reach, i, j, z, near):
+    """Whether each point (i, j) at height z is within a grid step of reached floor and
+    ``near`` (per point) of its height."""
     s = reach.floor
     hit = np.zeros(len(i), dtype=bool)
     for di, dj in ((0, 0),) + NEIGHBOURS:
         first, count = s.at(i + di, j + dj)
         rows = np.repeat(first, count) + ranks(count)
         owner = np.repeat(np.arange(len(i)), count)
-        hit[owner[near[rows]]] = True
+        ok = reach.reached_mask[rows] & (np.abs(s.z[rows] - z[owner]) <= near[owner])
+        hit[owner[ok]] = True
     return hit
 
 

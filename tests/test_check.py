@@ -76,6 +76,14 @@ def test_a_structure_baked_for_the_wheelchair_checks_as_one_baked_for_walking():
     walking, rolling = (json.dumps(report.to_dict(), sort_keys=True) for report in reports)
     assert walking == rolling
 
+@pytest.mark.parametrize("baked_for", [ADULT, WHEELCHAIR], ids=["adult", "wheelchair"])
+def test_a_roof_over_reached_floor_is_no_steep_ramp(baked_for):
+    # a pitched roof, 1:2, over the ground the wheelchair reaches: no ramp it meets
+    b = ground().ramp(0, 6, 8, 10, 3.0, 7.0)
+    b.ramp(2, 0, 6, 1.5, 0, 0.5).box(6, 0, 8, 1.5, 0, 0.5)          # a 1:8 ramp it does
+    report = navcell.check(navcell.build(b.mesh(), baked_for), (0, 3, 0), WHEELCHAIR)
+    assert [round(r.value, 6) for r in report.steep_ramps] == [0.125]
+
 def test_a_steep_ramp_names_its_own_faces():
     # the ground in two coplanar halves, one facet: facet and face numbers differ
     b = SceneBuilder().floor(-2, -2, 5, 12).floor(5, -2, 12, 12)
