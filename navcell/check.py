@@ -183,9 +183,11 @@ class Samples:
 class Reach:
     """What ``reachable`` found: ``contains``, ``area``, ``faces``, ``regions``."""
 
-    def __init__(self, cells, avatar, start, spacing, origin, samples, reached, rises):
+    def __init__(self, cells, avatar, start, spacing, origin, samples, reached, rises,
+                 on_floor):
         self.cells, self.avatar, self.start, self.spacing = cells, avatar, start, spacing
         self.origin = origin
+        self.on_floor = on_floor        # does the start stand on a floor (else none reached)
         self.floor = samples            # every floor sample (Samples)
         self.reached_mask = reached     # per sample
         self.rises = rises              # (sample from, sample to) of each step up taken
@@ -262,7 +264,7 @@ def reachable(cells, start, avatar=None, spacing=SPACING, progress=None):
         none = np.zeros(0, dtype=np.int64)
         report(1.0)
         return Reach(cells, avatar, start, spacing, origin, samples, np.zeros(0, dtype=bool),
-                     (none, none))
+                     (none, none), on_floor=False)
     report(0.2)
     parts = _parts(cells, grid, samples)
     report(0.4)
@@ -281,7 +283,7 @@ def reachable(cells, start, avatar=None, spacing=SPACING, progress=None):
     order = np.lexsort((high, low))
     report(1.0)
     return Reach(cells, avatar, start, spacing, origin, samples, reached,
-                 (low[order], high[order]))
+                 (low[order], high[order]), on_floor=first is not None)
 
 
 def _start_point(start):
@@ -1151,7 +1153,7 @@ def _clear_on_the_way(samples, parts, pairs, grid, avatar, src, dst):
 
 def _start_sample(cells, avatar, samples, grid, start):
     """The sample the start stands on: of the floor a walker placed at the start takes,
-    the nearest grid point's."""
+    the nearest grid point's; None over no floor."""
     walker = Walker(cells, avatar)
     placed = walker.place(*start)
     if placed.face < 0:
@@ -1236,6 +1238,7 @@ class Report:
 
     def to_dict(self):
         return {"start": list(self.start), "avatar": self.avatar.to_dict(),
+                "start_on_floor": self.reach is None or self.reach.on_floor,
                 "reachable_area": self.reachable_area, "headroom": self.headroom,
                 "riser": self.riser,
                 **{kind: [r.to_dict() for r in getattr(self, kind)] for kind in self.KINDS}}
@@ -1243,6 +1246,8 @@ class Report:
     def lines(self):
         """The report as text, a line a finding."""
         out = [f"reachable from {_xyz(self.start)}: {self.reachable_area:.1f} square units"]
+        if self.reach is not None and not self.reach.on_floor:
+            out[0] += " (the start is over no floor this avatar may stand on)"
         labels = {"unreachable": "not reachable", "roofs": "roof nobody reaches",
                   "low_headroom": f"headroom under {self.headroom:g}",
                   "high_risers": f"rise over {self.riser:g}",

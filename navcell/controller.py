@@ -27,13 +27,14 @@ def _rank(step):
 
 
 def start_point(cells, avatar, eye, centre=None, cursor=None):
-    """Where a walk begins: (x, y, z) to stand at (the floor under (x, y) within a step of
-    z) and what it is, 'eye', 'centre' or 'cursor'.
+    """Where a walk begins: (x, y, z) to place the feet from (``Walker.place``: the floor
+    under (x, y) within a step of z) and what it is, 'eye', 'centre' or 'cursor'.
 
     Under the eye when the eye is at about standing height over a floor there (a view
     already inside the model); else under the view's centre; else under the 3D cursor
-    (when the view's centre is outside the model); else under the eye after all (the
-    walker is then outside).
+    (when the view's centre is outside the model), those two on a floor or a little
+    under it (``Avatar.placed_from``: the cursor at z = 0 under a house on a plinth);
+    else under the eye after all (the walker is then outside).
     """
     x, y, z = eye
     standing = avatar.eye_height + avatar.clearance
@@ -41,7 +42,7 @@ def start_point(cells, avatar, eye, centre=None, cursor=None):
         return (x, y, z - avatar.eye_height), "eye"
     for point, what in ((centre, "centre"), (cursor, "cursor")):
         if point is not None and cells.surfaces_at(point[0], point[1]):
-            return tuple(point), what
+            return (point[0], point[1], avatar.placed_from(point[2])), what
     return (x, y, z - avatar.eye_height), "eye"
 
 

@@ -312,6 +312,13 @@ class Avatar:
             return self.eye_height
         return self.crouch_clearance - (self.clearance - self.eye_height)
 
+    def placed_from(self, z):
+        """The height to place the feet from (``Walker.place``) for a point given on a floor
+        or a little under it (a path drawn on the floor, the 3D cursor at z = 0 under a
+        house on a plinth): half the clearance up, less a step, so that place takes the
+        highest floor at most half the clearance over the point."""
+        return z + max(self.clearance / 2 - self.step_height, 0.0)
+
     @property
     def min_walkable_nz(self):
         return math.cos(math.radians(self.max_slope))

@@ -63,7 +63,7 @@ def walk_path(cells, points, fps=24.0, speed=1.4, avatar=None, look_ahead=0.0, e
     walker = Walker(cells, avatar)
     body = walker.avatar
     x, y, z = path[0]
-    start = walker.place(x, y, z + max(body.clearance / 2 - body.step_height, 0.0))
+    start = walker.place(x, y, body.placed_from(z))
     if start.face < 0:
         raise ValueError(f"the path starts at ({x:.2f}, {y:.2f}) over no floor of the bake")
     eyes, feet, events = _walk(walker, path, start, speed / fps, 1.0 / fps, ease,

@@ -15,6 +15,7 @@ from ..navcell.build import build
 from ..navcell.check import check
 from ..state import findings, storage
 from ..state.sources import bake_objects
+from ..ui.settings import area_unit
 from .background import BackgroundJob
 from .bake import redraw_all
 from .walk import view_rotation
@@ -39,15 +40,18 @@ class NAVCELL_OT_check(BackgroundJob, bpy.types.Operator):
         structure of what a bake would take, built in the same thread."""
         scene = context.scene
         settings = scene.navcell
-        start = tuple(scene.cursor.location)
         options = {"headroom": settings.check_headroom, "riser": settings.check_riser,
                    "spacing": 0.2 / scene.unit_settings.scale_length}
         cells = storage.structure(scene)
         self._note = None
+        # the cursor on a floor or a little under it (at z = 0 under a house on a plinth)
+        x, y, z = scene.cursor.location
         if cells is not None:
+            start = (x, y, cells.avatar.placed_from(z))
             return lambda progress: check(cells, start, progress=progress, **options)
         mesh = scene_mesh(context.evaluated_depsgraph_get(), bake_objects(context))
         avatar = settings.avatar()
+        start = (x, y, avatar.placed_from(z))
         self._note = f"NavCell: no bake yet, built {mesh.face_count:,} faces for this check"
 
         def work(progress):
@@ -78,8 +82,13 @@ class NAVCELL_OT_check(BackgroundJob, bpy.types.Operator):
         findings.keep(context.scene, report)
         counts = ", ".join(f"{len(getattr(report, kind))} {findings.LABELS[kind].lower()}"
                            for kind in report.KINDS if getattr(report, kind))
-        self.report({"INFO"}, f"NavCell check: {report.reachable_area:.1f} reachable; "
-                              f"{counts or 'no findings'}")
+        if not report.reach.on_floor:
+            x, y, z = report.start
+            self.report({"WARNING"}, f"NavCell check: the 3D cursor ({x:.2f}, {y:.2f}) is "
+                                     f"over no floor the avatar may stand on: nothing is "
+                                     f"reached")
+        area = f"{report.reachable_area:.1f} {area_unit(context.scene)}"
+        self.report({"INFO"}, f"NavCell check: {area} reachable; {counts or 'no findings'}")
         redraw_all(context)
         return {"FINISHED"}
 

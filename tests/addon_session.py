@@ -269,7 +269,10 @@ bpy.context.scene.cursor.location = (1.0, 1.0, 0.0)
 assert "FINISHED" in bpy.ops.navcell.check()
 checks = sys.modules[MODULE + ".state.findings"]
 report = checks.report_of(bpy.context.scene)
-direct_report = navcell.check(bake_module.structure(bpy.context.scene), (1.0, 1.0, 0.0))
+baked = bake_module.structure(bpy.context.scene)
+# from the cursor on the floor or a little under it (a house on a plinth, the cursor at 0)
+direct_report = navcell.check(baked, (1.0, 1.0, baked.avatar.placed_from(0.0)))
+assert report.reach.on_floor and report.start[2] == baked.avatar.placed_from(0.0)
 assert math.isclose(report.reachable_area, direct_report.reachable_area)
 assert len(report.findings()) == len(direct_report.findings())
 overlay = sys.modules[MODULE + ".ui.overlay"]

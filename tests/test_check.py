@@ -76,6 +76,7 @@ def test_a_structure_baked_for_the_wheelchair_checks_as_one_baked_for_walking():
     walking, rolling = (json.dumps(report.to_dict(), sort_keys=True) for report in reports)
     assert walking == rolling
 
+
 @pytest.mark.parametrize("baked_for", [ADULT, WHEELCHAIR], ids=["adult", "wheelchair"])
 def test_a_roof_over_reached_floor_is_no_steep_ramp(baked_for):
     # a pitched roof, 1:2, over the ground the wheelchair reaches: no ramp it meets
@@ -156,9 +157,12 @@ def test_area_faces_and_regions():
     assert len(reach.regions) == 1 and reach.regions[0].level == 0
 
 
-def test_a_start_off_the_model_reaches_nothing():
+def test_a_start_off_the_model_reaches_nothing_and_says_so():
     reach = reach_from(ground(), (50, 50, 0))
-    assert reach.area == 0 and not reach.contains(0, 0, 0)
+    assert reach.area == 0 and not reach.contains(0, 0, 0) and not reach.on_floor
+    report = navcell.check(navcell.build(ground().mesh()), (50, 50, 0))
+    assert "over no floor" in report.lines()[0] and not report.to_dict()["start_on_floor"]
+    assert reach_from(ground(), (1, 1, 0)).on_floor
 
 
 @pytest.mark.parametrize("avatar", [ADULT, WHEELCHAIR])

@@ -129,18 +129,32 @@ def test_walk_starts_under_the_eye_the_view_centre_or_the_cursor(course):
     # a view at standing height inside the model: under the eye
     assert start_point(course, avatar, (-4, 3, 1.6), (9, 0, 1), (2, 2, 0)) == \
         ((-4, 3, 0.0), "eye")
-    # an orbit view 14 m up: under the view's centre
+    # an orbit view 14 m up: under the view's centre, on a floor or a little under it
+    lift = avatar.clearance / 2 - avatar.step_height
     assert start_point(course, avatar, (-4, 3, 14), (-3, 0, 1), (2, 2, 0)) == \
-        ((-3, 0, 1), "centre")
+        ((-3, 0, 1 + lift), "centre")
     # the view's centre off the model: under the 3D cursor
     assert start_point(course, avatar, (-4, 3, 14), (40, 0, 1), (2, 2, 0)) == \
-        ((2, 2, 0), "cursor")
+        ((2, 2, lift), "cursor")
     # nothing under any of them: the eye after all (the walker is then outside)
     assert start_point(course, avatar, (50, 3, 14), (40, 0, 1), (60, 2, 0))[1] == "eye"
     c = WalkController(course, ease=False)
     c.start_on(-3, 0, 1, yaw=0.0, pitch=0.0)
     assert (c.pose().x, c.pose().z) == pytest.approx((-3, 1.6))
 
+
+def test_a_walk_from_the_cursor_under_a_house_on_a_plinth_starts_on_its_floor():
+    # the cursor where Blender starts it, at z = 0, and the house's floor more than a step
+    # up: placed from the cursor itself the feet would go on the ground under the plinth
+    b = SceneBuilder().floor(-5, -5, 15, 15).box(0, 0, 10, 8, 0, 0.45, bottom=True)
+    cells = navcell.build(b.mesh())
+    point, what = start_point(cells, cells.avatar, (5, 4, 30), (40, 40, 0), (5, 4, 0))
+    c = WalkController(cells, ease=False)
+    c.start_on(*point, yaw=0.0, pitch=0.0)
+    assert what == "cursor" and c.floor_z == pytest.approx(0.45)
+    report = navcell.check(cells, point)
+    assert report.reach.on_floor and report.reachable_area > 70
+    assert not navcell.check(cells, (40, 40, 0)).reach.on_floor
 
 def test_a_slow_frame_walks_as_far_as_fast_ones_and_still_climbs(course):
     slow, fast = WalkController(course, ease=False), WalkController(course, ease=False)

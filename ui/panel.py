@@ -8,7 +8,7 @@ import bpy
 from ..state import findings, stale, storage
 from ..state.sources import passes_through
 from .prefs import apply_default_avatar
-from .settings import CUSTOM, PRESET_ITEMS, metre, preset_of
+from .settings import CUSTOM, PRESET_ITEMS, area_unit, metre, preset_of
 
 MAX_LISTED = 12     # findings listed in the panel (all are in the report and the overlay)
 MAX_STALE = 8       # objects listed as changed since the bake
@@ -150,7 +150,7 @@ class NAVCELL_PT_main(bpy.types.Panel):
         if report is None:
             return
         box.prop(settings, "show_findings")
-        unit = "m²" if abs(metre(scene) - 1.0) < 1e-9 else "square units"
+        unit = area_unit(scene)
         box.label(text=f"Reachable: {report.reachable_area:.1f} {unit} for "
                        f"{describe(report.avatar.to_dict(), scene)}")
         found = report.findings()

@@ -22,6 +22,11 @@ def metre(scene):
     return 1.0 / scene.unit_settings.scale_length
 
 
+def area_unit(scene):
+    """What an area in scene units is called: m² where a unit is a metre."""
+    return "m²" if abs(metre(scene) - 1.0) < 1e-9 else "square units"
+
+
 def scaled(avatar, units):
     """The avatar's numbers with every length times ``units`` (metres to scene units)."""
     values = avatar.to_dict()
