@@ -38,20 +38,27 @@ def write_atomically(path, data):
     _remove_leftovers(folder, name)
     tmp = os.path.join(folder, f".{name[:200]}.{secrets.token_hex(4)}{TEMP_SUFFIX}")
     flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
-    fd = os.open(tmp, flags, 0o666)        # the umask applies, as with a plain open()
     try:
-        with os.fdopen(fd, "wb") as f:
-            if fcntl is not None:
-                fcntl.flock(f, fcntl.LOCK_EX)
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        check_target(path)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.lexists(tmp):
-            os.unlink(tmp)
+        fd = os.open(tmp, flags, 0o666)        # the umask applies, as with a plain open()
+        try:
+            with os.fdopen(fd, "wb") as f:
+                if fcntl is not None:
+                    fcntl.flock(f, fcntl.LOCK_EX)
+                f.write(data)
+                f.flush()
+                os.fsync(f.fileno())
+            check_target(path)
+            os.replace(tmp, path)
+        except BaseException:
+            if os.path.lexists(tmp):
+                os.unlink(tmp)
+            raise
+    except NotAFileError:
         raise
+    except OSError as exc:
+        # named after the target, not the temporary file next to it (its own subclass:
+        # PermissionError for a read-only folder)
+        raise OSError(exc.errno, f"cannot write {path}: {exc.strerror}") from exc
     _sync_folder(folder)
 
 

@@ -60,6 +60,22 @@ def test_a_missing_folder_is_a_clear_error(tmp_path):
         write_atomically(tmp_path / "nope" / "out.png", b"x")
 
 
+@pytest.mark.parametrize("fails", ["open", "fsync"])
+def test_a_failed_write_names_its_target_and_leaves_nothing(tmp_path, monkeypatch, fails):
+    # a read-only folder (the temporary file cannot be made), a full disk (it cannot be
+    # flushed): the error is about the target, not the temporary file next to it
+    errors = {"open": PermissionError(13, "Permission denied", "x.navcell-tmp"),
+              "fsync": OSError(28, "No space left on device")}
+
+    def failing(*args):
+        raise errors[fails]
+
+    monkeypatch.setattr(os, fails, failing)
+    target = tmp_path / "out.navcell.npz"
+    with pytest.raises(type(errors[fails]), match=f"cannot write {target}: "):
+        write_atomically(target, b"x" * 1000)
+    assert list(tmp_path.iterdir()) == []
+
 def test_data_is_synced_before_the_rename_and_the_folder_after(tmp_path, monkeypatch):
     calls = []
     real_fsync, real_replace = os.fsync, os.replace
