@@ -1,12 +1,26 @@
 """navcell.export: write the scene's bake to a .navcell.npz or .navcell.json file."""
 
+import os
+
 import bpy
 from bpy_extras.io_utils import ExportHelper
 
 from ..navcell.fileformat import save
 from ..state import storage
 
-SUFFIXES = (".navcell.npz", ".navcell.json")
+FORMATS = {"NPZ": ".navcell.npz", "JSON": ".navcell.json"}
+# endings a typed name may have, longest first: each says its format
+ENDINGS = ((".navcell.npz", "NPZ"), (".navcell.json", "JSON"), (".npz", "NPZ"),
+           (".json", "JSON"))
+
+
+def split_ending(path):
+    """(the path without a format's ending, that format or None)."""
+    lower = path.lower()
+    for ending, kind in ENDINGS:
+        if lower.endswith(ending):
+            return path[:-len(ending)], kind
+    return path, None
 
 
 class NAVCELL_OT_export(bpy.types.Operator, ExportHelper):
@@ -16,32 +30,45 @@ class NAVCELL_OT_export(bpy.types.Operator, ExportHelper):
     bl_idname = "navcell.export"
     bl_label = "Export NavCell"
 
-    filename_ext = ".navcell.npz"
+    filename_ext = FORMATS["NPZ"]
     filter_glob: bpy.props.StringProperty(default="*.navcell.npz;*.navcell.json",
                                           options={"HIDDEN"})
+    format: bpy.props.EnumProperty(
+        name="Format", items=[("NPZ", "Compact (.navcell.npz)", "numpy arrays, zipped"),
+                              ("JSON", "Readable (.navcell.json)", "JSON text")])
+    # the format the name was last given for: a format just picked renames the file, a
+    # name just typed with an ending (.json, .npz) picks the format
+    named_for: bpy.props.StringProperty(default="NPZ", options={"HIDDEN", "SKIP_SAVE"})
 
     @classmethod
     def poll(cls, context):
         return storage.RECORD in context.scene
 
     def check(self, context):
-        # either ending is fine; add the compact one only when neither is there
-        if self.filepath.lower().endswith(SUFFIXES):
-            return False
-        self.filepath = bpy.path.ensure_ext(self.filepath, self.filename_ext)
-        return True
+        stem, typed = split_ending(self.filepath)
+        if typed is not None and self.format == self.named_for:
+            self.format = typed
+        self.named_for = self.format
+        named = stem + FORMATS[self.format]
+        changed = named != self.filepath
+        self.filepath = named
+        return changed
 
     def execute(self, context):
-        self.check(context)
         try:
+            given = bpy.path.abspath(self.filepath)       # // is the .blend file's folder
+            if not os.path.basename(split_ending(given)[0]) or os.path.isdir(given):
+                raise ValueError(f"{self.filepath!r} names no file: give the file a name")
+            self.check(context)
+            path = bpy.path.abspath(self.filepath)
             cells = storage.structure(context.scene)
             if cells is None:
                 raise ValueError("this scene has no bake: bake first")
-            save(cells, self.filepath)
+            save(cells, path)
         except (OSError, ValueError) as exc:
             self.report({"ERROR"}, f"NavCell export: {exc}")
             return {"CANCELLED"}
-        self.report({"INFO"}, f"NavCell: exported {self.filepath}")
+        self.report({"INFO"}, f"NavCell: exported {path}")
         return {"FINISHED"}
 
 

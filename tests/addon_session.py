@@ -178,6 +178,23 @@ try:
 except RuntimeError as exc:
     assert "NavCell export" in str(exc) and "no such folder" in str(exc), exc
 assert not (work / "missing").exists()
+# a typed ending picks the format, a picked format names the file; // is the .blend's folder
+for given, options, written in (("plan.json", {}, "plan.navcell.json"),
+                                ("plan.npz", {}, "plan.navcell.npz"),
+                                ("plan2", {"format": "JSON"}, "plan2.navcell.json"),
+                                ("//beside.navcell.npz", {}, "beside.navcell.npz")):
+    path = given if given.startswith("//") else str(work / given)
+    assert "FINISHED" in bpy.ops.navcell.export(filepath=path, **options)
+    assert same_moves(moves(navcell.load(blend.parent / written)), moves(direct)), given
+    assert not (work / given).exists() or given == written
+for nameless in ("", str(work), str(work / ".navcell.npz")):
+    before = sorted(os.listdir(work)), sorted(os.listdir(os.getcwd()))
+    try:
+        bpy.ops.navcell.export(filepath=nameless)
+        raise AssertionError(f"export to {nameless!r} did not fail")
+    except RuntimeError as exc:
+        assert "names no file" in str(exc), exc
+    assert (sorted(os.listdir(work)), sorted(os.listdir(os.getcwd()))) == before
 
 
 
