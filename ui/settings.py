@@ -11,6 +11,7 @@ from ..state import stale
 from ..state.storeys import storey_items
 
 DEFAULT = Avatar()
+LENGTH_DIGITS = 3   # millimetres shown: a riser of 0.196 or a headroom of 2.03 shows as typed
 LENGTHS = ("eye_height", "clearance", "step_height", "max_drop", "radius", "crouch_clearance")
 PRESET_ITEMS = [(name.upper(), name.title(), f"The {name} preset", i)
                 for i, name in enumerate(PRESETS)]
@@ -92,13 +93,13 @@ class NavCellSettings(bpy.types.PropertyGroup):
         get=_get_preset, set=_set_preset)
     eye_height: bpy.props.FloatProperty(
         name="Eye Height", description="Eye above the feet", default=DEFAULT.eye_height,
-        min=0.01, subtype="DISTANCE")
+        min=0.01, subtype="DISTANCE", precision=LENGTH_DIGITS)
     clearance: bpy.props.FloatProperty(
         name="Clearance", description="Free height the body needs above the feet",
-        default=DEFAULT.clearance, min=0.01, subtype="DISTANCE")
+        default=DEFAULT.clearance, min=0.01, subtype="DISTANCE", precision=LENGTH_DIGITS)
     step_height: bpy.props.FloatProperty(
         name="Step Height", description="Highest step up", default=DEFAULT.step_height,
-        min=0.0, subtype="DISTANCE")
+        min=0.0, subtype="DISTANCE", precision=LENGTH_DIGITS)
     max_slope: bpy.props.FloatProperty(
         name="Max Slope", description="Steepest walkable face",
         default=math.radians(DEFAULT.max_slope), min=math.radians(0.1),
@@ -108,17 +109,17 @@ class NavCellSettings(bpy.types.PropertyGroup):
         "falling", default=DEFAULT.max_drop is not None)
     max_drop: bpy.props.FloatProperty(
         name="Max Drop", description="Longest allowed fall", default=1.0, min=0.0,
-        subtype="DISTANCE")
+        subtype="DISTANCE", precision=LENGTH_DIGITS)
     radius: bpy.props.FloatProperty(
         name="Radius", description="Horizontal distance the body keeps from obstacles",
-        default=DEFAULT.radius, min=0.0, subtype="DISTANCE")
+        default=DEFAULT.radius, min=0.0, subtype="DISTANCE", precision=LENGTH_DIGITS)
     use_crouch: bpy.props.BoolProperty(
         name="Crouch", description="Crouch under what is lower than Clearance, down to "
         "Crouch Clearance (the eye lowers by the shortfall)",
         default=DEFAULT.crouch_clearance is not None)
     crouch_clearance: bpy.props.FloatProperty(
         name="Crouch Clearance", description="Lowest free height the body crouches under",
-        default=1.2, min=0.01, subtype="DISTANCE")
+        default=1.2, min=0.01, subtype="DISTANCE", precision=LENGTH_DIGITS)
     leave_model: bpy.props.BoolProperty(
         name="Leave Model", description="Walk off the model into empty space",
         default=DEFAULT.leave_model)
@@ -142,10 +143,10 @@ class NavCellSettings(bpy.types.PropertyGroup):
         name="Storey", description="Which storey's cells to draw", items=_storeys)
     check_headroom: bpy.props.FloatProperty(
         name="Headroom", description="Free height a check asks for (UK 2.0 m, US IRC "
-        "2.03 m)", default=2.0, min=0.01, subtype="DISTANCE")
+        "2.03 m)", default=2.0, min=0.01, subtype="DISTANCE", precision=LENGTH_DIGITS)
     check_riser: bpy.props.FloatProperty(
         name="Riser", description="Highest rise a check lets pass (codes: 0.196-0.22 m)",
-        default=0.2, min=0.001, subtype="DISTANCE")
+        default=0.2, min=0.001, subtype="DISTANCE", precision=LENGTH_DIGITS)
     show_findings: bpy.props.BoolProperty(
         name="Show Findings", description="Shade the last check's findings on the floor",
         default=True)
