@@ -45,7 +45,7 @@ import numpy as np
 
 from .bsp import vertical_segments
 from .build import build
-from .geometry import ranks, unique_rows
+from .geometry import decimals, ranks, unique_rows
 from .picture import Panel, compose_map, storey_levels, storeys, walkable_facets
 from .pieces import VERTICAL, WALKABLE, _components
 from .scene import PRESETS, Avatar
@@ -1255,14 +1255,14 @@ class Report:
         for kind, region in self.findings():
             value = "" if math.isnan(region.value) else f" ({_value(kind, region.value)})"
             out.append(f"{labels[kind]}: {region.area:.2f} square units at "
-                       f"{_xyz(region.centroid)}, level {region.level:.2f}{value}")
+                       f"{_xyz(region.centroid)}, level {decimals(region.level)}{value}")
         if len(out) == 1:
             out.append("no findings")
         return out
 
 
 def _xyz(point):
-    return "(" + ", ".join(f"{v:.2f}" for v in point) + ")"
+    return "(" + ", ".join(decimals(v) for v in point) + ")"
 
 
 def _value(kind, value):

@@ -9,6 +9,7 @@ moves of at most a stride each, never cut short.
 import math
 from dataclasses import dataclass
 
+from .geometry import decimals
 from .walker import Walker
 
 MAX_PITCH = math.radians(89.0)
@@ -103,6 +104,8 @@ class WalkController:
         self.yaw = yaw
         self.pitch = max(-MAX_PITCH, min(MAX_PITCH, pitch))
         self._took(self.walker.place(x, y, z))
+        if self.event == "moved":       # placed where asked: nothing has happened yet
+            self.event = "standing"
         self.eye_z = self._target_eye()
         return self.pose()
 
@@ -216,7 +219,7 @@ class WalkController:
         mode = "Fly" if self.fly else "Walk"
         collide = "" if self.collision or self.fly else ", collision off"
         return (f"NavCell {mode}{collide}: speed {self.speed:.2f} {unit}/s, floor "
-                f"{self.floor_z:.2f} {unit}, {self.happened(unit)}")
+                f"{decimals(self.floor_z)} {unit}, {self.happened(unit)}")
 
     def happened(self, unit="m"):
         if self.event == "crouched":

@@ -292,3 +292,9 @@ def float_array(values):
 def int_array(values):
     """An array('q') of the integers, row after row."""
     return array("q", np.ascontiguousarray(values, dtype=np.int64).tobytes())
+
+
+def decimals(value, digits=2):
+    """``value`` written with ``digits`` decimals, never as '-0.00' (a floor a hair under
+    zero)."""
+    return f"{round(value, digits) + 0.0:.{digits}f}"

@@ -5,6 +5,8 @@ import math
 
 import bpy
 
+from ..navcell.geometry import decimals
+
 results = {}     # scene pointer -> the last check's Report (not saved with the file)
 LABELS = {"unreachable": "Not reachable", "roofs": "Roof", "low_headroom": "Low headroom",
           "high_risers": "High rise", "steep_ramps": "Ramp over 1:12"}
@@ -20,14 +22,18 @@ def report_of(scene):
     return results.get(scene.as_pointer())
 
 
+SHORT = {"unreachable": "Unreached", "roofs": "Roof", "low_headroom": "Headroom",
+         "high_risers": "Rise", "steep_ramps": "Ramp"}
+
+
 def finding_text(kind, region, unit):
-    """One line of the panel's list: 'Low headroom: 2.3 m² at 3.10 m, 1.79 m free'."""
+    """One line of the panel's list, short enough for a narrow sidebar (its icon tells the
+    kind too): 'Headroom 1.79: 2.3 m² at 3.10' (its value, area and floor height)."""
     value = ""
     if not math.isnan(region.value):
-        value = {"low_headroom": f", {region.value:.2f} m free",
-                 "high_risers": f", rise {region.value:.2f} m",
-                 "steep_ramps": f", 1:{1 / max(region.value, 1e-9):.0f}"}.get(kind, "")
-    return f"{LABELS[kind]}: {region.area:.1f} {unit} at {region.level:.2f} m{value}"
+        value = {"low_headroom": f" {region.value:.2f}", "high_risers": f" {region.value:.2f}",
+                 "steep_ramps": f" 1:{1 / max(region.value, 1e-9):.0f}"}.get(kind, "")
+    return f"{SHORT[kind]}{value}: {region.area:.1f} {unit} at {decimals(region.level)}"
 
 
 def keep(scene, report):

@@ -156,6 +156,13 @@ def test_a_walk_from_the_cursor_under_a_house_on_a_plinth_starts_on_its_floor():
     assert report.reach.on_floor and report.reachable_area > 70
     assert not navcell.check(cells, (40, 40, 0)).reach.on_floor
 
+def test_the_header_before_the_first_step_says_standing_at_the_floor_height():
+    # a floor a hair under zero is at 0.00, not -0.00
+    cells = navcell.build(SceneBuilder().floor(-5, -5, 5, 5, z=-0.001).mesh())
+    c = WalkController(cells, ease=False)
+    c.start_on(0, 0, 0, yaw=0.0, pitch=0.0)
+    assert c.event == "standing" and c.status().endswith("floor 0.00 m, standing")
+
 def test_a_slow_frame_walks_as_far_as_fast_ones_and_still_climbs(course):
     slow, fast = WalkController(course, ease=False), WalkController(course, ease=False)
     for c, hz in ((slow, 2), (fast, 60)):

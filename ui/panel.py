@@ -10,7 +10,8 @@ from ..state.sources import passes_through
 from .prefs import apply_default_avatar
 from .settings import CUSTOM, PRESET_ITEMS, area_unit, metre, preset_of
 
-MAX_LISTED = 12     # findings listed in the panel (all are in the report and the overlay)
+MAX_LISTED = 5      # findings of each kind listed in the panel (all are in the report and
+                    # the overlay): every kind has some to click
 MAX_STALE = 8       # objects listed as changed since the bake
 WRAP = 42           # characters a line of a long message in the sidebar
 FINDING_ICONS = {"unreachable": "ERROR", "roofs": "HOME", "low_headroom": "TRIA_DOWN_BAR",
@@ -151,17 +152,18 @@ class NAVCELL_PT_main(bpy.types.Panel):
             return
         box.prop(settings, "show_findings")
         unit = area_unit(scene)
-        box.label(text=f"Reachable: {report.reachable_area:.1f} {unit} for "
-                       f"{describe(report.avatar.to_dict(), scene)}")
+        box.label(text=f"Reachable: {report.reachable_area:.1f} {unit}")
         found = report.findings()
         if not found:
             box.label(text="No findings", icon="CHECKMARK")
         col = box.column(align=True)
-        for index, (kind, region) in enumerate(found[:MAX_LISTED]):
-            col.operator("navcell.frame_finding", text=findings.finding_text(kind, region, unit),
-                         icon=FINDING_ICONS[kind]).index = index
-        if len(found) > MAX_LISTED:
-            col.label(text=f"... and {len(found) - MAX_LISTED} more")
+        for kind in report.KINDS:
+            of_kind = [(index, region) for index, (k, region) in enumerate(found) if k == kind]
+            for index, region in of_kind[:MAX_LISTED]:
+                col.operator("navcell.frame_finding", icon=FINDING_ICONS[kind],
+                             text=findings.finding_text(kind, region, unit)).index = index
+            if len(of_kind) > MAX_LISTED:
+                col.label(text=f"... and {len(of_kind) - MAX_LISTED} more", icon="BLANK1")
 
 
 class NAVCELL_PT_object(bpy.types.Panel):
