@@ -43,7 +43,7 @@ class NAVCELL_OT_check(BackgroundJob, bpy.types.Operator):
         options = {"headroom": settings.check_headroom, "riser": settings.check_riser,
                    "spacing": 0.2 / scene.unit_settings.scale_length}
         cells = storage.structure(scene)
-        self._note = None
+        self._note, self._bake = None, storage.bake_token(scene)
         # the cursor on a floor or a little under it (at z = 0 under a house on a plinth)
         x, y, z = scene.cursor.location
         if cells is not None:
@@ -77,6 +77,11 @@ class NAVCELL_OT_check(BackgroundJob, bpy.types.Operator):
         return self.start_job(context, "NavCell check from the 3D cursor", work)
 
     def job_done(self, context, report):
+        if storage.bake_token(context.scene) != self._bake:
+            # an undo, a new bake or another file while it ran: it is of no bake there is
+            self.report({"WARNING"}, "NavCell check: the bake changed while it ran; check "
+                                     "again")
+            return {"CANCELLED"}
         if self._note:
             self.report({"INFO"}, self._note)
         findings.keep(context.scene, report)

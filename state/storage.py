@@ -70,6 +70,12 @@ def problem(scene):
     return _verdicts[key]
 
 
+def bake_token(scene):
+    """What tells the scene's stored bake from any other (None: no bake)."""
+    data = stored.record(scene)
+    return None if data is None else data.get("bake")
+
+
 def structure(scene):
     """The baked CellStructure, or None. Loaded once per stored bake, then cached; raises
     ValueError (StoredBakeError) when the stored bake cannot be read."""

@@ -189,4 +189,13 @@ for operator in (check.NAVCELL_OT_check, bake.NAVCELL_OT_bake):
         result = op.modal(ctx, event("TIMER", "NOTHING"))
     assert result == {"FINISHED"} and outcome() != before, (result, op.reports)
 assert max(ctx.calls.progress) > 0, ctx.calls.progress
+
+# 8. a check whose bake changed while it ran (an undo, a new bake) is dropped, not shown
+op = driven(check.NAVCELL_OT_check)
+before = findings.report_of(bpy.context.scene)
+assert op.invoke(ctx, event("NONE", "NOTHING")) == {"RUNNING_MODAL"}
+assert "FINISHED" in bpy.ops.navcell.bake()       # meanwhile, on the main thread
+op._thread.join(300)
+assert op.modal(ctx, event("TIMER", "NOTHING")) == {"CANCELLED"}
+assert "bake changed" in op.reports[-1][1] and findings.report_of(bpy.context.scene) is before
 print("WALK OK", math.pi > 3, Quaternion() is not None)
