@@ -87,13 +87,15 @@ class NAVCELL_OT_check(BackgroundJob, bpy.types.Operator):
         findings.keep(context.scene, report)
         counts = ", ".join(f"{len(getattr(report, kind))} {findings.LABELS[kind].lower()}"
                            for kind in report.KINDS if getattr(report, kind))
-        if not report.reach.on_floor:
-            x, y, z = report.start
+        area = f"{report.reachable_area:.1f} {area_unit(context.scene)}"
+        if report.reach.on_floor:
+            self.report({"INFO"}, f"NavCell check: {area} reachable; "
+                                  f"{counts or 'no findings'}")
+        else:       # one message, the warning: the status bar shows the last
+            x, y, _ = report.start
             self.report({"WARNING"}, f"NavCell check: the 3D cursor ({x:.2f}, {y:.2f}) is "
                                      f"over no floor the avatar may stand on: nothing is "
-                                     f"reached")
-        area = f"{report.reachable_area:.1f} {area_unit(context.scene)}"
-        self.report({"INFO"}, f"NavCell check: {area} reachable; {counts or 'no findings'}")
+                                     f"reached; {counts or 'no findings'}")
         redraw_all(context)
         return {"FINISHED"}
 

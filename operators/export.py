@@ -34,8 +34,8 @@ class NAVCELL_OT_export(bpy.types.Operator, ExportHelper):
     filter_glob: bpy.props.StringProperty(default="*.navcell.npz;*.navcell.json",
                                           options={"HIDDEN"})
     format: bpy.props.EnumProperty(
-        name="Format", items=[("NPZ", "Compact (.navcell.npz)", "numpy arrays, zipped"),
-                              ("JSON", "Readable (.navcell.json)", "JSON text")])
+        name="Format", items=[("NPZ", "NPZ (compact)", ".navcell.npz: numpy arrays, zipped"),
+                              ("JSON", "JSON (readable)", ".navcell.json: JSON text")])
     # the format the name was last given for: a format just picked renames the file, a
     # name just typed with an ending (.json, .npz) picks the format
     named_for: bpy.props.StringProperty(default="NPZ", options={"HIDDEN", "SKIP_SAVE"})

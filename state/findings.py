@@ -31,7 +31,8 @@ def finding_text(kind, region, unit):
     kind too): 'Headroom 1.79: 2.3 m² at 3.10' (its value, area and floor height)."""
     value = ""
     if not math.isnan(region.value):
-        value = {"low_headroom": f" {region.value:.2f}", "high_risers": f" {region.value:.2f}",
+        # a rise to the millimetre: one of 0.015 over a riser of 0.01 is no 'Rise 0.01'
+        value = {"low_headroom": f" {region.value:.2f}", "high_risers": f" {region.value:.3f}",
                  "steep_ramps": f" 1:{1 / max(region.value, 1e-9):.0f}"}.get(kind, "")
     return f"{SHORT[kind]}{value}: {region.area:.1f} {unit} at {decimals(region.level)}"
 

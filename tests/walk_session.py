@@ -198,4 +198,13 @@ assert "FINISHED" in bpy.ops.navcell.bake()       # meanwhile, on the main threa
 op._thread.join(300)
 assert op.modal(ctx, event("TIMER", "NOTHING")) == {"CANCELLED"}
 assert "bake changed" in op.reports[-1][1] and findings.report_of(bpy.context.scene) is before
+
+# 9. a check from a cursor over no floor says so, in its one message
+bpy.context.scene.cursor.location = (500, 500, 0)
+op = driven(check.NAVCELL_OT_check)
+assert op.invoke(ctx, event("NONE", "NOTHING")) == {"RUNNING_MODAL"}
+op._thread.join(300)
+assert op.modal(ctx, event("TIMER", "NOTHING")) == {"FINISHED"}
+assert [kinds for kinds, _ in op.reports] == [{"WARNING"}], op.reports
+assert "over no floor" in op.reports[0][1], op.reports
 print("WALK OK", math.pi > 3, Quaternion() is not None)

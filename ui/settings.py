@@ -11,7 +11,8 @@ from ..state import stale
 from ..state.storeys import storey_items
 
 DEFAULT = Avatar()
-LENGTH_DIGITS = 3   # millimetres shown: a riser of 0.196 or a headroom of 2.03 shows as typed
+LENGTH_DIGITS = 4   # digits Blender's unit display shows (its trailing zeros dropped): a
+                    # clearance of 1.755 or a riser of 0.196 shows as typed
 LENGTHS = ("eye_height", "clearance", "step_height", "max_drop", "radius", "crouch_clearance")
 PRESET_ITEMS = [(name.upper(), name.title(), f"The {name} preset", i)
                 for i, name in enumerate(PRESETS)]
