@@ -56,9 +56,10 @@ def write_atomically(path, data):
     except NotAFileError:
         raise
     except OSError as exc:
-        # named after the target, not the temporary file next to it (its own subclass:
-        # PermissionError for a read-only folder)
-        raise OSError(exc.errno, f"cannot write {path}: {exc.strerror}") from exc
+        # named after the target, not the temporary file next to it (of its own subclass
+        # where it has an errno: PermissionError for a read-only folder)
+        why = f"cannot write {path}: {exc.strerror or exc}"
+        raise (OSError(why) if exc.errno is None else OSError(exc.errno, why)) from exc
     _sync_folder(folder)
 
 
