@@ -213,22 +213,23 @@ class WalkController:
         if abs(self.eye_z - target) < 1e-4:
             self.eye_z = target
 
-    def status(self, unit="m"):
+    def status(self, metre=1.0):
         """The header text: mode, speed, floor height, and what happened last: what
-        stopped the walker (the object and the rule), crouching, a step, a fall."""
+        stopped the walker (the object and the rule), crouching, a step, a fall. Lengths
+        in metres, the scene having ``metre`` units to the metre."""
         mode = "Fly" if self.fly else "Walk"
         collide = "" if self.collision or self.fly else ", collision off"
-        return (f"NavCell {mode}{collide}: speed {self.speed:.2f} {unit}/s, floor "
-                f"{decimals(self.floor_z)} {unit}, {self.happened(unit)}")
+        return (f"NavCell {mode}{collide}: speed {self.speed / metre:.2f} m/s, floor "
+                f"{decimals(self.floor_z / metre)} m, {self.happened(metre)}")
 
-    def happened(self, unit="m"):
+    def happened(self, metre=1.0):
         if self.event == "crouched":
-            return f"crouching (eye {self.eye:.2f} {unit})"
+            return f"crouching (eye {self.eye / metre:.2f} m)"
         if self.event != "blocked" or self.stop is None:
             return self.event
         rule = RULES.get(self.stop.rule, self.stop.rule)
         if self.stop.height is not None:
-            rule = rule.format(self.stop.height) + f" {unit}"
+            rule = rule.format(self.stop.height / metre) + " m"
         if self.blocker is None:
             return f"stopped: {rule}"
         return f"stopped by {self.blocker} ({rule})"

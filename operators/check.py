@@ -15,7 +15,7 @@ from ..navcell.build import build
 from ..navcell.check import check
 from ..state import findings, storage
 from ..state.sources import bake_objects
-from ..ui.settings import area_unit
+from ..ui.settings import square_metres
 from .background import BackgroundJob
 from .bake import redraw_all
 from .walk import view_rotation
@@ -87,7 +87,7 @@ class NAVCELL_OT_check(BackgroundJob, bpy.types.Operator):
         findings.keep(context.scene, report)
         counts = ", ".join(f"{len(getattr(report, kind))} {findings.LABELS[kind].lower()}"
                            for kind in report.KINDS if getattr(report, kind))
-        area = f"{report.reachable_area:.1f} {area_unit(context.scene)}"
+        area = square_metres(context.scene, report.reachable_area)
         if report.reach.on_floor:
             self.report({"INFO"}, f"NavCell check: {area} reachable; "
                                   f"{counts or 'no findings'}")

@@ -117,7 +117,7 @@ class NAVCELL_OT_walk(bpy.types.Operator):
         self._recording = Recording()
         self._look = [0.0, 0.0]
         self._last = time.perf_counter()
-        self._unit = "m" if abs(metre - 1.0) < 1e-9 else "units"
+        self._metre = metre
 
     # ----- events -------------------------------------------------------------------------
     def modal(self, context, event):
@@ -224,7 +224,7 @@ class NAVCELL_OT_walk(bpy.types.Operator):
             rv3d = context.region_data
             rv3d.view_rotation = rotation.to_quaternion()
             rv3d.view_location = eye - rotation @ Vector((0.0, 0.0, rv3d.view_distance))
-        context.area.header_text_set(self._recording.label + self.controller.status(self._unit))
+        context.area.header_text_set(self._recording.label + self.controller.status(self._metre))
         context.area.tag_redraw()
 
     def cancel(self, context):

@@ -76,7 +76,7 @@ class NAVCELL_OT_walkthrough(bpy.types.Operator):
         self.report({"INFO"}, f"NavCell walkthrough: {walk.frames} frames "
                     f"({walk.frames / fps(scene):.1f} s) keyed on camera {camera.name!r}, "
                     f"frames {scene.frame_start}-{scene.frame_end}")
-        trouble = self._trouble(scene.frame_start, cells, names, walk)
+        trouble = self._trouble(scene.frame_start, cells, names, walk, metre)
         if trouble:
             self.report({"WARNING"}, f"NavCell walkthrough: {trouble}")
         return {"FINISHED"}
@@ -94,8 +94,9 @@ class NAVCELL_OT_walkthrough(bpy.types.Operator):
             raise ValueError(f"{curve.name!r} is not a curve object (it is {curve.type})")
         return curve
 
-    def _trouble(self, start, cells, names, walk):
-        """What went other than the path said: where it ran into things, where it ended."""
+    def _trouble(self, start, cells, names, walk, metre):
+        """What went other than the path said: where it ran into things, where it ended
+        (the scene having ``metre`` units to the metre)."""
         parts = []
         if walk.slides:
             listed = [f"frames {start + s.first}-{start + s.last} at ({s.x:.2f}, {s.y:.2f}) "
@@ -106,7 +107,8 @@ class NAVCELL_OT_walkthrough(bpy.types.Operator):
                          f"avatar slid instead: {'; '.join(listed)}"
                          + (f"; and {more} more" if more > 0 else ""))
         if walk.short_by:
-            parts.append(f"the walk ended {walk.short_by:.2f} units short of the path's end")
+            parts.append(f"the walk ended {walk.short_by / metre:.2f} m short of the path's "
+                         f"end")
         return ". ".join(parts)
 
 

@@ -26,15 +26,18 @@ SHORT = {"unreachable": "Unreached", "roofs": "Roof", "low_headroom": "Headroom"
          "high_risers": "Rise", "steep_ramps": "Ramp"}
 
 
-def finding_text(kind, region, unit):
+def finding_text(kind, region, metre):
     """One line of the panel's list, short enough for a narrow sidebar (its icon tells the
-    kind too): 'Headroom 1.79: 2.3 m² at 3.10' (its value, area and floor height)."""
+    kind too): 'Headroom 1.79: 2.3 m² at 3.10' (its value, area and floor height, in
+    metres: the scene has ``metre`` units to the metre)."""
     value = ""
     if not math.isnan(region.value):
         # a rise to the millimetre: one of 0.015 over a riser of 0.01 is no 'Rise 0.01'
-        value = {"low_headroom": f" {region.value:.2f}", "high_risers": f" {region.value:.3f}",
+        value = {"low_headroom": f" {region.value / metre:.2f}",
+                 "high_risers": f" {region.value / metre:.3f}",
                  "steep_ramps": f" 1:{1 / max(region.value, 1e-9):.0f}"}.get(kind, "")
-    return f"{SHORT[kind]}{value}: {region.area:.1f} {unit} at {decimals(region.level)}"
+    return (f"{SHORT[kind]}{value}: {region.area / metre ** 2:.1f} m² at "
+            f"{decimals(region.level / metre)}")
 
 
 def keep(scene, report):

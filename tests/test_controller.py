@@ -162,6 +162,9 @@ def test_the_header_before_the_first_step_says_standing_at_the_floor_height():
     c = WalkController(cells, ease=False)
     c.start_on(0, 0, 0, yaw=0.0, pitch=0.0)
     assert c.event == "standing" and c.status().endswith("floor 0.00 m, standing")
+    # in a scene of 100 units to the metre (centimetres) the header still speaks metres
+    c.speed = 140.0
+    assert c.status(metre=100.0).startswith("NavCell Walk: speed 1.40 m/s, floor 0.00 m")
 
 def test_a_slow_frame_walks_as_far_as_fast_ones_and_still_climbs(course):
     slow, fast = WalkController(course, ease=False), WalkController(course, ease=False)

@@ -7,8 +7,8 @@ import bpy
 
 from ..state import findings, stale, storage
 from ..state.sources import passes_through
-from .prefs import apply_default_avatar
-from .settings import CUSTOM, PRESET_ITEMS, area_unit, metre, preset_of
+from .prefs import apply_default_avatar, follow_unit_scales
+from .settings import CUSTOM, PRESET_ITEMS, metre, preset_of, square_metres
 
 MAX_LISTED = 5      # findings of each kind listed in the panel (all are in the report and
                     # the overlay): every kind has some to click
@@ -151,8 +151,7 @@ class NAVCELL_PT_main(bpy.types.Panel):
         if report is None:
             return
         box.prop(settings, "show_findings")
-        unit = area_unit(scene)
-        box.label(text=f"Reachable: {report.reachable_area:.1f} {unit}")
+        box.label(text=f"Reachable: {square_metres(scene, report.reachable_area)}")
         found = report.findings()
         if not found:
             box.label(text="No findings", icon="CHECKMARK")
@@ -161,7 +160,7 @@ class NAVCELL_PT_main(bpy.types.Panel):
             of_kind = [(index, region) for index, (k, region) in enumerate(found) if k == kind]
             for index, region in of_kind[:MAX_LISTED]:
                 col.operator("navcell.frame_finding", icon=FINDING_ICONS[kind],
-                             text=findings.finding_text(kind, region, unit)).index = index
+                             text=findings.finding_text(kind, region, metre(scene))).index = index
             if len(of_kind) > MAX_LISTED:
                 col.label(text=f"... and {len(of_kind) - MAX_LISTED} more", icon="BLANK1")
 
@@ -196,4 +195,5 @@ handlers = ((bpy.app.handlers.depsgraph_update_post, stale.note_changes),
             (bpy.app.handlers.redo_post, stale.forget_changes),
             (bpy.app.handlers.load_post, storage.check_stored),
             (bpy.app.handlers.load_post, findings.forget),
-            (bpy.app.handlers.load_post, apply_default_avatar))
+            (bpy.app.handlers.load_post, apply_default_avatar),
+            (bpy.app.handlers.depsgraph_update_post, follow_unit_scales))
