@@ -266,6 +266,28 @@ settings.preset = "CUSTOM"                           # keeps the numbers as they
 assert settings.avatar().to_dict() == navcell.Avatar.preset("child").to_dict()
 assert settings.preset == "CHILD"
 
+# the lengths keep their metres when the unit scale changes (on a change: the handler);
+# a scene given its settings starts with the preferred avatar and the check's limits, in
+# its units (before: a 1.6 cm avatar and a headroom of 2 cm in a centimetre scene)
+prefs = sys.modules[MODULE + ".ui.prefs"]
+assert prefs.follow_unit_scales in bpy.app.handlers.depsgraph_update_post
+prefs.apply_default_avatar()         # as on loading a file (background bpy runs no timer)
+settings.preset = "CHILD"
+scene.unit_settings.scale_length = 0.01
+prefs.follow_unit_scales()
+assert settings.preset == "CHILD" and math.isclose(settings.eye_height, 100, rel_tol=1e-5)
+assert math.isclose(settings.check_headroom, 200, rel_tol=1e-5)
+scene.unit_settings.scale_length = 1.0
+prefs.follow_unit_scales()
+assert settings.preset == "CHILD" and math.isclose(settings.check_riser, 0.2, rel_tol=1e-5)
+added = bpy.data.scenes.new("Added")
+added.unit_settings.scale_length = 0.001
+prefs.apply_default_avatar()
+assert added.navcell.preset == "ADULT" and math.isclose(added.navcell.eye_height, 1600,
+                                                        rel_tol=1e-5)
+assert math.isclose(added.navcell.check_riser, 200, rel_tol=1e-5)
+bpy.data.scenes.remove(added)
+
 # the bake says what is wrong: nothing selected is not "no visible meshes"
 settings.source = "SELECTED"
 for obj in bpy.context.view_layer.objects:

@@ -3,7 +3,7 @@
 import bpy
 
 from ..navcell import stored
-from .settings import PRESET_ITEMS
+from .settings import PRESET_ITEMS, follow_unit_scale, start_check_limits
 
 
 class NavCellPreferences(bpy.types.AddonPreferences):
@@ -31,15 +31,19 @@ class NavCellPreferences(bpy.types.AddonPreferences):
 
 @bpy.app.handlers.persistent
 def apply_default_avatar(*_):
-    """Give every scene that has not had NavCell settings yet an avatar: the one its bake
-    was made for (a file baked elsewhere, as ``navcell demo`` writes), else the preferred."""
+    """Give every scene that has not had NavCell settings yet an avatar (the one its bake
+    was made for, as in a file ``navcell demo`` writes, else the preferred) and the
+    check's limits, in its units (on loading a file, and once on enabling the add-on)."""
     addon = bpy.context.preferences.addons.get(NavCellPreferences.bl_idname)
     preset = addon.preferences.default_preset if addon is not None else "ADULT"
     for scene in bpy.data.scenes:
         settings = scene.navcell
         if settings.initialized:
+            follow_unit_scale(scene)
             continue
         settings.initialized = True
+        settings.lengths_for = scene.unit_settings.scale_length
+        start_check_limits(scene)
         try:
             baked = stored.record(scene)
         except ValueError:
@@ -48,6 +52,14 @@ def apply_default_avatar(*_):
             settings.set_values(baked["avatar"])
         else:
             settings.preset = preset
+
+
+@bpy.app.handlers.persistent
+def follow_unit_scales(*_):
+    """On a change: every scene's lengths keep their metres when its unit scale changes."""
+    for scene in bpy.data.scenes:
+        if scene.navcell.initialized:
+            follow_unit_scale(scene)
 
 
 classes = (NavCellPreferences,)

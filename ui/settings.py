@@ -14,6 +14,7 @@ DEFAULT = Avatar()
 LENGTH_DIGITS = 4   # digits Blender's unit display shows (its trailing zeros dropped): a
                     # clearance of 1.755 or a riser of 0.196 shows as typed
 LENGTHS = ("eye_height", "clearance", "step_height", "max_drop", "radius", "crouch_clearance")
+CHECK_LIMITS = {"check_headroom": 2.0, "check_riser": 0.2}     # metres
 PRESET_ITEMS = [(name.upper(), name.title(), f"The {name} preset", i)
                 for i, name in enumerate(PRESETS)]
 CUSTOM = ("CUSTOM", "Custom", "Numbers of no preset: the fields below as set", len(PRESETS))
@@ -24,9 +25,9 @@ def metre(scene):
     return 1.0 / scene.unit_settings.scale_length
 
 
-def area_unit(scene):
-    """What an area in scene units is called: m² where a unit is a metre."""
-    return "m²" if abs(metre(scene) - 1.0) < 1e-9 else "square units"
+def square_metres(scene, area):
+    """An area in scene units, as square metres to one decimal."""
+    return f"{area / metre(scene) ** 2:.1f} m²"
 
 
 def scaled(avatar, units):
@@ -86,8 +87,34 @@ def _storeys(settings, context):
     return items
 
 
+def follow_unit_scale(scene):
+    """Keep the length fields' metres when the scene's unit scale changes (a unit is a
+    centimetre now: a 1.6 m eye is 160 units, not 1.6): they were set for ``lengths_for``.
+    0 is not known (a file from before it was kept): the fields are taken as they are,
+    but the check's limits still at their numbers in metres, which no scene in other
+    units means (a headroom of 2 cm), are put in its units."""
+    settings, now = scene.navcell, scene.unit_settings.scale_length
+    was = settings.lengths_for
+    if was > 0 and abs(was - now) > 1e-9 * now:
+        for name in (*LENGTHS, *CHECK_LIMITS):
+            setattr(settings, name, getattr(settings, name) * was / now)
+    elif was == 0 and abs(now - 1.0) > 1e-9 and \
+            all(_same(getattr(settings, name), m) for name, m in CHECK_LIMITS.items()):
+        start_check_limits(scene)
+    if was != now:
+        settings.lengths_for = now
+
+
+def start_check_limits(scene):
+    """The check's limits at their defaults, in the scene's units."""
+    for name, metres in CHECK_LIMITS.items():
+        setattr(scene.navcell, name, metres * metre(scene))
+
+
 class NavCellSettings(bpy.types.PropertyGroup):
     initialized: bpy.props.BoolProperty(options={"HIDDEN"})
+    # the unit scale the length fields were set for (see follow_unit_scale)
+    lengths_for: bpy.props.FloatProperty(options={"HIDDEN"})
     preset: bpy.props.EnumProperty(
         name="Avatar", description="Body to walk with: a preset fills in the fields below; "
         "numbers of no preset show Custom", items=[*PRESET_ITEMS, CUSTOM],
