@@ -99,8 +99,8 @@ class NAVCELL_OT_walkthrough(bpy.types.Operator):
         (the scene having ``metre`` units to the metre)."""
         parts = []
         if walk.slides:
-            listed = [f"frames {start + s.first}-{start + s.last} at ({s.x:.2f}, {s.y:.2f}) "
-                      f"along {_what(cells, names, s.face)}"
+            listed = [f"frames {start + s.first}-{start + s.last} at ({s.x / metre:.2f}, "
+                      f"{s.y / metre:.2f}) m along {_what(cells, names, s.face)}"
                       for s in walk.slides[:MAX_SLIDES_LISTED]]
             more = len(walk.slides) - MAX_SLIDES_LISTED
             parts.append(f"the path runs into something {len(walk.slides)} time(s); the "
