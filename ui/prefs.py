@@ -33,7 +33,9 @@ class NavCellPreferences(bpy.types.AddonPreferences):
 def apply_default_avatar(*_):
     """Give every scene that has not had NavCell settings yet an avatar (the one its bake
     was made for, as in a file ``navcell demo`` writes, else the preferred) and the
-    check's limits, in its units (on loading a file, and once on enabling the add-on)."""
+    check's limits, in its units (on loading a file, and once on enabling the add-on);
+    the others' lengths follow their unit scale at once (a file from before it was kept:
+    a check may come before any change)."""
     addon = bpy.context.preferences.addons.get(NavCellPreferences.bl_idname)
     preset = addon.preferences.default_preset if addon is not None else "ADULT"
     for scene in bpy.data.scenes:
