@@ -5,13 +5,13 @@ import os
 import bpy
 from bpy_extras.io_utils import ExportHelper
 
-from ..navcell.fileformat import save
+from ..navcell.fileformat import SUFFIXES, save
 from ..state import storage
 
-FORMATS = {"NPZ": ".navcell.npz", "JSON": ".navcell.json"}
-# endings a typed name may have, longest first: each says its format
-ENDINGS = ((".navcell.npz", "NPZ"), (".navcell.json", "JSON"), (".npz", "NPZ"),
-           (".json", "JSON"))
+FORMATS = {kind.upper(): suffix for suffix, kind in SUFFIXES.items()}
+# endings a typed name may have, the file format's first: each says its format
+ENDINGS = (*((suffix, kind.upper()) for suffix, kind in SUFFIXES.items()),
+           *((f".{kind}", kind.upper()) for kind in SUFFIXES.values()))
 
 
 def split_ending(path):
