@@ -44,14 +44,13 @@ class NAVCELL_OT_check(BackgroundJob, bpy.types.Operator):
                    "spacing": 0.2 / scene.unit_settings.scale_length}
         cells = storage.structure(scene)
         self._note, self._bake = None, storage.bake_token(scene)
+        avatar = settings.avatar() if cells is None else cells.avatar
         # the cursor on a floor or a little under it (at z = 0 under a house on a plinth)
         x, y, z = scene.cursor.location
+        start = (x, y, avatar.placed_from(z))
         if cells is not None:
-            start = (x, y, cells.avatar.placed_from(z))
             return lambda progress: check(cells, start, progress=progress, **options)
         mesh = scene_mesh(context.evaluated_depsgraph_get(), bake_objects(context))
-        avatar = settings.avatar()
-        start = (x, y, avatar.placed_from(z))
         self._note = f"NavCell: no bake yet, built {mesh.face_count:,} faces for this check"
 
         def work(progress):
