@@ -408,11 +408,12 @@ class Walker:
         return self._result("moved", None, run.crossed)
 
     def _crouched_past_start(self):
-        """Whether a body crouched where a move started (rule 7) is crouched on the way:
-        on the floor it stood on it is just past the start, but where the foot steps up
-        at once onto another floor clear of what crouched it (placed on a roof's
-        underside, the top is within a step of what the foot reaches), it is not; a
-        probe's distance into the move's first leg tells. The point's are looked at all
+        """Whether a body crouched where a move started (rule 7) is crouched on the way,
+        which a probe's distance into the move's first leg tells: it is not where the
+        foot steps up at once onto another floor clear of what crouched it (placed on a
+        roof's underside, the top is within a step of what the foot reaches), nor where
+        what crouched it was at the rim of its radius and is out of it at once (held at
+        the start by a box's edge, it walks away). The point's are looked at all
         along."""
         if self._radius == 0 or self._first_leg is None:
             return True
@@ -421,8 +422,7 @@ class Walker:
         ahead = (self._cell, self._faces, self._objects)
         look = self._look_between((px, py, dx, dy, 0.0, t, mark, z, floor), t, {}, None)
         self._cell, self._faces, self._objects = ahead
-        return look is None or look.floor is None or floor is None or \
-            look.floor.piece == floor.piece or look.free < self._clear
+        return look is None or look.floor is None or floor is None or look.free < self._clear
 
     def _nowhere(self, stop, start):
         """Whether a leg from ``start`` (grid x, y) was stopped where it began: the next
@@ -1017,7 +1017,7 @@ class Walker:
                     start = self._start_sample_from(mark)
                     held = start.held
                 return self._pin(px, py, dx, dy, t_prev, t, mark, z, floor, held, None, run,
-                                 start if t_prev == 0.0 else None, None)
+                                 start if t_prev == 0.0 else None, None, last=last)
             run.crossed += crossed
             since = (px + t_prev * dx, py + t_prev * dy, mark)
             sample = self._arrive(qx, qy, z, floor, held, since=since)
@@ -1044,7 +1044,7 @@ class Walker:
                 t_stop, look = found or (t, sample)
                 return self._pin(px, py, dx, dy, t_prev, t_stop, mark, z, floor, held,
                                  None if look is None else look.stop, run,
-                                 start if t_prev == 0.0 else None, look, released)
+                                 start if t_prev == 0.0 else None, look, released, last)
             if t_gap is not None:
                 self._cell, self._faces, self._objects = mark
                 run.crossed -= crossed
@@ -1073,7 +1073,7 @@ class Walker:
                 t_stop, look = stopped
                 return self._pin(px, py, dx, dy, t_prev, t_stop, mark, z, floor, held,
                                  None if look is None else look.stop, run,
-                                 start if t_prev == 0.0 else None, look, released)
+                                 start if t_prev == 0.0 else None, look, released, last)
             base_r, last = sample.base_r, sample
             z, floor, held = sample.z, sample.floor, sample.held
             i += t == i / count
@@ -1688,12 +1688,13 @@ class Walker:
         raise RuntimeError("move crossed too many cells")
 
     def _pin(self, px, py, dx, dy, ta, tb, mark, z, floor, held, stop, run, at_start,
-             at_stop, released=None):
+             at_stop, released=None, last=None):
         """The body is free at ta and stopped at tb: find the stop between them, stand a
         hair before it, and return it. ``at_start``: the start sample when ta is the
         move's start (where the body stands), else None; ``at_stop``: the sample at tb,
         when there is one; ``released``: {facet of ``held``: the time from which looks
-        found it out of reach, and it holds the body no more} (rule 6)."""
+        found it out of reach, and it holds the body no more} (rule 6); ``last``: the
+        last look's sample, at ta, if at hand (its free height)."""
         length = math.hypot(dx, dy)
         precision = self._precision(floor)
         state = (self._cell, self._faces, self._objects)
@@ -1719,10 +1720,11 @@ class Walker:
             return here if t == ta and here is not None else at(t)
 
         good, bad, good_sample, bad_sample = ta, tb, None, at_stop
+        known = here or last
         for looking in (blockers, None):
             good, bad, stop, good_sample, bad_sample, verdict = self._narrow(
                 at, looking, stop, floor, px, py, dx, dy, good, bad, bad_sample,
-                length / precision)
+                length / precision, None if known is None or good != ta else known.free)
             if looking is None or verdict == FREE:
                 break
             if verdict is None:
@@ -1856,16 +1858,16 @@ class Walker:
 
     def _precision(self, floor):
         """How close (grid units) a stop is pinned down on ``floor``."""
-        if self._crouch:
-            return REFINE_LEAST * self._scale
         slope = floor.slope * self._scale if floor is not None else 0.0
         world = REFINE if slope * REFINE <= REFINE_RISE else REFINE_RISE / slope
         return max(world, REFINE_LEAST) * self._scale
 
-    def _narrow(self, at, only, stop, floor, px, py, dx, dy, good, bad, bad_sample, steps):
-        """Between ``good`` (free) and ``bad`` (stopped; ``bad_sample`` the sample there,
-        or None), the last free time within 1 / ``steps`` (the precision of a stop, in
-        the move's lengths) of the first stopped one: at the times
+    def _narrow(self, at, only, stop, floor, px, py, dx, dy, good, bad, bad_sample, steps,
+                good_free=None):
+        """Between ``good`` (free; ``good_free`` its free height, if known) and ``bad``
+        (stopped; ``bad_sample`` the sample there, or None), the last free time within
+        1 / ``steps`` (the precision of a stop, in the move's lengths) of the first
+        stopped one: at the times
         the geometry of what stopped the body changes, then by bisection, looking for a
         stop by the facets ``only`` (None: all). Returns (good, bad, stop, sample at good
         or None, sample at bad or None, verdict): verdict FREE when the sample at good was
@@ -1910,14 +1912,20 @@ class Walker:
 
         # where the body's circle touches the facet that blocks, or the foot's circle the
         # outline of the floor it leaves: the first such time it is stopped is the stop
+        leaving = stop is None or stop.facet is None
+        sliver = SLIVER_FLOOR * self._scale / math.hypot(dx, dy)
         for touch in self._stop_times(stop, floor, px, py, dx, dy, good, bad):
             touch -= hair
             if touch <= good or touch >= bad:
                 continue
             if look(touch):
                 # a foot's circle leaving the floor's outline is stopped just after it
-                # touches it: look there before bisecting
-                if touch + step < bad and not look(touch + step):
+                # touches it, or it is on the floor it steps onto there (a strip of
+                # roof a step down, 2 mm wide before the drop), unless that is a sliver
+                # passed over (SLIVER_FLOOR): look there before bisecting; the body's
+                # circle touching a facet, a step on
+                past = touch + (sliver if leaving else step)
+                if past < bad and not look(past):
                     break
                 continue
             if touch - step <= good:
@@ -1945,9 +1953,15 @@ class Walker:
         # then a hair back, as from a touch (a post's top, snapped, lies nearer than its
         # side: at the touch of the side it would crouch the body by 9 mm)
         narrowed = good
-        while self._crouch and good_sample is not None and bad_sample is not None and \
-                good_sample.free < self._clear and \
-                good_sample.free - bad_sample.free > EQUAL_H and \
+
+        def crouched_apart():
+            # the free height on the free side, crouching the body, is more than a hair
+            # over the stopped side's
+            free = good_free if good_sample is None else good_sample.free
+            return free is not None and bad_sample is not None and free < self._clear \
+                and free - bad_sample.free > EQUAL_H
+
+        while self._crouch and crouched_apart() and \
                 (bad - good) * steps > 1.0 / CROUCH_REFINE and not eye_settled():
             look((good + bad) / 2)
         if good != narrowed and good - hair > start:

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 import reference
-from meshes import BUILT, RECAST, auditorium, loose_course, random_course, read_obj, wall_course
+from meshes import BUILT, REAL, RECAST, auditorium, loose_course, random_course, read_obj, wall_course
 from reference import Reference
 
 import navcell
@@ -88,6 +88,19 @@ def test_random_courses_crouching(seed):
     starts = rng.uniform(0.2, 11.8, (12, 2))
     wrong = judge(mesh, navcell.Avatar.preset("adult"), starts, rng, tol_xy=0.03)
     assert not wrong
+
+
+def test_crouched_at_its_start_by_a_slope_at_the_rim_the_body_walks_away_uncrouched():
+    # placed with a sloped face's low edge exactly at the rim of its radius, the
+    # child is crouched there (eye 0.7); a millimetre on, nothing is within its radius,
+    # so its move up onto a platform is 'stepped', not 'crouched' (it was: on its own
+    # floor the body was taken to be crouched just past the start)
+    mesh = random_course(np.random.default_rng(225))
+    got, want = one_move(mesh, navcell.Avatar.preset("child"),
+                         (1.8857814356952818, 2.9933110345507723),
+                         (2.97165414845961, 4.176330435583685))
+    assert got.event == want.event == "stepped"
+    assert got.eye == want.eye == 1.0
 
 
 @pytest.mark.parametrize("preset", ["wheelchair", "child", None])
@@ -382,6 +395,23 @@ def test_the_point_walks_off_a_wall_top_onto_the_floor_whose_edge_is_on_its_edge
     got, want = one_move(mesh_of(WALL_TOP_OVER_FLOOR), navcell.Avatar.preset("paper"),
                          (5011.1698, -4989.5696), (5009.0456, -4988.6920))
     assert got.z == want.z == 0.0
+    assert math.hypot(got.x - want.x, got.y - want.y) < 0.01
+
+
+@pytest.mark.parametrize("preset", ["default", "adult", "child"])
+def test_stopped_at_a_drop_a_step_down_onto_a_strip_of_roof_before_it(preset):
+    # on the house's roof, 0.18 m down from where the body walks lies a strip 2.2 mm wide
+    # before the drop: the body steps down onto it and is stopped at its edge, as the
+    # reference is. It stood on the upper roof, 0.18 m too high: the foot's circle left
+    # the upper roof's outline, and the look a stop's precision (3 mm) past it was
+    # stopped already
+    avatar = navcell.Avatar() if preset == "default" else navcell.Avatar.preset(preset)
+    got, want = one_move(read_obj(REAL / "recast4j_house.obj"), avatar,
+                         (-9.33285146126701, 3.015247391311723), (-10.154562505502977,
+                                                                  2.5887399371947506),
+                         9.784853651730131)
+    assert (got.event, got.blocked_by) == (want.event, want.blocked_by) == ("blocked", -1)
+    assert got.z == pytest.approx(want.z, abs=1e-3)
     assert math.hypot(got.x - want.x, got.y - want.y) < 0.01
 
 
