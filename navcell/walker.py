@@ -992,11 +992,13 @@ class Walker:
             if start is not None and start.floor is not None and \
                     start.floor.index != floor.index:
                 # place stood the feet on the facet under the axis, a move stands them on
-                # what the foot reaches (rule 5): where that is another facet, even of the
-                # same piece (two slopes meeting under the foot), a step or a fall from
-                # the old facet's own height under the foot
+                # what the foot reaches (rule 5): where that is another face's facet, even
+                # of the same piece (two slopes meeting under the foot), a step or a fall
+                # from the old facet's own height under the foot; not another triangle of
+                # the same polygon (a non-planar quad's), which is the same face
                 self._body_flags(start, run)
-                self._note_change(self._floor_was(floor, px, py), start.z, run)
+                if start.floor.face != floor.face:
+                    self._note_change(self._floor_was(floor, px, py), start.z, run)
                 z, floor = start.z, start.floor
         base_r = start.base_r if start is not None else \
             self._base_r[1] if self._base_r and self._base_r[0] == self._standing() else None
@@ -1124,14 +1126,22 @@ class Walker:
         # the first and the last span hold looks, where the foot is on the floor (and on
         # no other, unless the look at ta stepped); up or down a slope another floor may
         # come within a step in a span, and then it is still within one at its end (a
-        # step is more than the span makes of two walkable slopes)
-        for k, (t0, t1) in enumerate(zip(bounds[:-2], bounds[1:-1])):
-            mid, end = (t0 + t1) / 2, t1 - (t1 - t0) * 1e-3
-            qx, qy = px + mid * dx, py + mid * dy
-            if k > 0 and near and not any(distance_to(mine, qx, qy) <= rad or
-                                          f.contains(qx, qy) for f, mine in near.items()):
-                return mid
-            for t in (mid, end) if k > 0 or stepped else (end,):
+        # step is more than the span makes of two walkable slopes). A floor the foot
+        # comes onto at its outline may be above the one it comes from there alone (a
+        # landing 14 mm over a ramp, which overtakes it 33 mm on): just past each touch
+        # too, in the last span as well
+        last = len(bounds) - 2
+        for k, (t0, t1) in enumerate(zip(bounds[:-1], bounds[1:])):
+            begin, mid, end = t0 + (t1 - t0) * 1e-3, (t0 + t1) / 2, t1 - (t1 - t0) * 1e-3
+            if k == last:
+                looks = (begin,) if k > 0 else ()
+            else:
+                qx, qy = px + mid * dx, py + mid * dy
+                if k > 0 and near and not any(distance_to(mine, qx, qy) <= rad or
+                                              f.contains(qx, qy) for f, mine in near.items()):
+                    return mid
+                looks = (begin, mid, end) if k > 0 else (mid, end) if stepped else (end,)
+            for t in looks:
                 if others and self._raises(others, floor, before, px + t * dx, py + t * dy,
                                            z):
                     return t
@@ -1575,25 +1585,42 @@ class Walker:
     def _floor_was(self, floor, qx, qy):
         """The old floor's height at q: the highest it reaches under the foot (rule 5), or
         with the foot past its edge its plane's there (held to the heights it has)."""
-        was = floor.height(qx, qy)
-        for f, segments, inside in self._body_parts(qx, qy, was):
+        reach = self._foot_reach(floor, qx, qy)
+        return floor.height(qx, qy) if reach is None else reach
+
+    def _foot_reach(self, floor, qx, qy):
+        """The highest ``floor`` reaches under the foot at q, or None where the foot is
+        off it."""
+        for f, segments, inside in self._body_parts(qx, qy, floor.height(qx, qy)):
             if f is floor:
                 heights = rules.flat_range(f, qx, qy, self._foot, segments, inside)
-                return was if heights is None else heights[1]
-        return was
+                return None if heights is None else heights[1]
+        return None
 
     def _floor_change(self, floor, sample, qx, qy, distance):
         """None where the floor piece is the same at two looks ``distance`` (grid units)
-        apart; else (the old floor's height at q, whether the jump is unsure): within what
-        the two floors' slopes could make over that distance, a crease (the floor going on
-        at another slope) or a small step or fall, which looks nearer together tell
-        apart."""
+        apart, and the foot went on over its surface; else (the old floor's height at q,
+        whether the jump is unsure): within what the two floors' slopes could make over
+        that distance, a crease (the floor going on at another slope) or a small step or
+        fall, which looks nearer together tell apart."""
         new = sample.floor
-        if new is None or floor is None or new.piece == floor.piece:
+        if new is None or floor is None or new is floor or \
+                new.piece == floor.piece and not self._over_outline(new, qx, qy, distance):
             return None
         was = self._floor_was(floor, qx, qy)
         jump = abs(sample.z - was)
         return was, EQUAL_H < jump <= EQUAL_H + (floor.slope + new.slope) * distance
+
+    def _over_outline(self, facet, qx, qy, distance):
+        """Whether the foot may have come onto ``facet`` over its piece's outline within
+        ``distance`` (grid units) before q: a piece whose facets meet at a corner alone,
+        or across a gap, is a surface the foot may step up or down on (the dungeon's
+        stair of two triangles meeting at a corner, 2.4 cm apart); over an edge its
+        facets share, the floor goes on."""
+        for f, _, _, outline in zip(*self._near(qx, qy, self._z)):
+            if f is facet:
+                return distance_to(outline, qx, qy) <= self._foot + distance
+        return True
 
     def _settle_change(self, leg, held, since, sample, run):
         """Between the free looks of ``leg`` (see _look_between), on its floor and then on
@@ -1605,12 +1632,19 @@ class Walker:
         px, py, dx, dy, _, tb, _, _, floor = leg
         old, new = floor, sample
         qx, qy = px + tb * dx, py + tb * dy
+        # onto another piece, or (over its outline) onto another facet of the same one
+        if sample.floor.piece == floor.piece:
+            def on_old(f):
+                return f is not sample.floor
+        else:
+            def on_old(f):
+                return f.piece == floor.piece
 
         def after(look, ta, t):
             nonlocal old, new, qx, qy
             if look.floor is None:
                 return None
-            if look.floor.piece == floor.piece:
+            if on_old(look.floor):
                 old = look.floor
                 return True
             new, qx, qy = look, px + t * dx, py + t * dy
@@ -1622,10 +1656,11 @@ class Walker:
 
         found, ta, tb = self._bisect(leg, held, since, after, sliver)
         if found is None:
-            # off the old floor, the foot last stood on it at its outline's nearest point
-            if old.contains(qx, qy):
-                was = self._floor_was(old, qx, qy)
-            else:
+            # the highest the old floor reaches under the foot (rule 1's z just before);
+            # with the foot wholly off it, where it last stood on it: its outline's
+            # nearest point
+            was = self._foot_reach(old, qx, qy)
+            if was is None:
                 _, cx, cy = min(point_segment(qx, qy, *s) for s in old.segments)
                 was = old.height(cx, cy)
             slack = (old.slope + new.floor.slope) * (tb - ta) * math.hypot(dx, dy)

@@ -415,6 +415,50 @@ def test_stopped_at_a_drop_a_step_down_onto_a_strip_of_roof_before_it(preset):
     assert math.hypot(got.x - want.x, got.y - want.y) < 0.01
 
 
+def test_up_a_stair_of_two_triangles_meeting_at_a_corner_the_body_steps():
+    # on the dungeon, two walkable triangles of one piece meet at a corner alone, the
+    # second 2.4 cm above the first where the foot comes onto it: a step, as the
+    # reference says (the walker took any change within a piece for a crease)
+    got, want = one_move(read_obj(RECAST / "dungeon.obj"), navcell.Avatar(),
+                         (19.73871668725589, 74.13306922011101), (19.991012357171513,
+                                                                  72.75527972483327),
+                         23.494948248008996)
+    assert got.event == want.event == "stepped"
+    assert got.z == pytest.approx(want.z, abs=1e-3)
+
+
+@pytest.mark.parametrize("start, target, event", [
+    # up a ramp, a landing comes under the foot 14 mm above the ramp and the ramp
+    # overtakes it 33 mm on, between two looks: a step (the walker saw the ramp at both)
+    ((-12.576495586307145, 5.403681017904532, 1.404380386043018),
+     (-13.506962847890028, 4.9090390961655155), "stepped"),
+    # down the steep facets of one piece, over their outlines: the floor goes on (the
+    # old facet's height was taken at its outline's nearest point, not where the foot
+    # reaches highest, and made a 38 mm step)
+    ((7.513768040027717, 5.071808080074854, 15.733072530837076),
+     (6.621056882639824, 6.243647360271637), "moved")])
+def test_on_the_dungeon_s_ramps_the_steps_the_foot_makes(start, target, event):
+    got, want = one_move(read_obj(RECAST / "dungeon.obj"), navcell.Avatar(), start[:2],
+                         target, start[2])
+    assert got.event == want.event == event
+    assert got.z == pytest.approx(want.z, abs=1e-3)
+
+
+@pytest.mark.parametrize("start, target", [
+    ((35.06540266498922, 39.69162871455751, 0.11288010475043424),
+     (34.815255714184566, 39.943879734595555)),
+    ((36.94126921888153, 2.357428515981365, -0.417295819696707),
+     (38.26694457674118, 2.33182485580599))])
+def test_off_a_non_planar_quad_placed_on_its_other_triangle_the_body_just_moves(start,
+                                                                                 target):
+    # placed on one triangle of a fanned quad of nav_test, the foot reaches higher on its
+    # other one: the same face, so no step (it was one of 5-7 mm)
+    got, want = one_move(read_obj(RECAST / "nav_test.obj"), navcell.Avatar(), start[:2],
+                         target, start[2])
+    assert got.event == want.event == "moved"
+    assert got.z == pytest.approx(want.z, abs=1e-3)
+
+
 def test_the_point_does_not_drop_into_a_sliver_between_a_floor_edge_and_one_below():
     # on the dungeon, a floor's edge and that of a floor 10 m below are 3.8 micrometres
     # apart, half its grid unit: snapped, they make a cell over the lower floor alone. The
