@@ -234,6 +234,7 @@ class Walker:
         self._distances = {}     # _band_distance, by facet, point and band (see there)
         self._leg = None         # (x, y, dx, dy) of the body's straight leg under way
         self._first_leg = None   # (x, y, dx, dy, cells, z, floor) of a move's first leg
+        self._crouched_between = False  # a free look on the way was crouched
         self._receding = {}      # held key: whether it recedes all the leg (_recedes)
         self._convex = {}        # facet or face key: whether its outline is convex
         self._calm = {}
@@ -349,6 +350,7 @@ class Walker:
         if self.rises:
             self.rises = []
         self._lists_made = 0
+        self._crouched_between = False
         pressed, self._pressed = self._pressed or self._stuck == self._standing(), False
         fast = self._fast_move(tx, ty)
         if fast is not None:
@@ -399,8 +401,8 @@ class Walker:
             if (self._gx, self._gy) == start:
                 self._stuck = self._standing()
             return self._result("blocked", first.facet, run.crossed, first.why)
-        if crouched and (self._gx, self._gy) != start and "crouched" not in run.flags and \
-                self._crouched_past_start():
+        if self._crouched_between or crouched and (self._gx, self._gy) != start and \
+                "crouched" not in run.flags and self._crouched_past_start():
             run.flags.add("crouched")
         for event in ("crouched", "teleported", "fell", "stepped"):
             if event in run.flags:
@@ -1238,7 +1240,13 @@ class Walker:
         qx, qy = px + t * dx, py + t * dy
         if self._walk_to(px + ta * dx, py + ta * dy, qx, qy) is None:
             return None
-        return self._arrive(qx, qy, z, floor, held, since=since)
+        look = self._arrive(qx, qy, z, floor, held, since=since)
+        if self._crouch and look.stop is None and look.free < self._clear:
+            # a free look between two others is where the body passes, unless the move
+            # is stopped before it (then it is blocked): crouched there (by the ledge it
+            # fell from, a few centimetres on out of its radius), the move is crouched
+            self._crouched_between = True
+        return look
 
     def _bisect(self, leg, held, since, after, passed=None):
         """Looks between the free looks of ``leg`` (see _look_between), halving the span

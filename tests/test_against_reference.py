@@ -459,6 +459,19 @@ def test_off_a_non_planar_quad_placed_on_its_other_triangle_the_body_just_moves(
     assert got.z == pytest.approx(want.z, abs=1e-3)
 
 
+def test_a_child_falling_off_a_ledge_is_crouched_by_it_where_it_lands():
+    # on the dungeon, the child walks off a ledge 2.8 m high and lands with the ledge's
+    # side within its radius, the free height 1.187 under its clearance for 4 cm: the
+    # move is 'crouched', as the reference says (the looks that found where it lands saw
+    # it, the next look was past it, and the move was 'fell')
+    got, want = one_move(read_obj(RECAST / "dungeon.obj"), navcell.Avatar.preset("child"),
+                         (29.207439435534642, 78.4264253377956), (29.538775348451026,
+                                                                  78.51024226360533),
+                         22.14509885885587)
+    assert got.event == want.event == "crouched"
+    assert got.z == pytest.approx(want.z, abs=1e-3)
+
+
 def test_the_point_does_not_drop_into_a_sliver_between_a_floor_edge_and_one_below():
     # on the dungeon, a floor's edge and that of a floor 10 m below are 3.8 micrometres
     # apart, half its grid unit: snapped, they make a cell over the lower floor alone. The
