@@ -1002,6 +1002,8 @@ class Walker:
                 if start.floor.face != floor.face:
                     self._note_change(self._floor_was(floor, px, py), start.z, run)
                 z, floor = start.z, start.floor
+            elif start is not None and start.floor is floor and start.z - z > EQUAL_H:
+                self._placed_face_change(floor, px, py, start.z, run)
         base_r = start.base_r if start is not None else \
             self._base_r[1] if self._base_r and self._base_r[0] == self._standing() else None
         last = self._stood[1] if self._stood and self._stood[0] == self._standing() else None
@@ -1088,6 +1090,17 @@ class Walker:
         self._eye = self._eye_for(sample.free)
         self._remember_safe(tx, ty, sample)
         return None
+
+    def _placed_face_change(self, floor, px, py, z, run):
+        """The step of a first move where place stood the feet on ``floor`` under the
+        axis and the foot reaches higher on it, z, over another of its faces: the
+        following face changes (RULES.md), from the placed face's own height under the
+        foot (a triangle of a slope, 5 mm below its neighbour's within the foot)."""
+        placed = self._face_over(floor.index, px, py)
+        if placed is not None:
+            heights = rules.flat_range(placed, px, py, self._foot, placed.segments, True)
+            if heights is not None:
+                self._note_change(heights[1], z, run)
 
     def _foot_gap(self, leg, last, sample, stepped=False):
         """A time in (ta, tb) of ``leg`` (see _look_between) where the foot's disk reaches

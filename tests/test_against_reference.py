@@ -5,7 +5,16 @@ import math
 import numpy as np
 import pytest
 import reference
-from meshes import BUILT, REAL, RECAST, auditorium, loose_course, random_course, read_obj, wall_course
+from meshes import (
+    BUILT,
+    REAL,
+    RECAST,
+    auditorium,
+    loose_course,
+    random_course,
+    read_obj,
+    wall_course,
+)
 from reference import Reference
 
 import navcell
@@ -469,6 +478,21 @@ def test_a_child_falling_off_a_ledge_is_crouched_by_it_where_it_lands():
                                                                   78.51024226360533),
                          22.14509885885587)
     assert got.event == want.event == "crouched"
+    assert got.z == pytest.approx(want.z, abs=1e-3)
+
+
+@pytest.mark.parametrize("start, target", [
+    ((2.2152027114952553, 23.508746702329642, 16.92799657357471),
+     (1.4677499057267709, 24.215403025291746)),
+    ((24.292869480719087, 2.173883059472317, 16.96149792817148),
+     (24.42397770499486, 1.9441241156665376))])
+def test_placed_on_a_slope_the_foot_reaching_higher_on_the_next_face_steps(start, target):
+    # placed on a triangle of a sloped facet of the dungeon, the foot reaches higher on
+    # the next triangle of the same plane: the following face changes with the height,
+    # a step, as the reference says (the walker looked at facets, not faces)
+    got, want = one_move(read_obj(RECAST / "dungeon.obj"), navcell.Avatar.preset("adult"),
+                         start[:2], target, start[2])
+    assert got.event == want.event == "stepped"
     assert got.z == pytest.approx(want.z, abs=1e-3)
 
 
