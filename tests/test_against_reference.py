@@ -424,75 +424,47 @@ def test_stopped_at_a_drop_a_step_down_onto_a_strip_of_roof_before_it(preset):
     assert math.hypot(got.x - want.x, got.y - want.y) < 0.01
 
 
-def test_up_a_stair_of_two_triangles_meeting_at_a_corner_the_body_steps():
-    # on the dungeon, two walkable triangles of one piece meet at a corner alone, the
-    # second 2.4 cm above the first where the foot comes onto it: a step, as the
-    # reference says (the walker took any change within a piece for a crease)
-    got, want = one_move(read_obj(RECAST / "dungeon.obj"), navcell.Avatar(),
-                         (19.73871668725589, 74.13306922011101), (19.991012357171513,
-                                                                  72.75527972483327),
-                         23.494948248008996)
-    assert got.event == want.event == "stepped"
-    assert got.z == pytest.approx(want.z, abs=1e-3)
-
-
-@pytest.mark.parametrize("start, target, event", [
+LEVEL_MOVES = [  # level, preset, start (x, y, z), target, event
+    # two walkable triangles of one piece meet at a corner alone, the second 2.4 cm above
+    # the first where the foot comes onto it (any change within a piece was a crease)
+    ("dungeon", None, (19.73871668725589, 74.13306922011101, 23.494948248008996),
+     (19.991012357171513, 72.75527972483327), "stepped"),
     # up a ramp, a landing comes under the foot 14 mm above the ramp and the ramp
-    # overtakes it 33 mm on, between two looks: a step (the walker saw the ramp at both)
-    ((-12.576495586307145, 5.403681017904532, 1.404380386043018),
+    # overtakes it 33 mm on, between two looks (the walker saw the ramp at both)
+    ("dungeon", None, (-12.576495586307145, 5.403681017904532, 1.404380386043018),
      (-13.506962847890028, 4.9090390961655155), "stepped"),
     # down the steep facets of one piece, over their outlines: the floor goes on (the
-    # old facet's height was taken at its outline's nearest point, not where the foot
-    # reaches highest, and made a 38 mm step)
-    ((7.513768040027717, 5.071808080074854, 15.733072530837076),
-     (6.621056882639824, 6.243647360271637), "moved")])
-def test_on_the_dungeon_s_ramps_the_steps_the_foot_makes(start, target, event):
-    got, want = one_move(read_obj(RECAST / "dungeon.obj"), navcell.Avatar(), start[:2],
-                         target, start[2])
+    # old facet's height taken at its outline's nearest point, not where the foot reaches
+    # highest, made a 38 mm step)
+    ("dungeon", None, (7.513768040027717, 5.071808080074854, 15.733072530837076),
+     (6.621056882639824, 6.243647360271637), "moved"),
+    # placed on one triangle of a fanned quad, the foot reaches higher on its other one:
+    # the same face, no step (it was one of 5-7 mm)
+    ("nav_test", None, (35.06540266498922, 39.69162871455751, 0.11288010475043424),
+     (34.815255714184566, 39.943879734595555), "moved"),
+    ("nav_test", None, (36.94126921888153, 2.357428515981365, -0.417295819696707),
+     (38.26694457674118, 2.33182485580599), "moved"),
+    # the child walks off a ledge 2.8 m high and lands with its side within the radius,
+    # the free height 1.187 under its clearance for 4 cm (the looks that found where it
+    # lands saw it, the next look was past it, and the move was 'fell')
+    ("dungeon", "child", (29.207439435534642, 78.4264253377956, 22.14509885885587),
+     (29.538775348451026, 78.51024226360533), "crouched"),
+    # placed on a triangle of a sloped facet, the foot reaches higher on the next
+    # triangle of the plane: the following face changes with the height (the walker
+    # looked at facets, not faces)
+    ("dungeon", "adult", (2.2152027114952553, 23.508746702329642, 16.92799657357471),
+     (1.4677499057267709, 24.215403025291746), "stepped"),
+    ("dungeon", "adult", (24.292869480719087, 2.173883059472317, 16.96149792817148),
+     (24.42397770499486, 1.9441241156665376), "stepped"),
+]
+
+
+@pytest.mark.parametrize("level, preset, start, target, event", LEVEL_MOVES)
+def test_the_events_of_moves_on_the_recast_levels(level, preset, start, target, event):
+    avatar = navcell.Avatar.preset(preset) if preset else navcell.Avatar()
+    got, want = one_move(read_obj(RECAST / f"{level}.obj"), avatar, start[:2], target,
+                         start[2])
     assert got.event == want.event == event
-    assert got.z == pytest.approx(want.z, abs=1e-3)
-
-
-@pytest.mark.parametrize("start, target", [
-    ((35.06540266498922, 39.69162871455751, 0.11288010475043424),
-     (34.815255714184566, 39.943879734595555)),
-    ((36.94126921888153, 2.357428515981365, -0.417295819696707),
-     (38.26694457674118, 2.33182485580599))])
-def test_off_a_non_planar_quad_placed_on_its_other_triangle_the_body_just_moves(start,
-                                                                                 target):
-    # placed on one triangle of a fanned quad of nav_test, the foot reaches higher on its
-    # other one: the same face, so no step (it was one of 5-7 mm)
-    got, want = one_move(read_obj(RECAST / "nav_test.obj"), navcell.Avatar(), start[:2],
-                         target, start[2])
-    assert got.event == want.event == "moved"
-    assert got.z == pytest.approx(want.z, abs=1e-3)
-
-
-def test_a_child_falling_off_a_ledge_is_crouched_by_it_where_it_lands():
-    # on the dungeon, the child walks off a ledge 2.8 m high and lands with the ledge's
-    # side within its radius, the free height 1.187 under its clearance for 4 cm: the
-    # move is 'crouched', as the reference says (the looks that found where it lands saw
-    # it, the next look was past it, and the move was 'fell')
-    got, want = one_move(read_obj(RECAST / "dungeon.obj"), navcell.Avatar.preset("child"),
-                         (29.207439435534642, 78.4264253377956), (29.538775348451026,
-                                                                  78.51024226360533),
-                         22.14509885885587)
-    assert got.event == want.event == "crouched"
-    assert got.z == pytest.approx(want.z, abs=1e-3)
-
-
-@pytest.mark.parametrize("start, target", [
-    ((2.2152027114952553, 23.508746702329642, 16.92799657357471),
-     (1.4677499057267709, 24.215403025291746)),
-    ((24.292869480719087, 2.173883059472317, 16.96149792817148),
-     (24.42397770499486, 1.9441241156665376))])
-def test_placed_on_a_slope_the_foot_reaching_higher_on_the_next_face_steps(start, target):
-    # placed on a triangle of a sloped facet of the dungeon, the foot reaches higher on
-    # the next triangle of the same plane: the following face changes with the height,
-    # a step, as the reference says (the walker looked at facets, not faces)
-    got, want = one_move(read_obj(RECAST / "dungeon.obj"), navcell.Avatar.preset("adult"),
-                         start[:2], target, start[2])
-    assert got.event == want.event == "stepped"
     assert got.z == pytest.approx(want.z, abs=1e-3)
 
 
