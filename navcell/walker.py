@@ -608,9 +608,11 @@ class Walker:
         tested = set()
         entry = None
         t_before = t
+        came = None     # (t, floor, z) where the point came into this cell, and the cells before
         for _ in range(MAX_CROSSINGS):
             if self._cell < 0:
                 return _Stop(0.0, None, dx, dy, Stop("edge"))
+            came, last_came = (t, self._floor, self._z, entry and entry[3]), came
             rec = cells.record(self._cell)
             t_exit, line = exit_of(rec, px + t * dx, py + t * dy, tx, ty)
             if line >= 0:
@@ -634,6 +636,12 @@ class Walker:
                     self._cell, self._faces, self._objects = stop.before
                     t = t_before
                     run.crossed -= 1
+                    if self._sliver_before(stop, last_came, length):
+                        # its floor was a sliver the point passes over (SLIVER_FLOOR):
+                        # it stands on the floor before it, at its edge
+                        t, self._floor, self._z, before = last_came
+                        self._cell, self._faces, self._objects = before
+                        run.crossed -= 1
                 # stand a hair short of the stop, so a slide along it starts in free space,
                 # but never back across the edge into the cell before
                 t_stop = max(stop.t - backoff, t)
@@ -643,6 +651,16 @@ class Walker:
             run.crossed += 1
             t_before, t = t, t_exit
         raise RuntimeError("move crossed too many cells")
+
+    def _sliver_before(self, stop, came, length):
+        """Whether the point, stopped where the cells' floor ends (``stop``), stands on a
+        floor it came onto (``came``: where it came into the cell, on what) less than
+        SLIVER_FLOOR before, from another: a slab's underside whose edge lies a quarter
+        millimetre past its top's, which the point would fall onto, 0.35 m down, and
+        stand on at its edge."""
+        return stop.facet is None and came is not None and came[3] is not None and \
+            came[1] is not None and came[1] is not self._floor and \
+            (stop.t - came[0]) * length <= SLIVER_FLOOR * self._scale
 
     def _point_held(self, gx, gy):
         """Rule 6: the facets already in the point's band where it stands."""

@@ -468,14 +468,22 @@ def test_the_events_of_moves_on_the_recast_levels(level, preset, start, target, 
     assert got.z == pytest.approx(want.z, abs=1e-3)
 
 
-def test_the_point_does_not_drop_into_a_sliver_between_a_floor_edge_and_one_below():
-    # on the dungeon, a floor's edge and that of a floor 10 m below are 3.8 micrometres
-    # apart, half its grid unit: snapped, they make a cell over the lower floor alone. The
-    # point walking off the upper floor's edge fell into it and stopped at the lower
-    # floor's edge; it stops at the upper one's, as the reference does
+@pytest.mark.parametrize("start, target", [
+    # a floor's edge and that of a floor 10 m below are 3.8 micrometres apart, half its
+    # grid unit: snapped, they make a cell over the lower floor alone
+    ((9.940986048079989, 81.43716284459535, 24.98), (9.814804055113727, 82.15791847449994)),
+    # a slab's underside, 0.35 m down, reaches 0.27 mm past its top's edge, a cell of its
+    # own (SLIVER_FLOOR passes it over)
+    ((7.521234548022544, 43.58003839926438, 15.853317995591725),
+     (6.344588572350177, 44.17975963761985))])
+def test_the_point_does_not_drop_into_a_sliver_between_a_floor_edge_and_one_below(
+        start, target, monkeypatch):
+    # on the dungeon, the point walking off the upper floor's edge fell into the sliver
+    # and stopped at the lower floor's edge; it stops at the upper one's, as the
+    # reference does (sampling every half millimetre: the upper floor slopes)
+    monkeypatch.setattr(reference, "SPACING", 5e-4)
     got, want = one_move(read_obj(RECAST / "dungeon.obj"), navcell.Avatar.preset("paper"),
-                         (9.940986048079989, 81.43716284459535), (9.814804055113727,
-                                                                  82.15791847449994), 24.98)
+                         start[:2], target, start[2])
     assert (got.event, got.blocked_by) == (want.event, want.blocked_by) == ("blocked", -1)
     assert got.z == pytest.approx(want.z, abs=1e-3)
     assert math.hypot(got.x - want.x, got.y - want.y) < 0.01
