@@ -12,6 +12,7 @@ from ..navcell.build import build
 from ..navcell.ifc import read_ifc
 from ..navcell.optional import MissingDependency
 from ..state import stale, storage
+from ..ui.settings import metre
 
 
 class NAVCELL_OT_bake_ifc(bpy.types.Operator, ImportHelper):
@@ -35,8 +36,7 @@ class NAVCELL_OT_bake_ifc(bpy.types.Operator, ImportHelper):
         wm.progress_begin(0, 100)
         try:
             avatar = context.scene.navcell.avatar()
-            metre = 1.0 / context.scene.unit_settings.scale_length
-            scene = read_ifc(self.filepath, doors=self.doors.lower(), scale=metre,
+            scene = read_ifc(self.filepath, doors=self.doors.lower(), scale=metre(context.scene),
                              progress=lambda share: wm.progress_update(int(90 * share)))
             cells = build(scene, avatar)
         except (ValueError, FileNotFoundError, MissingDependency) as exc:

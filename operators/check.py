@@ -15,7 +15,7 @@ from ..navcell.build import build
 from ..navcell.check import check
 from ..state import findings, storage
 from ..state.sources import bake_objects
-from ..ui.settings import square_metres
+from ..ui.settings import metre, square_metres
 from .background import BackgroundJob
 from .bake import redraw_all
 from .walk import view_rotation
@@ -41,7 +41,7 @@ class NAVCELL_OT_check(BackgroundJob, bpy.types.Operator):
         scene = context.scene
         settings = scene.navcell
         options = {"headroom": settings.check_headroom, "riser": settings.check_riser,
-                   "spacing": 0.2 / scene.unit_settings.scale_length}
+                   "spacing": 0.2 * metre(scene)}
         cells = storage.structure(scene)
         self._note, self._bake = None, storage.bake_token(scene)
         avatar = settings.avatar() if cells is None else cells.avatar
@@ -156,7 +156,7 @@ class NAVCELL_OT_frame_finding(bpy.types.Operator):
         kind, region = found[self.index]
         scene = context.scene
         depsgraph = context.evaluated_depsgraph_get()
-        units = 1.0 / scene.unit_settings.scale_length
+        units = metre(scene)
 
         def sight(eye, target):
             ray = target - eye

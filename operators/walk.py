@@ -14,6 +14,7 @@ from mathutils import Matrix, Vector
 from ..navcell.controller import Inputs, WalkController, start_point
 from ..state import storage
 from ..state.walking import walking
+from ..ui.settings import metre as scene_metre
 from .camera_keys import Recording
 
 TIMER_HZ = 60
@@ -100,7 +101,7 @@ class NAVCELL_OT_walk(bpy.types.Operator):
             eye = rv3d.view_location + rotation @ Vector((0.0, 0.0, rv3d.view_distance))
             centre = tuple(rv3d.view_location)
         settings = prefs(context)
-        metre = 1.0 / context.scene.unit_settings.scale_length
+        metre = scene_metre(context.scene)
         self.controller = WalkController(
             cells, speed=(settings.walk_speed if settings else 1.4) * metre,
             sensitivity=settings.mouse_sensitivity if settings else 0.002,

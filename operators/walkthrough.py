@@ -15,6 +15,7 @@ from ..navcell.controller import Pose
 from ..navcell.walkthrough import walk_path
 from ..state import storage
 from ..state.viewpoints import save_viewpoint, viewpoints
+from ..ui.settings import metre as scene_metre
 from .camera_keys import (
     camera_for,
     eye_over_floor,
@@ -62,7 +63,7 @@ class NAVCELL_OT_walkthrough(bpy.types.Operator):
             curve = self._curve(context)
             camera = camera_for(context, self.camera)
             cells, names, note = storage.structure_or_build(context)
-            metre = 1.0 / scene.unit_settings.scale_length
+            metre = scene_metre(scene)
             settings = prefs(context)
             walk = walk_path(cells, curve_points(curve), fps=fps(scene),
                              speed=self.speed * metre, look_ahead=self.look_ahead * metre,
