@@ -20,7 +20,7 @@ from .blender import AXES, write_demo_files
 from .build import build
 from .check import MAX_SAMPLES, SPACING, check, report_maps, walkable_area
 from .cluster import bake_on_cluster
-from .fileformat import load, save
+from .fileformat import SUFFIXES, load, save
 from .files import check_target, write_atomically
 from .ifc import DOORS
 from .inputs import READABLE, bake_cells, one_line
@@ -32,7 +32,6 @@ from .walker import Walker
 
 FRAME_HZ = 60
 WALK_SPEED = 1.4
-OUTPUT_SUFFIXES = (".navcell.npz", ".navcell.json")
 FILE_SUFFIXES = (".npz", ".json", ".png")    # an -o ending so names a file, not a folder
 POINT_OPTIONS = ("--from", "--to")
 MAX_MAP_PIXELS = 1 << 25     # 32 M pixels: 100 MB of image, a few times that to draw it
@@ -223,7 +222,7 @@ def run_bake(args):
 
 def _outputs(inputs, output):
     if output.name.lower().endswith(FILE_SUFFIXES):     # a file, never a folder
-        if not output.name.lower().endswith(OUTPUT_SUFFIXES):
+        if not output.name.lower().endswith(tuple(SUFFIXES)):
             raise UsageError(f"-o {output}: a navcell file name ends in .navcell.npz or "
                              ".navcell.json")
         if len(inputs) > 1:
