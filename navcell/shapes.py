@@ -263,9 +263,11 @@ class FacetTable:
         # vertical facet's (sa, za, sb, zb): tuples made once (records of big facets share
         # them), a tuple of tuples of numbers, which the garbage collector soon stops
         # looking at (a list of them it looks through on every full pass: 3 ms for a
-        # scanned courtyard's)
+        # scanned courtyard's). Zipped from the columns: a list per row on the way (50,000
+        # on the IFC duplex) would outlive the collector's young passes and bring on a
+        # full pass in the walk's first frames
         vertical = (pieces.kind == VERTICAL)[owner]
-        self.segments = tuple(map(tuple, np.where(vertical[:, None], wall, flat).tolist()))
+        self.segments = tuple(zip(*np.where(vertical[:, None], wall, flat).T.tolist()))
 
     def _flat(self, pieces, counts, owner, starts):
         # a walkable facet's outline is the cell structure's, snapped to the grid; a steep
