@@ -45,7 +45,7 @@ import numpy as np
 
 from .bsp import vertical_segments
 from .build import build
-from .geometry import decimals, ranks, unique_rows
+from .geometry import decimals, lexsort, ranks, unique_rows
 from .picture import Panel, compose_map, storey_levels, storeys, walkable_facets
 from .pieces import VERTICAL, WALKABLE, _components
 from .scene import PRESETS, Avatar
@@ -163,7 +163,7 @@ class Samples:
 
     def __init__(self, i, j, facet, piece, z, grid):
         key = _point_key(i, j)                  # in the order of (i, j)
-        order = np.lexsort((z, key))
+        order = lexsort((z, j, i))
         self.i, self.j, self.z = i[order], j[order], z[order]
         self.facet, self.piece = facet[order], piece[order]
         self.x, self.y = grid.x(self.i), grid.y(self.j)
@@ -280,7 +280,7 @@ def reachable(cells, start, avatar=None, spacing=SPACING, progress=None):
     in_patch = reached[patches.rises[0]]
     low = np.concatenate([src[taken], patches.rises[0][in_patch]])
     high = np.concatenate([dst[taken], patches.rises[1][in_patch]])
-    order = np.lexsort((high, low))
+    order = lexsort((high, low))
     report(1.0)
     return Reach(cells, avatar, start, spacing, origin, samples, reached,
                  (low[order], high[order]), on_floor=first is not None)
@@ -355,9 +355,9 @@ def _raster(cells, facets, grid):
     t = (y - ay[seg]) / (by[seg] - ay[seg])
     x = ax[seg] + t * (bx[seg] - ax[seg])
     facet = owner[seg]
-    row = _point_key(facet, j)                  # in the order of (facet, j)
-    order = np.lexsort((x, row))
-    x, j, facet, row = x[order], j[order], facet[order], row[order]
+    order = lexsort((x, j, facet))
+    x, j, facet = x[order], j[order], facet[order]
+    row = _point_key(facet, j)
     # pair the crossings of each (facet, row): inside between the 1st and 2nd, 3rd and 4th
     rank = ranks(np.diff(np.append(_run_starts(row), len(x))))
     opens = np.flatnonzero(rank % 2 == 0)
@@ -483,7 +483,7 @@ def _steep_copies(pieces, facets, keep):
     kind = np.repeat(pieces.kind[facets], np.diff(pieces.edge_start)[facets])
     rows, kind = rows[keep[rows]], kind[keep[rows]]
     _, edge = unique_rows(np.sort(pieces.welded()[pieces.edge[rows]], axis=1))
-    order = np.lexsort((rows, kind, edge))
+    order = lexsort((rows, kind, edge))
     again = np.zeros(len(order), dtype=bool)
     again[1:] = edge[order[1:]] == edge[order[:-1]]
     copies = np.zeros(len(pieces.edge), dtype=bool)
@@ -529,7 +529,7 @@ def _vertical_parts(cells, grid):
     cross = (np.minimum(s0, s1) <= s) & (s < np.maximum(s0, s1))
     point, seg, s = point[cross], seg[cross], s[cross]
     zc = z[seg, 0] + (s - sa[seg]) / (sb[seg] - sa[seg]) * (z[seg, 1] - z[seg, 0])
-    order = np.lexsort((zc, point))
+    order = lexsort((zc, point))
     point, zc = point[order], zc[order]
     # pair the crossings of each point: covered between the 1st and 2nd, 3rd and 4th ...
     rank = ranks(np.diff(np.append(_run_starts(point), len(point))))
@@ -551,7 +551,7 @@ def _same_heights(piece, which, lo, hi):
     as its pieces, nearest where the nearest of them is, a few times fewer to look at."""
     if not len(piece):
         return piece, piece, lo, hi
-    order = np.lexsort((piece, hi, lo))
+    order = lexsort((piece, hi, lo))
     piece, lo, hi = piece[order], lo[order], hi[order]
     goes_on = np.zeros(len(piece), dtype=bool)
     goes_on[1:] = (piece[1:] == piece[:-1] + 1) & (which[piece[1:]] == which[piece[:-1]]) & \

@@ -112,6 +112,31 @@ def lex_order(rows):
     return np.lexsort(rows.T[::-1])
 
 
+def lexsort(keys):
+    """``np.lexsort(keys)``'s order (the last key first, ties kept in order), by one packed
+    integer key where the keys' ranges fit in one: np.lexsort itself is several times
+    slower on large arrays. A float key is taken by its rank among its values."""
+    columns = [np.asarray(key) for key in keys[::-1]]
+    if not len(columns[0]):
+        return np.zeros(0, dtype=np.int64)
+    rows = np.column_stack([_value_ranks(c) if c.dtype.kind == "f" else c.astype(np.int64)
+                            for c in columns])
+    if _fit_one_key(rows):
+        return np.argsort(_row_keys(rows), kind="stable")
+    return np.lexsort(keys)
+
+
+def _value_ranks(values):
+    """Per value, how many distinct values are smaller (equal ones share a rank, as do
+    NaNs, which come last as in a sort)."""
+    order = np.argsort(values)          # equal values get one rank: no need for stable
+    ordered = values[order]
+    same = (ordered[1:] == ordered[:-1]) | (np.isnan(ordered[1:]) & np.isnan(ordered[:-1]))
+    rank = np.empty(len(values), dtype=np.int64)
+    rank[order] = np.concatenate([[0], np.cumsum(~same)])
+    return rank
+
+
 def _fit_one_key(rows):
     """Whether the rows' columns, each shifted to start at 0, pack into one int64."""
     total = 1

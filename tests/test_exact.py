@@ -6,6 +6,7 @@ from fractions import Fraction
 import numpy as np
 
 from navcell import exact
+from navcell.geometry import lexsort
 from navcell.halfedge import _order_crossings
 
 
@@ -71,3 +72,18 @@ def test_crossings_floats_cannot_order_are_sorted_and_merged_exactly():
     # along (-b, a) = (-1, 0) the crossing at k + 1/3 comes first; the two at k are one
     assert other[order].tolist() == [2, 1, 3]
     assert fresh.tolist() == [True, True, False]
+
+
+def test_lexsort_is_numpys_with_ties_signed_zeros_and_nans():
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        n = int(rng.integers(0, 40))
+        ints = rng.integers(-3, 3, n)
+        floats = rng.choice([0.5, -0.0, 0.0, np.nan, 1.5, -2.0, np.inf], n)
+        flags = rng.integers(0, 2, n).astype(bool)
+        for keys in [(floats, ints), (ints, floats), (floats, ints, flags), (flags, floats),
+                     (ints,), (floats,)]:
+            assert lexsort(keys).tolist() == np.lexsort(keys).tolist()
+    # keys whose ranges do not fit in one integer
+    wide = (rng.random(50), rng.integers(0, 1 << 62, 50), rng.integers(0, 1 << 62, 50))
+    assert lexsort(wide).tolist() == np.lexsort(wide).tolist()
