@@ -60,6 +60,7 @@ PROBE = 4e-3          # world units: how far into a look's way rule 6 looks agai
 JUMP_REFINE = 8
 JUMP_INWARD = 1e-6    # radii: the disk b_r is bounded from below over, short of the radius
 CROUCH_REFINE = 256   # times finer a crouched stop is narrowed, at most, for its eye
+BLOCKER_ROUNDS = 4    # narrowings of a stop by what stopped the body alone, before all
 # grid units: the longest span along a move between two outlines a grid unit apart (two
 # snappings' worth) that is taken for an outline, a degree off the line of both
 SLIVER = 64
@@ -79,6 +80,7 @@ NEAR_SQUARE = (0.5, 1.0, 2.0)           # units: the squares near lists are kept
 LEAST_UNIT = 0.05
 NEAR_SLICE = 1.0      # world units: the height slices of the floor near lists are kept for
 MAX_SLIDES = 4
+SAME_LEG = 1e-6       # of a leg's length: a slide this near it from its start is that leg
 FREE, OTHER = "free", "other"   # what _narrow found at its last free time
 EXIT = "exit"         # _walls_at: the edge a cell is left by
 # facets a wider near list would meet, other than floors (and all): the safe disk is not
@@ -389,8 +391,8 @@ class Walker:
                 break
             attempt = (self._gx, self._gy, stop.facet, stop.nx, stop.ny,
                        sx * stop.ny - sy * stop.nx > 0)
-            if attempt in tried:
-                break
+            if attempt in tried or nowhere and _same_way(leg, sx, sy):
+                break   # tried from here, or the slide that went nowhere once more
             tried.add(attempt)
             tx, ty = self._gx + sx, self._gy + sy
             leg = (self._gx, self._gy, tx, ty)
@@ -1795,10 +1797,16 @@ class Walker:
 
         good, bad, good_sample, bad_sample = ta, tb, None, at_stop
         known = here or last
-        for looking in (blockers, None):
+        # a stop this near the move's start leaves the body where it stood (below)
+        stays = REFINE_LEAST * self._scale / length if ta == 0.0 else 0.0
+        looking = blockers
+        for rounds_left in range(BLOCKER_ROUNDS - 1, -1, -1):
+            if not rounds_left:
+                looking = None
             good, bad, stop, good_sample, bad_sample, verdict = self._narrow(
                 at, looking, stop, floor, px, py, dx, dy, good, bad, bad_sample,
-                length / precision, None if known is None or good != ta else known.free)
+                length / precision, None if known is None or good != ta else known.free,
+                stays)
             if looking is None or verdict == FREE:
                 break
             if verdict is None:
@@ -1809,7 +1817,10 @@ class Walker:
                 bad, bad_sample = good, check
                 if check is not None:
                     stop = check.stop        # its geometry says where to look first
-            # something else stops the body before: look again, at everything
+            # something else stops the body before: look again, for that alone (in a
+            # crevice of rock faces, each a few looks of one facet, not of the dozens
+            # within the radius), and at last at everything
+            looking = () if stop is None or stop.facet is None else (stop.facet,)
             good, good_sample = ta, None
         if good_sample is None:
             good_sample = in_full(good)
@@ -1937,11 +1948,12 @@ class Walker:
         return max(world, REFINE_LEAST) * self._scale
 
     def _narrow(self, at, only, stop, floor, px, py, dx, dy, good, bad, bad_sample, steps,
-                good_free=None):
+                good_free=None, stays=0.0):
         """Between ``good`` (free; ``good_free`` its free height, if known) and ``bad``
         (stopped; ``bad_sample`` the sample there, or None), the last free time within
         1 / ``steps`` (the precision of a stop, in the move's lengths) of the first
-        stopped one: at the times
+        stopped one (``stays``: up to this time a stop leaves the body where it stood,
+        its eye too, so no narrowing for the eye goes there): at the times
         the geometry of what stopped the body changes, then by bisection, looking for a
         stop by the facets ``only`` (None: all). Returns (good, bad, stop, sample at good
         or None, sample at bad or None, verdict): verdict FREE when the sample at good was
@@ -2035,7 +2047,7 @@ class Walker:
             return free is not None and bad_sample is not None and free < self._clear \
                 and free - bad_sample.free > EQUAL_H
 
-        while self._crouch and crouched_apart() and \
+        while self._crouch and crouched_apart() and bad > stays and \
                 (bad - good) * steps > 1.0 / CROUCH_REFINE and not eye_settled():
             look((good + bad) / 2)
         if good != narrowed and good - hair > start:
@@ -2524,6 +2536,14 @@ class Walker:
 
 
 # ----- helpers on plain floats --------------------------------------------------------------
+def _same_way(leg, sx, sy):
+    """Whether a slide (sx, sy) from where ``leg`` (x0, y0, x1, y1) began is that leg
+    but for a hair: what stopped it, met at another point, has a normal a hair off the
+    one before (a crevice's rock face), and the slide along both is the same."""
+    lx, ly = leg[2] - leg[0], leg[3] - leg[1]
+    return math.hypot(sx - lx, sy - ly) <= SAME_LEG * math.hypot(lx, ly)
+
+
 def _slide(rx, ry, pressed):
     """The rest (rx, ry) of a stopped move projected onto the boundary of the last
     obstacle of ``pressed``; where that goes into an earlier one, along that one's

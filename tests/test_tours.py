@@ -9,6 +9,7 @@ from reference import Reference
 
 import navcell
 from navcell import bench
+from navcell import walker as walker_module
 from navcell.scenes import SceneBuilder
 
 
@@ -429,6 +430,44 @@ def test_a_body_sliding_along_a_wall_looks_where_it_stands_first(angle):
         same_frame(pressed, unpressed, target, f"frame {frame}")
     assert pressed.position[1] == pytest.approx(2 - 0.25, abs=1e-3)
     assert len(fewer) < 0.75 * len(more), (len(fewer), len(more))
+
+
+# frames of a child's tour of the dungeon, crouched in a crevice of steep rock faces:
+# (where it stands, where the frame's move goes)
+CREVICE = [((-9.17516163302816, 22.478270604037917, 13.9017),
+            (-9.154577291511838, 22.489258293912673)),
+           ((-10.939401582844681, 22.343131771579674, 13.9577),
+            (-10.961431815042364, 22.33544325327244)),
+           ((5.7764373711925, 35.239084185050075, 14.008),
+            (5.799664617558817, 35.241306677048456))]
+
+
+def test_a_crouched_body_in_a_crevice_pins_its_stops_in_a_few_looks(monkeypatch):
+    """In a crevice every way soon meets a rock face within the radius. When the stop
+    pinned by what stopped the body turns out to be another face's, that face alone is
+    narrowed on next (not everything within the radius); a slide the same way as the one
+    that went nowhere, but for a hair (the face met at another point), is not tried
+    again; and a stop within a millimetre of the start, which leaves the body where it
+    stood, is not narrowed on for the eye. These frames took 31-39 looks (up to 7 ms on
+    the tour) and now take at most 27, with the same results as the first two ways."""
+    cells = navcell.build(read_obj(RECAST / "dungeon.obj"), navcell.Avatar.preset("child"))
+    counts = {}
+    for way, rounds, same in (("now", walker_module.BLOCKER_ROUNDS, walker_module.SAME_LEG),
+                              ("before", 2, -1.0)):
+        monkeypatch.setattr(walker_module, "BLOCKER_ROUNDS", rounds)
+        monkeypatch.setattr(walker_module, "SAME_LEG", same)
+        walker, looks = counting_looks(navcell.Walker(cells))
+        counts[way] = []
+        for start, target in CREVICE:
+            walker.place(*start)
+            del looks[:]
+            step = walker.move(*target)
+            counts[way].append((len(looks), step))
+    for (looks, got), (looked, want) in zip(counts["now"], counts["before"]):
+        assert got.event == want.event == "blocked" and got.blocked_by == want.blocked_by
+        assert (got.x, got.y, got.eye) == pytest.approx((want.x, want.y, want.eye), abs=1e-3)
+        assert looks <= 27 and looks <= looked, (looks, looked)
+    assert sum(c for c, _ in counts["now"]) < sum(c for c, _ in counts["before"])
 
 
 def balusters(count, spacing=0.12, radius=0.015, height=0.9, sides=16):
