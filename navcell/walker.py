@@ -1018,7 +1018,7 @@ class Walker:
                 # of the same piece (two slopes meeting under the foot), a step or a fall
                 # from the old facet's own height under the foot; not another triangle of
                 # the same polygon (a non-planar quad's), which is the same face
-                self._body_flags(start, run)
+                self._body_flags(self._chain_top(start, held), run)
                 if start.floor.face != floor.face:
                     self._note_change(self._floor_was(floor, px, py), start.z, run)
                 z, floor = start.z, start.floor
@@ -1076,6 +1076,8 @@ class Walker:
                 run.crossed -= crossed
                 continue
             stopped, released = self._grazed(leg, held, since), {}
+            if stopped is None:
+                stopped = self._under_axis(leg, held, since, base_r, sample)
             if stopped is None and self._jump_between(leg, base_r, sample):
                 if t_prev == 0.0 and start is None and self._floor is not None:
                     start = self._start_sample_from(mark)
@@ -1513,6 +1515,56 @@ class Walker:
                 return t, look
         return None
 
+    def _under_axis(self, leg, held, since, base_r, sample):
+        """Between the free looks of ``leg`` (see _look_between): where a floor up to a
+        step higher is within the radius, rule 4's b_r and its knee are over rule 3's, so
+        what the axis passes under between the looks, in rule 3's band and under rule 4's,
+        is seen by neither look (a sliver face between a ramp and the deck over it): a look
+        where it is over the axis in rule 3's band. (time, sample) of that look if it is
+        stopped (the sample None where the cells end), or None."""
+        px, py, dx, dy, ta, tb, _, z, floor = leg
+        if floor is None or sample.floor is None or base_r is None or \
+                max(base_r - z, sample.base_r - sample.z) <= EQUAL_H:
+            return None
+        ax, ay, bx, by = px + ta * dx, py + ta * dy, px + tb * dx, py + tb * dy
+        # rule 3's b along the way, from one look's floor height to the other's
+        fd = (sample.z - z) / (tb - ta)
+        f0 = z - fd * ta
+        low, high = min(z, sample.z) + self._knee, max(z, sample.z) + self._block
+        for i, segments, _, (x0, y0, x1, y1) in _obstacles(self._near_facts(bx, by, z)):
+            if i in held or x1 < min(ax, bx) or x0 > max(ax, bx) or y1 < min(ay, by) or \
+                    y0 > max(ay, by):
+                continue
+            f = self.cells.facet(i)
+            if f.vertical or f is floor or f.zmax <= low or f.zmin >= high:
+                continue
+            h0, hd = f.plane(px, py), f.gx * dx + f.gy * dy
+            for t0, t1 in self._over_axis(f, segments, px, py, dx, dy, ta, tb):
+                t = _first_in_band(h0, hd, f.zmin, f.zmax, f0, fd, self._knee, self._block,
+                                   t0, t1)
+                if t is None:
+                    continue
+                # look inside the band: halfway to where the axis leaves it or the facet
+                a0, ad = h0 - f0, hd - fd
+                out = t1 if ad == 0 else \
+                    (self._block - a0) / ad if ad > 0 else (self._knee - a0) / ad
+                t = (t + min(t1, out)) / 2
+                ahead = (self._cell, self._faces, self._objects)
+                look = self._look_between(leg, t, held, since)
+                self._cell, self._faces, self._objects = ahead
+                if look is None or look.stop is not None:
+                    return t, look
+        return None
+
+    @staticmethod
+    def _over_axis(f, segments, px, py, dx, dy, ta, tb):
+        """The spans (t0, t1) of [ta, tb] over which the axis at (px, py) + t (dx, dy) is
+        over facet f, whose outline near is ``segments``."""
+        cuts = sorted({ta, tb, *rules.segments_touch_times(segments, px, py, dx, dy, ta, tb,
+                                                          0.0)})
+        return [(t0, t1) for t0, t1 in zip(cuts, cuts[1:])
+                if f.contains(px + (t0 + t1) / 2 * dx, py + (t0 + t1) / 2 * dy)]
+
     def _start_base_r_matters(self, leg, sample):
         """Whether b_r where the body stands, where it was not kept, may differ from that
         of ``sample``, the look at the end of ``leg`` (see _look_between), by a jump (see
@@ -1606,6 +1658,16 @@ class Walker:
             sample.first = self._body_sample(*args)
             self._cell, self._faces, self._objects = ahead
         return sample.first
+
+    def _chain_top(self, start, held):
+        """The sample where the body stands once the foot, stood at a move's start on
+        another floor than place found, climbs on at once onto a floor within a step of
+        that one (a roof's valley: one face 9 cm up, another 17 more): what crouched it on
+        the chain's first link does not crouch it on the way."""
+        top = self._body_sample(self._gx, self._gy, start.z, held)
+        if top.stop is None and top.floor is not None and top.z > start.z + EQUAL_H:
+            return top
+        return start
 
     def _body_events(self, floor, sample, qx, qy, run):
         """Events of reaching a sample: crouching; a step or a fall where the following

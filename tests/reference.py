@@ -23,7 +23,10 @@ when the following face no longer reaches q or there is none.
   following face is the f achieving it (on a tie the current one). None: the model's
   edge, the move stops before q; with leave_model it teleports onto the face meeting the
   foot (or over q) with the lowest lo_f, at min(hi_f, lo_f + step_height), or with no face
-  at all goes outside (keeps z, follows no face).
+  at all goes outside (keeps z, follows no face). Past the start, where F(q) leads to a
+  face whose own floor under the foot is higher again (within a step), the chain is
+  followed to its top at the same sample (up to CHAIN links): the rules are continuous,
+  so what a finer sampling would climb one link at a time counts as climbed.
 - Rule 2: z - F(q) > max_drop stops the move before q.
 - b = max(z, F(q)); b_r = max(b, max over walkable f meeting D(q, r) with
   lo_f <= b + step_height of min(hi_f, b + step_height)).
@@ -61,11 +64,14 @@ SPACING = 0.004   # world units between samples of a move (at most the radius, t
 NUDGE = 1e-7      # world units: a test point on an open boundary of the band is moved
                   # this far into it
 NEARER = 1e-9     # how much nearer a held face must come to stop the move (rule 6)
+CHAIN = 16        # links of a chain of floors under the foot followed at one sample
 EVENTS = ("crouched", "teleported", "fell", "stepped")
 
 
 PLANAR = 5e-4     # world units a polygon's vertices may stray in height from its plane
-VERTICAL = 1e-9   # |n_z| under this: a vertical polygon, whose vertices may stray PLANAR
+VERTICAL = 1e-7   # |n_z| under this: a vertical polygon, whose vertices may stray PLANAR
+                  # (a plane steeper than 1e7 is no height to test at nudged points:
+                  # NUDGE along its gradient is metres; as a wall it is off by 1e-7 m a metre)
 
 
 def _planar(pts):
@@ -126,7 +132,7 @@ class Faces:
         length = np.linalg.norm(normal, axis=1)
         self.valid = length > 1e-12
         nz = np.abs(normal[:, 2]) / np.where(self.valid, length, 1.0)
-        self.vertical = self.valid & (nz < 1e-9)
+        self.vertical = self.valid & (nz < VERTICAL)
         self.walkable = self.valid & ~self.vertical & (nz >= math.cos(math.radians(max_slope)))
         real = np.arange(width)[None, :] < self.count[:, None]
         self.centre = (pts * real[..., None]).sum(1) / self.count[:, None]
@@ -533,6 +539,20 @@ class _Walk:
             return min(hi, lo + step), face, "teleported"
         return z, -1, "outside"
 
+    def _climbed(self, z, face, how, entries):
+        """The floor a chain of floors under the foot leads to from (z, face), each within
+        a step of the one before: the rules are continuous, so past the start the floor
+        just before a sample is the chain's top, not its next link (a roof's valley: 9 cm
+        up to one face under the foot, 17 more to another)."""
+        for _ in range(CHAIN):
+            if how != "floor":
+                break
+            higher, next_face, how = self._floor(z, entries, face)
+            if how != "floor" or higher <= z + 1e-9:
+                break
+            z, face = higher, next_face
+        return z, face
+
     def _before(self, s, entries):
         """z just before sample s: the following face's own floor there."""
         ref, f = self.ref, int(self.face[s - 1])
@@ -558,6 +578,7 @@ class _Walk:
             z2, f2, how = self._floor(zb, foot[m], f1)
             if how == "edge":
                 return s
+            z2, f2 = self._climbed(z2, f2, how, foot[m])
             if how == "teleported":
                 self._mark("teleported", s)
             if av.max_drop is not None and zb - z2 > av.max_drop:

@@ -468,6 +468,35 @@ def test_the_events_of_moves_on_the_recast_levels(level, preset, start, target, 
     assert got.z == pytest.approx(want.z, abs=1e-3)
 
 
+def test_placed_in_a_roof_s_valley_the_child_climbs_the_floors_under_its_foot_at_once():
+    # placed on a roof face, crouched under the face 27 cm up: the foot reaches one face
+    # 9 cm up and from there another 17 cm more, a chain the body is on the top of as soon
+    # as it moves (the reference stopped it at the start; the walker said 'crouched')
+    start, toward = (6.036716769913578, 7.360392239619001), (6.279763096480473, 7.05734914323627)
+    target = tuple(a + 0.02 * (b - a) for a, b in zip(start, toward))
+    got, want = one_move(read_obj(REAL / "recast4j_house.obj"), navcell.Avatar.preset("child"),
+                         start, target, 6.389356115374812)
+    assert (got.event, got.face) == (want.event, want.face) == ("stepped", 2801)
+    assert got.z == pytest.approx(want.z, abs=1e-3)
+    assert got.eye == want.eye == 1.0
+
+
+@pytest.mark.parametrize("part", [0.25, 0.3, 1.0])
+def test_a_sliver_the_axis_passes_under_between_two_looks_stops_the_body(part):
+    # on the bridge, crouched between a ramp and the deck 0.43 m over it (held by the deck),
+    # the axis passes for 3 mm under the sliver face joining the two: in rule 3's band,
+    # under rule 4's (the deck is within the radius and a step up, so b_r is): the walker
+    # stopped there only when a look fell on it (0.25), else walked on to the next face
+    start, toward = (-2.337442020162868, -15.889201884557187), (-2.7404865252662693,
+                                                                -15.556178052902613)
+    target = tuple(a + part * (b - a) for a, b in zip(start, toward))
+    got, want = one_move(read_obj(REAL / "recast4j_bridge.obj"), navcell.Avatar.preset("adult"),
+                         start, target, 1.0676234356790317)
+    assert (got.event, got.blocked_by) == (want.event, want.blocked_by) == ("blocked", 26)
+    assert math.hypot(got.x - want.x, got.y - want.y) < 0.01
+    assert got.z == pytest.approx(want.z, abs=1e-3)
+
+
 @pytest.mark.parametrize("start, target", [
     # a floor's edge and that of a floor 10 m below are 3.8 micrometres apart, half its
     # grid unit: snapped, they make a cell over the lower floor alone
