@@ -2842,11 +2842,18 @@ def _linear_enters(a0, ad, lo, hi, t0, t1):
 def _first_above(h0, hd, zmin, zmax, f0, fd, ta, tb, step):
     """First t in [ta, tb] where a walkable face rises more than EPS_H above the floor: ta
     where it is above it there, by ``step`` at most (rule 1 takes it: two faces of a fold
-    meeting on an edge, the point a hair from the edge after a stop there)."""
+    meeting on an edge, the point a hair from the edge after a stop there), or where one
+    more than a step above comes down to a step above (a deck over a ramp, nearing it
+    downhill: the point inside it from the start of the move steps up onto it)."""
     d0 = min(max(h0 + hd * ta, zmin), zmax) - (f0 + fd * ta)
-    if d0 > EPS_H:
-        return ta if d0 <= step else None
     d1 = min(max(h0 + hd * tb, zmin), zmax) - (f0 + fd * tb)
+    if d0 > step:
+        if d1 > step:
+            return None
+        rel = hd - fd
+        return tb if rel >= 0 else min(max(ta + (step - d0) / rel, ta), tb)
+    if d0 > EPS_H:
+        return ta
     if d1 <= EPS_H:
         return None
     rel = hd - fd

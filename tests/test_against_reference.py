@@ -481,6 +481,22 @@ def test_placed_in_a_roof_s_valley_the_child_climbs_the_floors_under_its_foot_at
     assert got.eye == want.eye == 1.0
 
 
+@pytest.mark.parametrize("start, target, face", [
+    ((-0.27830780914403963, 17.049181774650894, 1.0756383604922288),
+     (0.3672636152520401, 17.983965082851057), 36),
+    ((1.5869685428483398, 17.71304768586594, 0.7441904830431494),
+     (1.4177373477108384, 18.03548258492908), 38)])
+def test_the_point_steps_onto_a_deck_coming_down_to_a_step_over_the_ramp_under_it(
+        start, target, face):
+    # on the bridge, the point walks down a ramp inside the band of the deck over it (held
+    # there from the start); downhill the deck comes nearer, and where it is a step over
+    # the ramp rule 1 stands the point on it (the walker stayed on the ramp, 28 cm lower)
+    got, want = one_move(read_obj(REAL / "recast4j_bridge.obj"), navcell.Avatar.preset("paper"),
+                         start[:2], target, start[2])
+    assert (got.event, got.face) == (want.event, want.face) == ("stepped", face)
+    assert got.z == pytest.approx(want.z, abs=1e-3)
+
+
 @pytest.mark.parametrize("part", [0.25, 0.3, 1.0])
 def test_a_sliver_the_axis_passes_under_between_two_looks_stops_the_body(part):
     # on the bridge, crouched between a ramp and the deck 0.43 m over it (held by the deck),
