@@ -264,13 +264,19 @@ class _Units:
         self.flip = (unit[:, 2] < 0) | ((unit[:, 2] == 0) & (
             (unit[:, 1] < 0) | ((unit[:, 1] == 0) & (unit[:, 0] < 0))))
         unit[self.flip] *= -1
-        self.normal = unit
         counts = np.diff(self.start)
         self.owner = np.repeat(np.arange(len(counts)), counts)     # unit of each corner
         centre = np.zeros((len(counts), 3))
         if len(self.vertex):
             np.add.at(centre, self.owner, vertices[self.vertex])
         centre /= np.maximum(counts, 1)[:, None]
+        # a unit whose corners share one height is level at that height exactly, not at a
+        # rounding of it by its normal or its centre (a sill a step over the floor beside
+        # it is on the knee, not a hair over)
+        level, height = _level(vertices[self.vertex, 2], self.start)
+        unit[level] = (0.0, 0.0, 1.0)
+        centre[level, 2] = height[level]
+        self.normal = unit
         self.offset = row_dot(unit, centre)
         self.welded = weld(vertices, grid)[self.vertex]
         gx, gy = grid.to_grid(vertices[:, 0], vertices[:, 1])
@@ -348,6 +354,14 @@ def _newell(vertices, starts, ring_vertex):
                       (p[:, 0] - q[:, 0]) * (p[:, 1] + q[:, 1])], axis=1)
     normal = np.add.reduceat(terms, starts[:-1], axis=0)
     return normal, np.linalg.norm(normal, axis=1)
+
+
+def _level(z, starts):
+    """(whether all of a CSR ring's heights ``z`` are one, that height where they are)."""
+    if len(z) == 0:
+        return np.zeros(len(starts) - 1, bool), np.zeros(len(starts) - 1)
+    lowest = np.minimum.reduceat(z, starts[:-1])
+    return lowest == np.maximum.reduceat(z, starts[:-1]), lowest
 
 
 def weld(vertices, grid):

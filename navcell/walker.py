@@ -702,7 +702,8 @@ class Walker:
         # across it on its floor, and what it crosses at the edge it entered by, or in
         # the cell, is met at the edge it leaves by, less than a unit on
         sliver = not kept and exits and entry is not None
-        spans = [] if sliver else kept or spans[-1:]
+        # walls a hair off vertical crossed in less than a unit are crossed all the same
+        spans = [] if sliver else sorted(kept + _thin_walls(spans, unit)) or spans[-1:]
         at, ahead = self._walls_at(spans, walls, loose, entry, tb, exits, dx, dy, unit)
         tested.update(f.index for _, f in walls)
         if sliver:
@@ -1519,42 +1520,63 @@ class Walker:
         """Between the free looks of ``leg`` (see _look_between): where a floor up to a
         step higher is within the radius, rule 4's b_r and its knee are over rule 3's, so
         what the axis passes under between the looks, in rule 3's band and under rule 4's,
-        is seen by neither look (a sliver face between a ramp and the deck over it): a look
-        where it is over the axis in rule 3's band. (time, sample) of that look if it is
-        stopped (the sample None where the cells end), or None."""
+        is seen by neither look (a sliver face between a ramp and the deck over it; the
+        next face of a roof the body is inside, in a valley): looks where it is over the
+        axis in rule 3's band, the first first. (time, sample) of the first of them that
+        is stopped (the sample None where the cells end), or None."""
         px, py, dx, dy, ta, tb, _, z, floor = leg
         if floor is None or sample.floor is None or base_r is None or \
                 max(base_r - z, sample.base_r - sample.z) <= EQUAL_H:
             return None
         ax, ay, bx, by = px + ta * dx, py + ta * dy, px + tb * dx, py + tb * dy
-        # rule 3's b along the way, from one look's floor height to the other's
-        fd = (sample.z - z) / (tb - ta)
-        f0 = z - fd * ta
+        box = (min(ax, bx), min(ay, by), max(ax, bx), max(ay, by))
+        # rule 3's b along the way: on the floor at ta, or at tb where it changed (a step
+        # or a fall on the way), each floor's own slope through its look's height
+        bases = {(z - ta * (floor.gx * dx + floor.gy * dy), floor.gx * dx + floor.gy * dy)}
+        if sample.floor is not floor:
+            fd = sample.floor.gx * dx + sample.floor.gy * dy
+            bases.add((sample.z - tb * fd, fd))
         low, high = min(z, sample.z) + self._knee, max(z, sample.z) + self._block
+        times = []
         for i, segments, _, (x0, y0, x1, y1) in _obstacles(self._near_facts(bx, by, z)):
-            if i in held or x1 < min(ax, bx) or x0 > max(ax, bx) or y1 < min(ay, by) or \
-                    y0 > max(ay, by):
+            if x1 < box[0] or x0 > box[2] or y1 < box[1] or y0 > box[3]:
                 continue
             f = self.cells.facet(i)
             if f.vertical or f is floor or f.zmax <= low or f.zmin >= high:
                 continue
-            h0, hd = f.plane(px, py), f.gx * dx + f.gy * dy
-            for t0, t1 in self._over_axis(f, segments, px, py, dx, dy, ta, tb):
-                t = _first_in_band(h0, hd, f.zmin, f.zmax, f0, fd, self._knee, self._block,
-                                   t0, t1)
-                if t is None:
-                    continue
-                # look inside the band: halfway to where the axis leaves it or the facet
-                a0, ad = h0 - f0, hd - fd
+            if i not in held:
+                parts = [(f, segments)]
+            else:
+                # held face by face (rule 6): another of its faces may come over the axis
+                parts = [(view, view.segments) for face, view in
+                         self.cells.face_views(i, *box) if (i, face) not in held]
+            for part, base in ((part, base) for part in parts for base in bases):
+                times += self._in_band_over_axis(*part, leg, base)
+        ahead = (self._cell, self._faces, self._objects)
+        for t in sorted(times):
+            look = self._look_between(leg, t, held, since)
+            if look is None or look.stop is not None:
+                self._cell, self._faces, self._objects = ahead
+                return t, look
+        self._cell, self._faces, self._objects = ahead
+        return None
+
+    def _in_band_over_axis(self, f, segments, leg, base):
+        """[t] of ``leg`` where f (outline near ``segments``) is over the axis in rule 3's
+        band from ``base`` (f0, fd: b = f0 + fd t), one time inside each stretch of it:
+        halfway to where the axis leaves the band or f."""
+        px, py, dx, dy, ta, tb = leg[:6]
+        f0, fd = base
+        h0, hd = f.plane(px, py), f.gx * dx + f.gy * dy
+        a0, ad = h0 - f0, hd - fd
+        times = []
+        for t0, t1 in self._over_axis(f, segments, px, py, dx, dy, ta, tb):
+            t = _first_in_band(h0, hd, f.zmin, f.zmax, f0, fd, self._knee, self._block, t0, t1)
+            if t is not None:
                 out = t1 if ad == 0 else \
                     (self._block - a0) / ad if ad > 0 else (self._knee - a0) / ad
-                t = (t + min(t1, out)) / 2
-                ahead = (self._cell, self._faces, self._objects)
-                look = self._look_between(leg, t, held, since)
-                self._cell, self._faces, self._objects = ahead
-                if look is None or look.stop is not None:
-                    return t, look
-        return None
+                times.append((t + min(t1, out)) / 2)
+        return times
 
     @staticmethod
     def _over_axis(f, segments, px, py, dx, dy, ta, tb):
@@ -2755,6 +2777,22 @@ def _off_outlines(spans, px, py, dx, dy, unit, first_line, last_line):
         if not (before and after):
             kept.append((t0, t1, over))
     return kept
+
+
+def _thin_walls(spans, unit):
+    """The spans shorter than a grid unit (which _off_outlines leaves out) over a steep
+    facet over neither span beside them, and else over what the span before is: a wall a
+    hair off vertical, crossed through its sliver of a projection (a facet's outline and
+    another's snapped apart are not that: each is over a span beside, or the floor changes
+    there)."""
+    walls = []
+    for before, (t0, t1, over), after in zip(spans, spans[1:], spans[2:]):
+        if t1 - t0 < unit:
+            thin = {f for f in over if not f.walkable and f not in before[2] and
+                    f not in after[2]}
+            if thin and set(over) - thin == set(before[2]):
+                walls.append((t0, t1, over))
+    return walls
 
 
 def _changes_near(over, beside, mx, my):

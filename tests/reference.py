@@ -15,6 +15,10 @@ before q: the following face's own floor at q (its plane at q with r == 0; with 
 min(its highest height over the foot disk, z_prev + step_height)), or the previous floor
 when the following face no longer reaches q or there is none.
 
+- A face whose unit normal has |n_z| < VERTICAL is a vertical face (RULES.md's n_z == 0):
+  a plane that steep has no height to test at nudged points, and its projection may be
+  thinner than any sampling (a window frame's triangle crossed in 0.13 micrometres); as a
+  wall it is off by 1e-5 m a metre.
 - Rule 1 / 5, the floor. With r == 0 among walkable faces over q, the highest whose height
   is <= z + step_height. With r > 0 over the foot disk D(q, foot): F(q) = the max, over
   walkable faces f whose projection meets D with lo_f <= z + step_height, of
@@ -69,9 +73,7 @@ EVENTS = ("crouched", "teleported", "fell", "stepped")
 
 
 PLANAR = 5e-4     # world units a polygon's vertices may stray in height from its plane
-VERTICAL = 1e-7   # |n_z| under this: a vertical polygon, whose vertices may stray PLANAR
-                  # (a plane steeper than 1e7 is no height to test at nudged points:
-                  # NUDGE along its gradient is metres; as a wall it is off by 1e-7 m a metre)
+VERTICAL = 1e-5   # |n_z| under this: a vertical polygon (above), whose vertices may stray PLANAR
 
 
 def _planar(pts):
@@ -139,6 +141,11 @@ class Faces:
         flat = self.valid & ~self.vertical
         nzs = np.where(flat, normal[:, 2], 1.0)
         self.grad = np.where(flat[:, None], -normal[:, :2] / nzs[:, None], 0.0)
+        # a face whose corners share one height is level at it exactly (RULES.md's open
+        # band: a sill exactly a step over the floor is on the knee, not a rounding over)
+        level = flat & (self.zv.max(axis=1) == self.zv.min(axis=1))
+        self.grad[level] = 0.0
+        self.centre[level, 2] = self.zv[level, 0]
         self.slope = np.hypot(self.grad[:, 0], self.grad[:, 1])
         self.lo, self.hi = self.xy.min(axis=1), self.xy.max(axis=1)
         # heights: of a non-vertical face its plane's (a mesh's quad may not be planar)

@@ -497,6 +497,46 @@ def test_the_point_steps_onto_a_deck_coming_down_to_a_step_over_the_ramp_under_i
     assert got.z == pytest.approx(want.z, abs=1e-3)
 
 
+HOUSE_STOPS = [  # preset, start (x, y, z), target, the face that stops the body
+    # in a roof's valley, inside one roof face from the start, the axis passes for 12 mm
+    # under the next (rule 3's band; rule 4's is a step higher, the roof within the radius
+    # under the foot): the body walked on, and stepped up onto the other slope
+    (None, (7.123000138070756, 7.239635875326876, 6.458436460189789),
+     (7.123027807759859, 8.042110655018156), 2806),
+    # walls a hair off vertical (a window frame's triangle, a gable's), crossed by the
+    # point through their projections in less than a grid unit: it walked through them
+    ("paper", (5.805183286953286, -4.9956852839865995, 7.90178392712309),
+     (5.264559201704661, -3.9764917646033706), 3332),
+    ("paper", (-0.8133212525079347, 6.4578483343994915, 0.3006899501657217),
+     (-0.8940239081464133, 7.86268803673622), 602)]
+
+
+@pytest.mark.parametrize("preset, start, target, face", HOUSE_STOPS)
+def test_what_the_axis_passes_under_between_two_looks_stops_the_body_in_the_house(
+        preset, start, target, face, monkeypatch):
+    monkeypatch.setattr(reference, "SPACING", 5e-4)     # the stops are on the roof's slope
+    avatar = navcell.Avatar.preset(preset) if preset else navcell.Avatar()
+    got, want = one_move(read_obj(REAL / "recast4j_house.obj"), avatar, start[:2], target,
+                         start[2])
+    assert (got.event, got.blocked_by) == (want.event, want.blocked_by) == ("blocked", face)
+    assert math.hypot(got.x - want.x, got.y - want.y) < 0.01
+    assert got.z == pytest.approx(want.z, abs=1e-3)
+
+
+def test_a_wheelchair_rolls_up_onto_a_level_top_exactly_a_step_over_its_floor():
+    # 0.08 + 0.02 is 0.1 exactly, and the top is there, not at its corners' mean
+    # (0.10000000000000002): on the knee, out of the open band; the body rolled up to its
+    # radius of the top and stopped (an IFC duplex's sill beside a floor 2 cm lower)
+    low, high = 0.08, 0.1
+    faces = [[(0, 0, low), (4, 0, low), (4, 4, low), (0, 4, low)],
+             [(2, 1, high), (3, 1, high), (3, 3, high)],
+             [(2, 1, high), (3, 3, high), (2, 3, high)],
+             [(2, 1, low), (2, 3, low), (2, 3, high), (2, 1, high)]]
+    got, want = one_move(mesh_of(faces), navcell.Avatar.preset("wheelchair"), (0.5, 2.0),
+                         (2.4, 2.0), low)
+    assert (got.event, got.x, got.z) == (want.event, want.x, want.z) == ("stepped", 2.4, high)
+
+
 @pytest.mark.parametrize("part", [0.25, 0.3, 1.0])
 def test_a_sliver_the_axis_passes_under_between_two_looks_stops_the_body(part):
     # on the bridge, crouched between a ramp and the deck 0.43 m over it (held by the deck),
