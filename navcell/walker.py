@@ -61,6 +61,7 @@ JUMP_REFINE = 8
 JUMP_INWARD = 1e-6    # radii: the disk b_r is bounded from below over, short of the radius
 CROUCH_REFINE = 256   # times finer a crouched stop is narrowed, at most, for its eye
 BLOCKER_ROUNDS = 4    # narrowings of a stop by what stopped the body alone, before all
+CHAIN = 16            # floors of a chain under the foot climbed at once, at most
 # grid units: the longest span along a move between two outlines a grid unit apart (two
 # snappings' worth) that is taken for an outline, a degree off the line of both
 SLIVER = 64
@@ -1683,13 +1684,16 @@ class Walker:
 
     def _chain_top(self, start, held):
         """The sample where the body stands once the foot, stood at a move's start on
-        another floor than place found, climbs on at once onto a floor within a step of
-        that one (a roof's valley: one face 9 cm up, another 17 more): what crouched it on
-        the chain's first link does not crouch it on the way."""
-        top = self._body_sample(self._gx, self._gy, start.z, held)
-        if top.stop is None and top.floor is not None and top.z > start.z + EQUAL_H:
-            return top
-        return start
+        another floor than place found, climbs on at once onto floors each within a step
+        of the one before (a roof's valley: one face 9 cm up, another 17 more): what
+        crouched it on the chain's first link does not crouch it on the way."""
+        sample = start
+        for _ in range(CHAIN):
+            top = self._body_sample(self._gx, self._gy, sample.z, held)
+            if top.stop is not None or top.floor is None or top.z <= sample.z + EQUAL_H:
+                break
+            sample = top
+        return sample
 
     def _body_events(self, floor, sample, qx, qy, run):
         """Events of reaching a sample: crouching; a step or a fall where the following
