@@ -2784,19 +2784,33 @@ def _off_outlines(spans, px, py, dx, dy, unit, first_line, last_line):
 
 
 def _thin_walls(spans, unit):
-    """The spans shorter than a grid unit (which _off_outlines leaves out) over a steep
-    facet over neither span beside them, and else over what the span before is: a wall a
-    hair off vertical, crossed through its sliver of a projection (a facet's outline and
-    another's snapped apart are not that: each is over a span beside, or the floor changes
-    there)."""
+    """The spans shorter than a grid unit (which _off_outlines leaves out) where the way
+    comes over a steep facet over no span as long as a unit, and else over what the span
+    before is: a wall a hair off vertical, crossed through its sliver of a projection in
+    spans of less than a unit (a facet's outline and another's snapped apart are not that:
+    each is over a longer span beside, or the floor changes there)."""
     walls = []
-    for before, (t0, t1, over), after in zip(spans, spans[1:], spans[2:]):
-        if t1 - t0 < unit:
-            thin = {f for f in over if not f.walkable and f not in before[2] and
-                    f not in after[2]}
-            if thin and set(over) - thin == set(before[2]):
-                walls.append((t0, t1, over))
+    for k in range(1, len(spans)):
+        t0, t1, over = spans[k]
+        before = spans[k - 1][2]
+        if t1 - t0 >= unit:
+            continue
+        thin = {f for f in over if not f.walkable and f not in before and
+                _crossed_within(f, spans[k:], unit)}
+        if thin and set(over) - thin == set(before):
+            walls.append(spans[k])
     return walls
+
+
+def _crossed_within(f, spans, unit):
+    """Whether the spans over f from the first of ``spans`` on are all shorter than a unit,
+    and a span after them is not over it."""
+    for t0, t1, over in spans:
+        if f not in over:
+            return True
+        if t1 - t0 >= unit:
+            return False
+    return False
 
 
 def _changes_near(over, beside, mx, my):

@@ -497,28 +497,32 @@ def test_the_point_steps_onto_a_deck_coming_down_to_a_step_over_the_ramp_under_i
     assert got.z == pytest.approx(want.z, abs=1e-3)
 
 
-HOUSE_STOPS = [  # preset, start (x, y, z), target, the face that stops the body
+HOUSE_STOPS = [  # preset, start (x, y, z), target, the faces that may stop the body
     # in a roof's valley, inside one roof face from the start, the axis passes for 12 mm
     # under the next (rule 3's band; rule 4's is a step higher, the roof within the radius
     # under the foot): the body walked on, and stepped up onto the other slope
     (None, (7.123000138070756, 7.239635875326876, 6.458436460189789),
-     (7.123027807759859, 8.042110655018156), 2806),
-    # walls a hair off vertical (a window frame's triangle, a gable's), crossed by the
-    # point through their projections in less than a grid unit: it walked through them
+     (7.123027807759859, 8.042110655018156), {2806}),
+    # walls a hair off vertical (a gable's triangles, a window frame's), crossed by the
+    # point through their projections in less than a grid unit (the frame's three within
+    # a micrometre: which is met first is no matter): it walked through them
     ("paper", (5.805183286953286, -4.9956852839865995, 7.90178392712309),
-     (5.264559201704661, -3.9764917646033706), 3332),
+     (5.264559201704661, -3.9764917646033706), {3332}),
+    ("paper", (5.959008848852379, 2.6141266891538333, 6.278064773691099),
+     (5.464508475190789, 2.8387400327581123), {3332}),
     ("paper", (-0.8133212525079347, 6.4578483343994915, 0.3006899501657217),
-     (-0.8940239081464133, 7.86268803673622), 602)]
+     (-0.8940239081464133, 7.86268803673622), {602, 603, 604})]
 
 
-@pytest.mark.parametrize("preset, start, target, face", HOUSE_STOPS)
+@pytest.mark.parametrize("preset, start, target, faces", HOUSE_STOPS)
 def test_what_the_axis_passes_under_between_two_looks_stops_the_body_in_the_house(
-        preset, start, target, face, monkeypatch):
+        preset, start, target, faces, monkeypatch):
     monkeypatch.setattr(reference, "SPACING", 5e-4)     # the stops are on the roof's slope
     avatar = navcell.Avatar.preset(preset) if preset else navcell.Avatar()
     got, want = one_move(read_obj(REAL / "recast4j_house.obj"), avatar, start[:2], target,
                          start[2])
-    assert (got.event, got.blocked_by) == (want.event, want.blocked_by) == ("blocked", face)
+    assert got.event == want.event == "blocked"
+    assert {got.blocked_by, want.blocked_by} <= faces
     assert math.hypot(got.x - want.x, got.y - want.y) < 0.01
     assert got.z == pytest.approx(want.z, abs=1e-3)
 
