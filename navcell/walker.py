@@ -703,11 +703,14 @@ class Walker:
         # across it on its floor, and what it crosses at the edge it entered by, or in
         # the cell, is met at the edge it leaves by, less than a unit on
         sliver = not kept and exits and entry is not None
-        # walls a hair off vertical crossed in less than a unit are crossed all the same
-        # the floor changes at the edge entered (not the floor stood on, for the first span)
-        changed = entry is not None and self._floor not in spans[0][2]
-        thin = _thin_walls(spans, unit, self._line_tolerance * unit, changed)
-        spans = [] if sliver else sorted(kept + thin) or spans[-1:]
+        if not sliver:
+            # walls a hair off vertical crossed in less than a unit are crossed all the
+            # same, but where the floor changes (at the edge entered, when the floor
+            # stood on is not over the first span)
+            changed = entry is not None and self._floor not in spans[0][2]
+            kept = sorted(kept + _thin_walls(spans, unit, self._line_tolerance * unit,
+                                             changed))
+        spans = [] if sliver else kept or spans[-1:]
         at, ahead = self._walls_at(spans, walls, loose, entry, tb, exits, dx, dy, unit)
         tested.update(f.index for _, f in walls)
         if sliver:

@@ -520,7 +520,7 @@ HOUSE_STOPS = [  # preset, start (x, y, z), target, the faces that may stop the 
 
 
 @pytest.mark.parametrize("preset, start, target, faces", HOUSE_STOPS)
-def test_what_the_axis_passes_under_between_two_looks_stops_the_body_in_the_house(
+def test_a_roof_face_over_the_axis_and_walls_a_hair_off_vertical_stop_the_body_in_the_house(
         preset, start, target, faces, monkeypatch):
     monkeypatch.setattr(reference, "SPACING", 5e-4)     # the stops are on the roof's slope
     avatar = navcell.Avatar.preset(preset) if preset else navcell.Avatar()
