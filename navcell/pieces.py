@@ -24,9 +24,13 @@ Every facet is of one kind, and so is every piece:
   its outline would cut every cell of the storeys above and below it, for a few square
   decimetres of floor, so it stays out of the BSP and the walker finds it in the index,
   like a steep piece, and tests it where the move crosses its outline as at a cell edge;
-- *vertical* (``n_z == 0``, or no area once snapped): it projects to a segment, which the
-  walker finds in the index and tests where it crosses the segment; it stays out of the
-  BSP, where its segment's line would cut every cell it passes;
+- *vertical* (``|n_z|`` under VERTICAL_NZ, or no area once snapped): it projects to a
+  segment, which the walker finds in the index and tests where it crosses the segment; it
+  stays out of the BSP, where its segment's line would cut every cell it passes. A face
+  that near vertical leans by 10 micrometres a metre at most: as a plane, its projection
+  is a sliver the point crosses in a hair (a window frame's triangle: 0.13 micrometres),
+  and it is a wall all the same, judged as one where the floor changes at it (a parapet
+  rising from a floor's edge stops the point, a slab's side under it does not);
 - *steep* (everything else: walls a few degrees off vertical, roofs, the sides of sloped
   things): it never carries the body, so it does not go into the BSP, where its thin
   projection would cut slivers into every cell around it; the walker finds steep
@@ -38,7 +42,7 @@ import numpy as np
 from .geometry import lex_order, ranks, row_dot, unique_rows
 
 MERGE_TOLERANCE = 5e-4   # scene units: how far off its facet's plane a merged vertex may be
-VERTICAL_NZ = 1e-9       # |n_z| below this (unit normal) is a vertical face
+VERTICAL_NZ = 1e-5       # |n_z| below this (unit normal) is a vertical face (a wall)
 MERGE_ROUNDS = 8         # times a facet that drifted off its plane is split again
 # scene units: a walkable piece whose box is smaller along x and y is loose (not in the
 # BSP); on the real buildings the small pieces cut half their cells: the recast4j house

@@ -461,6 +461,10 @@ LEVEL_MOVES = [  # level, preset, start (x, y, z), target, event
     # crossed at a floor's change is, it is no wall the point falls against
     ("dungeon", "paper", (16.89941186912677, 42.67429309526679, 17.226534452596653),
      (16.57232396540922, 41.793356310039094), "fell"),
+    # a parapet 6.6e-6 off vertical rises from the floor's edge, 11 m over the ground: a
+    # wall, it stops the point (as a plane, crossed where the floor ends, it let it fall)
+    ("nav_test", "paper", (6.680394296940811, 3.986645862663213, 8.360461636581324),
+     (7.196054124445185, 3.1017285565987005), "blocked"),
 ]
 
 
@@ -514,7 +518,7 @@ HOUSE_STOPS = [  # preset, start (x, y, z), target, the faces that may stop the 
     ("paper", (5.805183286953286, -4.9956852839865995, 7.90178392712309),
      (5.264559201704661, -3.9764917646033706), {3332}),
     ("paper", (5.959008848852379, 2.6141266891538333, 6.278064773691099),
-     (5.464508475190789, 2.8387400327581123), {3332}),
+     (5.464508475190789, 2.8387400327581123), {3332, 3333}),
     ("paper", (-0.8133212525079347, 6.4578483343994915, 0.3006899501657217),
      (-0.8940239081464133, 7.86268803673622), {602, 603, 604})]
 
