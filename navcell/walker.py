@@ -323,6 +323,7 @@ class Walker:
             event = "outside"
         self._placed = True
         self._from_place = True
+        self._pressed = False   # the last move's, from where it ended: not this place's
         self._eye = self._eye_here()
         return self._result(event, None, 0)
 
@@ -330,11 +331,11 @@ class Walker:
         """The walker's whole state, for ``restore``: a search can try several moves from
         one place without placing the walker again."""
         return (self._gx, self._gy, self._z, self._cell, self._faces, self._objects,
-                self._floor, self._eye, self._from_place)
+                self._floor, self._eye, self._from_place, self._pressed)
 
     def restore(self, state):
         (self._gx, self._gy, self._z, self._cell, self._faces, self._objects, self._floor,
-         self._eye, self._from_place) = state
+         self._eye, self._from_place, self._pressed) = state
         self._safe = None
 
     def move(self, x, y, slide=True):

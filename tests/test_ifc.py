@@ -288,3 +288,25 @@ def test_the_paper_point_crosses_the_roof_parapet_chamfer_without_a_false_stop(d
         target = (x0 + t * (x1 - x0), y0 + t * (y1 - y0))
         step = walker.move(*target, slide=False)
         assert step.event == "fell" and (step.x, step.y) == pytest.approx(target, abs=1e-6)
+
+
+def test_a_walker_placed_again_keeps_no_press_from_its_last_move(tmp_path):
+    # the duplex as the OBJ an architect imports: a move into the foundation's edge, then
+    # one from where it stopped (nowhere: pressed against the edge), then the first again
+    # from a fresh place. The press carried over into the new place, and the move was
+    # stopped at its start by the footing beside it
+    from ifc_house import house_obj
+
+    from navcell.objfile import read_obj
+    cells = navcell.build(read_obj(house_obj(tmp_path)))
+    start, target = (4.667741575123878, 1.5499579317896863, -8.25), (3.598469433562766,
+                                                                     2.135285505151237)
+    walker = navcell.Walker(cells)
+    walker.place(*start)
+    first = walker.move(*target, slide=False)
+    assert walker.move(*target, slide=False).cells_crossed == 0
+    walker.place(*start)
+    again = walker.move(*target, slide=False)
+    assert (again.event, again.blocked_by) == (first.event, first.blocked_by) == ("blocked", -1)
+    assert math.hypot(again.x - first.x, again.y - first.y) < 1e-6
+    assert math.hypot(first.x - start[0], first.y - start[1]) > 0.1
