@@ -704,13 +704,6 @@ class Walker:
         # across it on its floor, and what it crosses at the edge it entered by, or in
         # the cell, is met at the edge it leaves by, less than a unit on
         sliver = not kept and exits and entry is not None
-        if not sliver:
-            # walls a hair off vertical crossed in less than a unit are crossed all the
-            # same, but where the floor changes (at the edge entered, when the floor
-            # stood on is not over the first span)
-            changed = entry is not None and self._floor not in spans[0][2]
-            kept = sorted(kept + _thin_walls(spans, unit, self._line_tolerance * unit,
-                                             changed))
         spans = [] if sliver else kept or spans[-1:]
         at, ahead = self._walls_at(spans, walls, loose, entry, tb, exits, dx, dy, unit)
         tested.update(f.index for _, f in walls)
@@ -2788,53 +2781,6 @@ def _off_outlines(spans, px, py, dx, dy, unit, first_line, last_line):
         if not (before and after):
             kept.append((t0, t1, over))
     return kept
-
-
-def _thin_walls(spans, unit, reach, entered):
-    """The spans shorter than a grid unit (which _off_outlines leaves out) where the way
-    comes over a steep facet over no span as long as a unit, and else over what the span
-    before is: a wall a hair off vertical, crossed through its sliver of a projection in
-    spans of less than a unit (a facet's outline and another's snapped apart are not that:
-    each is over a longer span beside, or the floor changes there). ``reach``: a line's
-    tolerance, in time; ``entered``: whether the floor changes where the spans begin (a
-    cell edge)."""
-    walls = []
-    for k in range(1, len(spans)):
-        t0, t1, over = spans[k]
-        before = spans[k - 1][2]
-        if t1 - t0 >= unit:
-            continue
-        thin = {f for f in over if not f.walkable and f not in before and
-                _crossed_within(f, spans[k:], unit)}
-        if thin and set(over) - thin == set(before) and \
-                _same_floors(spans[:k], over, t0 - reach, entered):
-            walls.append(spans[k])
-    return walls
-
-
-def _same_floors(spans, over, since, entered):
-    """Whether the floor stays that of ``over`` over the spans from time ``since`` on, and
-    did not change where they begin (``entered``). A thin wall crossed within a line's
-    tolerance of a change of floor is not one: a slab's side under its edge, which the
-    point falls past (as past a vertical one, judged from the higher floor: _walls_at)."""
-    floors = {f for f in over if f.walkable}
-    for t0, _, before in reversed(spans):
-        if {f for f in before if f.walkable} != floors:
-            return False
-        if t0 <= since:
-            return True
-    return not entered
-
-
-def _crossed_within(f, spans, unit):
-    """Whether the spans over f from the first of ``spans`` on are all shorter than a unit,
-    and a span after them is not over it."""
-    for t0, t1, over in spans:
-        if f not in over:
-            return True
-        if t1 - t0 >= unit:
-            return False
-    return False
 
 
 def _changes_near(over, beside, mx, my):

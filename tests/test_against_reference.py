@@ -456,9 +456,9 @@ LEVEL_MOVES = [  # level, preset, start (x, y, z), target, event
      (1.4677499057267709, 24.215403025291746), "stepped"),
     ("dungeon", "adult", (24.292869480719087, 2.173883059472317, 16.96149792817148),
      (24.42397770499486, 1.9441241156665376), "stepped"),
-    # the point walks off a slab's edge past its side, a wall a hair off vertical hanging
-    # under the edge, crossed in less than a grid unit: judged from the slab, as a wall
-    # crossed at a floor's change is, it is no wall the point falls against
+    # the point walks off a slab's edge past its side, a wall 5e-7 off vertical hanging
+    # under the edge: judged from the slab, as a wall crossed at a floor's change is, it
+    # is no wall the point falls against
     ("dungeon", "paper", (16.89941186912677, 42.67429309526679, 17.226534452596653),
      (16.57232396540922, 41.793356310039094), "fell"),
     # a parapet 6.6e-6 off vertical rises from the floor's edge, 11 m over the ground: a
