@@ -163,7 +163,7 @@ class Samples:
 
     def __init__(self, i, j, facet, piece, z, grid):
         key = _point_key(i, j)                  # in the order of (i, j)
-        order = lexsort((z, j, i))
+        order = _by_point_then_height(key, z)
         self.i, self.j, self.z = i[order], j[order], z[order]
         self.facet, self.piece = facet[order], piece[order]
         self.x, self.y = grid.x(self.i), grid.y(self.j)
@@ -312,6 +312,20 @@ class _Grid:
 
 def _point_key(i, j):
     return (np.asarray(i, dtype=np.int64) << 32) + (np.asarray(j, dtype=np.int64) + (1 << 31))
+
+
+def _by_point_then_height(key, z):
+    """``lexsort((z, key))``'s order. The rows come in ascending runs of ``key`` (a facet's
+    scanlines), which a stable sort of the key alone takes in a few passes; only points
+    with more than one row (a tenth of them on box worlds) are then sorted by height too:
+    a lexsort of all by a height's rank took a quarter of boxes 10k's check."""
+    order = np.argsort(key, kind="stable")
+    sorted_key = key[order]
+    count = np.diff(np.append(_run_starts(sorted_key), len(key)))
+    shared = np.repeat(count > 1, count)
+    rows = order[shared]
+    order[shared] = rows[lexsort((z[rows], sorted_key[shared]))]
+    return order
 
 
 def _run_starts(key):

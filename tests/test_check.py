@@ -351,3 +351,14 @@ def test_open_floor_reached_as_patches_is_what_the_links_reach(avatar, monkeypat
         assert (count > 1).any()
         if stairs and avatar.step_height > 0.17:      # the treads are steps up for it
             assert len(patches.rises[0]) and patched.reached_mask[patches.rises[0]].any()
+
+
+def test_samples_sort_by_point_then_height_as_a_lexsort_does():
+    # runs of keys as a raster gives them, points shared by several rows, equal heights
+    rng = np.random.default_rng(3)
+    for n in (0, 1, 2, 50, 5000):
+        i, j = rng.integers(-4, 4, n), rng.integers(-4, 4, n)
+        z = rng.integers(0, 3, n).astype(float)
+        key = check_module._point_key(i, j)
+        want = np.lexsort((z, j, i))
+        assert np.array_equal(check_module._by_point_then_height(key, z), want)
