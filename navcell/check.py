@@ -64,6 +64,7 @@ RISE = 1e-6              # scene units: a step up between pieces higher than thi
 LONGEST_PART = 4         # spacings: a level outline's parts, a wall's of one height
 HEIGHT_BINS = 64         # slices of the samples' heights a part's band is looked for in
 SLICE_SAMPLE = 100_000   # samples whose heights set the slices' edges
+SWAPPED_ROWS = 8          # samples at one point sorted by height by swaps, at most
 NUDGES = 5               # per side of a grid square: where a sample may move to stand
 PAIR_BATCH = 2_000_000   # (part, grid point) candidates looked at in one go
 ROUNDING = 1e-6          # of a height, when slicing heights
@@ -316,15 +317,30 @@ def _point_key(i, j):
 
 def _by_point_then_height(key, z):
     """``lexsort((z, key))``'s order. The rows come in ascending runs of ``key`` (a facet's
-    scanlines), which a stable sort of the key alone takes in a few passes; only points
-    with more than one row (a tenth of them on box worlds) are then sorted by height too:
-    a lexsort of all by a height's rank took a quarter of boxes 10k's check."""
+    scanlines), which a stable sort of the key alone takes in a few passes; then each
+    point's few rows are put in order of height by odd-even transposition (a stable
+    swap of neighbours, as many passes as the most rows a point has), or, at points with
+    more than SWAPPED_ROWS, by a lexsort of the points with several. A lexsort of all by
+    a height's rank took a quarter of boxes 10k's check."""
     order = np.argsort(key, kind="stable")
     sorted_key = key[order]
     count = np.diff(np.append(_run_starts(sorted_key), len(key)))
-    shared = np.repeat(count > 1, count)
-    rows = order[shared]
-    order[shared] = rows[lexsort((z[rows], sorted_key[shared]))]
+    most = int(count.max()) if len(count) else 0
+    if most > SWAPPED_ROWS:
+        shared = np.repeat(count > 1, count)
+        rows = order[shared]
+        order[shared] = rows[lexsort((z[rows], sorted_key[shared]))]
+        return order
+    rank = ranks(count)
+    # rows with a next row at their point, by the parity of their rank there
+    pairs = np.flatnonzero(rank < np.repeat(count, count) - 1)
+    pairs = [pairs[rank[pairs] % 2 == parity] for parity in (0, 1)]
+    height = z[order]
+    for k in range(most):
+        a = pairs[k % 2]
+        a = a[height[a] > height[a + 1]]
+        order[a], order[a + 1] = order[a + 1], order[a]
+        height[a], height[a + 1] = height[a + 1], height[a]
     return order
 
 

@@ -354,10 +354,15 @@ def test_open_floor_reached_as_patches_is_what_the_links_reach(avatar, monkeypat
 
 
 def test_samples_sort_by_point_then_height_as_a_lexsort_does():
-    # runs of keys as a raster gives them, points shared by several rows, equal heights
+    # runs of keys as a raster gives them, points shared by several rows (up to the most
+    # sorted by swaps, and more), equal heights
     rng = np.random.default_rng(3)
-    for n in (0, 1, 2, 50, 5000):
-        i, j = rng.integers(-4, 4, n), rng.integers(-4, 4, n)
+    most = check_module.SWAPPED_ROWS
+    for n, points in ((0, 1), (1, 1), (2, 1), (50, 64), (5000, 5000 // most), (5000, 64)):
+        point = np.sort(rng.integers(0, points, n)) if n < 5000 or points == 64 else \
+            np.repeat(np.arange(points), most)[:n]
+        rng.shuffle(point)
+        i, j = point // 8 - 4, point % 8 - 4
         z = rng.integers(0, 3, n).astype(float)
         key = check_module._point_key(i, j)
         want = np.lexsort((z, j, i))
