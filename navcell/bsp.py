@@ -74,9 +74,12 @@ class Partition:
         self.seg_line, self.seg_p, self.seg_q = line, p, q
 
     def queue(self, seg, node):
-        """Queue whole segments at ``node`` (0: the root) for insertion."""
+        """Queue whole segments at ``node`` (0: the root) for insertion. A node with none
+        is not waiting (as ``put`` leaves it): a scene whose pieces all stay out of the
+        BSP (small treads, walls) has a root with nothing to split."""
         seg = np.asarray(seg, dtype=np.int64)
-        self.pending[node] = (seg, np.zeros(len(seg)), np.ones(len(seg)))
+        if len(seg):
+            self.pending[node] = (seg, np.zeros(len(seg)), np.ones(len(seg)))
 
     # ----- pending pieces -------------------------------------------------------------------
     def take(self, nodes=None):

@@ -69,9 +69,17 @@ def test_random_courses_walk_the_same(seed, avatar):
     assert not differences(random_course(rng), avatar, rng)
 
 
+def out_of_the_bsp_scene():
+    """A stair of treads too small for the BSP between two walls: no face edge to split
+    the root by (every piece is found in the index)."""
+    b = SceneBuilder().stairs(0, 0, 1.2, 6, 0.17, 0.3).box(0, 1.8, 1.2, 3.0, 0, 1.02)
+    return b.wall(-0.1, -0.1, -0.1, 3.1, 0, 2.2).wall(1.3, -0.1, 1.3, 3.1, 0, 2.2).mesh()
+
+
 @pytest.mark.parametrize("mesh", [demo_building(), degenerate_scene(),
-                                  degenerate_scene(offset=5000.0)],
-                         ids=["demo building", "degenerate", "degenerate 5 km out"])
+                                  degenerate_scene(offset=5000.0), out_of_the_bsp_scene()],
+                         ids=["demo building", "degenerate", "degenerate 5 km out",
+                              "nothing in the BSP"])
 def test_buildings_walk_the_same(mesh):
     rng = np.random.default_rng(5)
     assert not differences(mesh, navcell.Avatar(), rng, walks=16)
