@@ -256,6 +256,18 @@ class Walker:
         cells.collect_garbage()
         self.rises = []          # (from, to) of each step up the last move took
 
+    def _follow_edits(self):
+        """After an edit of the scene, its cells, pieces and grid are new (an edit that
+        reaches out of the old grid, or any edit of an incremental structure, makes a new
+        grid): take its grid, and forget what was kept by facet."""
+        if self._version == self.cells.version:
+            return
+        self._use_grid(self.cells.grid)
+        self._near_cache.clear()
+        self._facts.clear()
+        self._convex.clear()
+        self._version = self.cells.version
+
     def _use_grid(self, grid):
         self._grid = grid
         self._scale = grid.scale
@@ -295,13 +307,10 @@ class Walker:
 
     def place(self, x, y, z=None):
         """Stand on the highest walkable face at (x, y) within a step of ``z`` (RULES.md)."""
+        self._follow_edits()
         walker_place(self._grid, x, y, z)
         gx, gy = self._grid.to_grid(float(x), float(y))
         cell, faces = self.cells.faces_at(gx, gy)
-        if self._version != self.cells.version:
-            self._near_cache.clear()
-            self._facts.clear()
-        self._version = self.cells.version
         self._calm.clear()
         self._clear_disk = None
         self._safe = None
@@ -345,9 +354,8 @@ class Walker:
             raise RuntimeError("Walker.move: place the walker first (Walker.place)")
         if self._version != self.cells.version:
             # the scene was edited: its cells and pieces are new; stand where we were
-            x0, y0, z0 = self.position
-            self._use_grid(self.cells.grid)
-            self.place(x0, y0, z0)
+            # (the position in the old grid)
+            self.place(*self.position)
         tx, ty = self._grid.to_grid(float(x), float(y))
         if self._floor is None and not self._leave:
             return self._result("blocked", None, 0, Stop("edge"))   # rule 1: no floor

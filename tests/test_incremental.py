@@ -213,6 +213,21 @@ def test_adding_far_outside_the_scene_rebuilds_the_grid():
     assert walker.place(1, 1).face >= 0
 
 
+@pytest.mark.parametrize("incremental", [False, True], ids=["full", "incremental"])
+def test_a_walker_kept_across_an_edit_places_as_a_fresh_one(incremental):
+    # an edit out of a full structure's grid, or any edit of an incremental one, gives
+    # the structure a new grid: a walker made before it places by the new one
+    cells = navcell.build(building_with_objects(), incremental=incremental)
+    walker = navcell.Walker(cells)
+    walker.place(1, 1)
+    far = SceneBuilder().floor(400, 400, 404, 404, z=1.0).mesh()
+    cells.add_object(7, far.vertices, far.polygons)
+    fresh = navcell.Walker(cells)
+    for x, y in ((402, 402), (1, 1)):
+        assert same_step(walker.place(x, y), fresh.place(x, y))
+        assert same_step(walker.move(x + 0.5, y), fresh.move(x + 0.5, y))
+
+
 def test_remove_add_cycles_do_not_grow():
     mesh = random_boxes(2000, seed=2)
     ids = np.arange(mesh.face_count) // 50           # boxes in groups: 40 objects
