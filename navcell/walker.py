@@ -492,8 +492,20 @@ class Walker:
         """Move toward (tx, ty) in grid units; the _Stop that ended it, or None.
         ``pressed``: the body is likely stopped where it stands (see _advance_body)."""
         if self._radius > 0:
-            return self._advance_body(tx, ty, run, pressed)
-        return self._advance_point(tx, ty, run)
+            stop = self._advance_body(tx, ty, run, pressed)
+        else:
+            stop = self._advance_point(tx, ty, run)
+        self._keep_cell_under_feet()
+        return stop
+
+    def _keep_cell_under_feet(self):
+        """The cell the walker is in holds its feet (one point-in-cell test a leg): a stop
+        pinned a hair short of a cell edge that the move runs nearly along may lie past the
+        edge by a rounding (on the dungeon, the point stopped by wall 9773), and the next
+        leg (a slide along the wall) would start from the cell before it, without the
+        pieces over this one."""
+        if self._cell >= 0 and not contains(self.cells.record(self._cell), self._gx, self._gy):
+            self._set_cell(*self.cells.faces_at(self._gx, self._gy))
 
     # ----- the fast path ----------------------------------------------------------------
     def _fast_move(self, tx, ty):

@@ -124,6 +124,29 @@ def test_crossing_cell_edges_gives_the_pieces_a_fresh_locate_gives(dungeon):
     assert drifted == 0
 
 
+def test_the_cell_the_walker_is_in_holds_its_feet_after_every_move(dungeon):
+    # a point stopped a hair short of a wall stood past a cell edge its move ran nearly
+    # along (16 of 600 moves here): a slide along wall 9773 went on from the cell before,
+    # missing the piece over the feet, and was stopped where a fresh place walks on
+    cells = dungeon
+    walker = navcell.Walker(cells, navcell.Avatar.preset("paper"))
+    rng = np.random.default_rng(1)
+    lo, hi = cells.scene.vertices[:, :2].min(axis=0), cells.scene.vertices[:, :2].max(axis=0)
+    off, moves = 0, 0
+    while moves < 300:
+        a = rng.uniform(lo, hi)
+        if walker.place(*a).face < 0:
+            continue
+        walker.move(*(a + rng.normal(size=2)), slide=bool(rng.integers(2)))
+        moves += 1
+        gx, gy = cells.grid.to_grid(*walker.position[:2])
+        off += cells.faces_at(gx, gy) != (walker.cell, walker._faces)
+    assert off == 0
+    walker.place(16.11840042801646, 86.25378517740319)
+    step = walker.move(16.536681810755084, 87.24265046211323)
+    assert step.face == 8520 and step.z == pytest.approx(21.6472, abs=1e-3)
+
+
 def test_a_body_walking_off_a_ledge_lands_on_the_floor_below_it(dungeon):
     # over the kink of such an outline: it fell through the 13.9 floor to the one at 10
     walker = navcell.Walker(dungeon)
