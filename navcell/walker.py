@@ -503,8 +503,16 @@ class Walker:
         pinned a hair short of a cell edge that the move runs nearly along may lie past the
         edge by a rounding (on the dungeon, the point stopped by wall 9773), and the next
         leg (a slide along the wall) would start from the cell before it, without the
-        pieces over this one."""
-        if self._cell >= 0 and not contains(self.cells.record(self._cell), self._gx, self._gy):
+        pieces over this one. The feet are a hair past one of its edges: a walk from its
+        centre crosses that one (a locate from outside the scene costs a frame on boxes
+        100k)."""
+        if self._cell < 0:
+            return
+        rec = self.cells.record(self._cell)
+        if contains(rec, self._gx, self._gy):
+            return
+        cx, cy = sum(rec.xs) / len(rec.xs), sum(rec.ys) / len(rec.ys)
+        if self._walk_to(cx, cy, self._gx, self._gy) is None:
             self._set_cell(*self.cells.faces_at(self._gx, self._gy))
 
     # ----- the fast path ----------------------------------------------------------------
