@@ -1147,12 +1147,15 @@ class Walker:
         """The step of a first move where place stood the feet on ``floor`` under the
         axis and the foot reaches higher on it, z, over another of its faces: the
         following face changes (RULES.md), from the placed face's own height under the
-        foot (a triangle of a slope, 5 mm below its neighbour's within the foot)."""
+        foot (a triangle of a slope, 5 mm below its neighbour's within the foot), held to
+        a step over the placed height as the foot's reach is (on a slope steeper than a
+        step over the foot's radius, the foot reaches higher on the placed face itself
+        than a step: that is no fall)."""
         placed = self._face_over(floor.index, px, py)
         if placed is not None:
             heights = rules.flat_range(placed, px, py, self._foot, placed.segments, True)
             if heights is not None:
-                self._note_change(heights[1], z, run)
+                self._note_change(min(heights[1], self._z + self._step), z, run)
 
     def _foot_gap(self, leg, last, sample, stepped=False):
         """A time in (ta, tb) of ``leg`` (see _look_between) where the foot's disk reaches

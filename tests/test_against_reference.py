@@ -112,6 +112,18 @@ def test_crouched_at_its_start_by_a_slope_at_the_rim_the_body_walks_away_uncrouc
     assert got.eye == want.eye == 1.0
 
 
+@pytest.mark.parametrize("target", [1.6, 2.4], ids=["down", "up"])
+def test_a_foot_reaching_more_than_a_step_up_its_own_slope_neither_steps_nor_falls(target):
+    # a step of 5 mm over a foot of 5 cm on a slope of 0.3 (two faces of one plane): the
+    # foot reaches 15 mm over the axis on the face it is placed on, and a move stands it
+    # a step up; measured from that reach, a move down or up the slope was a fall
+    mesh = SceneBuilder().ramp(0, 0, 2, 2, 0, 0.6).ramp(2, 0, 4, 2, 0.6, 1.2).mesh()
+    got, want = one_move(mesh, navcell.Avatar(step_height=0.005, radius=0.05), (1.9, 1.0),
+                         (target, 1.0))
+    assert got.event == want.event == "moved"
+    assert got.z == pytest.approx(want.z, abs=1e-3)
+
+
 @pytest.mark.parametrize("preset", ["wheelchair", "child", None])
 @pytest.mark.parametrize("seed", [0, 2])
 def test_a_raked_auditorium(preset, seed):
