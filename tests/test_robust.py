@@ -139,8 +139,7 @@ def test_the_cell_the_walker_is_in_holds_its_feet_after_every_move(dungeon):
             continue
         walker.move(*(a + rng.normal(size=2)), slide=bool(rng.integers(2)))
         moves += 1
-        gx, gy = cells.grid.to_grid(*walker.position[:2])
-        off += cells.faces_at(gx, gy) != (walker.cell, walker._faces)
+        off += cells.faces_at(walker._gx, walker._gy) != (walker.cell, walker._faces)
     assert off == 0
     walker.place(16.11840042801646, 86.25378517740319)
     step = walker.move(16.536681810755084, 87.24265046211323)
