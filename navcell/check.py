@@ -124,6 +124,9 @@ class PointTable:
     def at(self, i, j):
         """(first, count) of the rows at each grid point (i, j)."""
         a, b, inside = self.cell(i, j)
+        if not self._count.size:       # no rows: no point is inside (a grid that misses
+            none = np.zeros(np.shape(a), dtype=np.int64)    # the only floor, 2 cm wide)
+            return none, none
         return self._first[a, b], np.where(inside, self._count[a, b], 0)
 
     def beside(self, i, j, offsets):

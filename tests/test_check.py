@@ -367,3 +367,13 @@ def test_samples_sort_by_point_then_height_as_a_lexsort_does():
         key = check_module._point_key(i, j)
         want = np.lexsort((z, j, i))
         assert np.array_equal(check_module._by_point_then_height(key, z), want)
+
+
+def test_a_start_on_a_floor_no_grid_point_falls_on_reaches_nothing():
+    # a strip 2 cm wide, the only floor a wheelchair may stand on, with a 1:8 ramp beside
+    # it: no sample at all, and the search for steep ramps met the empty table
+    mesh = SceneBuilder().box(0, 0, 0.02, 1.0, 0, 0.1).ramp(0.5, 0, 2.5, 1, 0, 0.25).mesh()
+    cells = navcell.build(mesh, WHEELCHAIR)
+    report = navcell.check(cells, (0.01, 0.5, 0.1))
+    assert report.reachable_area == 0 and not report.reach.on_floor
+    assert report.steep_ramps == [] and report.findings() == []
