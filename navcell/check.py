@@ -112,8 +112,10 @@ class PointTable:
             self.i0, self.j0 = int(i.min()), int(j.min())
             self.shape = (int(i.max()) - self.i0 + 1, int(j.max()) - self.j0 + 1)
         else:
+            # no rows (a grid that misses the only floor, 2 cm wide): one empty point, so
+            # that every look-up has a place to fall on
             self.i0 = self.j0 = 0
-            self.shape = (0, 0)
+            self.shape = (1, 1)
         self._first = np.zeros(self.shape, dtype=np.int64)
         self._count = np.zeros(self.shape, dtype=np.int64)
         self.runs = _run_starts(key)
@@ -124,9 +126,6 @@ class PointTable:
     def at(self, i, j):
         """(first, count) of the rows at each grid point (i, j)."""
         a, b, inside = self.cell(i, j)
-        if not self._count.size:       # no rows: no point is inside (a grid that misses
-            none = np.zeros(np.shape(a), dtype=np.int64)    # the only floor, 2 cm wide)
-            return none, none
         return self._first[a, b], np.where(inside, self._count[a, b], 0)
 
     def beside(self, i, j, offsets):
